@@ -1,0 +1,112 @@
+"""Energy budget of a two-particle collision over time (LJ units: epsilon, sigma/tau, epsilon/kB, tau)."""
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass, fields
+from pathlib import Path
+
+import numpy as np
+
+from ..units import metal_to_lj
+
+#: Columns of the LAMMPS ``fix vector`` sampled during NVE (engine units), in order.
+_TENSOR = ("xx", "yy", "zz", "xy", "yz", "xz")
+BUDGET_COLUMNS = ("step", "ke1", "ke2", "pe1", "pe2", "inter",
+                  *[f"v{d}{g}" for g in (1, 2) for d in "xyz"],
+                  *[f"L{d}{g}" for g in (1, 2) for d in "xyz"],
+                  *[f"I{t}{g}" for g in (1, 2) for t in _TENSOR])
+
+
+def _rotational_energy(c: dict, g: int) -> np.ndarray:
+    """Rigid-rotation kinetic energy 1/2 L . I^-1 . L (epsilon) of particle ``g`` from metal-unit samples."""
+    L = metal_to_lj(np.stack([c[f"L{d}{g}"] for d in "xyz"], axis=-1), "velocity")  # m sigma^2 / tau
+    xx, yy, zz, xy, yz, xz = (c[f"I{t}{g}"] for t in _TENSOR)  # m sigma^2 (length and mass map 1:1)
+    inertia = np.stack([np.stack([xx, xy, xz], -1), np.stack([xy, yy, yz], -1), np.stack([xz, yz, zz], -1)], -2)
+    omega = np.linalg.solve(inertia, L[..., None])[..., 0]
+    return 0.5 * np.sum(omega * L, axis=-1)
+
+
+@dataclass
+class EnergyBudget:
+    """Per-particle energy budget sampled during NVE; arrays over samples, LJ units.
+
+    kinetic_cm{1,2}: centre-of-mass kinetic energy 1/2 M |v_cm|^2; rotational{1,2}: rigid-rotation kinetic energy
+    1/2 L.I^-1.L about the centre of mass (L, I from LAMMPS ``angmom()``, ``inertia()``); thermal{1,2}: the rest of
+    the kinetic energy (vibrations); intra{1,2}: potential energy within each particle; inter: potential energy
+    between them (LAMMPS ``compute group/group``); temperature{1,2}: 2 thermal / ((3N - 6) kB);
+    vz{1,2}: centre-of-mass velocities along the collision axis.
+    """
+    time: np.ndarray
+    kinetic_cm1: np.ndarray
+    kinetic_cm2: np.ndarray
+    rotational1: np.ndarray
+    rotational2: np.ndarray
+    thermal1: np.ndarray
+    thermal2: np.ndarray
+    intra1: np.ndarray
+    intra2: np.ndarray
+    inter: np.ndarray
+    temperature1: np.ndarray
+    temperature2: np.ndarray
+    vz1: np.ndarray
+    vz2: np.ndarray
+    n1: int
+    n2: int
+
+    @classmethod
+    def from_engine_rows(cls, rows: np.ndarray, n1: int, n2: int, dt: float) -> "EnergyBudget":
+        """Build from ``fix vector`` rows in metal units (columns :data:`BUDGET_COLUMNS`); ``dt`` in tau."""
+        c = {name: rows[:, i] for i, name in enumerate(BUDGET_COLUMNS)}
+        v = {k: metal_to_lj(c[k], "velocity") for k in ("vx1", "vy1", "vz1", "vx2", "vy2", "vz2")}
+        kcm1 = 0.5 * n1 * (v["vx1"] ** 2 + v["vy1"] ** 2 + v["vz1"] ** 2)  # m = 1
+        kcm2 = 0.5 * n2 * (v["vx2"] ** 2 + v["vy2"] ** 2 + v["vz2"] ** 2)
+        krot1, krot2 = _rotational_energy(c, 1), _rotational_energy(c, 2)
+        th1, th2 = c["ke1"] - kcm1 - krot1, c["ke2"] - kcm2 - krot2
+        return cls(time=(c["step"] - c["step"][0]) * dt, kinetic_cm1=kcm1, kinetic_cm2=kcm2,
+                   rotational1=krot1, rotational2=krot2, thermal1=th1, thermal2=th2,
+                   intra1=c["pe1"] - 0.5 * c["inter"], intra2=c["pe2"] - 0.5 * c["inter"], inter=c["inter"],
+                   temperature1=2.0 * th1 / (3 * n1 - 6), temperature2=2.0 * th2 / (3 * n2 - 6),
+                   vz1=v["vz1"], vz2=v["vz2"], n1=n1, n2=n2)
+
+    @property
+    def kinetic_cm(self) -> np.ndarray:
+        return self.kinetic_cm1 + self.kinetic_cm2
+
+    @property
+    def rotational(self) -> np.ndarray:
+        return self.rotational1 + self.rotational2
+
+    @property
+    def thermal(self) -> np.ndarray:
+        return self.thermal1 + self.thermal2
+
+    @property
+    def potential(self) -> np.ndarray:
+        return self.intra1 + self.intra2 + self.inter
+
+    @property
+    def total(self) -> np.ndarray:
+        return self.kinetic_cm + self.rotational + self.thermal + self.potential
+
+    @property
+    def temperature(self) -> np.ndarray:
+        """Internal temperature of both particles together (epsilon/kB), degree-of-freedom weighted."""
+        w1, w2 = 3 * self.n1 - 6, 3 * self.n2 - 6
+        return (w1 * self.temperature1 + w2 * self.temperature2) / (w1 + w2)
+
+    def energy_drift_abs(self) -> float:
+        """max_t |E(t) - E(0)| of the total energy (epsilon)."""
+        return float(np.max(np.abs(self.total - self.total[0])))
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Write the time series with a header naming each column and its unit."""
+        names = [f.name for f in fields(self) if f.name not in ("n1", "n2")]
+        cols = [getattr(self, k) for k in names] + [self.total]
+        header = [f"{k} [{'tau' if k == 'time' else 'epsilon/kB' if k.startswith('temp') else 'sigma/tau' if k.startswith('v') else 'epsilon'}]"
+                  for k in names] + ["total [epsilon]"]
+        path = Path(path)
+        with path.open("w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(header)
+            w.writerows(np.column_stack(cols).tolist())
+        return path

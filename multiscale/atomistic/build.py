@@ -1,0 +1,71 @@
+"""Builders of Lennard-Jones fcc nanoparticles as :class:`ase.Atoms` (lengths in sigma, masses in m = 1 amu).
+
+A particle is a sphere cut from an fcc lattice centred on a lattice site, cube axes along x, y, z, so the atomic planes
+normal to the collision axis z are (100) planes and the particle's extreme z layers are (100) facets.
+"""
+from __future__ import annotations
+
+import numpy as np
+from ase import Atoms
+from ase.build import bulk
+
+from ..errors import check_real
+from .lattice import fcc_lattice_constant
+
+#: Element symbols used for the two particles (LAMMPS types 1 and 2). Only the symbol is borrowed: masses are set to
+#: 1 (LJ m = 1 amu) and the interaction is LJ; the symbols let ASE, OVITO and MDAnalysis tell the particles apart.
+PARTICLE_SYMBOLS = ("Ar", "Kr")
+#: Inter-particle cutoff of the purely repulsive (WCA) interaction, sigma.
+WCA_CUTOFF = 2.0 ** (1.0 / 6.0)
+#: Default facet-to-facet gap: just outside the inter-particle cutoff (sigma).
+DEFAULT_GAP = WCA_CUTOFF + 0.25
+
+
+def lj_sphere(radius: float, lattice_constant: float | None = None, symbol: str = PARTICLE_SYMBOLS[0]) -> Atoms:
+    """fcc sphere of all lattice sites within ``radius`` (sigma) of a lattice site at the origin.
+
+    ``lattice_constant`` (sigma) defaults to :func:`fcc_lattice_constant` for the 2.5 sigma cutoff. Masses are 1.
+    R = 6.5 gives 1,253 atoms.
+    """
+    radius = check_real("radius", radius, 2.0, 60.0)
+    a = fcc_lattice_constant(2.5) if lattice_constant is None else check_real(
+        "lattice_constant", lattice_constant, 1.0, 3.0)
+    n = int(np.ceil(radius / a)) + 1
+    crystal = bulk(symbol, "fcc", a=a, cubic=True).repeat((2 * n, 2 * n, 2 * n))
+    crystal.translate(-n * a * np.ones(3))
+    keep = np.linalg.norm(crystal.positions, axis=1) <= radius + 1e-9
+    sphere = crystal[keep]
+    sphere.set_masses(np.ones(len(sphere)))
+    sphere.cell = None
+    sphere.pbc = False
+    sphere.info.update(radius_sigma=radius, lattice_constant_sigma=a, facet="(100) normal to z")
+    return sphere
+
+
+def colliding_pair(radius: float, gap: float = DEFAULT_GAP, lattice_constant: float | None = None,
+                   vacuum: float = 5.0) -> Atoms:
+    """Two identical :func:`lj_sphere` particles stacked along z with (100) facets facing, ``gap`` sigma apart.
+
+    The upper particle is shifted by a/2 along x so its facet atoms face the hollows of the lower facet (the fcc
+    stacking registry; an atop registry is laterally unstable). The gap is measured between the facing facet planes; it must exceed the inter-particle cutoff 2^(1/6) sigma so the
+    particles start without interacting. Particle 0 (below, symbol Ar, LAMMPS type 1) and particle 1 (above, Kr,
+    type 2) are labelled in ``atoms.arrays['particle']``. The cell is a box with ``vacuum`` sigma around the atoms
+    (non-periodic); LAMMPS shrink-wraps it.
+    """
+    gap = check_real("gap", gap, WCA_CUTOFF, 50.0, lo_open=True)
+    vacuum = check_real("vacuum", vacuum, 0.0, 1000.0)
+    lower = lj_sphere(radius, lattice_constant, PARTICLE_SYMBOLS[0])
+    upper = lj_sphere(radius, lattice_constant, PARTICLE_SYMBOLS[1])
+    z_top = lower.positions[:, 2].max()
+    # Shift the upper particle by half a lattice constant along x: its bottom facet atoms then sit over the hollows
+    # of the lower facet (the fcc stacking), a laterally stable registry. Atop registry (no shift) is unstable and
+    # turns part of a head-on impact into sliding.
+    a = lower.info["lattice_constant_sigma"]
+    upper.translate([0.5 * a, 0.0, z_top - upper.positions[:, 2].min() + gap])
+    pair = lower + upper
+    pair.set_array("particle", np.repeat([0, 1], [len(lower), len(upper)]).astype(int))
+    pair.center(vacuum=vacuum)
+    pair.pbc = False
+    pair.info.update(radius_sigma=lower.info["radius_sigma"], lattice_constant_sigma=lower.info["lattice_constant_sigma"],
+                     gap_sigma=gap, collision_axis="z", n_per_particle=len(lower))
+    return pair

@@ -1,0 +1,391 @@
+"""Head-on collision of two LJ nanoparticles: Nose-Hoover thermalisation, then NVE with opposite COM velocities.
+
+The protocol is that of the seed report's section 2.4 (``../shared/seed``): the pair is thermalised at T (default
+0.02 epsilon/kB) with a Nose-Hoover thermostat, each particle's centre-of-mass drift and rotation are removed, the
+particles get equal and opposite centre-of-mass velocities along z (relative speed ``velocity``), and NVE runs until
+they have separated (``bounce``), are judged stuck (``stick``), have splashed apart (``shatter``, only at the most
+extreme speeds), or ``max_time`` passes (``undecided``). LAMMPS
+integrates every step (``fix nvt`` / ``fix nve``); Python looks at the state once per ``check_every`` steps.
+
+All inputs and outputs are in LJ reduced units (epsilon, sigma, m, tau, epsilon/kB); the engine runs in ``metal``
+units through the mapping of :mod:`multiscale.units`.
+"""
+from __future__ import annotations
+
+import ctypes
+import math
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+from ase import Atoms
+
+from ..errors import ParameterError, check_int, check_real
+from ..lammps import Engine, lammps_errors, lammps_word
+from ..units import lj_to_metal, metal_to_lj
+from .budget import BUDGET_COLUMNS, EnergyBudget
+from .build import colliding_pair
+from .potential import lj_calculator
+
+DEFAULT_TEMPERATURE = 0.02
+DEFAULT_THERMOSTAT_STEPS = 10_000
+DEFAULT_DT = 0.005
+#: Relative total-energy drift of the NVE stage above which a result is flagged unreliable (the report quotes ~1e-5).
+DEFAULT_MAX_DRIFT = 1e-5
+#: Energy error allowed in the budget, as a fraction of the initial centre-of-mass kinetic energy: above it the
+#: budget restitution is dominated by integration error (this binds at low speed, where K_cm is small).
+DEFAULT_MAX_BUDGET_ERROR = 0.02
+#: Largest accepted time step (tau). dt = 0.05 makes a v_coll = 1 collision of R = 6.5 blow up (atoms fly off until
+#: LAMMPS runs out of neighbour bins); 0.02 completes up to v_coll = 5 with its drift flagged. Steps up to this are
+#: run and judged by their drift.
+MAX_DT = 0.02
+
+
+@dataclass
+class CollisionResult:
+    """Outcome and energy budget of one collision (LJ units).
+
+    ``restitution`` is the energy-budget value sqrt(1 - (dE_thermal + dE_pot)/K_cm) of the seed report (section 2.4),
+    with dE_thermal the change of the particles' vibrational kinetic energy (rigid rotation and centre-of-mass
+    motion are not thermal: a faceted nanoparticle can turn several tens of percent of K_cm into spin at low
+    speed), ``restitution_cm`` minus the ratio of the relative normal centre-of-mass velocities after and before
+    (counts sideways motion and spin as lost). ``kinetic_cm_final`` and ``rotational_final`` say where the rebound
+    energy went.
+    ``energy_drift`` is max_t |E(t) - E(0)| / |E(0)| of the total energy over the NVE stage. ``reliable`` is False when
+    the drift exceeds ``max_drift``, when the run hit ``max_time`` undecided, or when the budget is inconsistent; the
+    reasons are listed in ``warnings``.
+    """
+    radius: float
+    velocity: float
+    seed: int
+    temperature: float
+    thermostat_steps: int
+    dt: float
+    n_atoms: int
+    n_per_particle: int
+    outcome: str
+    stop_reason: str
+    stop_time: float
+    restitution: float
+    restitution_cm: float
+    energy_drift: float
+    energy_drift_abs: float
+    max_drift: float
+    reliable: bool
+    warnings: list[str]
+    initial_temperature: float
+    final_temperature: float
+    kinetic_cm_initial: float
+    kinetic_cm_final: float
+    rotational_final: float
+    dissipated_thermal: float
+    dissipated_potential: float
+    wall_seconds: float
+    trajectory: str | None = None
+    budget: EnergyBudget | None = field(default=None, repr=False)
+    atoms: Atoms | None = field(default=None, repr=False)
+
+    def summary(self) -> dict:
+        """JSON-ready dict of the scalar results (no time series, no atoms)."""
+        d = asdict(self)
+        d.pop("budget"), d.pop("atoms")
+        d["units"] = "lj"
+        return d
+
+
+def _checked_protocol(temperature, thermostat_steps, dt, seed):
+    return (check_real("temperature", temperature, 0.0, 2.0),
+            check_int("thermostat_steps", thermostat_steps, 0, 10_000_000),
+            check_real("dt", dt, 0.0, MAX_DT, lo_open=True),
+            check_int("seed", seed, 1, 900_000_000))
+
+
+def _start(atoms: Atoms, log_file, context: str) -> tuple[Atoms, Engine]:
+    """Copy ``atoms``, attach a fresh LJ LAMMPSlib calculator, initialise LAMMPS from it; return (atoms, engine)."""
+    atoms = atoms.copy()
+    atoms.calc = lj_calculator(log_file=None if log_file is None else str(log_file))
+    with lammps_errors(context):
+        atoms.get_potential_energy()  # LAMMPSlib creates the box, atoms, types, masses and pair style (run 0)
+    eng = Engine(atoms.calc.lmp, context)
+    eng.command("group p1 type 1", "group p2 type 2")
+    return atoms, eng
+
+
+def _scatter_velocities(eng: Engine, velocities_lj: np.ndarray) -> None:
+    v = np.ascontiguousarray(lj_to_metal(velocities_lj, "velocity"), dtype=float).ravel()
+    with lammps_errors(eng.context):
+        eng.lmp.scatter_atoms("v", 1, 3, (ctypes.c_double * v.size)(*v))
+
+
+def _gather(eng: Engine, name: str, n: int) -> np.ndarray:
+    with lammps_errors(eng.context):
+        return np.array(eng.lmp.gather_atoms(name, 1, 3), dtype=float).reshape(n, 3)
+
+
+def _finish(atoms: Atoms, eng: Engine) -> Atoms:
+    """Copy LAMMPS positions and velocities (LJ units) back into a calculator-free copy of ``atoms``."""
+    out = atoms.copy()
+    out.positions = _gather(eng, "x", len(atoms))
+    out.set_velocities(metal_to_lj(_gather(eng, "v", len(atoms)), "velocity"))
+    atoms.calc.clean()
+    return out
+
+
+def _check_pair(atoms: Atoms) -> Atoms:
+    if not isinstance(atoms, Atoms) or "particle" not in atoms.arrays:
+        raise ParameterError("atoms", type(atoms).__name__, "an ase.Atoms pair from colliding_pair() (with "
+                                                            "atoms.arrays['particle'])")
+    return atoms
+
+
+def thermalize(pair: Atoms, temperature: float = DEFAULT_TEMPERATURE, steps: int = DEFAULT_THERMOSTAT_STEPS,
+               seed: int = 1, dt: float = DEFAULT_DT, tdamp: float | None = None,
+               log_file: str | Path | None = None) -> Atoms:
+    """Nose-Hoover NVT of the pair at ``temperature`` (epsilon/kB) for ``steps`` steps of ``dt`` (tau).
+
+    Velocities are drawn inside LAMMPS (``velocity create``, Gaussian, ``loop geom``, seed ``seed``); ``tdamp``
+    (tau) defaults to 100 dt. Returns a copy with positions and velocities (sigma/tau) and ``info['thermalization']``.
+    """
+    _check_pair(pair)
+    temperature, steps, dt, seed = _checked_protocol(temperature, 0 if steps is None else steps, dt, seed)
+    tdamp = 100.0 * dt if tdamp is None else check_real("tdamp", tdamp, dt, 1e4)
+    atoms, eng = _start(pair, log_file, "thermalization")
+    t_metal = lj_to_metal(temperature, "temperature")
+    eng.command(f"timestep {lj_to_metal(dt, 'time'):.17g}")
+    if temperature > 0:
+        eng.command(f"velocity all create {t_metal:.17g} {seed} dist gaussian mom yes rot yes loop geom")
+    if steps > 0 and temperature > 0:
+        eng.command(f"fix thermostat all nvt temp {t_metal:.17g} {t_metal:.17g} {lj_to_metal(tdamp, 'time'):.17g}")
+        eng.run(steps)
+        eng.command("unfix thermostat")
+    out = _finish(atoms, eng)
+    out.info["thermalization"] = dict(temperature=temperature, steps=steps, seed=seed, dt=dt, tdamp=tdamp,
+                                      thermostat="Nose-Hoover chain (LAMMPS fix nvt, 3 thermostats)")
+    return out
+
+
+@dataclass(frozen=True)
+class NVESettings:
+    """How the NVE stage is sampled, judged and stopped (validated on construction).
+
+    sample_every: steps between budget samples; check_every: steps between stop checks (a multiple of
+    sample_every); max_time: tau, None for 2 x approach time + 30 R; max_drift: bound on the relative total-energy
+    drift; max_budget_error: bound on |energy error| / K_cm; stick_window: tau, None for max(10, 3 R) (several
+    contact times); stick_speed: fraction of v_coll (see :class:`StopRule`); trajectory_every: steps between
+    trajectory frames (used only when a trajectory path is given).
+    """
+    sample_every: int = 20
+    check_every: int = 200
+    max_time: float | None = None
+    max_drift: float = DEFAULT_MAX_DRIFT
+    max_budget_error: float = DEFAULT_MAX_BUDGET_ERROR
+    stick_window: float | None = None
+    stick_speed: float = 0.02
+    trajectory_every: int = 200
+
+    def __post_init__(self):
+        check_int("sample_every", self.sample_every, 1, 100_000)
+        check_int("check_every", self.check_every, self.sample_every, 10_000_000)
+        if self.check_every % self.sample_every:
+            raise ParameterError("check_every", self.check_every, f"a multiple of sample_every={self.sample_every}")
+        if self.max_time is not None:
+            check_real("max_time", self.max_time, 0.0, 1e7, lo_open=True)
+        check_real("max_drift", self.max_drift, 0.0, 1.0, lo_open=True)
+        check_real("max_budget_error", self.max_budget_error, 0.0, 10.0, lo_open=True)
+        if self.stick_window is not None:
+            check_real("stick_window", self.stick_window, 0.0, 1e6, lo_open=True)
+        check_real("stick_speed", self.stick_speed, 0.0, 1.0)
+        check_int("trajectory_every", self.trajectory_every, 1, 10_000_000)
+
+
+class StopRule:
+    """Decides, from the budget samples, when the NVE stage of a collision is over (LJ units).
+
+    ``bounce``: the particles have touched, and at two consecutive checks no inter-particle pair is within the cutoff
+    (group/group energy exactly 0, the WCA energy being positive inside it) while they recede. ``shatter``: the same
+    loss of contact, not receding, with a particle's radius of gyration grown past ``SHATTER_SPREAD`` times its
+    initial value (at v_coll ~ 5 a small particle splashes into a cloud of atoms). ``stick``: every sample of the
+    last ``window`` tau is in contact and the mean relative normal velocity over that window (their net approach or
+    separation, immune to thermal jitter of the centres of mass) is below ``speed`` x v_coll.
+    """
+    SHATTER_SPREAD = 2.0
+
+    def __init__(self, velocity: float, window: float, speed: float, dt: float, sample_every: int):
+        self.velocity, self.window, self.speed = velocity, window, speed
+        self.n_window = max(2, int(math.ceil(window / (dt * sample_every))))
+        self.touched, self.apart = False, 0
+
+    def __call__(self, inter: np.ndarray, v_rel: np.ndarray, spread: np.ndarray) -> tuple[str, str] | None:
+        """Samples so far: ``inter`` inter-particle energy, ``v_rel`` = vz2 - vz1 (sigma/tau), ``spread`` the larger
+        radius-of-gyration ratio Rg(t)/Rg(0) of the two particles."""
+        contact = inter > 0.0
+        self.touched |= bool(contact.any())
+        self.apart = self.apart + 1 if (self.touched and not contact[-1]) else 0
+        if self.apart >= 2 and v_rel[-1] > 0:
+            return "bounce", "separated: no inter-particle pair within the cutoff, receding"
+        if self.apart >= 2 and spread[-1] > self.SHATTER_SPREAD:
+            return "shatter", (f"no inter-particle pair within the cutoff and a particle spread to "
+                               f"{spread[-1]:.1f} x its radius of gyration")
+        w = slice(-self.n_window, None)
+        if len(contact) >= self.n_window and contact[w].all() and abs(v_rel[w].mean()) <= self.speed * self.velocity:
+            return "stick", (f"in contact for {self.window:g} tau with mean |v_rel| <= {self.speed:g} v_coll")
+        return None
+
+
+def _spread(rows: np.ndarray) -> np.ndarray:
+    """Larger of the two particles' Rg(t)/Rg(0); Rg^2 = trace(I)/(2M) from the sampled inertia tensors."""
+    ratios = []
+    for g in (1, 2):
+        tr = sum(rows[:, BUDGET_COLUMNS.index(f"I{d}{g}")] for d in ("xx", "yy", "zz"))
+        ratios.append(np.sqrt(tr / tr[0]))
+    return np.maximum(*ratios)
+
+
+def _checked_trajectory(trajectory) -> Path | None:
+    return None if trajectory is None else Path(lammps_word("trajectory", str(trajectory)))
+
+
+def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, settings: NVESettings | None = None,
+            trajectory: str | Path | None = None, log_file: str | Path | None = None,
+            **settings_kwargs) -> CollisionResult:
+    """NVE collision of a thermalised pair at relative speed ``velocity`` (sigma/tau) with time step ``dt`` (tau).
+
+    Each particle's COM drift and rotation are removed inside LAMMPS, then particle 0 gets +velocity/2 and particle 1
+    -velocity/2 along z. The budget is sampled every ``sample_every`` steps; every ``check_every`` steps the run is
+    judged: ``bounce`` once the particles have touched, no inter-particle pair is within the cutoff and they recede
+    on two consecutive checks; ``stick`` and ``shatter`` as :class:`StopRule` says; ``undecided`` at ``max_time``. ``settings`` (or its
+    fields as keywords) are those of :class:`NVESettings`. A trajectory (LAMMPS text dump: id type x y z in sigma,
+    vx vy vz in A/ps, see :mod:`multiscale.units`) is written only if ``trajectory`` is a path.
+    """
+    t_start = time.perf_counter()
+    _check_pair(thermalized)
+    velocity = check_real("velocity", velocity, 0.0, 20.0, lo_open=True)
+    dt = check_real("dt", dt, 0.0, MAX_DT, lo_open=True)
+    settings = settings or NVESettings(**settings_kwargs)
+    trajectory = _checked_trajectory(trajectory)
+    sample_every, check_every = settings.sample_every, settings.check_every
+    info = thermalized.info
+    radius = float(info.get("radius_sigma", 10.0))
+    approach_time = max(float(info.get("gap_sigma", 0.0)) - 2.0 ** (1 / 6), 0.0) / velocity
+    max_time = settings.max_time or 2.0 * approach_time + 30.0 * radius
+    stop_rule = StopRule(velocity, settings.stick_window or max(10.0, 3.0 * radius), settings.stick_speed, dt,
+                         sample_every)
+    if trajectory is not None:
+        trajectory.parent.mkdir(parents=True, exist_ok=True)
+
+    atoms, eng = _start(thermalized, log_file, "NVE collision")
+    n = len(atoms)
+    n1 = int(np.sum(atoms.arrays["particle"] == 0))
+    _scatter_velocities(eng, thermalized.get_velocities())
+    v_half = lj_to_metal(0.5 * velocity, "velocity")
+    eng.command(f"timestep {lj_to_metal(dt, 'time'):.17g}",
+                "velocity p1 zero linear", "velocity p1 zero angular",
+                "velocity p2 zero linear", "velocity p2 zero angular",
+                f"velocity p1 set NULL NULL {v_half:.17g} sum yes units box",
+                f"velocity p2 set NULL NULL {-v_half:.17g} sum yes units box",
+                "compute ke1 p1 ke", "compute ke2 p2 ke",
+                "compute pe1 p1 reduce sum c_pe_peratom", "compute pe2 p2 reduce sum c_pe_peratom",
+                "compute inter p1 group/group p2 pair yes kspace no",
+                *[f"variable v{d}{g} equal vcm(p{g},{d})" for g in (1, 2) for d in "xyz"],
+                *[f"variable L{d}{g} equal angmom(p{g},{d})" for g in (1, 2) for d in "xyz"],
+                *[f"variable I{t}{g} equal inertia(p{g},{t})" for g in (1, 2) for t in ("xx", "yy", "zz", "xy",
+                                                                                        "yz", "xz")],
+                "variable step equal step",
+                # fix vector refuses to mix extensive computes with intensive ones: wrap all in variables
+                *[f"variable {c} equal c_{c}" for c in ("ke1", "ke2", "pe1", "pe2", "inter")],
+                f"fix budget all vector {sample_every} " + " ".join(f"v_{c}" for c in BUDGET_COLUMNS),
+                "fix integrate all nve")
+    if trajectory is not None:
+        eng.command(f"dump traj all custom {settings.trajectory_every} {trajectory} id type x y z vx vy vz",
+                    "dump_modify traj sort id")
+
+    def row(i: int) -> list[float]:
+        with lammps_errors(eng.context):
+            return [eng.lmp.extract_fix("budget", 0, 2, i, j) for j in range(len(BUDGET_COLUMNS))]
+
+    chunk = check_every
+    max_steps = int(math.ceil(max_time / dt / chunk)) * chunk
+    per_chunk = chunk // sample_every + 1  # fix vector restarts each run, its first row repeating the last one
+    i_inter, i_vz1, i_vz2 = (BUDGET_COLUMNS.index(c) for c in ("inter", "vz1", "vz2"))
+    samples: list[list[float]] = []
+    steps_done = 0
+    outcome, stop_reason = "undecided", f"max_time {max_time:g} tau reached"
+    while steps_done < max_steps:
+        eng.run(chunk, first=steps_done == 0)
+        samples.extend(row(i) for i in range(0 if steps_done == 0 else 1, per_chunk))
+        steps_done += chunk
+        arr = np.asarray(samples)
+        verdict = stop_rule(arr[:, i_inter], metal_to_lj(arr[:, i_vz2] - arr[:, i_vz1], "velocity"),
+                            _spread(arr))
+        if verdict:
+            outcome, stop_reason = verdict
+            break
+    data = np.array(samples)
+    final = _finish(atoms, eng)
+    budget = EnergyBudget.from_engine_rows(data, n1, n - n1, dt)
+    result = _assemble(budget, final, thermalized, velocity, dt, outcome, stop_reason, steps_done * dt,
+                       settings, stop_rule.touched)
+    result.trajectory = None if trajectory is None else str(trajectory)
+    result.wall_seconds = time.perf_counter() - t_start
+    return result
+
+
+def _assemble(budget: EnergyBudget, final: Atoms, thermalized: Atoms, velocity: float, dt: float, outcome: str,
+              stop_reason: str, stop_time: float, settings: NVESettings, touched: bool) -> CollisionResult:
+    th = thermalized.info.get("thermalization", {})
+    warnings = []
+    k0 = budget.kinetic_cm[0]
+    d_thermal = budget.thermal[-1] - budget.thermal[0]
+    d_pot = budget.potential[-1] - budget.potential[0]
+    arg = 1.0 - (d_thermal + d_pot) / k0
+    if arg < 0:
+        warnings.append(f"energy budget gives 1 - (dE_thermal + dE_pot)/K_cm = {arg:.3g} < 0: the energy error "
+                        "exceeds the rebound energy; restitution reported as 0")
+    e_budget = math.sqrt(arg) if arg > 0 else 0.0
+    v_rel0 = budget.vz2[0] - budget.vz1[0]
+    e_cm = -(budget.vz2[-1] - budget.vz1[-1]) / v_rel0
+    drift_abs = budget.energy_drift_abs()
+    drift = drift_abs / abs(budget.total[0])
+    max_drift = settings.max_drift
+    if drift > max_drift:
+        warnings.append(f"relative energy drift {drift:.2e} exceeds the bound {max_drift:.1e} (reduce dt)")
+    if drift_abs > settings.max_budget_error * k0:
+        warnings.append(f"energy error {drift_abs:.3g} epsilon exceeds {settings.max_budget_error:g} x K_cm = "
+                        f"{settings.max_budget_error * k0:.3g} epsilon: the budget restitution is dominated by "
+                        "integration error (reduce dt)")
+    if outcome == "undecided":
+        warnings.append("run reached max_time without the particles separating or being judged stuck")
+    if not touched:
+        warnings.append("the particles never came within the inter-particle cutoff")
+    return CollisionResult(
+        radius=float(thermalized.info.get("radius_sigma", math.nan)), velocity=velocity, seed=int(th.get("seed", 0)),
+        temperature=float(th.get("temperature", math.nan)), thermostat_steps=int(th.get("steps", 0)), dt=dt,
+        n_atoms=len(final), n_per_particle=budget.n1, outcome=outcome, stop_reason=stop_reason, stop_time=stop_time,
+        restitution=e_budget, restitution_cm=float(e_cm), energy_drift=float(drift), energy_drift_abs=float(drift_abs),
+        max_drift=max_drift, reliable=not warnings, warnings=warnings,
+        initial_temperature=float(budget.temperature[0]), final_temperature=float(budget.temperature[-1]),
+        kinetic_cm_initial=float(k0), kinetic_cm_final=float(budget.kinetic_cm[-1]),
+        rotational_final=float(budget.rotational[-1]), dissipated_thermal=float(d_thermal), dissipated_potential=float(d_pot),
+        wall_seconds=0.0, budget=budget, atoms=final)
+
+
+def run_collision(radius: float, velocity: float, seed: int = 1, temperature: float = DEFAULT_TEMPERATURE,
+                  thermostat_steps: int = DEFAULT_THERMOSTAT_STEPS, dt: float = DEFAULT_DT,
+                  **collide_kwargs) -> CollisionResult:
+    """Build the pair of radius ``radius`` (sigma), thermalise it and collide it at ``velocity`` (sigma/tau).
+
+    Every parameter is checked before LAMMPS starts. LJ units throughout; see :func:`thermalize` and :func:`collide`.
+    """
+    t0 = time.perf_counter()
+    check_real("radius", radius, 2.0, 60.0)
+    check_real("velocity", velocity, 0.0, 20.0, lo_open=True)
+    _checked_protocol(temperature, thermostat_steps, dt, seed)
+    trajectory = _checked_trajectory(collide_kwargs.pop("trajectory", None))
+    log_file = collide_kwargs.pop("log_file", None)
+    settings = collide_kwargs.pop("settings", None) or NVESettings(**collide_kwargs)
+    pair = colliding_pair(radius)
+    hot = thermalize(pair, temperature, thermostat_steps, seed, dt)
+    result = collide(hot, velocity, dt, settings=settings, trajectory=trajectory, log_file=log_file)
+    result.wall_seconds = time.perf_counter() - t0
+    return result

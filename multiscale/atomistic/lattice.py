@@ -1,0 +1,46 @@
+"""Zero-temperature fcc lattice constant of a truncated (and shifted) Lennard-Jones solid (LJ units)."""
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from ..errors import check_real
+
+#: Conventional fcc cell: four basis sites in units of the lattice constant.
+_FCC_BASIS = np.array([[0.0, 0.0, 0.0], [0.5, 0.5, 0.0], [0.5, 0.0, 0.5], [0.0, 0.5, 0.5]])
+
+
+def lj_pair_energy(r, cutoff: float, shifted: bool = True):
+    """LJ pair energy 4 (r^-12 - r^-6) (epsilon, r in sigma), zero beyond ``cutoff`` and shifted to 0 there if asked."""
+    r = np.asarray(r, dtype=float)
+    shift = 4.0 * (cutoff ** -12 - cutoff ** -6) if shifted else 0.0
+    return np.where(r < cutoff, 4.0 * (r ** -12 - r ** -6) - shift, 0.0)
+
+
+def fcc_cohesive_energy(lattice_constant: float, cutoff: float = 2.5, shifted: bool = True) -> float:
+    """Energy per atom (epsilon) of a perfect fcc LJ crystal: half the lattice sum of :func:`lj_pair_energy`."""
+    a = lattice_constant
+    n = int(np.ceil(cutoff / a)) + 1
+    cells = np.arange(-n, n + 1)
+    grid = np.stack(np.meshgrid(cells, cells, cells, indexing="ij"), -1).reshape(-1, 1, 3)
+    sites = ((grid + _FCC_BASIS[None]) * a).reshape(-1, 3)
+    r = np.linalg.norm(sites, axis=1)
+    r = r[(r > 1e-12) & (r < cutoff)]
+    return 0.5 * float(lj_pair_energy(r, cutoff, shifted).sum())
+
+
+@functools.cache
+def fcc_lattice_constant(cutoff: float = 2.5) -> float:
+    """Zero-temperature, zero-pressure fcc lattice constant (sigma) of LJ truncated at ``cutoff`` (sigma).
+
+    Minimises :func:`fcc_cohesive_energy` with scipy's bounded Brent method. The shift does not move the minimum (it
+    only adds a constant per pair inside the cutoff). Values: 1.549603 sigma for cutoff 2.5 (cohesive energy
+    -7.4633 epsilon/atom shifted); 1.5422 sigma for the untruncated potential (Kittel, *Introduction to Solid State
+    Physics*, ch. 3: nearest-neighbour distance 1.09 sigma), approached as the cutoff grows.
+    """
+    cutoff = check_real("cutoff", cutoff, 1.5, 20.0)
+    res = minimize_scalar(lambda a: fcc_cohesive_energy(a, cutoff, False), bounds=(1.45, 1.65), method="bounded",
+                          options={"xatol": 1e-10})
+    return float(res.x)

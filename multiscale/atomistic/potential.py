@@ -1,0 +1,49 @@
+"""Lennard-Jones interactions of the two-particle system and the ASE ``LAMMPSlib`` calculator that carries them.
+
+Intra-particle pairs (types 1-1 and 2-2) use LJ cut at 2.5 sigma, inter-particle pairs (1-2) LJ cut at 2^(1/6) sigma,
+which with ``pair_modify shift yes`` is exactly the purely repulsive WCA potential (Weeks, Chandler & Andersen,
+J. Chem. Phys. 54, 5237 (1971), eq. 7): V(r) = 4 (r^-12 - r^-6) + 1 for r < 2^(1/6), 0 beyond (epsilon, sigma).
+LJ units are mapped onto LAMMPS ``metal`` as described in :mod:`multiscale.units`.
+"""
+from __future__ import annotations
+
+from ase.calculators.lammpslib import LAMMPSlib
+
+from ..errors import check_real
+from ..lammps import new_instance
+from .build import PARTICLE_SYMBOLS, WCA_CUTOFF
+
+INTRA_CUTOFF = 2.5
+
+#: Neighbour skin in sigma. LAMMPS's metal default (2 A = 2 sigma) makes LJ runs 3-5x slower (DESIGN.md).
+DEFAULT_SKIN = 0.3
+
+
+def pair_commands(intra_cutoff: float = INTRA_CUTOFF, inter_cutoff: float = WCA_CUTOFF,
+                  skin: float = DEFAULT_SKIN) -> list[str]:
+    """LAMMPS commands for LJ within each particle and between them (epsilon = sigma = 1, cutoffs in sigma)."""
+    intra = check_real("intra_cutoff", intra_cutoff, 1.0, 10.0)
+    inter = check_real("inter_cutoff", inter_cutoff, 0.5, 10.0)
+    skin = check_real("skin", skin, 0.05, 2.0)
+    return [f"pair_style lj/cut {max(intra, inter):.17g}",
+            f"pair_coeff 1 1 1.0 1.0 {intra:.17g}",
+            f"pair_coeff 2 2 1.0 1.0 {intra:.17g}",
+            f"pair_coeff 1 2 1.0 1.0 {inter:.17g}",
+            "pair_modify shift yes",
+            f"neighbor {skin:.17g} bin"]
+
+
+def lj_calculator(log_file: str | None = None, **pair_kwargs) -> LAMMPSlib:
+    """An ASE ``LAMMPSlib`` calculator for the LJ particle pair (both types always declared, masses 1 amu = 1 m).
+
+    The LAMMPS instance is created by :func:`multiscale.lammps.new_instance` (MPICH preload, error handling) and given
+    to the calculator; the box is non-periodic, shrink-wrapped but never smaller than the Atoms cell (``boundary m m m``).
+    """
+    calc = LAMMPSlib(
+        lmpcmds=pair_commands(**pair_kwargs),
+        atom_types={PARTICLE_SYMBOLS[0]: 1, PARTICLE_SYMBOLS[1]: 2},
+        atom_type_masses={PARTICLE_SYMBOLS[0]: 1.0, PARTICLE_SYMBOLS[1]: 1.0},
+        lammps_header=["units metal", "atom_style atomic", "atom_modify map array sort 0 0", "boundary m m m"],
+        boundary=False, keep_alive=True)
+    calc.lmp = new_instance(log_file)
+    return calc

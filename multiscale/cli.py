@@ -1,0 +1,131 @@
+"""Command line: ``multiscale <verb>``; ``--json`` prints the result as one JSON object on stdout.
+
+Atomistic verbs take and print LJ reduced units (sigma, sigma/tau, tau, epsilon/kB, epsilon).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .errors import LammpsError, MultiscaleError, ParameterError
+from .io import to_json, write_json
+
+
+def _floats(text: str) -> list[float]:
+    try:
+        return [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of numbers") from None
+
+
+def _cmd_info(args) -> dict:
+    from .lammps import engine_info
+    from .units import describe_lj_mapping
+    import ase
+    from . import __version__
+    return {"multiscale": __version__, "ase": ase.__version__, **engine_info(), "lj_units": describe_lj_mapping()}
+
+
+def _cmd_collide(args) -> dict:
+    from .atomistic.collision import run_collision
+    out = None if args.out is None else Path(args.out)
+    if args.trajectory and out is None:
+        raise ParameterError("--trajectory", True, "used together with --out DIR (the trajectory goes there)")
+    kwargs = {}
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        kwargs["log_file"] = out / "log.lammps"
+        if args.trajectory:
+            kwargs["trajectory"] = out / "trajectory.lammpstrj"
+    result = run_collision(args.radius, args.velocity, seed=args.seed, temperature=args.temperature,
+                           thermostat_steps=args.thermostat_steps, dt=args.dt, **kwargs)
+    summary = result.summary()
+    if out is not None:
+        write_json(out / "result.json", summary)
+        result.budget.to_csv(out / "budget.csv")
+        summary["files"] = sorted(str(p) for p in out.iterdir())
+    if not args.json:
+        print(f"{result.outcome}: e = {result.restitution:.4f} (budget), {result.restitution_cm:.4f} (COM); "
+              f"drift {result.energy_drift:.2e}; {'reliable' if result.reliable else 'UNRELIABLE: ' + '; '.join(result.warnings)}"
+              f"; {result.wall_seconds:.1f} s")
+    return summary
+
+
+def _cmd_sweep(args) -> dict:
+    from .atomistic.sweep import run_sweep
+    res = run_sweep(args.radius, args.velocities, args.seeds, args.out, workers=args.workers,
+                    temperature=args.temperature, thermostat_steps=args.thermostat_steps, dt=args.dt,
+                    progress=not args.json)
+    summary = {"out": str(res.out), "n_runs": len(res.runs), "reused": res.reused, "failed": res.failed,
+               "table": res.table, "files": res.files}
+    if not args.json:
+        print(f"{'v_coll':>8} {'e':>7} {'+-std':>7} {'e_cm':>7} {'+-std':>7} {'reliable':>9}")
+        for r in res.table:
+            print(f"{r['velocity']:8.3g} {r['restitution_mean']:7.4f} {r['restitution_std']:7.4f} "
+                  f"{r['restitution_cm_mean']:7.4f} {r['restitution_cm_std']:7.4f} {r['n_reliable']:>4}/{r['n_runs']}")
+        print(f"{len(res.runs)} runs ({res.reused} reused), {len(res.failed)} failed; files: "
+              + ", ".join(res.files.values()))
+        for f in res.failed:
+            print(f"FAILED v={f['velocity']} seed={f['seed']}: {f['error']} (see {f['run_dir']})", file=sys.stderr)
+    return summary
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from .atomistic.collision import DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS
+    from .atomistic.sweep import DEFAULT_VELOCITIES
+
+    p = argparse.ArgumentParser(prog="multiscale", description=__doc__)
+    sub = p.add_subparsers(dest="verb", required=True)
+
+    def protocol(sp):
+        sp.add_argument("--temperature", type=float, default=DEFAULT_TEMPERATURE, help="epsilon/kB (default 0.02)")
+        sp.add_argument("--thermostat-steps", type=int, default=DEFAULT_THERMOSTAT_STEPS,
+                        help="Nose-Hoover steps before the collision (default 10000)")
+        sp.add_argument("--dt", type=float, default=DEFAULT_DT, help="time step, tau (default 0.005)")
+        sp.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
+
+    info = sub.add_parser("info", help="versions of the package and engines, LAMMPS packages, unit mapping")
+    info.add_argument("--json", action="store_true")
+
+    c = sub.add_parser("collide", help="one head-on collision of two LJ nanoparticles")
+    c.add_argument("--radius", type=float, required=True, help="particle radius, sigma")
+    c.add_argument("--velocity", type=float, required=True, help="relative collision speed, sigma/tau")
+    c.add_argument("--seed", type=int, default=1, help="thermal seed (default 1)")
+    c.add_argument("--out", help="folder for result.json, budget.csv, log.lammps")
+    c.add_argument("--trajectory", action="store_true", help="also write a LAMMPS dump into --out")
+    protocol(c)
+
+    s = sub.add_parser("sweep", help="e(v) over speeds x thermal seeds in parallel; table, plot, per-run files")
+    s.add_argument("--radius", type=float, default=6.5, help="particle radius, sigma (default 6.5)")
+    s.add_argument("--velocities", type=_floats, default=list(DEFAULT_VELOCITIES),
+                   help="comma-separated speeds, sigma/tau (default %(default)s)")
+    s.add_argument("--seeds", type=int, default=3, help="number of thermal seeds (1..K, default 3)")
+    s.add_argument("--workers", type=int, default=None, help="worker processes (default: number of cores)")
+    s.add_argument("--out", default="results/sweep", help="output folder (default results/sweep)")
+    protocol(s)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    handler = {"info": _cmd_info, "collide": _cmd_collide, "sweep": _cmd_sweep}[args.verb]
+    try:
+        result = handler(args)
+    except ParameterError as err:
+        print(f"multiscale {args.verb}: error: {err}", file=sys.stderr)
+        return 2
+    except (LammpsError, MultiscaleError) as err:
+        print(f"multiscale {args.verb}: failed: {err}", file=sys.stderr)
+        return 1
+    if args.json:
+        print(to_json(result, indent=None))
+    elif args.verb == "info":
+        print(to_json(result))
+    if args.verb == "sweep" and result["failed"]:
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,42 @@
+"""The pair interactions are exactly shifted LJ within a particle and WCA between particles (dimer tests)."""
+import numpy as np
+import pytest
+from ase import Atoms
+
+from multiscale.atomistic.lattice import lj_pair_energy
+from multiscale.atomistic.potential import lj_calculator
+from multiscale.lammps import lammps_errors
+
+R = np.array([0.93, 1.0, 1.05, 1.1, 1.12, 1.1225, 1.13, 1.5, 2.0, 2.45, 2.55])
+
+
+def _dimer(symbols, r):
+    atoms = Atoms(symbols, positions=[[0, 0, 0], [0, 0, r]], cell=[8, 8, 8], pbc=False)
+    atoms.set_masses([1.0, 1.0])
+    atoms.center()
+    atoms.calc = lj_calculator()
+    with lammps_errors():
+        e, f = atoms.get_potential_energy(), atoms.get_forces()[1, 2]
+    atoms.calc.clean()
+    return e, f
+
+
+def wca(r):
+    return np.where(r < 2 ** (1 / 6), 4 * (r ** -12 - r ** -6) + 1.0, 0.0)
+
+
+@pytest.mark.parametrize("r", R)
+def test_cross_particle_pair_is_exactly_wca(r):
+    e, f = _dimer("ArKr", r)
+    assert e == pytest.approx(float(wca(r)), abs=1e-12)
+    expected_f = 24 * (2 * r ** -13 - r ** -7) if r < 2 ** (1 / 6) else 0.0
+    assert f == pytest.approx(expected_f, abs=1e-10)
+
+
+@pytest.mark.parametrize("r", R)
+@pytest.mark.parametrize("symbols", ["ArAr", "KrKr"])
+def test_intra_particle_pair_is_lj_shifted_at_2p5(symbols, r):
+    e, _ = _dimer(symbols, r)
+    assert e == pytest.approx(float(lj_pair_energy(r, 2.5)), abs=1e-12)
+    if r > 2.5:
+        assert e == 0.0

@@ -1,0 +1,57 @@
+"""e(v) of R = 6.5 sigma LJ nanoparticles with the report's protocol (10,000 NVT steps, 3 seeds) through the sweep.
+
+Against the seed report's Figure 4 (R = 11.4): elastic (e ~ 1) at low speed, a fall that begins near v_coll ~ 0.4
+from plastic deformation, and e well below 0.7 by v_coll = 1.
+"""
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from multiscale.atomistic.sweep import run_sweep
+
+VELOCITIES = [0.1, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0]
+
+
+@pytest.fixture(scope="module")
+def sweep(tmp_path_factory):
+    out = tmp_path_factory.mktemp("sweep")
+    return run_sweep(6.5, VELOCITIES, 3, out, workers=2, progress=False)
+
+
+def _mean(sweep, v):
+    return next(r["restitution_mean"] for r in sweep.table if r["velocity"] == v)
+
+
+def test_elastic_at_low_speed(sweep):
+    assert _mean(sweep, 0.1) >= 0.93
+
+
+def test_plastic_by_unit_speed(sweep):
+    assert _mean(sweep, 1.0) < 0.7
+
+
+def test_fall_begins_near_0p4(sweep):
+    e = np.array([_mean(sweep, v) for v in VELOCITIES])
+    onset = VELOCITIES[int(np.argmax(e < 0.95 * e[0]))]
+    assert 0.2 <= onset <= 0.7, list(zip(VELOCITIES, e.round(3)))
+    assert np.all(np.diff(e[VELOCITIES.index(0.4):]) < 0.02)  # past the onset e keeps falling (noise aside)
+
+
+def test_drift_below_report_bound_for_v_up_to_1(sweep):
+    assert all(r["energy_drift"] <= 1e-5 for r in sweep.runs)
+    assert all(r["reliable"] for r in sweep.runs)
+
+
+def test_sweep_files_and_reuse(sweep):
+    rows = list(csv.DictReader(open(sweep.files["table"])))
+    assert [float(r["velocity"]) for r in rows] == VELOCITIES
+    assert all(int(r["n_runs"]) == 3 for r in rows)
+    assert len(list(csv.DictReader(open(sweep.files["runs"])))) == 21
+    run = json.load(open(sweep.out / "runs" / "v0.4_seed2" / "result.json"))
+    assert run["parameters"]["seed"] == 2 and run["parameters"]["velocity"] == 0.4
+    assert (sweep.out / "runs" / "v0.4_seed2" / "budget.csv").stat().st_size > 0
+    assert open(sweep.files["plot"], "rb").read(8) == b"\x89PNG\r\n\x1a\n"
+    again = run_sweep(6.5, VELOCITIES, 3, sweep.out, workers=2, progress=False)
+    assert again.reused == 21 and again.table == sweep.table
