@@ -56,10 +56,7 @@ def test_lattice_constant_gives_zero_pressure_in_lammps(strain, sign):
     a = fcc_lattice_constant(2.5) * (1 + strain)
     crystal = bulk("Ar", "fcc", a=a, cubic=True).repeat(4)
     crystal.set_masses(np.ones(len(crystal)))
-    calc = lj_calculator()
-    calc.parameters.lammps_header = ["units metal", "atom_style atomic", "atom_modify map array sort 0 0"]
-    calc.parameters.atom_types = {"Ar": 1, "Kr": 2}
-    crystal.calc = calc
+    crystal.calc = lj_calculator(crystal)
     with lammps_errors():
         stress = crystal.get_stress()  # eV/A^3 = epsilon/sigma^3, ASE sign: positive = tensile
     pressure = -stress[:3].mean()

@@ -14,7 +14,7 @@ def _dimer(symbols, r):
     atoms = Atoms(symbols, positions=[[0, 0, 0], [0, 0, r]], cell=[8, 8, 8], pbc=False)
     atoms.set_masses([1.0, 1.0])
     atoms.center()
-    atoms.calc = lj_calculator()
+    atoms.calc = lj_calculator(atoms)
     with lammps_errors():
         e, f = atoms.get_potential_energy(), atoms.get_forces()[1, 2]
     atoms.calc.clean()
@@ -40,3 +40,24 @@ def test_intra_particle_pair_is_lj_shifted_at_2p5(symbols, r):
     assert e == pytest.approx(float(lj_pair_energy(r, 2.5)), abs=1e-12)
     if r > 2.5:
         assert e == 0.0
+
+
+def test_lammps_types_follow_the_particles():
+    """Atoms are created type block by type block (no per-atom commands); LAMMPS types must match the labels."""
+    from multiscale.atomistic import colliding_pair
+    pair = colliding_pair(3.0)
+    pair.calc = lj_calculator(pair)
+    with lammps_errors():
+        pair.get_potential_energy()
+        types = np.array(pair.calc.lmp.gather_atoms("type", 0, 1))
+        x = np.array(pair.calc.lmp.gather_atoms("x", 1, 3)).reshape(-1, 3)
+    pair.calc.clean()
+    assert np.array_equal(types, pair.arrays["particle"] + 1)
+    assert np.allclose(x, pair.positions, atol=1e-12)
+
+
+def test_interleaved_symbols_are_refused():
+    from multiscale.errors import ParameterError
+    atoms = Atoms("ArKrAr", positions=[[0, 0, 0], [0, 0, 2], [0, 0, 4]], cell=[8, 8, 8])
+    with pytest.raises(ParameterError, match="contiguous blocks"):
+        lj_calculator(atoms)

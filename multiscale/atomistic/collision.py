@@ -104,7 +104,7 @@ def _checked_protocol(temperature, thermostat_steps, dt, seed):
 def _start(atoms: Atoms, log_file, context: str) -> tuple[Atoms, Engine]:
     """Copy ``atoms``, attach a fresh LJ LAMMPSlib calculator, initialise LAMMPS from it; return (atoms, engine)."""
     atoms = atoms.copy()
-    atoms.calc = lj_calculator(log_file=None if log_file is None else str(log_file))
+    atoms.calc = lj_calculator(atoms, log_file=None if log_file is None else str(log_file))
     with lammps_errors(context):
         atoms.get_potential_energy()  # LAMMPSlib creates the box, atoms, types, masses and pair style (run 0)
     eng = Engine(atoms.calc.lmp, context)

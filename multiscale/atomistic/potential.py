@@ -7,9 +7,12 @@ LJ units are mapped onto LAMMPS ``metal`` as described in :mod:`multiscale.units
 """
 from __future__ import annotations
 
+from itertools import groupby
+
+from ase import Atoms
 from ase.calculators.lammpslib import LAMMPSlib
 
-from ..errors import check_real
+from ..errors import ParameterError, check_real
 from ..lammps import new_instance
 from .build import PARTICLE_SYMBOLS, WCA_CUTOFF
 
@@ -33,17 +36,34 @@ def pair_commands(intra_cutoff: float = INTRA_CUTOFF, inter_cutoff: float = WCA_
             f"neighbor {skin:.17g} bin"]
 
 
-def lj_calculator(log_file: str | None = None, **pair_kwargs) -> LAMMPSlib:
-    """An ASE ``LAMMPSlib`` calculator for the LJ particle pair (both types always declared, masses 1 amu = 1 m).
+def _create_atoms_commands(atoms: Atoms, types: dict[str, int]) -> list[str]:
+    """``create_atoms`` commands making the atoms type block by type block (positions are scattered afterwards).
+
+    ASE's LAMMPSlib would otherwise issue one ``set atom i type t`` command per atom, each a loop over all atoms:
+    O(N^2), hours for the 2 x 114,000 atoms of R = 29.4 sigma. Atom IDs follow creation order, so the Atoms must be
+    ordered in contiguous blocks of symbols (as :func:`colliding_pair` makes them).
+    """
+    blocks = [(sym, len(list(grp))) for sym, grp in groupby(atoms.get_chemical_symbols())]
+    if len({sym for sym, _ in blocks}) != len(blocks) or any(sym not in types for sym, _ in blocks):
+        raise ParameterError("atoms", atoms.get_chemical_formula(),
+                             f"ordered in contiguous blocks of the symbols {sorted(types)}")
+    return [f"create_atoms {types[sym]} random {n} 12345 NULL" for sym, n in blocks]
+
+
+def lj_calculator(atoms: Atoms, log_file: str | None = None, **pair_kwargs) -> LAMMPSlib:
+    """An ASE ``LAMMPSlib`` calculator for ``atoms`` of the LJ particle pair (types Ar -> 1, Kr -> 2; masses 1).
 
     The LAMMPS instance is created by :func:`multiscale.lammps.new_instance` (MPICH preload, error handling) and given
-    to the calculator; the box is non-periodic, shrink-wrapped but never smaller than the Atoms cell (``boundary m m m``).
+    to the calculator; the box is non-periodic, shrink-wrapped but never smaller than the Atoms cell
+    (``boundary m m m``) unless the Atoms are periodic. ``pair_kwargs`` go to :func:`pair_commands` (sigma).
     """
+    types = {PARTICLE_SYMBOLS[0]: 1, PARTICLE_SYMBOLS[1]: 2}
+    boundary = "p p p" if all(atoms.pbc) else "m m m"
     calc = LAMMPSlib(
-        lmpcmds=pair_commands(**pair_kwargs),
-        atom_types={PARTICLE_SYMBOLS[0]: 1, PARTICLE_SYMBOLS[1]: 2},
+        lmpcmds=_create_atoms_commands(atoms, types) + pair_commands(**pair_kwargs),
+        atom_types=types,
         atom_type_masses={PARTICLE_SYMBOLS[0]: 1.0, PARTICLE_SYMBOLS[1]: 1.0},
-        lammps_header=["units metal", "atom_style atomic", "atom_modify map array sort 0 0", "boundary m m m"],
-        boundary=False, keep_alive=True)
+        lammps_header=["units metal", "atom_style atomic", "atom_modify map array sort 0 0", f"boundary {boundary}"],
+        boundary=False, create_atoms=False, keep_alive=True)
     calc.lmp = new_instance(log_file)
     return calc
