@@ -105,3 +105,13 @@ def test_stop_rule_stick_and_bounce():
     rule = StopRule(velocity=1.0, window=1.0, speed=0.02, dt=0.005, sample_every=20)
     assert rule(np.array([0.0, 1.0, 0.0]), np.array([-1.0, 0.0, 0.8]), np.ones(3)) is None  # one check apart
     assert rule(np.array([0.0, 1.0, 0.0, 0.0]), np.array([-1.0, 0.0, 0.8, 0.8]), np.ones(4))[0] == "bounce"
+
+
+def test_failed_run_says_where_its_output_is(small_hot_pair, tmp_path):
+    from multiscale.errors import LammpsError
+    blocked = tmp_path / "is_a_directory"
+    blocked.mkdir()
+    with pytest.raises(LammpsError) as err:
+        collide(small_hot_pair, 0.5, trajectory=blocked)
+    assert err.value.output_dir == str(tmp_path) and str(tmp_path) in str(err.value)
+    assert "dump" in err.value.lammps_message.lower() or "open" in err.value.lammps_message.lower()

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 from ase import Atoms
 
-from ..errors import ParameterError, check_int, check_real
+from ..errors import LammpsError, ParameterError, check_int, check_real
 from ..lammps import Engine, lammps_errors, lammps_word
 from ..units import lj_to_metal, metal_to_lj
 from .budget import BUDGET_COLUMNS, EnergyBudget
@@ -128,7 +128,6 @@ def _finish(atoms: Atoms, eng: Engine) -> Atoms:
     out = atoms.copy()
     out.positions = _gather(eng, "x", len(atoms))
     out.set_velocities(metal_to_lj(_gather(eng, "v", len(atoms)), "velocity"))
-    atoms.calc.clean()
     return out
 
 
@@ -152,14 +151,18 @@ def thermalize(pair: Atoms, temperature: float = DEFAULT_TEMPERATURE, steps: int
     tdamp = 100.0 * dt if tdamp is None else check_real("tdamp", tdamp, dt, 1e4)
     atoms, eng = _start(pair, log_file, "thermalization")
     t_metal = lj_to_metal(temperature, "temperature")
-    eng.command(f"timestep {lj_to_metal(dt, 'time'):.17g}")
-    if temperature > 0:
-        eng.command(f"velocity all create {t_metal:.17g} {seed} dist gaussian mom yes rot yes loop geom")
-    if steps > 0 and temperature > 0:
-        eng.command(f"fix thermostat all nvt temp {t_metal:.17g} {t_metal:.17g} {lj_to_metal(tdamp, 'time'):.17g}")
-        eng.run(steps)
-        eng.command("unfix thermostat")
-    out = _finish(atoms, eng)
+    try:
+        eng.command(f"timestep {lj_to_metal(dt, 'time'):.17g}")
+        if temperature > 0:
+            eng.command(f"velocity all create {t_metal:.17g} {seed} dist gaussian mom yes rot yes loop geom")
+        if steps > 0 and temperature > 0:
+            eng.command(f"fix thermostat all nvt temp {t_metal:.17g} {t_metal:.17g} "
+                        f"{lj_to_metal(tdamp, 'time'):.17g}")
+            eng.run(steps)
+            eng.command("unfix thermostat")
+        out = _finish(atoms, eng)
+    finally:
+        atoms.calc.clean()
     out.info["thermalization"] = dict(temperature=temperature, steps=steps, seed=seed, dt=dt, tdamp=tdamp,
                                       thermostat="Nose-Hoover chain (LAMMPS fix nvt, 3 thermostats)")
     return out
@@ -246,38 +249,8 @@ def _checked_trajectory(trajectory) -> Path | None:
     return None if trajectory is None else Path(lammps_word("trajectory", str(trajectory)))
 
 
-def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, settings: NVESettings | None = None,
-            trajectory: str | Path | None = None, log_file: str | Path | None = None,
-            **settings_kwargs) -> CollisionResult:
-    """NVE collision of a thermalised pair at relative speed ``velocity`` (sigma/tau) with time step ``dt`` (tau).
-
-    Each particle's COM drift and rotation are removed inside LAMMPS, then particle 0 gets +velocity/2 and particle 1
-    -velocity/2 along z. The budget is sampled every ``sample_every`` steps; every ``check_every`` steps the run is
-    judged: ``bounce`` once the particles have touched, no inter-particle pair is within the cutoff and they recede
-    on two consecutive checks; ``stick`` and ``shatter`` as :class:`StopRule` says; ``undecided`` at ``max_time``. ``settings`` (or its
-    fields as keywords) are those of :class:`NVESettings`. A trajectory (LAMMPS text dump: id type x y z in sigma,
-    vx vy vz in A/ps, see :mod:`multiscale.units`) is written only if ``trajectory`` is a path.
-    """
-    t_start = time.perf_counter()
-    _check_pair(thermalized)
-    velocity = check_real("velocity", velocity, 0.0, 20.0, lo_open=True)
-    dt = check_real("dt", dt, 0.0, MAX_DT, lo_open=True)
-    settings = settings or NVESettings(**settings_kwargs)
-    trajectory = _checked_trajectory(trajectory)
-    sample_every, check_every = settings.sample_every, settings.check_every
-    info = thermalized.info
-    radius = float(info.get("radius_sigma", 10.0))
-    approach_time = max(float(info.get("gap_sigma", 0.0)) - 2.0 ** (1 / 6), 0.0) / velocity
-    max_time = settings.max_time or 2.0 * approach_time + 30.0 * radius
-    stop_rule = StopRule(velocity, settings.stick_window or max(10.0, 3.0 * radius), settings.stick_speed, dt,
-                         sample_every)
-    if trajectory is not None:
-        trajectory.parent.mkdir(parents=True, exist_ok=True)
-
-    atoms, eng = _start(thermalized, log_file, "NVE collision")
-    n = len(atoms)
-    n1 = int(np.sum(atoms.arrays["particle"] == 0))
-    _scatter_velocities(eng, thermalized.get_velocities())
+def _set_up_nve(eng: Engine, velocity: float, dt: float, sample_every: int) -> None:
+    """Per-particle COM drift and rotation removed, +-v/2 along z, budget computes sampled by ``fix vector``, NVE."""
     v_half = lj_to_metal(0.5 * velocity, "velocity")
     eng.command(f"timestep {lj_to_metal(dt, 'time'):.17g}",
                 "velocity p1 zero linear", "velocity p1 zero angular",
@@ -296,34 +269,82 @@ def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, sett
                 *[f"variable {c} equal c_{c}" for c in ("ke1", "ke2", "pe1", "pe2", "inter")],
                 f"fix budget all vector {sample_every} " + " ".join(f"v_{c}" for c in BUDGET_COLUMNS),
                 "fix integrate all nve")
-    if trajectory is not None:
-        eng.command(f"dump traj all custom {settings.trajectory_every} {trajectory} id type x y z vx vy vz",
-                    "dump_modify traj sort id")
 
+
+def _run_until_settled(eng: Engine, stop_rule: "StopRule", samples: list, max_time: float, dt: float,
+                       sample_every: int, check_every: int) -> tuple[str, str, int]:
+    """Run NVE in chunks of ``check_every`` steps, appending budget rows to ``samples``, until ``stop_rule`` or
+    ``max_time`` (tau) ends it. Returns (outcome, stop_reason, steps run)."""
     def row(i: int) -> list[float]:
         with lammps_errors(eng.context):
             return [eng.lmp.extract_fix("budget", 0, 2, i, j) for j in range(len(BUDGET_COLUMNS))]
 
-    chunk = check_every
-    max_steps = int(math.ceil(max_time / dt / chunk)) * chunk
-    per_chunk = chunk // sample_every + 1  # fix vector restarts each run, its first row repeating the last one
+    max_steps = int(math.ceil(max_time / dt / check_every)) * check_every
+    per_chunk = check_every // sample_every + 1  # fix vector restarts each run, its first row repeating the last one
     i_inter, i_vz1, i_vz2 = (BUDGET_COLUMNS.index(c) for c in ("inter", "vz1", "vz2"))
-    samples: list[list[float]] = []
     steps_done = 0
-    outcome, stop_reason = "undecided", f"max_time {max_time:g} tau reached"
     while steps_done < max_steps:
-        eng.run(chunk, first=steps_done == 0)
+        eng.run(check_every, first=steps_done == 0)
         samples.extend(row(i) for i in range(0 if steps_done == 0 else 1, per_chunk))
-        steps_done += chunk
+        steps_done += check_every
         arr = np.asarray(samples)
-        verdict = stop_rule(arr[:, i_inter], metal_to_lj(arr[:, i_vz2] - arr[:, i_vz1], "velocity"),
-                            _spread(arr))
+        verdict = stop_rule(arr[:, i_inter], metal_to_lj(arr[:, i_vz2] - arr[:, i_vz1], "velocity"), _spread(arr))
         if verdict:
-            outcome, stop_reason = verdict
-            break
-    data = np.array(samples)
-    final = _finish(atoms, eng)
-    budget = EnergyBudget.from_engine_rows(data, n1, n - n1, dt)
+            return (*verdict, steps_done)
+    return "undecided", f"max_time {max_time:g} tau reached", steps_done
+
+
+def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, settings: NVESettings | None = None,
+            trajectory: str | Path | None = None, log_file: str | Path | None = None,
+            **settings_kwargs) -> CollisionResult:
+    """NVE collision of a thermalised pair at relative speed ``velocity`` (sigma/tau) with time step ``dt`` (tau).
+
+    Each particle's COM drift and rotation are removed inside LAMMPS, then particle 0 gets +velocity/2 and particle 1
+    -velocity/2 along z. The budget is sampled every ``sample_every`` steps; every ``check_every`` steps the run is
+    judged: ``bounce`` once the particles have touched, no inter-particle pair is within the cutoff and they recede
+    on two consecutive checks; ``stick`` and ``shatter`` as :class:`StopRule` says; ``undecided`` at ``max_time``.
+    ``settings`` (or its fields as keywords) are those of :class:`NVESettings`. A trajectory (LAMMPS text dump: id
+    type x y z in sigma, vx vy vz in A/ps, see :mod:`multiscale.units`) is written only if ``trajectory`` is a path.
+    If LAMMPS fails mid-run, the trajectory and log so far stay, the budget so far is written as
+    ``budget.partial.csv`` beside them, and the :class:`LammpsError` names that folder.
+    """
+    t_start = time.perf_counter()
+    _check_pair(thermalized)
+    velocity = check_real("velocity", velocity, 0.0, 20.0, lo_open=True)
+    dt = check_real("dt", dt, 0.0, MAX_DT, lo_open=True)
+    settings = settings or NVESettings(**settings_kwargs)
+    trajectory = _checked_trajectory(trajectory)
+    sample_every, check_every = settings.sample_every, settings.check_every
+    info = thermalized.info
+    radius = float(info.get("radius_sigma", 10.0))
+    approach_time = max(float(info.get("gap_sigma", 0.0)) - 2.0 ** (1 / 6), 0.0) / velocity
+    max_time = settings.max_time or 2.0 * approach_time + 30.0 * radius
+    stop_rule = StopRule(velocity, settings.stick_window or max(10.0, 3.0 * radius), settings.stick_speed, dt,
+                         sample_every)
+    if trajectory is not None:
+        trajectory.parent.mkdir(parents=True, exist_ok=True)
+
+    output_dir = next((Path(p).parent for p in (trajectory, log_file) if p is not None), None)
+    atoms, eng = _start(thermalized, log_file, "NVE collision")
+    n1 = int(np.sum(atoms.arrays["particle"] == 0))
+    samples: list[list[float]] = []
+    try:
+        _scatter_velocities(eng, thermalized.get_velocities())
+        _set_up_nve(eng, velocity, dt, sample_every)
+        if trajectory is not None:
+            eng.command(f"dump traj all custom {settings.trajectory_every} {trajectory} id type x y z vx vy vz",
+                        "dump_modify traj sort id")
+        outcome, stop_reason, steps_done = _run_until_settled(eng, stop_rule, samples, max_time, dt,
+                                                              sample_every, check_every)
+        final = _finish(atoms, eng)
+    except LammpsError as err:
+        if output_dir is not None and samples:
+            EnergyBudget.from_engine_rows(np.array(samples), n1, len(atoms) - n1, dt).to_csv(
+                output_dir / "budget.partial.csv")
+        raise LammpsError(err.lammps_message, err.context, None if output_dir is None else str(output_dir)) from err
+    finally:
+        atoms.calc.clean()
+    budget = EnergyBudget.from_engine_rows(np.array(samples), n1, len(atoms) - n1, dt)
     result = _assemble(budget, final, thermalized, velocity, dt, outcome, stop_reason, steps_done * dt,
                        settings, stop_rule.touched)
     result.trajectory = None if trajectory is None else str(trajectory)

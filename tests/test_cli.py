@@ -1,0 +1,48 @@
+"""The command-line contract other scripts rely on."""
+import json
+import subprocess
+import sys
+
+from multiscale.cli import main
+
+COLLIDE_KEYS = {"radius", "velocity", "n_atoms", "restitution", "restitution_cm", "energy_drift", "outcome",
+                "reliable", "wall_seconds"}
+
+
+def test_collide_json_contract(capsys, tmp_path):
+    out = tmp_path / "run"
+    rc = main(["collide", "--radius", "3", "--velocity", "0.8", "--seed", "3", "--thermostat-steps", "300",
+               "--out", str(out), "--trajectory", "--json"])
+    assert rc == 0
+    result = json.loads(capsys.readouterr().out)
+    assert COLLIDE_KEYS <= set(result)
+    assert result["n_atoms"] == 270 and result["radius"] == 3.0 and result["velocity"] == 0.8
+    assert result["outcome"] in ("bounce", "stick", "shatter", "undecided")
+    assert 0.0 < result["restitution"] <= 1.0
+    assert {p.name for p in out.iterdir()} == {"result.json", "budget.csv", "log.lammps", "trajectory.lammpstrj"}
+    assert json.loads((out / "result.json").read_text())["restitution"] == result["restitution"]
+
+
+def test_collide_without_out_writes_nothing(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["collide", "--radius", "3", "--velocity", "0.8", "--thermostat-steps", "100", "--json"]) == 0
+    assert not any(tmp_path.iterdir())
+
+
+def test_sweep_cli_writes_table_plot_and_runs(capsys, tmp_path):
+    out = tmp_path / "sw"
+    rc = main(["sweep", "--radius", "3", "--velocities", "0.5,1.0", "--seeds", "2", "--workers", "2",
+               "--thermostat-steps", "200", "--out", str(out), "--json"])
+    assert rc == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["n_runs"] == 4 and not summary["failed"]
+    assert [r["velocity"] for r in summary["table"]] == [0.5, 1.0]
+    assert all((out / f).is_file() for f in ("runs.csv", "restitution.csv", "restitution.png"))
+    assert len(list((out / "runs").glob("*/result.json"))) == 4
+
+
+def test_console_entry_point_reports_engine():
+    res = subprocess.run([sys.executable, "-m", "multiscale", "info", "--json"], capture_output=True, text=True,
+                         check=True)
+    info = json.loads(res.stdout)
+    assert "GRANULAR" in info["packages"] and info["lj_units"]["engine_units"] == "metal"
