@@ -62,8 +62,10 @@ def _cmd_sweep(args) -> dict:
     if not args.json:
         print(f"{'v_coll':>8} {'e':>7} {'+-std':>7} {'e_cm':>7} {'+-std':>7} {'reliable':>9}")
         for r in res.table:
-            print(f"{r['velocity']:8.3g} {r['restitution_mean']:7.4f} {r['restitution_std']:7.4f} "
-                  f"{r['restitution_cm_mean']:7.4f} {r['restitution_cm_std']:7.4f} {r['n_reliable']:>4}/{r['n_runs']}")
+            sd, sd_cm = (f"{r[k]:7.4f}" if r[k] is not None else f"{'-':>7}" for k in ("restitution_std",
+                                                                                      "restitution_cm_std"))
+            print(f"{r['velocity']:8.3g} {r['restitution_mean']:7.4f} {sd} {r['restitution_cm_mean']:7.4f} {sd_cm} "
+                  f"{r['n_reliable']:>4}/{r['n_runs']}")
         print(f"{len(res.runs)} runs ({res.reused} reused), {len(res.failed)} failed; files: "
               + ", ".join(res.files.values()))
         for f in res.failed:

@@ -20,8 +20,8 @@ def _default(obj):
 
 
 def to_json(obj, indent: int | None = 2) -> str:
-    """JSON text with sorted keys; numpy scalars/arrays become numbers/lists."""
-    return json.dumps(obj, indent=indent, sort_keys=True, default=_default)
+    """Strict JSON text with sorted keys; numpy scalars/arrays become numbers/lists; NaN or inf raise ValueError."""
+    return json.dumps(obj, indent=indent, sort_keys=True, default=_default, allow_nan=False)
 
 
 def write_atomic(path: str | Path, text: str) -> Path:

@@ -20,7 +20,7 @@ def plot_restitution(table: list[dict], path: str | Path, title: str = "") -> Pa
     fig, ax = plt.subplots(figsize=(5.5, 4.0), constrained_layout=True)
     for key, label, color in (("restitution", "energy budget", "C0"), ("restitution_cm", "normal COM velocity", "C1")):
         m = np.array([r[f"{key}_mean"] for r in table])
-        s = np.nan_to_num(np.array([r[f"{key}_std"] for r in table]))
+        s = np.array([r[f"{key}_std"] or 0.0 for r in table])  # None: a single seed, no error bar
         ax.errorbar(v, m, yerr=s, fmt="-", color=color, capsize=3, label=label)
         ax.plot(v[ok], m[ok], "o", color=color)
         ax.plot(v[~ok], m[~ok], "o", mfc="none", color=color)

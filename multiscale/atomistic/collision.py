@@ -58,9 +58,9 @@ class CollisionResult:
     """
     radius: float
     velocity: float
-    seed: int
-    temperature: float
-    thermostat_steps: int
+    seed: int | None
+    temperature: float | None
+    thermostat_steps: int | None
     dt: float
     n_atoms: int
     n_per_particle: int
@@ -316,7 +316,8 @@ def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, sett
     trajectory = _checked_trajectory(trajectory)
     sample_every, check_every = settings.sample_every, settings.check_every
     info = thermalized.info
-    radius = float(info.get("radius_sigma", 10.0))
+    lower = thermalized.positions[thermalized.arrays["particle"] == 0]
+    radius = float(info.get("radius_sigma", np.ptp(lower[:, 2]) / 2))  # from the builder, else from the atoms
     approach_time = max(float(info.get("gap_sigma", 0.0)) - 2.0 ** (1 / 6), 0.0) / velocity
     max_time = settings.max_time or 2.0 * approach_time + 30.0 * radius
     stop_rule = StopRule(velocity, settings.stick_window or max(10.0, 3.0 * radius), settings.stick_speed, dt,
@@ -345,14 +346,15 @@ def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, sett
     finally:
         atoms.calc.clean()
     budget = EnergyBudget.from_engine_rows(np.array(samples), n1, len(atoms) - n1, dt)
-    result = _assemble(budget, final, thermalized, velocity, dt, outcome, stop_reason, steps_done * dt,
+    result = _assemble(budget, final, thermalized, radius, velocity, dt, outcome, stop_reason, steps_done * dt,
                        settings, stop_rule.touched)
     result.trajectory = None if trajectory is None else str(trajectory)
     result.wall_seconds = time.perf_counter() - t_start
     return result
 
 
-def _assemble(budget: EnergyBudget, final: Atoms, thermalized: Atoms, velocity: float, dt: float, outcome: str,
+def _assemble(budget: EnergyBudget, final: Atoms, thermalized: Atoms, radius: float, velocity: float, dt: float,
+              outcome: str,
               stop_reason: str, stop_time: float, settings: NVESettings, touched: bool) -> CollisionResult:
     th = thermalized.info.get("thermalization", {})
     warnings = []
@@ -380,8 +382,8 @@ def _assemble(budget: EnergyBudget, final: Atoms, thermalized: Atoms, velocity: 
     if not touched:
         warnings.append("the particles never came within the inter-particle cutoff")
     return CollisionResult(
-        radius=float(thermalized.info.get("radius_sigma", math.nan)), velocity=velocity, seed=int(th.get("seed", 0)),
-        temperature=float(th.get("temperature", math.nan)), thermostat_steps=int(th.get("steps", 0)), dt=dt,
+        radius=radius, velocity=velocity, seed=th.get("seed"),
+        temperature=th.get("temperature"), thermostat_steps=th.get("steps"), dt=dt,
         n_atoms=len(final), n_per_particle=budget.n1, outcome=outcome, stop_reason=stop_reason, stop_time=stop_time,
         restitution=e_budget, restitution_cm=float(e_cm), energy_drift=float(drift), energy_drift_abs=float(drift_abs),
         max_drift=max_drift, reliable=not warnings, warnings=warnings,

@@ -145,8 +145,9 @@ def summarize(runs: list[dict]) -> list[dict]:
                    energy_drift_max=max(r["energy_drift"] for r in group))
         for key in ("restitution", "restitution_cm"):
             x = np.array([r[key] for r in group], dtype=float)
-            std = float(np.std(x, ddof=1)) if len(x) > 1 else math.nan
-            row.update({f"{key}_mean": float(x.mean()), f"{key}_std": std, f"{key}_sem": std / math.sqrt(len(x))})
+            std = float(np.std(x, ddof=1)) if len(x) > 1 else None  # no spread from a single seed
+            row.update({f"{key}_mean": float(x.mean()), f"{key}_std": std,
+                        f"{key}_sem": None if std is None else std / math.sqrt(len(x))})
         table.append(row)
     return table
 
@@ -156,7 +157,7 @@ def _write_csv(path: Path, rows: list[dict], columns: list[str]) -> Path:
         w = csv.DictWriter(fh, fieldnames=columns, extrasaction="ignore")
         w.writeheader()
         for r in rows:
-            w.writerow({k: ("" if isinstance(r.get(k), float) and math.isnan(r[k]) else r.get(k)) for k in columns})
+            w.writerow({k: r.get(k) for k in columns})  # None (no spread from one seed) is written blank
     return path
 
 
