@@ -73,6 +73,23 @@ def _cmd_sweep(args) -> dict:
     return summary
 
 
+def _cmd_validate_contact(args) -> list[dict]:
+    from .contact import recommended_model, tabor_parameter, sphere_sphere
+    from .mesoscale.material import from_si
+    from .mesoscale.validation import validate_contact
+    material = from_si(args.youngs_modulus, args.poisson, args.surface_energy, args.diameter, args.density)
+    si = sphere_sphere(args.youngs_modulus, args.poisson, args.diameter / 2, 1.0, args.surface_energy)
+    mu = tabor_parameter(si, args.z0) if args.surface_energy > 0 else 0.0
+    checks = [c.to_dict() for c in validate_contact(material, args.model, friction=args.friction)]
+    if not args.json:
+        print(f"Tabor parameter {mu:.3g} (z0 = {args.z0:g} m): recommends {recommended_model(mu)}; "
+              f"simulating {args.model} in reduced units d = {args.diameter:g} m, m = {material.si['units']['mass_kg']:.4g} kg")
+        for c in checks:
+            print(f"{'PASS' if c['passed'] else 'FAIL'}  {c['name']}: {c['simulated']:.6g} vs {c['analytic']:.6g} "
+                  f"(error {c['relative_error']:.2e}, tolerance {c['tolerance']:g})")
+    return checks
+
+
 def build_parser() -> argparse.ArgumentParser:
     from .atomistic.collision import DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS
     from .atomistic.sweep import DEFAULT_VELOCITIES
@@ -106,12 +123,24 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--workers", type=int, default=None, help="worker processes (default: number of cores)")
     s.add_argument("--out", default="results/sweep", help="output folder (default results/sweep)")
     protocol(s)
+
+    v = sub.add_parser("validate-contact", help="two-body LAMMPS GRANULAR runs against Hertz/JKR/DMT theory (SI in)")
+    v.add_argument("--model", choices=["jkr", "dmt", "hertz"], default="jkr")
+    v.add_argument("--youngs-modulus", type=float, required=True, help="Pa")
+    v.add_argument("--poisson", type=float, required=True)
+    v.add_argument("--surface-energy", type=float, default=0.0, help="J/m^2, per surface (work of adhesion / 2)")
+    v.add_argument("--diameter", type=float, required=True, help="m")
+    v.add_argument("--density", type=float, required=True, help="kg/m^3")
+    v.add_argument("--friction", type=float, default=None, help="Mindlin friction coefficient added to the law")
+    v.add_argument("--z0", type=float, default=0.4e-9, help="equilibrium separation for the Tabor parameter, m")
+    v.add_argument("--json", action="store_true")
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    handler = {"info": _cmd_info, "collide": _cmd_collide, "sweep": _cmd_sweep}[args.verb]
+    handler = {"info": _cmd_info, "collide": _cmd_collide, "sweep": _cmd_sweep,
+               "validate-contact": _cmd_validate_contact}[args.verb]
     try:
         result = handler(args)
     except ParameterError as err:
@@ -125,6 +154,8 @@ def main(argv: list[str] | None = None) -> int:
     elif args.verb == "info":
         print(to_json(result))
     if args.verb == "sweep" and result["failed"]:
+        return 1
+    if args.verb == "validate-contact" and not all(c["passed"] for c in result):
         return 1
     return 0
 

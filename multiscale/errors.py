@@ -32,6 +32,10 @@ class LammpsError(MultiscaleError, RuntimeError):
         super().__init__(text)
 
 
+class SimulationError(MultiscaleError, RuntimeError):
+    """A simulation ran but did not produce what it must (e.g. two bodies that never touched)."""
+
+
 def check_real(name: str, value, lo: float | None = None, hi: float | None = None, *,
                lo_open: bool = False, hi_open: bool = False) -> float:
     """Return ``value`` as a finite float inside [lo, hi] (open ends as flagged) or raise ParameterError."""

@@ -1,0 +1,208 @@
+"""DEM contact laws composed of sub-models, turned into exactly the LAMMPS GRANULAR words they need.
+
+Mirrors LAMMPS's ``GranularModel`` (``src/GRANULAR/granular_model.cpp``): a contact is a normal model plus damping,
+tangential, rolling and twisting sub-models. Each slot here holds a small frozen dataclass that checks its own
+coefficients and renders its own keyword; :meth:`ContactModel.validate` is the one place that checks how they combine
+(the refusals LAMMPS would otherwise raise mid-set-up, and the combinations DESIGN.md found unsafe). A slot left
+``None`` emits nothing: no rolling keyword without rolling, plain ``hertz/material`` without adhesion.
+All coefficients are in DEM reduced units (:class:`multiscale.units.DEMUnits`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..errors import ParameterError, check_real
+from .material import Material
+
+NORMAL_MODELS = ("hertz", "jkr", "dmt")
+DAMPING_MODELS = ("viscoelastic", "velocity", "mass_velocity", "tsuji", "coeff_restitution")
+#: LAMMPS refuses these damping models with a cohesive (jkr, dmt) normal model (DESIGN.md).
+COHESIVE_REFUSED_DAMPING = ("tsuji", "coeff_restitution")
+
+
+def _num(x: float) -> str:
+    return repr(float(x))  # shortest text that reads back to the same double
+
+
+@dataclass(frozen=True)
+class Normal:
+    """Normal force: ``hertz`` (LAMMPS ``hertz/material E eta nu``), ``jkr`` or ``dmt`` (``E eta nu gamma``)."""
+    model: str
+    youngs_modulus: float
+    poisson: float
+    surface_energy: float = 0.0
+
+    def __post_init__(self):
+        if self.model not in NORMAL_MODELS:
+            raise ParameterError("normal", self.model, f"one of {', '.join(NORMAL_MODELS)}")
+        check_real("youngs_modulus", self.youngs_modulus, 0.0, None, lo_open=True)
+        check_real("poisson", self.poisson, -1.0, 0.5, lo_open=True, hi_open=True)
+        check_real("surface_energy", self.surface_energy, 0.0, None)
+        if self.model != "hertz" and self.surface_energy == 0.0:
+            raise ParameterError("surface_energy", 0.0, f"> 0 for the adhesive model {self.model} (use 'hertz' "
+                                                        "for a contact without adhesion)")
+
+    @property
+    def cohesive(self) -> bool:
+        return self.model in ("jkr", "dmt")
+
+    def words(self, damping_coefficient: float) -> list[str]:
+        if self.model == "hertz":
+            return ["hertz/material", _num(self.youngs_modulus), _num(damping_coefficient), _num(self.poisson)]
+        return [self.model, _num(self.youngs_modulus), _num(damping_coefficient), _num(self.poisson),
+                _num(self.surface_energy)]
+
+
+@dataclass(frozen=True)
+class Damping:
+    """Normal damping: LAMMPS ``damping <model>`` with the coefficient the normal model carries.
+    ``viscoelastic``: F = -eta m* a v_n (eta in 1/(d sqrt(d/g)))."""
+    model: str = "viscoelastic"
+    coefficient: float = 0.0
+
+    def __post_init__(self):
+        if self.model not in DAMPING_MODELS:
+            raise ParameterError("damping", self.model, f"one of {', '.join(DAMPING_MODELS)}")
+        check_real("damping_coefficient", self.coefficient, 0.0, None)
+
+    def words(self) -> list[str]:
+        return ["damping", self.model]
+
+
+@dataclass(frozen=True)
+class Tangential:
+    """Mindlin no-slip tangential spring k_t = 8 G* a (``NULL``: from E and nu), damping ``damping_ratio`` times the
+    normal damping, Coulomb limit mu |F_ne + 2 F_pulloff| for cohesive models (LAMMPS ``tangential mindlin``)."""
+    friction: float
+    damping_ratio: float = 0.0
+
+    def __post_init__(self):
+        check_real("friction", self.friction, 0.0, None)
+        check_real("tangential_damping_ratio", self.damping_ratio, 0.0, None)
+
+    def words(self) -> list[str]:
+        return ["tangential", "mindlin", "NULL", _num(self.damping_ratio), _num(self.friction)]
+
+
+#: Emitted when no tangential model is asked for: LAMMPS requires one; linear_nohistory with zero coefficients adds
+#: no force and keeps no history.
+NO_TANGENTIAL = ["tangential", "linear_nohistory", "0", "0"]
+
+
+@dataclass(frozen=True)
+class Rolling:
+    """Rolling resistance, spring-dashpot-slider (LAMMPS ``rolling sds k gamma mu``; k in force/length, gamma in
+    force/velocity, mu dimensionless)."""
+    stiffness: float
+    damping: float
+    friction: float
+
+    def __post_init__(self):
+        check_real("rolling_stiffness", self.stiffness, 0.0, None)
+        check_real("rolling_damping", self.damping, 0.0, None)
+        check_real("rolling_friction", self.friction, 0.0, None)
+
+    def words(self) -> list[str]:
+        return ["rolling", "sds", _num(self.stiffness), _num(self.damping), _num(self.friction)]
+
+
+@dataclass(frozen=True)
+class Twisting:
+    """Twisting resistance: ``sds`` with explicit stiffness (force*length/rad), damping, friction, or ``marshall``
+    (coefficients from the tangential model)."""
+    model: str = "sds"
+    stiffness: float = 0.0
+    damping: float = 0.0
+    friction: float = 0.0
+
+    def __post_init__(self):
+        if self.model not in ("sds", "marshall"):
+            raise ParameterError("twisting", self.model, "one of sds, marshall")
+        check_real("twisting_stiffness", self.stiffness, 0.0, None)
+        check_real("twisting_damping", self.damping, 0.0, None)
+        check_real("twisting_friction", self.friction, 0.0, None)
+
+    def words(self) -> list[str]:
+        if self.model == "marshall":
+            return ["twisting", "marshall"]
+        return ["twisting", "sds", _num(self.stiffness), _num(self.damping), _num(self.friction)]
+
+
+@dataclass(frozen=True)
+class ContactModel:
+    """A particle-particle contact law: normal + damping, optional tangential, rolling and twisting."""
+    normal: Normal
+    damping: Damping | None = None
+    tangential: Tangential | None = None
+    rolling: Rolling | None = None
+    twisting: Twisting | None = None
+
+    def __post_init__(self):
+        self.validate()
+
+    def validate(self) -> None:
+        """Cross-model compatibility, checked once (LAMMPS ``GranularModel::init`` plus DESIGN.md's findings)."""
+        if self.normal.cohesive and self.damping is not None and self.damping.model in COHESIVE_REFUSED_DAMPING:
+            raise ParameterError("damping", self.damping.model,
+                                 f"one of viscoelastic, velocity, mass_velocity with the cohesive normal model "
+                                 f"{self.normal.model} (LAMMPS refuses tsuji and coeff_restitution there; "
+                                 f"calibrate viscoelastic damping instead)")
+        if self.twisting is not None and self.twisting.model == "marshall" and self.tangential is not None:
+            raise ParameterError("twisting", "marshall",
+                                 "sds when the tangential model is mindlin (marshall + mindlin has inconsistent "
+                                 "units in LAMMPS and goes unstable at dt = 0.1 Rayleigh time with high friction)")
+        if self.twisting is not None and self.twisting.model == "marshall" and self.tangential is None:
+            raise ParameterError("twisting", "marshall", "sds (marshall needs a tangential model)")
+        if (self.rolling is not None or self.twisting is not None) and self.tangential is None:
+            raise ParameterError("tangential", None, "a Tangential model when rolling or twisting is used")
+
+    def words(self) -> list[str]:
+        """The sub-model words after ``pair_coeff * *`` (or after ``granular`` in ``fix wall/gran``)."""
+        coefficient = 0.0 if self.damping is None else self.damping.coefficient
+        w = self.normal.words(coefficient)
+        if self.damping is not None:
+            w += self.damping.words()
+        w += self.tangential.words() if self.tangential is not None else NO_TANGENTIAL
+        for slot in (self.rolling, self.twisting):
+            if slot is not None:
+                w += slot.words()
+        return w
+
+    def pair_commands(self) -> list[str]:
+        """LAMMPS commands for particle-particle contacts (``comm_modify vel yes`` is required by pair granular)."""
+        return ["pair_style granular", "pair_coeff * * " + " ".join(self.words()), "comm_modify vel yes"]
+
+    def without_adhesion(self) -> "ContactModel":
+        """The same law with the plain Hertz normal model (for a non-adhesive wall)."""
+        n = self.normal
+        return ContactModel(Normal("hertz", n.youngs_modulus, n.poisson), self.damping, self.tangential,
+                            self.rolling, self.twisting)
+
+    @classmethod
+    def from_material(cls, material: Material, normal: str = "jkr", damping: float = 0.0,
+                      friction: float | None = None, tangential_damping_ratio: float = 0.0,
+                      rolling: Rolling | None = None, twisting: Twisting | None = None) -> "ContactModel":
+        """Contact law for a :class:`Material`: ``normal`` model (``hertz`` whenever gamma = 0), viscoelastic
+        ``damping`` coefficient (omitted when 0), Mindlin friction if ``friction`` is given."""
+        model = "hertz" if material.surface_energy == 0.0 else normal
+        return cls(Normal(model, material.youngs_modulus, material.poisson,
+                          0.0 if model == "hertz" else material.surface_energy),
+                   Damping("viscoelastic", damping) if damping > 0 else None,
+                   None if friction is None else Tangential(friction, tangential_damping_ratio), rolling, twisting)
+
+
+@dataclass(frozen=True)
+class FlatWall:
+    """A flat wall normal to z at height ``z`` (reduced length) below the particles, with the particles' contact law,
+    adhesive or not. Emits ``fix wall/gran ... granular <law> zplane z NULL`` (never a region wall: with jkr,
+    ``wall/gran/region`` loses all tension beyond contact)."""
+    contact: ContactModel
+    z: float = 0.0
+    adhesive: bool = True
+
+    def __post_init__(self):
+        check_real("wall_z", self.z)
+
+    def commands(self, fix_id: str = "wall", group: str = "all") -> list[str]:
+        law = self.contact if self.adhesive else self.contact.without_adhesion()
+        return [f"fix {fix_id} {group} wall/gran granular {' '.join(law.words())} zplane {_num(self.z)} NULL"]

@@ -1,0 +1,169 @@
+"""Two-body LAMMPS GRANULAR runs: two spheres, or one sphere and a flat wall (DEM reduced units).
+
+Small real simulations used to check the contact laws against :mod:`multiscale.contact`: a displacement-controlled
+pull-off (no inertia: the second body is moved by ``fix move``, the first is held), a single evaluation at a fixed
+overlap, and a free head-on impact integrated by ``fix nve/sphere``. The spheres move along z; the wall is the plane
+z = 0. Each run has its own LAMMPS instance, closed at the end.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import SimulationError, check_int, check_real
+from ..lammps import Engine, new_instance
+from .contact_model import ContactModel, FlatWall
+from .material import Material
+
+
+def _setup(material: Material, model: ContactModel, wall: bool, z_positions: list[float]) -> Engine:
+    """A box with spheres on the z axis at ``z_positions``; particle-particle law, plus a wall at z = 0 if asked."""
+    d = material.diameter
+    density = 6.0 * material.mass / (math.pi * d ** 3)
+    eng = Engine(new_instance(), "two-body granular run")
+    top = max(z_positions) + 4 * d
+    eng.command("units lj", "atom_style sphere", "atom_modify map array", "boundary m m m",
+                f"region box block {-2 * d!r} {2 * d!r} {-2 * d!r} {2 * d!r} {-2 * d!r} {top!r}",
+                f"create_box 1 box",
+                *[f"create_atoms 1 single 0 0 {z!r} units box" for z in z_positions],
+                f"set type 1 diameter {d!r}", f"set type 1 density {density!r}",
+                *model.pair_commands(), f"neighbor {0.1 * d!r} bin", "neigh_modify delay 0 every 1 check yes",
+                "variable fz1 equal fz[1]", "variable vz1 equal vz[1]", "variable z1 equal z[1]")
+    if len(z_positions) > 1:
+        eng.command("variable fz2 equal fz[2]", "variable vz2 equal vz[2]", "variable z2 equal z[2]")
+    if wall:
+        eng.command(*FlatWall(model, z=0.0, adhesive=model.normal.cohesive).commands())
+    return eng
+
+
+def _series(eng: Engine, fix_id: str, n_rows: int, n_cols: int) -> np.ndarray:
+    from ..lammps import lammps_errors
+    with lammps_errors(eng.context):
+        return np.array([[eng.lmp.extract_fix(fix_id, 0, 2, i, j) for j in range(n_cols)] for i in range(n_rows)])
+
+
+def _close(eng: Engine) -> None:
+    eng.lmp.close()
+
+
+def force_at_overlap(material: Material, model: ContactModel, overlap: float, wall: bool = False) -> float:
+    """Normal force (reduced; positive = repulsive) that LAMMPS gives at a fixed overlap, contact formed first.
+
+    The pair starts at zero overlap and is pushed to ``overlap`` in 100 displacement-controlled steps, so the
+    JKR contact exists before the force is read (a contact is only created at overlap >= 0)."""
+    d = material.diameter
+    start = [0.5 * d] if wall else [0.0, d]
+    eng = _setup(material, model, wall, start)
+    try:
+        n = 100
+        speed = overlap / (n * 1e-3)
+        mover = "1" if wall else "2"
+        eng.command(f"group mover id {mover}", "timestep 0.001",
+                    f"fix push mover move linear 0 0 {(-speed)!r}", f"run {n}")
+        return eng.equal("fz1" if wall else "fz2")  # on the moved body, +z = away from the other: repulsion > 0
+    finally:
+        _close(eng)
+
+
+@dataclass(frozen=True)
+class PullOff:
+    """Largest tensile force seen while pulling the contact apart, and the separation where the force vanished
+    (overlap, negative in tension), both reduced."""
+    max_tension: float
+    detach_overlap: float
+    samples: int
+
+
+def pull_off(material: Material, model: ContactModel, start_overlap: float, end_overlap: float,
+             wall: bool = False, steps: int = 4000) -> PullOff:
+    """Pull from ``start_overlap`` to ``end_overlap`` (reduced lengths, end < start) in ``steps`` steps of prescribed
+    motion and record the force on the held body every step. The contact is formed at zero overlap and pushed to
+    ``start_overlap`` first (the approach branch), then pulled."""
+    steps = check_int("steps", steps, 100, 10_000_000)
+    check_real("end_overlap", end_overlap, None, start_overlap, hi_open=True)
+    d = material.diameter
+    eng = _setup(material, model, wall, [0.5 * d] if wall else [0.0, d])
+    try:
+        dt = 1e-3
+        mover, force = ("1", "fz1") if wall else ("2", "fz2")
+        n_in = max(10, steps // 20)
+        eng.command(f"group mover id {mover}", f"timestep {dt!r}",
+                    f"fix push mover move linear 0 0 {(-start_overlap / (n_in * dt))!r}", f"run {n_in}",
+                    "unfix push",
+                    f"fix pull mover move linear 0 0 {((start_overlap - end_overlap) / (steps * dt))!r}",
+                    f"variable gap equal {'v_z1-' + repr(0.5 * d) if wall else 'v_z2-v_z1-' + repr(d)}",
+                    f"variable f equal v_{force}", f"fix rec all vector 1 v_f v_gap", f"run {steps}")
+        rows = _series(eng, "rec", steps, 2)
+    finally:
+        _close(eng)
+    f, gap = rows[:, 0], rows[:, 1]
+    # force on the moved body: positive = pushed away (repulsion); tension is negative
+    in_contact = f != 0.0
+    last = np.nonzero(in_contact)[0].max() if in_contact.any() else 0
+    return PullOff(max_tension=float(-f.min()), detach_overlap=float(-gap[last]), samples=steps)
+
+
+@dataclass(frozen=True)
+class Impact:
+    """Outcome of a free head-on impact at relative speed v (reduced): restitution (relative normal speed after /
+    before), whether it stuck (still in contact at the end), contact duration (first to last step with a contact
+    force), steps and dt used, and the number of atoms LAMMPS still had at the end."""
+    speed: float
+    restitution: float
+    stuck: bool
+    contact_duration: float
+    dt: float
+    steps: int
+    atoms_left: int
+
+
+def impact(material: Material, model: ContactModel, speed: float, dt: float, max_time: float,
+           wall: bool = False, gap: float | None = None) -> Impact:
+    """Head-on impact: two spheres at +-v/2 (or one sphere at -v onto the wall) starting ``gap`` apart (default
+    min(0.01 d, 20 v dt): contact within 20 steps), integrated with ``fix nve/sphere`` at ``dt`` for ``max_time``
+    (reduced, counted from first contact) or until they separate."""
+    v = check_real("speed", speed, 0.0, 1e6, lo_open=True)
+    dt = check_real("dt", dt, 0.0, None, lo_open=True)
+    d = material.diameter
+    g = min(0.01 * d, 20 * v * dt) if gap is None else check_real("gap", gap, 0.0, None, lo_open=True)
+    max_time = check_real("max_time", max_time, 0.0, None, lo_open=True) + g / v
+    eng = _setup(material, model, wall, [0.5 * d + g] if wall else [0.0, d + g])
+    try:
+        if wall:
+            eng.command(f"velocity all set 0 0 {-v!r} units box")
+            rel = "-v_vz1"
+            force = "v_fz1"
+        else:
+            eng.command(f"velocity all set 0 0 {0.5 * v!r} units box", f"group b id 2",
+                        f"velocity b set 0 0 {-0.5 * v!r} units box")
+            rel = "v_vz1-v_vz2"
+            force = "v_fz1"
+        n = int(math.ceil(max_time / dt))
+        eng.command("fix integrate all nve/sphere", f"timestep {dt!r}", f"variable vrel equal {rel}",
+                    f"variable f equal {force}", "fix rec all vector 1 v_vrel v_f")
+        chunk = max(1000, int(math.ceil(g / v / dt)) * 2)
+        done, rows, started = 0, [], False
+        while done < n:
+            m = min(chunk, n - done)
+            eng.run(m, first=done == 0)
+            block = _series(eng, "rec", m + (0 if done == 0 else 1), 2)[(0 if done == 0 else 1):]
+            rows.append(block)
+            done += m
+            contact = block[:, 1] != 0.0
+            started |= bool(contact.any())
+            if started and not contact[-1] and block[-1, 0] < 0:  # separated and receding
+                break
+        atoms_left = int(eng.lmp.get_natoms())
+    finally:
+        _close(eng)
+    data = np.concatenate(rows)
+    vrel, f = data[:, 0], data[:, 1]
+    touching = np.nonzero(f != 0.0)[0]
+    if not touching.size:
+        raise SimulationError(f"impact at v = {v:g} never made contact in {max_time:g} time units (gap {g:g})")
+    duration = (touching[-1] - touching[0] + 1) * dt
+    stuck = bool(touching[-1] == len(f) - 1)
+    return Impact(v, float(-vrel[-1] / vrel[0]) if not stuck else 0.0, stuck, float(duration), dt, len(f),
+                  atoms_left)

@@ -1,0 +1,142 @@
+"""Validation of the LAMMPS GRANULAR contact laws against the analytic companion, with real two-body runs.
+
+Each check returns a :class:`Check` (name, simulated, analytic, relative error, tolerance, passed). Units: DEM reduced
+(:class:`multiscale.units.DEMUnits`); :func:`validate_contact` takes a :class:`Material` already in those units.
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, replace
+
+from ..contact import (dmt_equilibrium_overlap, dmt_pulloff_force, hertz_contact_time, jkr_equilibrium,
+                       jkr_pulloff_force, lammps_detach, sticking_velocity)
+from ..errors import ParameterError
+from .contact_model import ContactModel, Tangential
+from .material import Material
+from .timestep import choose_timestep
+from .two_body import force_at_overlap, impact, pull_off
+
+
+@dataclass(frozen=True)
+class Check:
+    """One comparison of a LAMMPS measurement with theory. For zero-valued analytic quantities the error is
+    relative to ``scale`` (named in ``note``)."""
+    name: str
+    simulated: float
+    analytic: float
+    relative_error: float
+    tolerance: float
+    passed: bool
+    note: str = ""
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def _check(name, simulated, analytic, tolerance, scale=None, note="") -> Check:
+    ref = abs(analytic) if scale is None else abs(scale)
+    err = abs(simulated - analytic) / ref
+    return Check(name, float(simulated), float(analytic), float(err), tolerance, bool(err <= tolerance), note)
+
+
+def _pull_off_checks(material: Material, model: str, friction: float | None) -> list[Check]:
+    checks = []
+    pair = material.pair_contact()
+    law = ContactModel.from_material(material, normal=model, friction=friction)
+    if model == "jkr":
+        for wall, contact, label in ((False, pair, "two spheres"), (True, material.wall_contact(), "sphere-wall")):
+            eq, detach = jkr_equilibrium(contact), lammps_detach(contact)
+            res = pull_off(material, law, eq.overlap, 1.5 * detach.overlap, wall=wall)
+            checks.append(_check(f"jkr pull-off force, {label}", res.max_tension, jkr_pulloff_force(contact), 0.01,
+                                 note="quasi-static, displacement-controlled; analytic 3 pi gamma R*"))
+            checks.append(_check(f"jkr detachment overlap, {label}", res.detach_overlap, detach.overlap, 0.01,
+                                 note="LAMMPS drops the contact at -(3 pi^2 gamma^2 R*/(16 E*^2))^(1/3)"))
+            f0 = force_at_overlap(material, law, eq.overlap, wall=wall)
+            checks.append(_check(f"jkr zero force at equilibrium overlap, {label}", f0, 0.0, 1e-6,
+                                 scale=jkr_pulloff_force(contact), note="error relative to the pull-off force"))
+    elif model == "dmt":
+        d0 = dmt_equilibrium_overlap(pair)
+        res = pull_off(material, law, d0, -0.5 * d0)
+        checks.append(_check("dmt pull-off force, two spheres", res.max_tension, dmt_pulloff_force(pair), 0.01,
+                             note="analytic 4 pi gamma R*"))
+        checks.append(_check("dmt zero force at equilibrium overlap, two spheres",
+                             force_at_overlap(material, law, d0), 0.0, 1e-6, scale=dmt_pulloff_force(pair),
+                             note="error relative to the pull-off force"))
+    return checks
+
+
+def _hertz_contact_time_check(material: Material, speed: float, friction: float | None) -> Check:
+    elastic = replace(material, surface_energy=0.0)
+    contact = elastic.pair_contact()
+    t_c = hertz_contact_time(contact, speed)
+    res = impact(elastic, ContactModel.from_material(elastic, friction=friction), speed, t_c / 1000, 5 * t_c)
+    return _check(f"hertz contact time, v = {speed:g}", res.contact_duration, t_c, 0.02,
+                  note="t_c = 2.868 (m*^2/(R* E*^2 v))^(1/5), dt = t_c/1000")
+
+
+def _jkr_impact_checks(material: Material, friction: float | None, wall: bool = False) -> list[Check]:
+    contact = material.wall_contact() if wall else material.pair_contact()
+    law = ContactModel.from_material(material, friction=friction)
+    v_s = sticking_velocity(contact, "lammps")
+    label = "sphere-wall" if wall else "two spheres"
+    checks = []
+    for k in (0.5, 0.9, 1.5, 2.0, 4.0):
+        v = k * v_s
+        t_c = hertz_contact_time(contact, v)
+        res = impact(material, law, v, t_c / 2000, 40 * t_c, wall=wall)
+        if k < 1:
+            checks.append(Check(f"jkr elastic impact sticks, {label}, v = {k:g} V_s", float(res.stuck), 1.0,
+                                0.0 if res.stuck else 1.0, 0.0, res.stuck,
+                                "1 = still in contact after 40 contact times"))
+        else:
+            checks.append(_check(f"jkr elastic restitution, {label}, v = {k:g} V_s", res.restitution,
+                                 (1 - (1 / k) ** 2) ** 0.5, 0.02,
+                                 note=f"e = sqrt(1 - (V_s/v)^2), LAMMPS V_s = {v_s:.6g}"))
+    return checks
+
+
+def _damping_check(material: Material, friction: float | None) -> Check:
+    contact = material.pair_contact()
+    v = 3.0 * sticking_velocity(contact) if material.surface_energy > 0 else 1.0
+    t_c = hertz_contact_time(contact, v)
+    scale = 1.0 / (t_c * contact.radius)  # eta ~ 1/(length time): F_d / F_el ~ eta m* v / (E* delta)
+    etas = [0.0, 0.03 * scale, 0.1 * scale, 0.3 * scale, 1.0 * scale]
+    es = []
+    for eta in etas:
+        law = ContactModel.from_material(material, damping=eta, friction=friction)
+        es.append(impact(material, law, v, t_c / 2000, 40 * t_c).restitution)
+    drops = [a - b for a, b in zip(es, es[1:])]
+    monotonic = all(x > 0 for x in drops)
+    return Check("viscoelastic damping lowers e monotonically", es[-1], es[0], min(drops) / max(es[0], 1e-300),
+                 0.0, monotonic, "restitution at eta = " + ", ".join(f"{x:.4g}: {e:.4f}" for x, e in zip(etas, es)))
+
+
+def _hertz_fast_check(material: Material, friction: float | None, speed: float = 100.0) -> Check:
+    elastic = replace(material, surface_energy=0.0)
+    contact = elastic.pair_contact()
+    ts = choose_timestep(contact, speed)
+    t_c = ts.contact_time
+    res = impact(elastic, ContactModel.from_material(elastic, friction=friction), speed, ts.dt, 5 * t_c)
+    return _check(f"hertz elastic restitution at v = {speed:g}, automatic dt", res.restitution, 1.0, 1e-3,
+                  note=f"dt = {ts.dt:.4g} ({ts.governed_by})")
+
+
+def validate_contact(material: Material, model: str = "jkr", impact_speed: float = 1.0,
+                     friction: float | None = None) -> list[Check]:
+    """All checks for ``model`` (``jkr``, ``dmt`` or ``hertz``) on ``material`` (reduced units). With ``friction``,
+    every law also carries Mindlin friction (head-on results must not change)."""
+    if model not in ("jkr", "dmt", "hertz"):
+        raise ParameterError("model", model, "one of jkr, dmt, hertz")
+    if model != "hertz" and material.surface_energy <= 0:
+        raise ParameterError("surface_energy", material.surface_energy, f"> 0 for model {model}")
+    if friction is not None:
+        Tangential(friction)  # checked before any run
+    f = friction
+    checks = [_hertz_contact_time_check(material, impact_speed, f), _hertz_fast_check(material, f)]
+    if model in ("jkr", "dmt"):
+        checks += _pull_off_checks(material, model, f)
+    if model == "jkr":
+        checks += _jkr_impact_checks(material, f) + _jkr_impact_checks(material, f, wall=True)
+        checks.append(_damping_check(material, f))
+    else:
+        checks.append(_damping_check(replace(material, surface_energy=0.0) if model == "hertz" else material, f))
+    return checks
