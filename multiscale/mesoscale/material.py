@@ -82,11 +82,11 @@ def softened_speed(material: Material, physical_speed: float) -> float:
     return physical_speed * material.softening.get("velocity", 1.0)
 
 
-#: The report's regime (its section 3.3: gamma/k_n = 5e-5 with k_n = 4/3 E*), with E chosen (1e5 m g/d^2) so that the
-#: LAMMPS elastic sticking speed of two spheres is 0.21 sqrt(g d): the report's 0.1 d/tau impacts stay whole, 1 breaks
-#: up, 100 disintegrates.
-REPORT_REGIME = Material(youngs_modulus=1e5, poisson=0.3,
-                         surface_energy=5e-5 * 4.0 / 3.0 * 1e5 / (2.0 * (1 - 0.3 ** 2)))
+#: The report's regime (its section 3.3: gamma/k_n = 5e-5 with k_n = 4/3 E*), with E = 1e6 m g/d^2: the LAMMPS
+#: elastic sticking speed is 0.65 sqrt(g d) for two spheres and 0.73 on the wall, between the report's 0.1 (no
+#: break-up) and 1 (break-up), and a Hertz impact at 100 still overlaps less than half a radius (0.22 d on the wall).
+REPORT_REGIME = Material(youngs_modulus=1e6, poisson=0.3,
+                         surface_energy=5e-5 * 4.0 / 3.0 * 1e6 / (2.0 * (1 - 0.3 ** 2)))
 
 #: Amorphous silica micro-spheres, SI: E = 70 GPa, nu = 0.17, gamma = 0.025 J/m^2 per surface, d = 1 um,
 #: rho = 2200 kg/m^3 (Thornton & Ning 1998 use similar values; Tabor parameter 0.2 with z0 = 0.4 nm).

@@ -10,13 +10,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..contact import Contact, hertz_contact_time, rayleigh_time
+from ..contact import Contact, hertz_contact_time, hertz_max_overlap, rayleigh_time
 from ..errors import ParameterError, check_real
 
 CONTACT_FRACTION, RAYLEIGH_FRACTION = 1.0 / 50.0, 0.2
 CONTACT_LIMIT, RAYLEIGH_LIMIT = 1.0 / 10.0, 0.5
 #: Neighbour lists are rebuilt at most this often by the fastest particle: skin = 2 x REBUILD_STEPS x v_max dt.
 REBUILD_STEPS = 10
+#: Largest Hertz impact overlap accepted, as a fraction of the sphere radius: beyond it small-strain contact theory
+#: is meaningless and, on a LAMMPS flat wall, a sphere whose centre crosses the plane is pushed through it.
+MAX_OVERLAP_FRACTION = 0.5
 
 
 @dataclass(frozen=True)
@@ -36,8 +39,14 @@ def choose_timestep(contact: Contact, max_speed: float, dt: float | None = None,
     """Time step for impacts up to relative speed ``max_speed`` (reduced velocity) on ``contact``.
 
     ``dt`` given by the user is kept if it is within the limit, else refused with the limit named. The skin is
-    2 x 10 x max_speed x dt (a rebuild at most every 10 steps) and at least ``min_skin`` (diameters)."""
+    2 x 10 x max_speed x dt (a rebuild at most every 10 steps) and at least ``min_skin`` (diameters). A speed whose
+    Hertz overlap would exceed half the sphere radius is refused."""
     v = check_real("max_speed", max_speed, 0.0, 1e6, lo_open=True)
+    overlap = hertz_max_overlap(contact, v)
+    if overlap > MAX_OVERLAP_FRACTION * contact.sphere_radius:
+        raise ParameterError("max_speed", v, f"low enough that the Hertz overlap stays below {MAX_OVERLAP_FRACTION:g} "
+                                             f"radius (it would be {overlap / contact.sphere_radius:.2f} R: stiffen the "
+                                             f"material, soften it less, or lower the speed)")
     t_c, t_r = hertz_contact_time(contact, v), rayleigh_time(contact)
     auto = min(CONTACT_FRACTION * t_c, RAYLEIGH_FRACTION * t_r)
     governed = "contact time" if CONTACT_FRACTION * t_c < RAYLEIGH_FRACTION * t_r else "Rayleigh time"

@@ -1,0 +1,54 @@
+"""The validate-contact suite passes for the report's regime and for silica micro-spheres, through the CLI too."""
+import json
+
+import pytest
+
+from multiscale.cli import main
+from multiscale.mesoscale.material import REPORT_REGIME, SILICA_SI, from_si
+from multiscale.mesoscale.validation import validate_contact
+
+REQUIRED = ["jkr pull-off force, two spheres", "jkr pull-off force, sphere-wall", "hertz contact time",
+            "jkr elastic restitution", "jkr elastic impact sticks", "zero force at equilibrium overlap",
+            "viscoelastic damping lowers e monotonically"]
+
+
+@pytest.mark.parametrize("material", [REPORT_REGIME, from_si(**SILICA_SI)], ids=["report", "silica"])
+def test_jkr_validation_passes(material):
+    checks = validate_contact(material, "jkr", friction=0.3)
+    failed = [c for c in checks if not c.passed]
+    assert not failed, failed
+    names = " | ".join(c.name for c in checks)
+    for required in REQUIRED:
+        assert required in names
+    tol = {c.name.split(",")[0]: c.tolerance for c in checks}
+    assert tol["jkr pull-off force"] == 0.01 and tol["hertz contact time"] == 0.02
+    assert tol["jkr elastic restitution"] == 0.02
+
+
+@pytest.mark.parametrize("model", ["dmt", "hertz"])
+def test_dmt_and_hertz_validation_pass(model):
+    checks = validate_contact(REPORT_REGIME, model)
+    assert all(c.passed for c in checks), [c for c in checks if not c.passed]
+    if model == "dmt":
+        assert any(c.name == "dmt pull-off force, two spheres" for c in checks)
+
+
+def test_cli_json_silica(capsys):
+    rc = main(["validate-contact", "--model", "dmt", "--youngs-modulus", "70e9", "--poisson", "0.17",
+               "--surface-energy", "0.025", "--diameter", "1e-6", "--density", "2200", "--json"])
+    rows = json.loads(capsys.readouterr().out)
+    assert rc == 0 and rows
+    assert all({"name", "simulated", "analytic", "relative_error", "passed"} <= set(r) for r in rows)
+    assert all(r["passed"] for r in rows)
+
+
+@pytest.mark.parametrize("flag,value,name", [("--youngs-modulus", "0", "youngs_modulus"),
+                                             ("--youngs-modulus", "-5", "youngs_modulus"),
+                                             ("--poisson", "0.6", "poisson"), ("--poisson", "-1", "poisson"),
+                                             ("--surface-energy", "-0.1", "surface_energy"),
+                                             ("--diameter", "0", "diameter"), ("--friction", "-0.2", "friction")])
+def test_cli_refuses_bad_material(capsys, flag, value, name):
+    args = {"--youngs-modulus": "70e9", "--poisson": "0.17", "--surface-energy": "0.025", "--diameter": "1e-6",
+            "--density": "2200"} | {flag: value}
+    rc = main(["validate-contact", *[x for kv in args.items() for x in kv]])
+    assert rc == 2 and f"{name}=" in capsys.readouterr().err
