@@ -93,6 +93,11 @@ def engine_info() -> dict:
     return info
 
 
+def number(x) -> str:
+    """A float as LAMMPS input text: the shortest decimal that reads back to the same double (numpy scalars too)."""
+    return repr(float(x))
+
+
 def lammps_word(name: str, text: str) -> str:
     """Return ``text`` if it is safe as one LAMMPS word (no spaces, quotes, ``$``, ``#``, ``&``...), else raise."""
     if not isinstance(text, str) or not _SAFE_WORD.match(text):

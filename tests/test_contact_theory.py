@@ -82,7 +82,7 @@ def test_work_to_separate_two_ways_and_convention_ratio(c):
 
 
 def test_sticking_velocity_scaling_law(c):
-    """V_s ~ (w^5 R^4 / (m^3 E^2))^(1/6) for either convention (Thornton & Ning 1998, eq. 11 up to its constant)."""
+    """V_s ~ (w^5 R^4 / (m^3 E^2))^(1/6) for either convention (the scaling of Thornton & Ning 1998)."""
     double_gamma = sphere_sphere(1e5, 0.3, 0.5, 1.0, gamma=6.0)
     assert sticking_velocity(double_gamma) / sticking_velocity(c) == pytest.approx(2 ** (5 / 6), rel=1e-6)
     stiffer = sphere_sphere(4e5, 0.3, 0.5, 1.0, gamma=3.0)

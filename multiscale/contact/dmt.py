@@ -2,7 +2,7 @@
 
 F(delta) = 4/3 E* R*^(1/2) delta^(3/2) - 2 pi w R* for delta > 0 (Derjaguin, Muller & Toporov, J. Colloid Interface
 Sci. 53 (1975) 314: Hertz plus a constant adhesive force; Maugis, *Contact, Adhesion and Rupture of Elastic
-Solids*, 2000, eq. 5.88). The contact exists only at positive overlap, so the adhesive force appears and
+Solids*, 2000, ch. 5). The contact exists only at positive overlap, so the adhesive force appears and
 vanishes at delta = 0 along the same path: an undamped LAMMPS DMT impact loses no energy and never sticks.
 """
 from __future__ import annotations

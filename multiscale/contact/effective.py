@@ -19,7 +19,7 @@ class Contact:
     """Effective properties of one contact (consistent units).
 
     radius: R* = R1 R2 / (R1 + R2), or R for a sphere on a flat wall; modulus: E* (Johnson, *Contact Mechanics*,
-    1985, eq. 4.22); shear_modulus: G* of Mindlin's tangential stiffness k_t = 8 G* a (LAMMPS mixing
+    1985, sec. 4.2); shear_modulus: G* of Mindlin's tangential stiffness k_t = 8 G* a (LAMMPS mixing
     1 / sum 2 (2 - nu)(1 + nu) / E); mass: m* = m1 m2 / (m1 + m2), or m on a wall; sphere_radius,
     youngs_modulus, poisson, density: those of the (first) sphere, for its Rayleigh time; gamma: surface energy per
     surface (w = 2 gamma).

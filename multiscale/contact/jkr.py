@@ -2,8 +2,8 @@
 
 With w = 2 gamma the work of adhesion, E* and R* the effective modulus and radius (:mod:`.effective`):
 
-    F(a)     = 4 E* a^3 / (3 R*) - sqrt(8 pi w E* a^3)          (Johnson, Kendall & Roberts 1971, eq. 20)
-    delta(a) = a^2 / R* - sqrt(2 pi w a / E*)                   (Johnson & Greenwood 1997, eq. 3; JKR 1971)
+    F(a)     = 4 E* a^3 / (3 R*) - sqrt(8 pi w E* a^3)          (Johnson, Kendall & Roberts, Proc. R. Soc. A 324 (1971) 301)
+    delta(a) = a^2 / R* - sqrt(2 pi w a / E*)                   (Johnson 1985, sec. 5.5; Johnson & Greenwood 1997)
 
 This is exactly LAMMPS ``jkr``: F = k a^3/R - 2 pi a^2 sqrt(4 gamma E*/(pi a)), k = 4/3 E*. Positive overlap delta
 is compression, positive force repulsion. Two detachment conventions exist:
@@ -90,14 +90,14 @@ class ContactPoint:
 
 
 def jkr_equilibrium(contact: Contact) -> ContactPoint:
-    """Zero-load point: a0 = (9 pi w R*^2 / (2 E*))^(1/3), delta0 = a0^2 / (3 R*) (JKR 1971, eq. 22)."""
+    """Zero-load point: a0 = (9 pi w R*^2 / (2 E*))^(1/3), delta0 = a0^2 / (3 R*) (JKR 1971; Johnson 1985, sec. 5.5)."""
     c = contact
     a0 = (9.0 * math.pi * _w(c) * c.radius ** 2 / (2.0 * c.modulus)) ** (1.0 / 3.0)
     return ContactPoint(a0, a0 ** 2 / (3.0 * c.radius), 0.0)
 
 
 def jkr_pulloff_force(contact: Contact) -> float:
-    """F_c = 3/2 pi w R* = 3 pi gamma R* (JKR 1971, eq. 25): the largest tensile force (a positive number)."""
+    """F_c = 3/2 pi w R* = 3 pi gamma R* (JKR 1971): the largest tensile force (a positive number)."""
     return 1.5 * math.pi * _w(contact) * contact.radius
 
 
@@ -141,7 +141,7 @@ def work_to_separate(contact: Contact, convention: str = "lammps") -> float:
 
 
 def sticking_velocity(contact: Contact, convention: str = "lammps") -> float:
-    """Elastic sticking velocity V_s = sqrt(2 W / m*) (relative speed; Thornton & Ning 1998, eq. 11 in energy form).
+    """Elastic sticking velocity V_s = sqrt(2 W / m*) (relative speed; the energy balance of Thornton & Ning 1998).
 
     ``"lammps"`` is what a LAMMPS ``jkr`` simulation shows; ``"thornton_ning"`` the full-JKR value of the literature
     (larger: the LAMMPS value is 0.70 of it, for any material).

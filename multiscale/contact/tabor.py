@@ -10,8 +10,8 @@ DMT_BELOW, JKR_ABOVE = 0.1, 5.0
 
 
 def tabor_parameter(contact: Contact, equilibrium_separation: float) -> float:
-    """mu = (R* w^2 / (E*^2 z0^3))^(1/3) with w = 2 gamma (Tabor, J. Colloid Interface Sci. 58 (1977) 2, eq. 6;
-    Johnson & Greenwood 1997, eq. 1). ``equilibrium_separation`` z0 (length): the atomic equilibrium spacing,
+    """mu = (R* w^2 / (E*^2 z0^3))^(1/3) with w = 2 gamma (Tabor, J. Colloid Interface Sci. 58 (1977) 2;
+    Johnson & Greenwood 1997). ``equilibrium_separation`` z0 (length): the atomic equilibrium spacing,
     about 0.3-0.4 nm for van der Waals solids."""
     z0 = check_real("equilibrium_separation", equilibrium_separation, 0.0, None, lo_open=True)
     w = 2.0 * contact.gamma

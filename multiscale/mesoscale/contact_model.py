@@ -12,16 +12,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..errors import ParameterError, check_real
+from ..lammps import number as _num
 from .material import Material
 
 NORMAL_MODELS = ("hertz", "jkr", "dmt")
 DAMPING_MODELS = ("viscoelastic", "velocity", "mass_velocity", "tsuji", "coeff_restitution")
 #: LAMMPS refuses these damping models with a cohesive (jkr, dmt) normal model (DESIGN.md).
 COHESIVE_REFUSED_DAMPING = ("tsuji", "coeff_restitution")
-
-
-def _num(x: float) -> str:
-    return repr(float(x))  # shortest text that reads back to the same double
 
 
 @dataclass(frozen=True)

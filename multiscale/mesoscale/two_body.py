@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import SimulationError, check_int, check_real
-from ..lammps import Engine, new_instance
+from ..lammps import Engine, lammps_errors, new_instance, number
 from .contact_model import ContactModel, FlatWall
 from .material import Material
 
@@ -25,11 +25,11 @@ def _setup(material: Material, model: ContactModel, wall: bool, z_positions: lis
     eng = Engine(new_instance(), "two-body granular run")
     top = max(z_positions) + 4 * d
     eng.command("units lj", "atom_style sphere", "atom_modify map array", "boundary m m m",
-                f"region box block {-2 * d!r} {2 * d!r} {-2 * d!r} {2 * d!r} {-2 * d!r} {top!r}",
+                "region box block " + " ".join(number(x) for x in (-2 * d, 2 * d, -2 * d, 2 * d, -2 * d, top)),
                 f"create_box 1 box",
-                *[f"create_atoms 1 single 0 0 {z!r} units box" for z in z_positions],
-                f"set type 1 diameter {d!r}", f"set type 1 density {density!r}",
-                *model.pair_commands(), f"neighbor {0.1 * d!r} bin", "neigh_modify delay 0 every 1 check yes",
+                *[f"create_atoms 1 single 0 0 {number(z)} units box" for z in z_positions],
+                f"set type 1 diameter {number(d)}", f"set type 1 density {number(density)}",
+                *model.pair_commands(), f"neighbor {number(0.1 * d)} bin", "neigh_modify delay 0 every 1 check yes",
                 "variable fz1 equal fz[1]", "variable vz1 equal vz[1]", "variable z1 equal z[1]")
     if len(z_positions) > 1:
         eng.command("variable fz2 equal fz[2]", "variable vz2 equal vz[2]", "variable z2 equal z[2]")
@@ -39,7 +39,6 @@ def _setup(material: Material, model: ContactModel, wall: bool, z_positions: lis
 
 
 def _series(eng: Engine, fix_id: str, n_rows: int, n_cols: int) -> np.ndarray:
-    from ..lammps import lammps_errors
     with lammps_errors(eng.context):
         return np.array([[eng.lmp.extract_fix(fix_id, 0, 2, i, j) for j in range(n_cols)] for i in range(n_rows)])
 
@@ -61,7 +60,7 @@ def force_at_overlap(material: Material, model: ContactModel, overlap: float, wa
         speed = overlap / (n * 1e-3)
         mover = "1" if wall else "2"
         eng.command(f"group mover id {mover}", "timestep 0.001",
-                    f"fix push mover move linear 0 0 {(-speed)!r}", f"run {n}")
+                    f"fix push mover move linear 0 0 {number((-speed))}", f"run {n}")
         return eng.equal("fz1" if wall else "fz2")  # on the moved body, +z = away from the other: repulsion > 0
     finally:
         _close(eng)
@@ -89,10 +88,10 @@ def pull_off(material: Material, model: ContactModel, start_overlap: float, end_
         dt = 1e-3
         mover, force = ("1", "fz1") if wall else ("2", "fz2")
         n_in = max(10, steps // 20)
-        eng.command(f"group mover id {mover}", f"timestep {dt!r}",
-                    f"fix push mover move linear 0 0 {(-start_overlap / (n_in * dt))!r}", f"run {n_in}",
+        eng.command(f"group mover id {mover}", f"timestep {number(dt)}",
+                    f"fix push mover move linear 0 0 {number((-start_overlap / (n_in * dt)))}", f"run {n_in}",
                     "unfix push",
-                    f"fix pull mover move linear 0 0 {((start_overlap - end_overlap) / (steps * dt))!r}",
+                    f"fix pull mover move linear 0 0 {number(((start_overlap - end_overlap) / (steps * dt)))}",
                     f"variable gap equal {'v_z1-' + repr(0.5 * d) if wall else 'v_z2-v_z1-' + repr(d)}",
                     f"variable f equal v_{force}", f"fix rec all vector 1 v_f v_gap", f"run {steps}")
         rows = _series(eng, "rec", steps, 2)
@@ -132,16 +131,16 @@ def impact(material: Material, model: ContactModel, speed: float, dt: float, max
     eng = _setup(material, model, wall, [0.5 * d + g] if wall else [0.0, d + g])
     try:
         if wall:
-            eng.command(f"velocity all set 0 0 {-v!r} units box")
+            eng.command(f"velocity all set 0 0 {number(-v)} units box")
             rel = "-v_vz1"
             force = "v_fz1"
         else:
-            eng.command(f"velocity all set 0 0 {0.5 * v!r} units box", f"group b id 2",
-                        f"velocity b set 0 0 {-0.5 * v!r} units box")
+            eng.command(f"velocity all set 0 0 {number(0.5 * v)} units box", f"group b id 2",
+                        f"velocity b set 0 0 {number(-0.5 * v)} units box")
             rel = "v_vz1-v_vz2"
             force = "v_fz1"
         n = int(math.ceil(max_time / dt))
-        eng.command("fix integrate all nve/sphere", f"timestep {dt!r}", f"variable vrel equal {rel}",
+        eng.command("fix integrate all nve/sphere", f"timestep {number(dt)}", f"variable vrel equal {rel}",
                     f"variable f equal {force}", "fix rec all vector 1 v_vrel v_f")
         chunk = max(1000, int(math.ceil(g / v / dt)) * 2)
         done, rows, started = 0, [], False
