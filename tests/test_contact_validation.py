@@ -52,3 +52,24 @@ def test_cli_refuses_bad_material(capsys, flag, value, name):
             "--density": "2200"} | {flag: value}
     rc = main(["validate-contact", *[x for kv in args.items() for x in kv]])
     assert rc == 2 and f"{name}=" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("model", ["hertz", "jkr", "dmt"])
+@pytest.mark.parametrize("wall", [False, True])
+def test_lammps_force_curve_matches_companion(model, wall):
+    """LAMMPS's normal force at fixed overlaps equals the analytic force law (approach branch), pair and wall."""
+    import dataclasses
+
+    import numpy as np
+
+    from multiscale.contact import dmt_force, hertz_force, jkr_equilibrium, jkr_force_at_overlap
+    from multiscale.mesoscale.contact_model import ContactModel
+    from multiscale.mesoscale.two_body import force_at_overlap
+    m = REPORT_REGIME if model != "hertz" else dataclasses.replace(REPORT_REGIME, surface_energy=0.0)
+    contact = m.wall_contact() if wall else m.pair_contact()
+    law = ContactModel.from_material(m, normal=model if model != "hertz" else "jkr")
+    theory = {"hertz": hertz_force, "jkr": jkr_force_at_overlap, "dmt": dmt_force}[model]
+    d0 = jkr_equilibrium(REPORT_REGIME.pair_contact()).overlap
+    for overlap in np.array([0.3, 1.0, 4.0, 20.0]) * d0:
+        sim = force_at_overlap(m, law, overlap, wall=wall)
+        assert sim == pytest.approx(float(theory(contact, overlap)), rel=1e-9, abs=1e-9 * abs(sim) + 1e-12)
