@@ -1,0 +1,298 @@
+"""Fractal aggregates of identical spheres: tunable particle-cluster (pca) and cluster-cluster (cca) aggregation in
+the manner of Filippov, Zurita & Rosner (J. Colloid Interface Sci. 229 (2000) 261) and FracVAL (Moran et al.,
+Comput. Phys. Commun. 239 (2019) 225), and untuned ballistic cluster-cluster aggregation (bcca). Lengths in the
+caller's units, sphere radius ``a`` (DEM reduced: a = 0.5).
+
+Tuned merging. Joining clusters of N1 and N2 spheres (point-mass radii of gyration Rg1, Rg2) with their centres of
+mass Gamma apart gives, by the parallel-axis theorem, N Rg^2 = N1 Rg1^2 + N2 Rg2^2 + N1 N2 Gamma^2 / N (N = N1 + N2).
+Demanding the fractal law N = kf (Rg/a)^Df for the result fixes
+
+    Gamma^2 = N^2 Rg^2 / (N1 N2) - N Rg1^2 / N2 - N Rg2^2 / N1            (Filippov et al. 2000, sec. 2)
+
+so every tuned merge satisfies the law exactly; pca is the case N2 = 1. The second cluster is then placed with its
+centre at distance Gamma from the first one's and oriented so that one sphere of each touches at the contact
+distance 2a - overlap, with no other pair closer: a sphere pair (i, j) is feasible when the interval of |P - r_i|
+allowed by |P| = Gamma meets the one allowed by |X - P| = |q_j|, |X - r_i| = contact; the centre P and the contact
+point X are drawn on the corresponding intersection circles and the cluster is spun randomly about the contact axis
+until nothing overlaps. The first merges of clusters too small to meet the law (two monomers cannot have an
+arbitrary Rg) are untuned random contacts; their count is recorded.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from ase import Atoms
+from scipy.spatial import cKDTree
+from scipy.spatial.transform import Rotation
+
+from ..errors import MultiscaleError, ParameterError, check_int, check_real
+
+METHODS = ("pca", "cca", "bcca")
+#: Overlap tolerance: no pair of spheres closer than contact - OVERLAP_TOL (in units of the diameter).
+OVERLAP_TOL = 1e-9
+
+
+class AggregationError(MultiscaleError, RuntimeError):
+    """The requested aggregate could not be built within the bounded number of attempts."""
+
+
+@dataclass
+class _Cluster:
+    x: np.ndarray  # positions relative to the centre of mass
+
+    @property
+    def n(self) -> int:
+        return len(self.x)
+
+    @property
+    def rg2(self) -> float:
+        return float(np.einsum("ij,ij->", self.x, self.x)) / len(self.x)
+
+
+def fractal_rg(n: int, df: float, kf: float, a: float) -> float:
+    """Rg = a (N / kf)^(1/Df): the radius of gyration the fractal law N = kf (Rg/a)^Df asks for."""
+    return a * (n / kf) ** (1.0 / df)
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / math.sqrt(float(v @ v))
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross product of two 3-vectors (numpy.cross is ~20x slower on single vectors)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def _perpendicular_basis(e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    helper = np.array([1.0, 0.0, 0.0]) if abs(e[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    u = _unit(_cross(e, helper))
+    return u, _cross(e, u)
+
+
+def _circle_point(center_a, ra, center_b, rb, rng):
+    """A random point on the intersection circle of spheres S(A, ra) and S(B, rb), or None if they do not meet."""
+    ab = center_b - center_a
+    dist = math.sqrt(float(ab @ ab))
+    if dist == 0.0:
+        return None
+    t = (dist * dist + ra * ra - rb * rb) / (2.0 * dist)
+    h2 = ra * ra - t * t
+    if h2 < -1e-12 * ra * ra:
+        return None
+    h = math.sqrt(max(h2, 0.0))
+    e = ab / dist
+    u, v = _perpendicular_basis(e)
+    phi = rng.uniform(0.0, 2.0 * math.pi)
+    return center_a + t * e + h * (math.cos(phi) * u + math.sin(phi) * v)
+
+
+def _min_distance(a: np.ndarray, b: np.ndarray, tree: cKDTree | None) -> float:
+    if tree is not None:
+        d, _ = tree.query(b, k=1)
+        return float(np.min(d))
+    if len(b) == 1:
+        diff = a - b[0]
+        return math.sqrt(float(np.min(np.einsum("ij,ij->i", diff, diff))))
+    if len(a) * len(b) > 4_000_000:
+        return float(np.min(cKDTree(a).query(b, k=1)[0]))
+    diff = a[:, None, :] - b[None, :, :]
+    return float(np.sqrt(np.min(np.einsum("ijk,ijk->ij", diff, diff))))
+
+
+def _place(c1: _Cluster, c2: _Cluster, gamma: float, contact: float, rng, attempts: int) -> np.ndarray | None:
+    """Positions of c2 (in c1's frame) with its COM at distance ``gamma`` from c1's COM and one sphere of each at
+    exactly ``contact``, nothing closer; None if not found in ``attempts`` tries."""
+    r1 = np.sqrt(np.einsum("ij,ij->i", c1.x, c1.x))
+    rho2 = np.sqrt(np.einsum("ij,ij->i", c2.x, c2.x))
+    tree = cKDTree(c1.x) if c1.n * c2.n > 200_000 else None
+    limit = contact * (1.0 - OVERLAP_TOL)
+    # feasible pairs: |Gamma - r_i| <= rho_j + contact and Gamma + r_i >= |rho_j - contact|, i.e. r_i in [lo_j, hi_j]
+    order = np.argsort(r1)
+    r_sorted = r1[order]
+    lower = np.maximum(gamma - rho2 - contact, np.abs(rho2 - contact) - gamma)
+    upper = gamma + rho2 + contact
+    first = np.searchsorted(r_sorted, lower, side="left")
+    count = np.searchsorted(r_sorted, upper, side="right") - first
+    total = int(count.sum())
+    if total == 0:
+        return None
+    cumulative = np.cumsum(count)
+    for _ in range(attempts):
+        k = int(rng.integers(total))
+        j = int(np.searchsorted(cumulative, k, side="right"))
+        i = int(order[first[j] + k - (cumulative[j] - count[j])])
+        rho = rho2[j]
+        lo_j, hi_j = abs(rho - contact), rho + contact
+        lo, hi = max(abs(gamma - r1[i]), lo_j), min(gamma + r1[i], hi_j)
+        if lo > hi:
+            continue
+        length = rng.uniform(lo, hi) if hi > lo else lo
+        p = _circle_point(np.zeros(3), gamma, c1.x[i], length, rng)
+        if p is None:
+            continue
+        if rho == 0.0:
+            x_contact = p
+        else:
+            x_contact = _circle_point(p, rho, c1.x[i], contact, rng)
+            if x_contact is None:
+                continue
+        if c2.n == 1:
+            placed = p[None, :]
+        else:
+            target = _unit(x_contact - p)
+            align, _ = Rotation.align_vectors([target], [c2.x[j] / rho])
+            spin = Rotation.from_rotvec(target * rng.uniform(0.0, 2.0 * math.pi))
+            placed = p + (spin * align).apply(c2.x)
+        if _min_distance(c1.x, placed, tree) >= limit:
+            return placed
+    return None
+
+
+def _random_contact(c1: _Cluster, c2: _Cluster, contact: float, rng, attempts: int) -> np.ndarray | None:
+    """Untuned join: c2 randomly oriented, touching c1 at ``contact`` at a random feasible place."""
+    for _ in range(attempts):
+        i, j = int(rng.integers(c1.n)), int(rng.integers(c2.n))
+        q = Rotation.random(random_state=rng).apply(c2.x) if c2.n > 1 else c2.x
+        direction = _unit(rng.normal(size=3))
+        placed = q - q[j] + c1.x[i] + contact * direction
+        if _min_distance(c1.x, placed, None) >= contact * (1.0 - OVERLAP_TOL):
+            return placed
+    return None
+
+
+def _merge_tuned(c1: _Cluster, c2: _Cluster, df, kf, a, contact, rng, attempts, untuned_below) -> tuple[_Cluster, bool]:
+    n = c1.n + c2.n
+    gamma2 = (n * n * fractal_rg(n, df, kf, a) ** 2 / (c1.n * c2.n) - n * c1.rg2 / c2.n - n * c2.rg2 / c1.n)
+    placed = None
+    if gamma2 > 0:
+        placed = _place(c1, c2, math.sqrt(gamma2), contact, rng, attempts)
+    tuned = placed is not None
+    if placed is None:
+        if n > untuned_below:
+            raise AggregationError(
+                f"cannot join clusters of {c1.n} and {c2.n} spheres to Df={df:g}, kf={kf:g} "
+                f"(Gamma^2 = {gamma2:.4g} a^2 needed) in {attempts} attempts: this (Df, kf) is not reachable by "
+                f"tuned aggregation here; change kf (typically 1.2-1.8) or Df")
+        placed = _random_contact(c1, c2, contact, rng, attempts)
+        if placed is None:
+            raise AggregationError(f"could not place a cluster of {c2.n} in contact with one of {c1.n}")
+    x = np.vstack([c1.x, placed])
+    return _Cluster(x - x.mean(axis=0)), tuned
+
+
+def _merge_ballistic(c1: _Cluster, c2: _Cluster, a, contact, rng, attempts) -> _Cluster:
+    """c2 randomly oriented, shot along a random straight line with a random impact parameter; it stops at first
+    contact (Meakin 1984; Jullien & Botet 1987). Returns the joined cluster."""
+    r1max = float(np.max(np.linalg.norm(c1.x, axis=1))) + a
+    for _ in range(attempts):
+        q = Rotation.random(random_state=rng).apply(c2.x) if c2.n > 1 else c2.x.copy()
+        r2max = float(np.max(np.linalg.norm(q, axis=1))) + a
+        u = _unit(rng.normal(size=3))
+        e1, e2 = _perpendicular_basis(u)
+        b = (r1max + r2max) * math.sqrt(rng.random())
+        phi = rng.uniform(0, 2 * math.pi)
+        offset = b * (math.cos(phi) * e1 + math.sin(phi) * e2)
+        start = q + offset - (r1max + r2max + contact) * u  # entirely behind c1 along u
+        # pairs whose paths come within the contact distance: perpendicular distance < contact
+        p1 = np.stack([c1.x @ e1, c1.x @ e2], axis=1)
+        p2 = np.stack([start @ e1, start @ e2], axis=1)
+        hits = cKDTree(p1).query_ball_point(p2, contact)
+        best = math.inf
+        s1, s2 = c1.x @ u, start @ u
+        for jj, ii in enumerate(hits):
+            if not ii:
+                continue
+            ii = np.asarray(ii)
+            perp2 = np.sum((p1[ii] - p2[jj]) ** 2, axis=1)
+            t = s1[ii] - s2[jj] - np.sqrt(np.maximum(contact * contact - perp2, 0.0))
+            t = t[t >= 0]
+            if t.size:
+                best = min(best, float(t.min()))
+        if math.isfinite(best):
+            x = np.vstack([c1.x, start + best * u])
+            return _Cluster(x - x.mean(axis=0))
+    raise AggregationError(f"ballistic join of clusters of {c1.n} and {c2.n} missed {attempts} times")
+
+
+def generate(n: int, fractal_dimension: float = 2.05, prefactor: float = 1.3, method: str = "cca",
+             seed: int | None = None, overlap: float = 0.0, radius: float = 0.5, subcluster: int = 16,
+             attempts: int = 2000) -> Atoms:
+    """An aggregate of ``n`` spheres of radius ``radius`` as :class:`ase.Atoms` centred on its centre of mass.
+
+    ``method``: ``pca`` (one sphere at a time, tuned), ``cca`` (tuned pca subclusters of ``subcluster`` spheres
+    joined pairwise, hierarchically, tuned) or ``bcca`` (monomers joined pairwise ballistically, untuned; Df near 1.9
+    whatever ``fractal_dimension`` says). ``overlap`` (length): contacts are made at centre distance 2 radius -
+    overlap (for JKR, the equilibrium overlap). ``seed`` makes it reproducible. Per-sphere radii are in
+    ``atoms.arrays['radius']``; ``atoms.info`` records the request, the untuned merge count and ``growth``: the
+    (size, Rg) of every cluster formed on the way (the report's Figure 5 is this curve for one aggregate).
+    """
+    n = check_int("n", n, 1, 10_000_000)
+    df = check_real("fractal_dimension", fractal_dimension, 1.0, 3.0, lo_open=True, hi_open=True)
+    kf = check_real("prefactor", prefactor, 0.0, None, lo_open=True)
+    if method not in METHODS:
+        raise ParameterError("method", method, f"one of {', '.join(METHODS)}")
+    a = check_real("radius", radius, 0.0, None, lo_open=True)
+    overlap = check_real("overlap", overlap, 0.0, 2 * a, hi_open=True)
+    subcluster = check_int("subcluster", subcluster, 2, 10_000)
+    attempts = check_int("attempts", attempts, 1, 10_000_000)
+    rng = np.random.default_rng(seed)
+    contact = 2.0 * a - overlap
+    untuned = 0
+    growth: list[tuple[int, float]] = []  # (size, Rg) of every cluster made on the way
+    untuned_below = 8  # merges making fewer spheres than this may be untuned (a dimer has Rg = contact/2)
+
+    def pca(count: int) -> _Cluster:
+        nonlocal untuned
+        c = _Cluster(np.zeros((1, 3)))
+        for _ in range(count - 1):
+            c, ok = _merge_tuned(c, _Cluster(np.zeros((1, 3))), df, kf, a, contact, rng, attempts, untuned_below)
+            untuned += not ok
+            growth.append((c.n, math.sqrt(c.rg2)))
+        return c
+
+    if method == "pca":
+        cluster = pca(n)
+    elif method == "cca":
+        sizes = [subcluster] * (n // subcluster) + ([n % subcluster] if n % subcluster else [])
+        clusters = [pca(s) for s in sizes]
+        while len(clusters) > 1:
+            clusters.sort(key=lambda c: c.n)
+            merged = []
+            for k in range(0, len(clusters) - 1, 2):
+                c, ok = _merge_tuned(clusters[k + 1], clusters[k], df, kf, a, contact, rng, attempts, untuned_below)
+                untuned += not ok
+                growth.append((c.n, math.sqrt(c.rg2)))
+                merged.append(c)
+            if len(clusters) % 2:
+                merged.append(clusters[-1])
+            clusters = merged
+        cluster = clusters[0]
+    else:
+        clusters = [_Cluster(np.zeros((1, 3))) for _ in range(n)]
+        while len(clusters) > 1:
+            rng.shuffle(clusters)
+            clusters.sort(key=lambda c: c.n)
+            merged = [_merge_ballistic(clusters[k + 1], clusters[k], a, contact, rng, attempts)
+                      for k in range(0, len(clusters) - 1, 2)]
+            growth.extend((c.n, math.sqrt(c.rg2)) for c in merged)
+            if len(clusters) % 2:
+                merged.append(clusters[-1])
+            clusters = merged
+        cluster = clusters[0]
+    atoms = Atoms(f"X{n}", positions=cluster.x)
+    atoms.set_array("radius", np.full(n, a))
+    atoms.info.update(method=method, fractal_dimension=df, prefactor=kf, seed=-1 if seed is None else seed,
+                      overlap=overlap, contact_distance=contact, untuned_merges=untuned,
+                      subcluster=subcluster if method == "cca" else 0)
+    atoms.info["growth"] = np.array(growth).reshape(-1, 2)  # not written to files: see write_aggregate
+    return atoms
+
+
+def write_aggregate(atoms: Atoms, path) -> None:
+    """extxyz with positions, radii and the scalar request info (the growth history stays in memory)."""
+    import ase.io
+    out = atoms.copy()
+    out.info = {k: v for k, v in atoms.info.items() if k != "growth"}
+    ase.io.write(path, out, format="extxyz")
