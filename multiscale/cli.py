@@ -90,6 +90,52 @@ def _cmd_validate_contact(args) -> list[dict]:
     return checks
 
 
+def _cmd_aggregate(args) -> dict:
+    import time
+    from .mesoscale.aggregate import generate, write_aggregate
+    from .mesoscale.morphology import describe
+    from .lammps import lammps_word
+    out = Path(lammps_word("--out", args.out)) if args.out else None
+    t0 = time.perf_counter()
+    atoms = generate(args.n, args.fractal_dimension, args.prefactor, args.method, args.seed, args.overlap)
+    seconds = time.perf_counter() - t0
+    m = describe(atoms.positions, atoms.arrays["radius"], args.fractal_dimension, args.prefactor,
+                 atoms.info["contact_distance"])
+    if out is not None:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        write_aggregate(atoms, out)
+    result = {"n": m.n, "method": args.method, "fractal_dimension": args.fractal_dimension,
+              "prefactor": args.prefactor, "seed": args.seed, "overlap": args.overlap,
+              "radius_of_gyration": m.radius_of_gyration, "radius_of_gyration_inertia": m.radius_of_gyration_inertia,
+              "fractal_law_ratio": m.fractal_law_ratio, "n_components": m.n_components, "max_overlap": m.max_overlap,
+              "mean_coordination": m.mean_coordination, "untuned_merges": atoms.info["untuned_merges"],
+              "wall_seconds": seconds, "out": None if out is None else str(out), "units": "d = 1 (radius 0.5)"}
+    if not args.json:
+        print(f"{m.n} spheres ({args.method}): Rg = {m.radius_of_gyration:.4g} d, kf (Rg/a)^Df / N = "
+              f"{m.fractal_law_ratio:.6f}, {m.n_components} component(s), max overlap {m.max_overlap:.3g} d, "
+              f"mean coordination {m.mean_coordination:.3f}; {seconds:.2f} s" + (f"; written to {out}" if out else ""))
+    return result
+
+
+def _cmd_fragments(args) -> dict:
+    import ase.io
+    from .mesoscale.fragments import find_fragments
+    path = Path(args.file)
+    if not path.is_file():
+        raise ParameterError("FILE", str(path), "an existing extxyz (or other ASE-readable) file")
+    atoms = ase.io.read(path)
+    radii = atoms.arrays.get("radius")
+    if radii is None:
+        raise ParameterError("FILE", str(path), "a file with per-sphere radii (extxyz column 'radius')")
+    frag = find_fragments(atoms.positions, radii, args.link_distance)
+    result = frag.summary() | {"file": str(path)}
+    if not args.json:
+        print(f"{frag.n_fragments} fragment(s) of {int(frag.sizes.sum())} spheres: largest {frag.largest}, "
+              f"{frag.monomers} monomers, shattering degree {frag.shattering_degree:.4f}; sizes "
+              f"{frag.sizes[:20].tolist()}{' ...' if frag.n_fragments > 20 else ''}")
+    return result
+
+
 def build_parser() -> argparse.ArgumentParser:
     from .atomistic.collision import DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS
     from .atomistic.sweep import DEFAULT_VELOCITIES
@@ -134,13 +180,31 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--friction", type=float, default=None, help="Mindlin friction coefficient added to the law")
     v.add_argument("--z0", type=float, default=0.4e-9, help="equilibrium separation for the Tabor parameter, m")
     v.add_argument("--json", action="store_true")
+
+    a = sub.add_parser("aggregate", help="a fractal aggregate of identical spheres (d = 1), written as extxyz")
+    a.add_argument("--n", type=int, required=True, help="number of spheres")
+    a.add_argument("--fractal-dimension", type=float, default=2.05)
+    a.add_argument("--prefactor", type=float, default=1.3)
+    a.add_argument("--method", choices=["pca", "cca", "bcca"], default="pca")
+    a.add_argument("--seed", type=int, default=None)
+    a.add_argument("--overlap", type=float, default=0.0, help="contact overlap, d (e.g. the JKR equilibrium one)")
+    a.add_argument("--out", help="FILE.extxyz")
+    a.add_argument("--json", action="store_true")
+
+    f = sub.add_parser("fragments", help="connected fragments of a sphere configuration (extxyz with radii)")
+    f.add_argument("file")
+    f.add_argument("--link-distance", type=float, default=1e-6,
+                   help="largest surface gap still bonded, d (default 1e-6: touching, to extxyz precision; "
+                        "LAMMPS JKR: |delta_c|)")
+    f.add_argument("--json", action="store_true")
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     handler = {"info": _cmd_info, "collide": _cmd_collide, "sweep": _cmd_sweep,
-               "validate-contact": _cmd_validate_contact}[args.verb]
+               "validate-contact": _cmd_validate_contact, "aggregate": _cmd_aggregate,
+               "fragments": _cmd_fragments}[args.verb]
     try:
         result = handler(args)
     except ParameterError as err:

@@ -182,6 +182,56 @@ def _merge_tuned(c1: _Cluster, c2: _Cluster, df, kf, a, contact, rng, attempts, 
     return _Cluster(x - x.mean(axis=0)), tuned
 
 
+def _grow_pca(count: int, df, kf, a, contact, rng, attempts, untuned_below, growth) -> tuple[_Cluster, int]:
+    """Tuned particle-cluster growth to ``count`` spheres: the merge of :func:`_merge_tuned` with N2 = 1,
+    Gamma^2 = N^2 Rg_N^2 / (N - 1) - N Rg_{N-1}^2, written for speed (preallocated positions, centre of mass and
+    Rg^2 updated by the parallel-axis theorem, no sorting). Returns the cluster and its number of untuned steps."""
+    x = np.zeros((count, 3))
+    com = np.zeros(3)
+    rg2 = 0.0
+    limit2 = (contact * (1.0 - OVERLAP_TOL)) ** 2
+    untuned = 0
+    for n in range(1, count):
+        big = n + 1
+        gamma2 = big * big * fractal_rg(big, df, kf, a) ** 2 / n - big * rg2
+        rel = x[:n] - com
+        placed = None
+        if gamma2 > 0:
+            gamma = math.sqrt(gamma2)
+            r = np.sqrt(np.einsum("ij,ij->i", rel, rel))
+            candidates = np.nonzero(np.abs(r - gamma) <= contact)[0]
+            for _ in range(attempts if candidates.size else 0):
+                i = int(candidates[rng.integers(candidates.size)])
+                p = _circle_point(np.zeros(3), gamma, rel[i], contact, rng)
+                if p is None:
+                    continue
+                d = rel - p
+                if float(np.min(np.einsum("ij,ij->i", d, d))) >= limit2:
+                    placed = p + com
+                    break
+        if placed is None:
+            if big > untuned_below:
+                raise AggregationError(
+                    f"cannot add sphere {big} to Df={df:g}, kf={kf:g} (Gamma^2 = {gamma2:.4g} a^2 needed) in "
+                    f"{attempts} attempts: this (Df, kf) is not reachable by tuned aggregation here; change kf "
+                    f"(typically 1.2-1.8) or Df")
+            for _ in range(attempts):
+                p = x[int(rng.integers(n))] + contact * _unit(rng.normal(size=3))
+                d = x[:n] - p
+                if float(np.min(np.einsum("ij,ij->i", d, d))) >= limit2:
+                    placed = p
+                    break
+            if placed is None:
+                raise AggregationError(f"could not place sphere {big} in contact with the cluster")
+            untuned += 1
+        x[n] = placed
+        shift = placed - com
+        rg2 = (n * rg2 + n / big * float(shift @ shift)) / big
+        com = com + shift / big
+        growth.append((big, math.sqrt(rg2)))
+    return _Cluster(x - x.mean(axis=0)), untuned
+
+
 def _merge_ballistic(c1: _Cluster, c2: _Cluster, a, contact, rng, attempts) -> _Cluster:
     """c2 randomly oriented, shot along a random straight line with a random impact parameter; it stops at first
     contact (Meakin 1984; Jullien & Botet 1987). Returns the joined cluster."""
@@ -216,7 +266,7 @@ def _merge_ballistic(c1: _Cluster, c2: _Cluster, a, contact, rng, attempts) -> _
     raise AggregationError(f"ballistic join of clusters of {c1.n} and {c2.n} missed {attempts} times")
 
 
-def generate(n: int, fractal_dimension: float = 2.05, prefactor: float = 1.3, method: str = "cca",
+def generate(n: int, fractal_dimension: float = 2.05, prefactor: float = 1.3, method: str = "pca",
              seed: int | None = None, overlap: float = 0.0, radius: float = 0.5, subcluster: int = 16,
              attempts: int = 2000) -> Atoms:
     """An aggregate of ``n`` spheres of radius ``radius`` as :class:`ase.Atoms` centred on its centre of mass.
@@ -245,11 +295,8 @@ def generate(n: int, fractal_dimension: float = 2.05, prefactor: float = 1.3, me
 
     def pca(count: int) -> _Cluster:
         nonlocal untuned
-        c = _Cluster(np.zeros((1, 3)))
-        for _ in range(count - 1):
-            c, ok = _merge_tuned(c, _Cluster(np.zeros((1, 3))), df, kf, a, contact, rng, attempts, untuned_below)
-            untuned += not ok
-            growth.append((c.n, math.sqrt(c.rg2)))
+        c, k = _grow_pca(count, df, kf, a, contact, rng, attempts, untuned_below, growth)
+        untuned += k
         return c
 
     if method == "pca":

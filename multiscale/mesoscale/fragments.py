@@ -18,7 +18,12 @@ from scipy.spatial import cKDTree
 from ..errors import ParameterError, check_real
 
 
-def link_pairs(positions: np.ndarray, radii, link_distance: float = 0.0) -> np.ndarray:
+#: Default link distance: touching, within the precision of an extxyz file (ASE writes positions with 8 decimals,
+#: so a contact read back can open by ~2e-8 d); reduced lengths, d = 1.
+TOUCH_TOLERANCE = 1e-6
+
+
+def link_pairs(positions: np.ndarray, radii, link_distance: float = TOUCH_TOLERANCE) -> np.ndarray:
     """(M, 2) index pairs whose surface gap |x_i - x_j| - r_i - r_j is <= ``link_distance`` (cKDTree search)."""
     x = np.asarray(positions, dtype=float)
     if x.ndim != 2 or x.shape[1] != 3:
@@ -71,7 +76,8 @@ class Fragments:
                 "n_links": self.n_links, "link_distance": self.link_distance}
 
 
-def find_fragments(positions, radii, link_distance: float = 0.0, pairs: np.ndarray | None = None) -> Fragments:
+def find_fragments(positions, radii, link_distance: float = TOUCH_TOLERANCE,
+                   pairs: np.ndarray | None = None) -> Fragments:
     """Connected components of the link graph. ``pairs`` (e.g. LAMMPS's contact list) replaces the distance
     search when given. Fragment labels are renumbered so that 0 is the largest (ties by lowest sphere index)."""
     x = np.asarray(positions, dtype=float)
