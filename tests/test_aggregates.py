@@ -14,7 +14,8 @@ from multiscale.mesoscale.morphology import (describe, fit_fractal_dimension, pa
 SIZES = np.geomspace(48, 768, 20).astype(int)
 
 
-@pytest.mark.parametrize("method,df", [("pca", 1.8), ("pca", 2.05), ("pca", 2.3), ("cca", 1.8), ("cca", 2.05)])
+@pytest.mark.parametrize("method,df", [("pca", 1.8), ("pca", 2.05), ("pca", 2.3), ("cca", 1.8), ("cca", 2.05),
+                                       ("cca", 2.3)])
 def test_tuned_modes_recover_df_over_20_aggregates(method, df):
     kf = 1.3
     ns, rgs = [], []

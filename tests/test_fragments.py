@@ -94,3 +94,16 @@ def test_power_law_refuses_unusable_data():
         fit_power_law([3, 3, 3])
     with pytest.raises(ParameterError):
         fit_power_law([0, 1, 2])
+
+
+def test_link_distance_from_the_contact_law():
+    from multiscale.contact import lammps_detach
+    from multiscale.mesoscale.fragments import TOUCH_TOLERANCE, contact_link_distance
+    from multiscale.mesoscale.material import REPORT_REGIME
+    d = contact_link_distance(REPORT_REGIME, "jkr")
+    assert d == pytest.approx(-lammps_detach(REPORT_REGIME.pair_contact()).overlap) and d > 0
+    assert contact_link_distance(REPORT_REGIME, "dmt") == TOUCH_TOLERANCE
+    # two spheres pulled apart to just inside / outside the JKR range
+    for gap, expected in ((0.99 * d, 1), (1.01 * d, 2)):
+        x = np.array([[0.0, 0, 0], [1.0 + gap, 0, 0]])
+        assert find_fragments(x, 0.5, link_distance=d).n_fragments == expected

@@ -23,6 +23,18 @@ from ..errors import ParameterError, check_real
 TOUCH_TOLERANCE = 1e-6
 
 
+def contact_link_distance(material, normal: str = "jkr") -> float:
+    """Link distance (reduced length) implied by a LAMMPS contact law between two spheres of ``material``
+    (:class:`multiscale.mesoscale.material.Material`): the JKR pull-off separation |delta_c| for ``jkr``, touching
+    (:data:`TOUCH_TOLERANCE`) for ``dmt`` and ``hertz``, whose contacts end at zero overlap."""
+    from ..contact import lammps_detach
+    if normal not in ("jkr", "dmt", "hertz"):
+        raise ParameterError("normal", normal, "one of jkr, dmt, hertz")
+    if normal == "jkr" and material.surface_energy > 0:
+        return -lammps_detach(material.pair_contact()).overlap
+    return TOUCH_TOLERANCE
+
+
 def link_pairs(positions: np.ndarray, radii, link_distance: float = TOUCH_TOLERANCE) -> np.ndarray:
     """(M, 2) index pairs whose surface gap |x_i - x_j| - r_i - r_j is <= ``link_distance`` (cKDTree search)."""
     x = np.asarray(positions, dtype=float)
