@@ -57,8 +57,9 @@ def _cmd_sweep(args) -> dict:
     res = run_sweep(args.radius, args.velocities, args.seeds, args.out, workers=args.workers,
                     temperature=args.temperature, thermostat_steps=args.thermostat_steps, dt=args.dt,
                     progress=not args.json)
-    summary = {"out": str(res.out), "n_runs": len(res.runs), "reused": res.reused, "failed": res.failed,
-               "table": res.table, "files": res.files}
+    summary = {"out": str(res.out), "n_runs": len(res.runs), "ran": res.ran, "reused": res.reused,
+               "failed": res.failed, "table": res.table, "files": res.files,
+               "record": None if res.record is None else res.record["id"], "store": str(res.store)}
     if not args.json:
         print(f"{'v_coll':>8} {'e':>7} {'+-std':>7} {'e_cm':>7} {'+-std':>7} {'reliable':>9}")
         for r in res.table:
@@ -66,7 +67,8 @@ def _cmd_sweep(args) -> dict:
                                                                                       "restitution_cm_std"))
             print(f"{r['velocity']:8.3g} {r['restitution_mean']:7.4f} {sd} {r['restitution_cm_mean']:7.4f} {sd_cm} "
                   f"{r['n_reliable']:>4}/{r['n_runs']}")
-        print(f"{len(res.runs)} runs ({res.reused} reused), {len(res.failed)} failed; files: "
+        print(f"{len(res.runs)} runs ({res.ran} run now, {res.reused} reused from {res.store}), "
+              f"{len(res.failed)} failed; files: "
               + ", ".join(res.files.values()))
         for f in res.failed:
             print(f"FAILED v={f['velocity']} seed={f['seed']}: {f['error']} (see {f['run_dir']})", file=sys.stderr)
@@ -136,6 +138,38 @@ def _cmd_fragments(args) -> dict:
     return result
 
 
+def _cmd_fit_dissipation(args) -> dict:
+    from .bridge.chain import fit_dissipation
+    doc = fit_dissipation(args.sweep_dir, args.out, yield_speed_meso=args.yield_speed,
+                          max_impact_speed=args.max_impact_speed, friction=args.friction)
+    if not args.json:
+        f, c = doc["notes"]["fit"], doc["notes"]["calibration"]
+        d = doc["parameters"]["damping"]
+        print(f"fit {f['form']}: " + ", ".join(f"{k} = {v:.4g}" for k, v in f["parameters"].items())
+              + f" over v = {f['speed_range_sigma_tau'][0]:g}-{f['speed_range_sigma_tau'][1]:g} sigma/tau")
+        print(f"calibrated viscoelastic damping {d['value']:.6g} +- {d['uncertainty'] or float('nan'):.3g} "
+              f"{d['unit']}; residuals at v = {', '.join(f'{v:.3g}' for v in c['speeds'])}: "
+              + ", ".join(f"{r:+.3f}" for r in c["residuals"]))
+        print(f"hand-off {args.out} (id {doc['id']}); fit plot {f['plot']}")
+    return doc
+
+
+def _cmd_provenance(args) -> dict:
+    from .bridge.chain import prov_json, provenance
+    from .io import write_json
+    lineage = provenance(args.handoff, verify=args.verify)
+    if args.prov_json and lineage["handoff"]:
+        write_json(args.prov_json, prov_json(lineage["handoff"], lineage))
+    if not args.json:
+        print(f"hand-off {lineage['handoff']}")
+        for r in lineage["records"]:
+            print(f"{'  ' * (r['depth'] + 1)}{r['id'][:16]} {r['kind']} {r.get('key_inputs', '')}"
+                  + ("" if r["ok"] else "  HASH MISMATCH"))
+        for e in lineage["errors"]:
+            print(f"ERROR: {e}", file=sys.stderr)
+    return lineage
+
+
 def build_parser() -> argparse.ArgumentParser:
     from .atomistic.collision import DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS
     from .atomistic.sweep import DEFAULT_VELOCITIES
@@ -197,6 +231,21 @@ def build_parser() -> argparse.ArgumentParser:
                    help="largest surface gap still bonded, d (default 1e-6: touching, to extxyz precision; "
                         "LAMMPS JKR: |delta_c|)")
     f.add_argument("--json", action="store_true")
+
+    fd = sub.add_parser("fit-dissipation", help="fit a sweep's e(v), calibrate DEM damping, write a hand-off file")
+    fd.add_argument("sweep_dir")
+    fd.add_argument("--out", required=True, help="HANDOFF.json")
+    fd.add_argument("--yield-speed", type=float, default=1.0,
+                    help="mesoscale yield speed v_y,meso in d/sqrt(d/g) that the atomistic v_y maps onto (default 1)")
+    fd.add_argument("--max-impact-speed", type=float, default=100.0, help="for the recommended dt (default 100)")
+    fd.add_argument("--friction", type=float, default=None)
+    fd.add_argument("--json", action="store_true")
+
+    pv = sub.add_parser("provenance", help="lineage of a hand-off file down to the raw runs")
+    pv.add_argument("handoff")
+    pv.add_argument("--verify", action="store_true", help="check every hash; exit 1 on any mismatch")
+    pv.add_argument("--prov-json", help="write W3C PROV-JSON here")
+    pv.add_argument("--json", action="store_true")
     return p
 
 
@@ -204,7 +253,8 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     handler = {"info": _cmd_info, "collide": _cmd_collide, "sweep": _cmd_sweep,
                "validate-contact": _cmd_validate_contact, "aggregate": _cmd_aggregate,
-               "fragments": _cmd_fragments}[args.verb]
+               "fragments": _cmd_fragments, "fit-dissipation": _cmd_fit_dissipation,
+               "provenance": _cmd_provenance}[args.verb]
     try:
         result = handler(args)
     except ParameterError as err:
@@ -220,6 +270,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.verb == "sweep" and result["failed"]:
         return 1
     if args.verb == "validate-contact" and not all(c["passed"] for c in result):
+        return 1
+    if args.verb == "provenance" and not result["ok"]:
         return 1
     return 0
 

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from multiscale.atomistic.sweep import run_sweep
+from multiscale.bridge.records import Store
 
 VELOCITIES = [0.1, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0]
 
@@ -50,8 +51,15 @@ def test_sweep_files_and_reuse(sweep):
     assert all(int(r["n_runs"]) == 3 for r in rows)
     assert len(list(csv.DictReader(open(sweep.files["runs"])))) == 21
     run = json.load(open(sweep.out / "runs" / "v0.4_seed2" / "result.json"))
-    assert run["parameters"]["seed"] == 2 and run["parameters"]["velocity"] == 0.4
+    record = Store(sweep.store).load(run["record"])
+    assert record["kind"] == "atomistic.collision"
+    assert record["inputs"]["seed"] == 2 and record["inputs"]["velocity"] == 0.4
+    assert record["outputs"]["restitution"]["value"] == run["restitution"]
+    assert len(record["parents"]) == 1 and Store(sweep.store).load(record["parents"][0])["kind"] == \
+        "atomistic.thermalization"
     assert (sweep.out / "runs" / "v0.4_seed2" / "budget.csv").stat().st_size > 0
     assert open(sweep.files["plot"], "rb").read(8) == b"\x89PNG\r\n\x1a\n"
+    assert sweep.ran == 21 and sweep.reused == 0
     again = run_sweep(6.5, VELOCITIES, 3, sweep.out, workers=2, progress=False)
-    assert again.reused == 21 and again.table == sweep.table
+    assert again.ran == 0 and again.reused == 21 and again.table == sweep.table  # no LAMMPS run the second time
+    assert again.record["id"] == sweep.record["id"]

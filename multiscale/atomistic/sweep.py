@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from .. import __version__
+from ..bridge.records import Store, atoms_hash, quantity
 from ..errors import MultiscaleError, ParameterError, check_int, check_real
-from ..io import read_json, write_json
+from ..io import write_json
 from .build import colliding_pair
 from .collision import (DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, NVESettings, _checked_protocol,
                         collide, thermalize)
@@ -33,13 +33,41 @@ SUMMARY_FILE, RUNS_FILE, PLOT_FILE = "restitution.csv", "runs.csv", "restitution
 
 @dataclass
 class SweepResult:
-    """Per-run summaries (``runs``), per-speed statistics (``table``) and the files written, under ``out``."""
+    """Per-run summaries (``runs``), per-speed statistics (``table``), the files written under ``out``, how many
+    collisions were run now (``ran``) or taken from the record store (``reused``), and the sweep's record."""
     out: Path
     runs: list[dict]
     table: list[dict]
     failed: list[dict] = field(default_factory=list)
     reused: int = 0
+    ran: int = 0
     files: dict = field(default_factory=dict)
+    record: dict | None = None
+    store: Path | None = None
+
+
+#: Units of the collision outputs kept in the records.
+_OUTPUT_UNITS = {"restitution": "1", "restitution_cm": "1", "energy_drift": "1", "energy_drift_abs": "epsilon",
+                 "stop_time": "tau", "kinetic_cm_initial": "epsilon", "kinetic_cm_final": "epsilon",
+                 "rotational_final": "epsilon", "dissipated_thermal": "epsilon", "dissipated_potential": "epsilon",
+                 "initial_temperature": "epsilon/kB", "final_temperature": "epsilon/kB", "wall_seconds": "s"}
+
+
+def _collision_outputs(summary: dict) -> dict:
+    out = {k: quantity(summary[k], u) for k, u in _OUTPUT_UNITS.items()}
+    out.update(outcome=summary["outcome"], reliable=summary["reliable"], warnings=summary["warnings"],
+               n_atoms=summary["n_atoms"], stop_reason=summary["stop_reason"])
+    return out
+
+
+def _summary_from_record(record: dict) -> dict:
+    """The per-run summary dict rebuilt from a collision record (what a fresh run returns)."""
+    s = {k: v["value"] for k, v in record["outputs"].items() if isinstance(v, dict) and "value" in v}
+    s.update({k: record["outputs"][k] for k in ("outcome", "reliable", "warnings", "n_atoms", "stop_reason")})
+    s.update({k: record["inputs"][k] for k in ("radius", "velocity", "seed", "temperature", "thermostat_steps",
+                                                 "dt")})
+    s["record"] = record["id"]
+    return s
 
 
 def _run_dir(out: Path, velocity: float, seed: int) -> Path:
@@ -50,11 +78,10 @@ def _thermalize_task(radius, temperature, steps, seed, dt):
     return thermalize(colliding_pair(radius), temperature, steps, seed, dt)
 
 
-def _collide_task(hot, velocity, dt, settings, run_dir, parameters):
+def _collide_task(hot, velocity, dt, settings, run_dir):
     """Worker: one collision; writes result.json and budget.csv into ``run_dir`` as soon as it is done."""
     result = collide(hot, velocity, dt, settings=settings)
     summary = result.summary()
-    summary["parameters"] = parameters
     result.budget.to_csv(Path(run_dir) / "budget.csv")
     write_json(Path(run_dir) / "result.json", summary)
     return summary
@@ -63,11 +90,13 @@ def _collide_task(hot, velocity, dt, settings, run_dir, parameters):
 def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=3, out: str | Path = "sweep", *,
               workers: int | None = None, temperature: float = DEFAULT_TEMPERATURE,
               thermostat_steps: int = DEFAULT_THERMOSTAT_STEPS, dt: float = DEFAULT_DT, progress: bool = True,
-              **nve_kwargs) -> SweepResult:
+              store: str | Path | None = None, **nve_kwargs) -> SweepResult:
     """Collide pairs of radius ``radius`` (sigma) at each speed (sigma/tau) for each thermal seed.
 
-    ``seeds`` is a count K (seeds 1..K) or a list of seeds. Runs already present in ``out`` with identical
-    parameters are reused, not rerun. Writes ``runs/<v>_seed<s>/{result.json,budget.csv}``, ``runs.csv`` (one row
+    ``seeds`` is a count K (seeds 1..K) or a list of seeds. Every thermalisation, collision and the sweep itself
+    become records in ``store`` (default ``out/store``, see :mod:`multiscale.bridge.records`); a collision whose
+    inputs and code version match a record there is reused, not rerun. Writes ``sweep.json`` (the sweep record's
+    id and the store),  ``runs/<v>_seed<s>/{result.json,budget.csv}``, ``runs.csv`` (one row
     per run), ``restitution.csv`` (mean, standard deviation (ddof=1) and standard error over seeds per speed; blank
     where one seed gives no spread) and ``restitution.png``. All checks happen before any LAMMPS run.
     """
@@ -85,22 +114,25 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=3, out: str | 
     workers = min(os.cpu_count() or 1, n_jobs) if workers is None else check_int("workers", workers, 1, 1024)
     out = Path(out)
 
+    store = Store(out / "store" if store is None else store)
+    pair_id = atoms_hash(colliding_pair(radius))
     params = dict(radius=radius, temperature=temperature, thermostat_steps=thermostat_steps, dt=dt,
-                  nve=asdict(settings), code_version=__version__, units="lj")
-    todo, runs, reused = {}, [], 0
+                  nve=asdict(settings), pair_atoms_sha256=pair_id, units="lj")
+    todo, runs, run_ids, reused = {}, [], [], 0
     for seed in seed_list:
         for v in velocities:
-            run_dir = _run_dir(out, v, seed)
-            p = dict(params, velocity=v, seed=seed)
-            old = run_dir / "result.json"
-            if old.is_file() and read_json(old).get("parameters") == p:
-                runs.append(read_json(old))
+            inputs = dict(params, velocity=v, seed=seed)
+            old = store.lookup("atomistic.collision", inputs)
+            if old is not None:
+                runs.append(_summary_from_record(old))
+                run_ids.append(old["id"])
                 reused += 1
                 continue
+            run_dir = _run_dir(out, v, seed)
             run_dir.mkdir(parents=True, exist_ok=True)
-            todo.setdefault(seed, []).append((v, run_dir, p))
+            todo.setdefault(seed, []).append((v, run_dir, inputs))
 
-    failed = []
+    failed, ran, thermal_ids = [], 0, {}
     bar = tqdm(total=len(todo) + sum(map(len, todo.values())), desc="sweep (thermalise + collide)",
                disable=not progress or not todo, unit="run")
     with ProcessPoolExecutor(max_workers=workers, max_tasks_per_child=1) as pool:
@@ -123,15 +155,32 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=3, out: str | 
                     write_json(Path(key[2]) / "error.json", failed[-1])
                 continue
             if kind == "thermalize":
-                for v, run_dir, p in todo[key]:
-                    pending[pool.submit(_collide_task, value, v, dt, settings, run_dir, p)] = \
-                        ("collide", (v, key, run_dir))
+                th = value.info["thermalization"]
+                rec = store.write("atomistic.thermalization",
+                                  dict(radius=radius, pair_atoms_sha256=pair_id, **th, units="lj"),
+                                  {"state_atoms_sha256": atoms_hash(value)})
+                thermal_ids[key] = rec["id"]
+                for v, run_dir, inputs in todo[key]:
+                    pending[pool.submit(_collide_task, value, v, dt, settings, run_dir)] = \
+                        ("collide", (v, key, run_dir, inputs))
             else:
+                ran += 1
+                v, seed, run_dir, inputs = key
+                rec = store.write("atomistic.collision", inputs, _collision_outputs(value), [thermal_ids[seed]])
+                value["record"] = rec["id"]
+                write_json(Path(run_dir) / "result.json", value)
                 runs.append(value)
+                run_ids.append(rec["id"])
     bar.close()
     runs.sort(key=lambda r: (r["velocity"], r["seed"]))
-    result = SweepResult(out=out, runs=runs, table=summarize(runs), failed=failed, reused=reused)
+    result = SweepResult(out=out, runs=runs, table=summarize(runs), failed=failed, reused=reused, ran=ran,
+                         store=store.path)
+    if not failed:
+        result.record = store.write("atomistic.sweep", dict(params, velocities=velocities, seeds=seed_list),
+                                    {"table": result.table}, run_ids)
     result.files = write_tables(result)
+    write_json(out / "sweep.json", {"record": None if result.record is None else result.record["id"],
+                                    "store": str(store.path.resolve()), "files": result.files})
     return result
 
 

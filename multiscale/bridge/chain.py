@@ -1,0 +1,178 @@
+"""sweep -> dissipation fit -> calibration -> hand-off file, every step a record in the sweep's store."""
+from __future__ import annotations
+
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..io import read_json
+from ..mesoscale.material import REPORT_REGIME, Material
+from ..mesoscale.timestep import choose_timestep
+from . import handoff
+from .calibration import calibrate, simulated_restitution
+from .dissipation import MAX_BUDGET_ERROR, fit_restitution, plot_fit
+from .records import Store, quantity
+
+BRIDGE_ASSUMPTION = ("a mesoscale impact at v (d/tau) corresponds to an atomistic collision at v * v_y,atom / "
+                     "v_y,meso: both scales compared at the same ratio to their yield speed")
+
+
+def _fit_std(fit, v: float) -> float:
+    """Standard deviation of the fitted e at v from the parameter covariance (delta method, numerical gradient)."""
+    p = np.array(fit.values)
+    grad = np.zeros(len(p))
+    for i in range(len(p)):
+        h = 1e-6 * max(abs(p[i]), 1e-12)
+        up, dn = p.copy(), p.copy()
+        up[i] += h
+        dn[i] -= h
+        grad[i] = (float(_with(fit, up)(v)) - float(_with(fit, dn)(v))) / (2 * h)
+    return float(np.sqrt(max(grad @ np.array(fit.covariance) @ grad, 0.0)))
+
+
+def _with(fit, values):
+    from copy import copy
+    f = copy(fit)
+    f.values = list(values)
+    return f
+
+
+def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material = REPORT_REGIME,
+                    yield_speed_meso: float = 1.0, max_impact_speed: float = 100.0,
+                    friction: float | None = None) -> dict:
+    """Fit the sweep's e(v), calibrate the mesoscale viscoelastic damping, write the hand-off file ``out``.
+    Returns the hand-off document (with ``fit`` and ``calibration`` summaries under ``notes``)."""
+    sweep_dir = Path(sweep_dir)
+    meta_path = sweep_dir / "sweep.json"
+    if not meta_path.is_file():
+        raise ParameterError("SWEEP_DIR", str(sweep_dir), "a folder written by 'multiscale sweep' (with sweep.json)")
+    meta = read_json(meta_path)
+    if not meta.get("record"):
+        raise ParameterError("SWEEP_DIR", str(sweep_dir), "a sweep that finished without failed runs")
+    store = Store(meta["store"])
+    sweep = store.load(meta["record"])
+    from ..atomistic.sweep import _summary_from_record
+    runs = [_summary_from_record(store.load(pid)) for pid in sweep["parents"]]
+    chosen, fits = fit_restitution(runs)
+    plot_path = Path(out).with_suffix(".fit.png")
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    plot_fit(chosen, fits, plot_path)
+    fit_rec = store.write("bridge.dissipation_fit",
+                          {"sweep": sweep["id"], "forms": sorted(f.form for f in fits), "criterion": "AIC",
+                           "max_budget_error": MAX_BUDGET_ERROR, "units": "lj"},
+                          {"chosen": chosen.form,
+                           "fits": {f.form: {"parameters": {n: quantity(v, "sigma/tau" if n == "v_y" else "1", u)
+                                                             for n, v, u in zip(f.names, f.values, f.uncertainties)},
+                                             "covariance": f.covariance, "aic": f.aic, "chi2": f.chi2,
+                                             "residuals": f.residuals} for f in fits},
+                           "speed_range": quantity(list(chosen.speed_range), "sigma/tau"),
+                           "data": {"speeds": chosen.speeds, "means": chosen.means,
+                                    "stderrs": [None if s != s else s for s in chosen.stderrs],
+                                    "counts": chosen.counts}},
+                          [sweep["id"]])
+    cal_inputs = {"fit": fit_rec["id"], "material": asdict(material), "yield_speed_meso": yield_speed_meso,
+                  "friction": friction, "bridge": BRIDGE_ASSUMPTION,
+                  "units": "atomistic lj (sigma/tau) -> DEM reduced (d/sqrt(d/g)) through the yield-speed ratio"}
+    cal_rec = store.lookup("bridge.calibration", cal_inputs)
+    if cal_rec is None:
+        cal = calibrate(chosen, material, yield_speed_meso, friction=friction)
+        # uncertainty of eta from that of the target: sigma_eta = sigma_e / |de/deta| (finite difference in LAMMPS)
+        v_ref = cal.reference_speed
+        sigma_e = _fit_std(chosen, v_ref * cal.yield_speed_atom / yield_speed_meso)
+        h = 0.01 * cal.damping if cal.damping > 0 else 1.0
+        slope = (simulated_restitution(material, cal.damping + h, v_ref, friction)
+                 - simulated_restitution(material, max(cal.damping - h, 0.0), v_ref, friction)) / (2 * h)
+        sigma_eta = abs(sigma_e / slope) if slope else None
+        cal_rec = store.write("bridge.calibration", cal_inputs,
+                              {"damping": quantity(cal.damping, handoff.FIELD_UNITS["damping"], sigma_eta),
+                               "calibration": cal.to_dict(), "target_uncertainty": sigma_e,
+                               "lammps_runs": cal.lammps_runs + 2},
+                              [fit_rec["id"]])
+    damping = cal_rec["outputs"]["damping"]
+    ts = choose_timestep(material.wall_contact(), max_impact_speed)
+    parents = [cal_rec["id"]]
+    source = material.si.get("units") and "from SI via DEMUnits" or "input material (DEM reduced units)"
+    params = {
+        "normal_model": handoff.parameter("jkr", "-", "chosen: JKR adhesion (the report's model)", parents),
+        "youngs_modulus": handoff.parameter(material.youngs_modulus, "m g/d^2", source, parents),
+        "poisson": handoff.parameter(material.poisson, "1", source, parents),
+        "surface_energy": handoff.parameter(material.surface_energy, "m g/d", source, parents),
+        "diameter": handoff.parameter(material.diameter, "d", "unit of length", parents),
+        "mass": handoff.parameter(material.mass, "m", "unit of mass", parents),
+        "damping": handoff.parameter(damping["value"], damping["unit"],
+                                     "brentq on two-sphere LAMMPS JKR impacts to the fitted atomistic e at the "
+                                     "reference speed; uncertainty from the fit covariance", parents,
+                                     damping["uncertainty"]),
+        "timestep": handoff.parameter(ts.dt, "sqrt(d/g)", f"min(t_c/50, 0.2 t_R) at v_max = {max_impact_speed:g} "
+                                                         f"({ts.governed_by})", parents),
+    }
+    if friction is not None:
+        params["friction"] = handoff.parameter(friction, "1", "input", parents)
+    doc = handoff.build(params, store.path, notes={
+        "fit": {"form": chosen.form, "parameters": dict(zip(chosen.names, chosen.values)),
+                "speed_range_sigma_tau": list(chosen.speed_range), "record": fit_rec["id"], "plot": str(plot_path)},
+        "calibration": {"record": cal_rec["id"], "bridge": BRIDGE_ASSUMPTION,
+                        "yield_speed_meso": yield_speed_meso,
+                        "residuals": cal_rec["outputs"]["calibration"]["residuals"],
+                        "speeds": cal_rec["outputs"]["calibration"]["speeds"]},
+        "softening": material.softening})
+    handoff.write(doc, out)
+    return doc
+
+
+def provenance(path: str | Path, verify: bool = False) -> dict:
+    """Lineage of a hand-off file down to the raw runs. With ``verify`` every record's hash is checked (and the
+    file's); returns {"ok", "handoff", "records": [...], "errors": [...]}."""
+    from .records import RecordError
+    errors = []
+    try:
+        doc = handoff.load(path)
+    except handoff.HandoffError as err:
+        if not verify:
+            raise
+        return {"ok": False, "handoff": None, "records": [], "errors": [str(err)]}
+    store = Store(doc["store"])
+    roots = sorted({p for prm in doc["parameters"].values() for p in prm["parents"]})
+    records, seen = [], set()
+
+    def walk(rid, depth):
+        if rid in seen:
+            return
+        seen.add(rid)
+        try:
+            rec = store.load(rid)
+        except RecordError as err:
+            errors.append(str(err))
+            records.append({"id": rid, "kind": "?", "depth": depth, "ok": False})
+            return
+        key = {k: rec["inputs"][k] for k in ("radius", "velocity", "seed", "temperature", "dt", "steps",
+                                              "yield_speed_meso") if k in rec["inputs"]}
+        records.append({"id": rid, "kind": rec["kind"], "depth": depth, "ok": True, "key_inputs": key,
+                        "parents": rec["parents"]})
+        for p in rec["parents"]:
+            walk(p, depth + 1)
+    for r in roots:
+        walk(r, 0)
+    return {"ok": not errors, "handoff": doc["id"], "records": records, "errors": errors}
+
+
+def prov_json(doc_id: str, lineage: dict) -> dict:
+    """W3C PROV-JSON: each record an entity (and the activity that generated it), wasDerivedFrom its parents."""
+    out = {"prefix": {"ms": "https://multiscale.invalid/record/"}, "entity": {}, "activity": {},
+           "wasGeneratedBy": {}, "wasDerivedFrom": {}}
+    out["entity"][f"ms:{doc_id}"] = {"prov:type": "handoff"}
+    for r in lineage["records"]:
+        out["entity"][f"ms:{r['id']}"] = {"prov:type": r["kind"]}
+        out["activity"][f"ms:run-{r['id'][:16]}"] = {"prov:type": r["kind"]}
+        out["wasGeneratedBy"][f"_:g{r['id'][:16]}"] = {"prov:entity": f"ms:{r['id']}",
+                                                      "prov:activity": f"ms:run-{r['id'][:16]}"}
+        for p in r.get("parents", []):
+            out["wasDerivedFrom"][f"_:d{r['id'][:8]}{p[:8]}"] = {"prov:generatedEntity": f"ms:{r['id']}",
+                                                                "prov:usedEntity": f"ms:{p}"}
+    for r in lineage["records"]:
+        if r["depth"] == 0:
+            out["wasDerivedFrom"][f"_:h{r['id'][:16]}"] = {"prov:generatedEntity": f"ms:{doc_id}",
+                                                          "prov:usedEntity": f"ms:{r['id']}"}
+    return out

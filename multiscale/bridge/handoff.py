@@ -1,0 +1,112 @@
+"""Parameter hand-off files: the mesoscale contact parameters, each with value, unit, uncertainty, method and the
+ids of the records it derives from, plus the content id of the whole file (schema ``multiscale.handoff/1``).
+
+Loading re-checks the schema version and the id, that every parameter carries the unit its field needs, and that
+every parameter has provenance (a method and at least one parent record); anything else is refused, naming the
+field. Units are DEM reduced units (:class:`multiscale.units.DEMUnits`: d, m, sqrt(d/g)).
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+from ..errors import MultiscaleError
+from ..io import write_atomic
+from .records import canonical_json, content_id
+
+SCHEMA = "multiscale.handoff/1"
+
+#: The unit each field must carry.
+FIELD_UNITS = {"youngs_modulus": "m g/d^2", "poisson": "1", "surface_energy": "m g/d", "diameter": "d",
+               "mass": "m", "damping": "1/(d sqrt(d/g))", "friction": "1", "rolling_stiffness": "m g/d",
+               "rolling_damping": "m sqrt(g/d)", "rolling_friction": "1", "twisting_stiffness": "m g d",
+               "twisting_damping": "m d sqrt(g d)", "twisting_friction": "1", "timestep": "sqrt(d/g)",
+               "normal_model": "-"}
+REQUIRED = ("youngs_modulus", "poisson", "surface_energy", "diameter", "mass", "damping", "timestep", "normal_model")
+
+
+class HandoffError(MultiscaleError, ValueError):
+    """A hand-off file was changed, is of an unknown version, or has a parameter without unit or provenance."""
+
+
+def parameter(value, unit: str, method: str, parents: list[str], uncertainty=None) -> dict:
+    return {"value": value, "unit": unit, "uncertainty": uncertainty, "method": method, "parents": sorted(parents)}
+
+
+def build(parameters: dict, store: str | Path, notes: dict | None = None) -> dict:
+    """The hand-off document with its ``id`` (sha256 of the canonical JSON of everything else)."""
+    body = {"schema": SCHEMA, "unit_system": "dem_reduced (d = 1, m = 1, time sqrt(d/g))",
+            "store": str(Path(store).resolve()), "parameters": parameters, "notes": notes or {}}
+    _check(body)
+    return dict(body, id=content_id(body))
+
+
+def write(doc: dict, path: str | Path) -> Path:
+    """Atomically write; refuse to overwrite a different existing file."""
+    path = Path(path)
+    if path.exists():
+        try:
+            old = json.loads(path.read_text())
+        except json.JSONDecodeError:
+            old = {}
+        if old.get("id") != doc["id"]:
+            raise HandoffError(f"{path} exists with other content (id {old.get('id')}); choose another name")
+    return write_atomic(path, json.dumps(doc, indent=2, sort_keys=True, allow_nan=False) + "\n")
+
+
+def _check(body: dict) -> None:
+    if body.get("schema") != SCHEMA:
+        raise HandoffError(f"schema {body.get('schema')!r} is not {SCHEMA!r}")
+    params = body.get("parameters")
+    if not isinstance(params, dict):
+        raise HandoffError("field 'parameters' is missing")
+    for name in REQUIRED:
+        if name not in params:
+            raise HandoffError(f"parameter {name!r} is missing")
+    for name, p in params.items():
+        if name not in FIELD_UNITS:
+            raise HandoffError(f"parameter {name!r} is not a known field ({', '.join(FIELD_UNITS)})")
+        if not isinstance(p, dict) or p.get("unit") != FIELD_UNITS[name]:
+            raise HandoffError(f"parameter {name!r} has unit {p.get('unit') if isinstance(p, dict) else None!r}; "
+                               f"the field needs {FIELD_UNITS[name]!r}")
+        if not p.get("method") or not p.get("parents"):
+            raise HandoffError(f"parameter {name!r} has no provenance (method and parent record ids are required)")
+        v = p.get("value")
+        if name != "normal_model" and not (isinstance(v, (int, float)) and math.isfinite(v)):
+            raise HandoffError(f"parameter {name!r} has a non-numeric or non-finite value {v!r}")
+
+
+def load(path: str | Path) -> dict:
+    """Read and verify a hand-off file (schema, id, units, provenance)."""
+    path = Path(path)
+    try:
+        doc = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as err:
+        raise HandoffError(f"{path} is not a readable JSON hand-off file: {err}") from err
+    body = {k: v for k, v in doc.items() if k != "id"}
+    _check(body)
+    if content_id(body) != doc.get("id"):
+        raise HandoffError(f"{path}: the content does not match its id {doc.get('id')} (the file was changed after "
+                           f"it was written)")
+    return doc
+
+
+def material_and_law(doc_or_path):
+    """The :class:`Material` and :class:`ContactModel` a hand-off file describes (DEM stage entry point)."""
+    from ..mesoscale.contact_model import ContactModel, Rolling, Twisting
+    from ..mesoscale.material import Material
+    doc = load(doc_or_path) if isinstance(doc_or_path, (str, Path)) else doc_or_path
+    p = {k: v["value"] for k, v in doc["parameters"].items()}
+    material = Material(p["youngs_modulus"], p["poisson"], p["surface_energy"], p["diameter"], p["mass"])
+    rolling = (Rolling(p["rolling_stiffness"], p["rolling_damping"], p["rolling_friction"])
+               if "rolling_stiffness" in p else None)
+    twisting = (Twisting("sds", p["twisting_stiffness"], p["twisting_damping"], p["twisting_friction"])
+                if "twisting_stiffness" in p else None)
+    law = ContactModel.from_material(material, normal=p["normal_model"], damping=p["damping"],
+                                     friction=p.get("friction"), rolling=rolling, twisting=twisting)
+    return material, law, p["timestep"]
+
+
+__all__ = ["SCHEMA", "FIELD_UNITS", "HandoffError", "parameter", "build", "write", "load", "material_and_law",
+           "canonical_json"]

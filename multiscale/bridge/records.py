@@ -1,0 +1,156 @@
+"""Immutable, content-addressed records of every run and derived result, in a store folder.
+
+A record is a JSON object: ``kind``, ``inputs``, ``outputs`` (each ``{"value", "unit", "uncertainty"}`` or plain
+JSON), ``parents`` (ids of the records it derives from), ``code`` (package version, git commit, dirty flag) and
+``engines`` (LAMMPS version and packages, ASE version). Its id is the sha256 of its canonical JSON: keys sorted, no
+whitespace, floats written as Python's shortest round-trip ``repr`` (so a value survives a write/read cycle bit for
+bit), NaN and infinities refused. Records live in ``<store>/<id>/record.json``, written atomically, and are never
+overwritten. A cache index ``<store>/cache/<key>`` maps a key made of (kind, inputs, code version, cache version)
+to the record made from it, so identical work is reused instead of rerun (signac / AiiDA style).
+"""
+from __future__ import annotations
+
+import functools
+import hashlib
+import json
+import subprocess
+from pathlib import Path
+
+from .. import __version__
+from ..errors import MultiscaleError
+from ..io import write_atomic
+
+SCHEMA = "multiscale.record/1"
+#: Bump to invalidate every cached result (e.g. after a physics fix that changes outputs for the same inputs).
+CACHE_VERSION = 1
+
+
+class RecordError(MultiscaleError, ValueError):
+    """A record is missing, corrupted (its content no longer hashes to its id) or malformed."""
+
+
+def canonical_json(obj) -> str:
+    """Sorted keys, no whitespace, shortest round-trip floats, no NaN/inf."""
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=False, ensure_ascii=True)
+
+
+def content_id(obj) -> str:
+    """sha256 hex digest of :func:`canonical_json`."""
+    return hashlib.sha256(canonical_json(obj).encode()).hexdigest()
+
+
+@functools.cache
+def code_info() -> dict:
+    """Package version, and the git commit and dirty flag of the checkout the package runs from (None outside git)."""
+    root = Path(__file__).resolve().parents[2]
+    info = {"package": "multiscale", "version": __version__, "git_commit": None, "git_dirty": None}
+    try:
+        commit = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True,
+                                timeout=10)
+        if commit.returncode == 0:
+            status = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+                                    capture_output=True, text=True, timeout=10)
+            info.update(git_commit=commit.stdout.strip(), git_dirty=bool(status.stdout.strip()))
+    except (OSError, subprocess.SubprocessError):
+        pass
+    return info
+
+
+@functools.cache
+def engine_versions() -> dict:
+    import ase
+    from ..lammps import engine_info
+    info = engine_info()
+    return {"lammps_version": info["lammps_version"], "lammps_wheel": info.get("lammps_wheel"),
+            "lammps_packages": info["packages"], "ase_version": ase.__version__}
+
+
+def quantity(value, unit: str, uncertainty=None) -> dict:
+    """An output value with its unit and (optional) uncertainty."""
+    return {"value": value, "unit": unit, "uncertainty": uncertainty}
+
+
+class Store:
+    """A folder of records by id, with a cache index. ``Store(path)`` creates the folder if needed."""
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+        (self.path / "cache").mkdir(parents=True, exist_ok=True)
+
+    def _file(self, record_id: str) -> Path:
+        if not (len(record_id) == 64 and all(c in "0123456789abcdef" for c in record_id)):
+            raise RecordError(f"{record_id!r} is not a record id (64 hex digits)")
+        return self.path / record_id / "record.json"
+
+    def cache_key(self, kind: str, inputs: dict) -> str:
+        return content_id({"kind": kind, "inputs": inputs, "code_version": __version__,
+                           "cache_version": CACHE_VERSION})
+
+    def lookup(self, kind: str, inputs: dict) -> dict | None:
+        """The record made earlier from exactly these inputs by this code version, if any (and intact)."""
+        index = self.path / "cache" / self.cache_key(kind, inputs)
+        if not index.is_file():
+            return None
+        try:
+            return self.load(index.read_text().strip())
+        except RecordError:
+            return None
+
+    def write(self, kind: str, inputs: dict, outputs: dict, parents: list[str] = (), extra: dict | None = None,
+              engines: bool = True) -> dict:
+        """Create the record (id = content hash), store it atomically, index it in the cache; return it."""
+        body = {"schema": SCHEMA, "kind": kind, "inputs": inputs, "outputs": outputs, "parents": sorted(parents),
+                "code": code_info(), "engines": engine_versions() if engines else None}
+        if extra:
+            body["extra"] = extra
+        rid = content_id(body)
+        record = dict(body, id=rid)
+        path = self._file(rid)
+        if not path.is_file():
+            write_atomic(path, canonical_json(record) + "\n")
+        write_atomic(self.path / "cache" / self.cache_key(kind, inputs), rid + "\n")
+        return record
+
+    def load(self, record_id: str) -> dict:
+        """Read a record and check that its content still hashes to its id."""
+        path = self._file(record_id)
+        if not path.is_file():
+            raise RecordError(f"record {record_id} is not in the store {self.path}")
+        try:
+            record = json.loads(path.read_text())
+        except json.JSONDecodeError as err:
+            raise RecordError(f"record {record_id} is not valid JSON: {err}") from err
+        body = {k: v for k, v in record.items() if k != "id"}
+        if record.get("id") != record_id or content_id(body) != record_id:
+            raise RecordError(f"record {record_id} ({record.get('kind', '?')}) does not match its hash: it was "
+                              f"changed after it was written ({path})")
+        return record
+
+    def lineage(self, record_id: str) -> list[dict]:
+        """The record and all its ancestors, each once, parents after children (depth first)."""
+        seen, out = set(), []
+
+        def walk(rid):
+            if rid in seen:
+                return
+            seen.add(rid)
+            rec = self.load(rid)
+            out.append(rec)
+            for p in rec.get("parents", []):
+                walk(p)
+        walk(record_id)
+        return out
+
+
+def atoms_hash(atoms) -> str:
+    """sha256 of an Atoms' symbols, positions, masses, cell, pbc and arrays (bitwise: float64 bytes)."""
+    import numpy as np
+    h = hashlib.sha256()
+    h.update(",".join(atoms.get_chemical_symbols()).encode())
+    for arr in (atoms.positions, atoms.get_masses(), atoms.cell.array, atoms.pbc.astype(np.int8)):
+        h.update(np.ascontiguousarray(arr).tobytes())
+    for name in sorted(atoms.arrays):
+        if name not in ("positions", "numbers"):
+            h.update(name.encode())
+            h.update(np.ascontiguousarray(atoms.arrays[name]).tobytes())
+    return h.hexdigest()
