@@ -56,7 +56,7 @@ def _cmd_sweep(args) -> dict:
     from .atomistic.sweep import run_sweep
     res = run_sweep(args.radius, args.velocities, args.seeds, args.out, workers=args.workers,
                     temperature=args.temperature, thermostat_steps=args.thermostat_steps, dt=args.dt,
-                    progress=not args.json)
+                    progress=not args.json, force=args.force)
     summary = {"out": str(res.out), "n_runs": len(res.runs), "ran": res.ran, "reused": res.reused,
                "failed": res.failed, "table": res.table, "files": res.files,
                "record": None if res.record is None else res.record["id"], "store": str(res.store)}
@@ -79,13 +79,24 @@ def _cmd_validate_contact(args) -> list[dict]:
     from .contact import recommended_model, tabor_parameter, sphere_sphere
     from .mesoscale.material import from_si
     from .mesoscale.validation import validate_contact
-    material = from_si(args.youngs_modulus, args.poisson, args.surface_energy, args.diameter, args.density)
-    si = sphere_sphere(args.youngs_modulus, args.poisson, args.diameter / 2, 1.0, args.surface_energy)
-    mu = tabor_parameter(si, args.z0) if args.surface_energy > 0 else 0.0
-    checks = [c.to_dict() for c in validate_contact(material, args.model, friction=args.friction)]
+    friction = args.friction
+    if args.params:
+        from .bridge.handoff import material_and_law
+        material, law, _ = material_and_law(args.params)
+        friction = friction if friction is not None else (law.tangential.friction if law.tangential else None)
+        header = f"material from the hand-off file {args.params} (reduced units)"
+    else:
+        missing = [f for f in ("youngs_modulus", "poisson", "diameter", "density") if getattr(args, f) is None]
+        if missing:
+            raise ParameterError("--" + missing[0].replace("_", "-"), None, "given (or use --params HANDOFF.json)")
+        material = from_si(args.youngs_modulus, args.poisson, args.surface_energy, args.diameter, args.density)
+        si = sphere_sphere(args.youngs_modulus, args.poisson, args.diameter / 2, 1.0, args.surface_energy)
+        mu = tabor_parameter(si, args.z0) if args.surface_energy > 0 else 0.0
+        header = (f"Tabor parameter {mu:.3g} (z0 = {args.z0:g} m): recommends {recommended_model(mu)}; simulating "
+                  f"{args.model} in reduced units d = {args.diameter:g} m, m = {material.si['units']['mass_kg']:.4g} kg")
+    checks = [c.to_dict() for c in validate_contact(material, args.model, friction=friction)]
     if not args.json:
-        print(f"Tabor parameter {mu:.3g} (z0 = {args.z0:g} m): recommends {recommended_model(mu)}; "
-              f"simulating {args.model} in reduced units d = {args.diameter:g} m, m = {material.si['units']['mass_kg']:.4g} kg")
+        print(header)
         for c in checks:
             print(f"{'PASS' if c['passed'] else 'FAIL'}  {c['name']}: {c['simulated']:.6g} vs {c['analytic']:.6g} "
                   f"(error {c['relative_error']:.2e}, tolerance {c['tolerance']:g})")
@@ -202,15 +213,17 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--seeds", type=int, default=3, help="number of thermal seeds (1..K, default 3)")
     s.add_argument("--workers", type=int, default=None, help="worker processes (default: number of cores)")
     s.add_argument("--out", default="results/sweep", help="output folder (default results/sweep)")
+    s.add_argument("--force", action="store_true", help="rerun collisions even if the record store has them")
     protocol(s)
 
     v = sub.add_parser("validate-contact", help="two-body LAMMPS GRANULAR runs against Hertz/JKR/DMT theory (SI in)")
     v.add_argument("--model", choices=["jkr", "dmt", "hertz"], default="jkr")
-    v.add_argument("--youngs-modulus", type=float, required=True, help="Pa")
-    v.add_argument("--poisson", type=float, required=True)
+    v.add_argument("--youngs-modulus", type=float, help="Pa")
+    v.add_argument("--poisson", type=float)
     v.add_argument("--surface-energy", type=float, default=0.0, help="J/m^2, per surface (work of adhesion / 2)")
-    v.add_argument("--diameter", type=float, required=True, help="m")
-    v.add_argument("--density", type=float, required=True, help="kg/m^3")
+    v.add_argument("--diameter", type=float, help="m")
+    v.add_argument("--density", type=float, help="kg/m^3")
+    v.add_argument("--params", help="a hand-off file instead of the SI material")
     v.add_argument("--friction", type=float, default=None, help="Mindlin friction coefficient added to the law")
     v.add_argument("--z0", type=float, default=0.4e-9, help="equilibrium separation for the Tabor parameter, m")
     v.add_argument("--json", action="store_true")

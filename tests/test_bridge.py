@@ -91,6 +91,14 @@ def test_handoff_feeds_the_dem_stage(chain):
     assert 0.0 <= res.restitution < 1.0 and res.atoms_left == 2
 
 
+def test_validate_contact_takes_the_handoff_file(chain, capsys):
+    _, _, out = chain
+    capsys.readouterr()
+    rc = main(["validate-contact", "--params", str(out), "--json"])
+    rows = json.loads(capsys.readouterr().out)
+    assert rc == 0 and rows and all(r["passed"] for r in rows)
+
+
 def _runs(speeds, es):
     return [dict(velocity=v, restitution=e, energy_drift_abs=0.0, kinetic_cm_initial=1.0, record=f"r{i}")
             for i, (v, e) in enumerate(zip(speeds, es))]
@@ -157,3 +165,13 @@ def test_canonical_json_float_policy():
     assert content_id({"x": 1}) == content_id({"x": 1})
     with pytest.raises(ValueError):
         canonical_json({"x": math.nan})
+
+
+def test_force_reruns_what_the_store_has(tmp_path):
+    from multiscale.atomistic.sweep import run_sweep
+    first = run_sweep(2.0, [0.5], 1, tmp_path, workers=1, thermostat_steps=50, progress=False)
+    again = run_sweep(2.0, [0.5], 1, tmp_path, workers=1, thermostat_steps=50, progress=False)
+    forced = run_sweep(2.0, [0.5], 1, tmp_path, workers=1, thermostat_steps=50, progress=False, force=True)
+    assert (first.ran, again.ran, again.reused, forced.ran) == (1, 0, 1, 1)
+    assert forced.runs[0]["restitution"] == first.runs[0]["restitution"]  # deterministic engine, same record
+    assert forced.record["id"] == first.record["id"]

@@ -90,12 +90,12 @@ def _collide_task(hot, velocity, dt, settings, run_dir):
 def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=3, out: str | Path = "sweep", *,
               workers: int | None = None, temperature: float = DEFAULT_TEMPERATURE,
               thermostat_steps: int = DEFAULT_THERMOSTAT_STEPS, dt: float = DEFAULT_DT, progress: bool = True,
-              store: str | Path | None = None, **nve_kwargs) -> SweepResult:
+              store: str | Path | None = None, force: bool = False, **nve_kwargs) -> SweepResult:
     """Collide pairs of radius ``radius`` (sigma) at each speed (sigma/tau) for each thermal seed.
 
     ``seeds`` is a count K (seeds 1..K) or a list of seeds. Every thermalisation, collision and the sweep itself
     become records in ``store`` (default ``out/store``, see :mod:`multiscale.bridge.records`); a collision whose
-    inputs and code version match a record there is reused, not rerun. Writes ``sweep.json`` (the sweep record's
+    inputs and code version match a record there is reused, not rerun (``force=True`` reruns all). Writes ``sweep.json`` (the sweep record's
     id and the store),  ``runs/<v>_seed<s>/{result.json,budget.csv}``, ``runs.csv`` (one row
     per run), ``restitution.csv`` (mean, standard deviation (ddof=1) and standard error over seeds per speed; blank
     where one seed gives no spread) and ``restitution.png``. All checks happen before any LAMMPS run.
@@ -122,7 +122,7 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=3, out: str | 
     for seed in seed_list:
         for v in velocities:
             inputs = dict(params, velocity=v, seed=seed)
-            old = store.lookup("atomistic.collision", inputs)
+            old = None if force else store.lookup("atomistic.collision", inputs)
             if old is not None:
                 runs.append(_summary_from_record(old))
                 run_ids.append(old["id"])
