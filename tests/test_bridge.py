@@ -174,4 +174,6 @@ def test_force_reruns_what_the_store_has(tmp_path):
     forced = run_sweep(2.0, [0.5], 1, tmp_path, workers=1, thermostat_steps=50, progress=False, force=True)
     assert (first.ran, again.ran, again.reused, forced.ran) == (1, 0, 1, 1)
     assert forced.runs[0]["restitution"] == first.runs[0]["restitution"]  # deterministic engine, same record
-    assert forced.record["id"] == first.record["id"]
+    # a rerun is a new record (its outputs include its own wall time), listed by the new sweep record
+    assert forced.runs[0]["record"] != first.runs[0]["record"]
+    assert forced.record["parents"] == [forced.runs[0]["record"]]
