@@ -119,6 +119,8 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
                         "speeds": cal_rec["outputs"]["calibration"]["speeds"]},
         "softening": material.softening})
     handoff.write(doc, out)
+    store.write("bridge.handoff", {"handoff_id": doc["id"]},
+                {"path": str(Path(out).resolve()), "parameters": sorted(params)}, parents)
     return doc
 
 
