@@ -12,7 +12,6 @@ caller states (default 1 d/tau: the report's speed of first break-up).
 """
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass
 
 from scipy.optimize import brentq

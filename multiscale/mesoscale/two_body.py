@@ -26,7 +26,7 @@ def _setup(material: Material, model: ContactModel, wall: bool, z_positions: lis
     top = max(z_positions) + 4 * d
     eng.command("units lj", "atom_style sphere", "atom_modify map array", "boundary m m m",
                 "region box block " + " ".join(number(x) for x in (-2 * d, 2 * d, -2 * d, 2 * d, -2 * d, top)),
-                f"create_box 1 box",
+                "create_box 1 box",
                 *[f"create_atoms 1 single 0 0 {number(z)} units box" for z in z_positions],
                 f"set type 1 diameter {number(d)}", f"set type 1 density {number(density)}",
                 *model.pair_commands(), f"neighbor {number(0.1 * d)} bin", "neigh_modify delay 0 every 1 check yes",
@@ -92,8 +92,8 @@ def pull_off(material: Material, model: ContactModel, start_overlap: float, end_
                     f"fix push mover move linear 0 0 {number((-start_overlap / (n_in * dt)))}", f"run {n_in}",
                     "unfix push",
                     f"fix pull mover move linear 0 0 {number(((start_overlap - end_overlap) / (steps * dt)))}",
-                    f"variable gap equal {'v_z1-' + repr(0.5 * d) if wall else 'v_z2-v_z1-' + repr(d)}",
-                    f"variable f equal v_{force}", f"fix rec all vector 1 v_f v_gap", f"run {steps}")
+                    f"variable gap equal {'v_z1-' + number(0.5 * d) if wall else 'v_z2-v_z1-' + number(d)}",
+                    f"variable f equal v_{force}", "fix rec all vector 1 v_f v_gap", f"run {steps}")
         rows = _series(eng, "rec", steps, 2)
     finally:
         _close(eng)
@@ -135,7 +135,7 @@ def impact(material: Material, model: ContactModel, speed: float, dt: float, max
             rel = "-v_vz1"
             force = "v_fz1"
         else:
-            eng.command(f"velocity all set 0 0 {number(0.5 * v)} units box", f"group b id 2",
+            eng.command(f"velocity all set 0 0 {number(0.5 * v)} units box", "group b id 2",
                         f"velocity b set 0 0 {number(-0.5 * v)} units box")
             rel = "v_vz1-v_vz2"
             force = "v_fz1"
