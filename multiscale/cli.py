@@ -181,6 +181,39 @@ def _cmd_provenance(args) -> dict:
     return lineage
 
 
+def _cmd_impact(args) -> dict:
+    import ase.io
+    from .mesoscale.contact_model import ContactModel
+    from .mesoscale.impact import throw
+    from .mesoscale.material import REPORT_REGIME
+    path = Path(args.aggregate)
+    if not path.is_file():
+        raise ParameterError("--aggregate", str(path), "an existing extxyz file with per-sphere radii")
+    atoms = ase.io.read(path)
+    if args.params:
+        from .bridge.handoff import material_and_law
+        material, law, _ = material_and_law(args.params)
+    else:
+        material = REPORT_REGIME
+        law = ContactModel.from_material(material, damping=50.0, friction=0.5)
+    out = None if args.out is None else Path(args.out)
+    traj = None
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        traj = out / "trajectory.lammpstrj" if args.trajectory else None
+    res = throw(atoms, material, law, args.velocity, wall_adhesion=args.wall_adhesion, trajectory=traj)
+    summary = res.summary()
+    if out is not None:
+        write_json(out / "result.json", summary)
+        ase.io.write(out / "final.extxyz", res.atoms, format="extxyz")
+    if not args.json:
+        print(f"{res.outcome}: {len(res.fragment_sizes)} fragment(s), largest {res.largest_fragment}, "
+              f"{res.monomers} monomers; dissipated {res.energy_dissipated:.4g} of {res.kinetic_before:.4g} m g d; "
+              f"{res.contacts_broken}/{res.contacts_before} bonds broken; stopped at t = {res.stop_time:.4g} "
+              f"({res.stop_reason}); {res.wall_seconds:.1f} s")
+    return summary
+
+
 def build_parser() -> argparse.ArgumentParser:
     from .atomistic.collision import DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS
     from .atomistic.sweep import DEFAULT_VELOCITIES
@@ -254,6 +287,15 @@ def build_parser() -> argparse.ArgumentParser:
     fd.add_argument("--friction", type=float, default=None)
     fd.add_argument("--json", action="store_true")
 
+    im = sub.add_parser("impact", help="throw an aggregate at a flat wall (LAMMPS GRANULAR) until it settles")
+    im.add_argument("--aggregate", required=True, help="extxyz with radii (multiscale aggregate --out)")
+    im.add_argument("--velocity", type=float, required=True, help="impact speed, d/sqrt(d/g)")
+    im.add_argument("--params", help="hand-off file (default: the report regime, damping 50, friction 0.5)")
+    im.add_argument("--wall-adhesion", action=argparse.BooleanOptionalAction, default=True)
+    im.add_argument("--out", help="folder for result.json and final.extxyz")
+    im.add_argument("--trajectory", action="store_true", help="also write a LAMMPS dump into --out")
+    im.add_argument("--json", action="store_true")
+
     pv = sub.add_parser("provenance", help="lineage of a hand-off file down to the raw runs")
     pv.add_argument("handoff")
     pv.add_argument("--verify", action="store_true", help="check every hash; exit 1 on any mismatch")
@@ -267,7 +309,7 @@ def main(argv: list[str] | None = None) -> int:
     handler = {"info": _cmd_info, "collide": _cmd_collide, "sweep": _cmd_sweep,
                "validate-contact": _cmd_validate_contact, "aggregate": _cmd_aggregate,
                "fragments": _cmd_fragments, "fit-dissipation": _cmd_fit_dissipation,
-               "provenance": _cmd_provenance}[args.verb]
+               "provenance": _cmd_provenance, "impact": _cmd_impact}[args.verb]
     try:
         result = handler(args)
     except ParameterError as err:

@@ -1,0 +1,72 @@
+"""Aggregates thrown at the wall: the report's three regimes on a small case, single spheres against V_s, CLI."""
+import json
+
+import numpy as np
+import pytest
+from ase import Atoms
+
+from multiscale.cli import main
+from multiscale.contact import jkr_equilibrium, sticking_velocity
+from multiscale.errors import ParameterError
+from multiscale.mesoscale.aggregate import generate, write_aggregate
+from multiscale.mesoscale.contact_model import ContactModel
+from multiscale.mesoscale.impact import throw
+from multiscale.mesoscale.material import REPORT_REGIME as M
+
+LAW = ContactModel.from_material(M, damping=50.0, friction=0.5)
+OVERLAP = jkr_equilibrium(M.pair_contact()).overlap
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    return generate(200, 2.05, 1.3, "pca", seed=1, overlap=OVERLAP)
+
+
+def test_low_speed_no_break_up(cluster):
+    res = throw(cluster, M, LAW, 0.1, max_time=5.0)
+    assert res.fragment_sizes == [200] and res.outcome == "stick" and res.atoms_lost == 0
+
+
+def test_moderate_speed_breaks_into_clusters_of_varying_size(cluster):
+    res = throw(cluster, M, LAW, 1.0)
+    assert res.outcome == "break-up" and res.settled
+    sizes = res.fragment_sizes
+    assert len(sizes) >= 2 and sizes[0] < 200 and len(set(sizes)) >= 2
+    assert res.contacts_broken > 0 and 0 < res.energy_dissipated < res.kinetic_before
+
+
+def test_speed_100_disintegrates_without_lost_atoms():
+    small = generate(50, 2.05, 1.3, "pca", seed=3, overlap=OVERLAP)
+    res = throw(small, M, LAW, 100.0)
+    assert res.atoms_lost == 0 and res.n_spheres == 50
+    assert res.monomers >= 0.9 * 50
+    assert res.dt <= 0.2 * 0.0145 / 1.0  # the step follows the contact time at v = 100
+
+
+@pytest.mark.parametrize("factor,outcome", [(0.5, "stick"), (2.0, "bounce")])
+def test_single_sphere_on_adhesive_wall_against_sticking_speed(factor, outcome):
+    one = Atoms("X", positions=[[0.0, 0.0, 0.0]])
+    one.set_array("radius", np.array([0.5]))
+    elastic = ContactModel.from_material(M)
+    v_s = sticking_velocity(M.wall_contact())
+    res = throw(one, M, elastic, factor * v_s, max_time=20.0)
+    assert res.outcome == outcome
+    if outcome == "bounce":  # elastic JKR: e^2 = 1 - (V_s/v)^2
+        assert res.kinetic_after / res.kinetic_before == pytest.approx(1 - 1 / factor ** 2, rel=0.03)
+
+
+def test_bad_direction_refused(cluster):
+    with pytest.raises(ParameterError, match="direction"):
+        throw(cluster, M, LAW, 1.0, direction=(0, 0, 1))
+
+
+def test_impact_cli(cluster, tmp_path, capsys):
+    path = tmp_path / "agg.extxyz"
+    write_aggregate(cluster, path)
+    assert main(["impact", "--aggregate", str(path), "--velocity", "1.0", "--no-wall-adhesion", "--out",
+                 str(tmp_path / "run"), "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    for key in ("outcome", "fragment_sizes", "largest_fragment", "stop_time", "stop_reason", "energy_dissipated"):
+        assert key in res
+    assert sum(res["fragment_sizes"]) == 200
+    assert {p.name for p in (tmp_path / "run").iterdir()} == {"result.json", "final.extxyz"}
