@@ -214,6 +214,23 @@ def _cmd_impact(args) -> dict:
     return summary
 
 
+def _cmd_campaign(args) -> dict:
+    from .mesoscale.campaign import run_campaign
+    if args.workers is not None and args.dask_scheduler:
+        raise ParameterError("--workers", args.workers, "left out when --dask-scheduler is given")
+    res = run_campaign(args.n, args.clusters, args.velocities, args.out, params=args.params, workers=args.workers,
+                       dask_scheduler=args.dask_scheduler, fractal_dimension=args.fractal_dimension,
+                       prefactor=args.prefactor, method=args.method, wall_adhesion=args.wall_adhesion,
+                       progress=not args.json)
+    summary = {"out": str(res.out), "runs": len(res.runs), "ran": res.ran, "reused": res.reused,
+               "failed": res.failed, "alpha_fit": res.alpha_fit, "files": res.files,
+               "stats": [{k: r[k] for k in ("velocity", "runs", "outcome_probability", "shattering_mean",
+                                            "ejected_fragments", "alpha") if k in r} for r in res.stats]}
+    if not args.json:
+        print(open(res.files["report"]).read())
+    return summary
+
+
 def build_parser() -> argparse.ArgumentParser:
     from .atomistic.collision import DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS
     from .atomistic.sweep import DEFAULT_VELOCITIES
@@ -296,6 +313,20 @@ def build_parser() -> argparse.ArgumentParser:
     im.add_argument("--trajectory", action="store_true", help="also write a LAMMPS dump into --out")
     im.add_argument("--json", action="store_true")
 
+    cp = sub.add_parser("campaign", help="random aggregates x impact speeds at the wall; statistics and a report")
+    cp.add_argument("--n", type=int, required=True, help="spheres per aggregate")
+    cp.add_argument("--clusters", type=int, required=True, help="random aggregates per speed")
+    cp.add_argument("--velocities", type=_floats, required=True, help="comma-separated speeds, d/sqrt(d/g)")
+    cp.add_argument("--params", help="hand-off file (default: the report regime, damping 50, friction 0.5)")
+    cp.add_argument("--workers", type=int, default=None)
+    cp.add_argument("--dask-scheduler", default=None, help="address of a Dask scheduler (needs dask.distributed)")
+    cp.add_argument("--fractal-dimension", type=float, default=2.05)
+    cp.add_argument("--prefactor", type=float, default=1.3)
+    cp.add_argument("--method", choices=["pca", "cca", "bcca"], default="pca")
+    cp.add_argument("--wall-adhesion", action=argparse.BooleanOptionalAction, default=True)
+    cp.add_argument("--out", required=True)
+    cp.add_argument("--json", action="store_true")
+
     pv = sub.add_parser("provenance", help="lineage of a hand-off file down to the raw runs")
     pv.add_argument("handoff")
     pv.add_argument("--verify", action="store_true", help="check every hash; exit 1 on any mismatch")
@@ -309,7 +340,7 @@ def main(argv: list[str] | None = None) -> int:
     handler = {"info": _cmd_info, "collide": _cmd_collide, "sweep": _cmd_sweep,
                "validate-contact": _cmd_validate_contact, "aggregate": _cmd_aggregate,
                "fragments": _cmd_fragments, "fit-dissipation": _cmd_fit_dissipation,
-               "provenance": _cmd_provenance, "impact": _cmd_impact}[args.verb]
+               "provenance": _cmd_provenance, "impact": _cmd_impact, "campaign": _cmd_campaign}[args.verb]
     try:
         result = handler(args)
     except ParameterError as err:
@@ -327,6 +358,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.verb == "validate-contact" and not all(c["passed"] for c in result):
         return 1
     if args.verb == "provenance" and not result["ok"]:
+        return 1
+    if args.verb == "campaign" and result["failed"]:
         return 1
     return 0
 

@@ -34,6 +34,7 @@ class ImpactResult:
     lost (translation and rotation), which includes the work spent breaking adhesive bonds."""
     outcome: str
     fragment_sizes: list
+    ejected_sizes: list
     largest_fragment: int
     monomers: int
     stop_time: float
@@ -135,6 +136,11 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
         eng.lmp.close()
     frag = find_fragments(x, radii, link)
     bonds_after = {tuple(p) for p in link_pairs(x, radii, link).tolist()}
+    ejected = []
+    for k in range(frag.n_fragments):
+        members = frag.labels == k
+        if not np.any(x[members, 2] - radii[members] <= wall_link + TOUCH_TOLERANCE) and v[members, 2].mean() > 0:
+            ejected.append(int(frag.sizes[k]))
     inertia = 0.4 * mass * radii ** 2
     kinetic_after = float(0.5 * mass * np.sum(v * v) + 0.5 * np.sum(inertia[:, None] * w * w))
     if frag.n_fragments > 1:
@@ -146,7 +152,8 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
     final.positions = x
     final.set_velocities(v)
     final.arrays["fragment"] = frag.labels
-    return ImpactResult(outcome=outcome, fragment_sizes=frag.sizes.tolist(), largest_fragment=frag.largest,
+    return ImpactResult(outcome=outcome, fragment_sizes=frag.sizes.tolist(), ejected_sizes=sorted(ejected, reverse=True),
+                        largest_fragment=frag.largest,
                         monomers=frag.monomers, stop_time=steps * ts.dt,
                         stop_reason=reason or f"max_time {max_time:g} reached before the outcome settled",
                         settled=reason is not None,

@@ -1,0 +1,229 @@
+"""Campaigns: random aggregates x impact speeds thrown at the wall, one fresh process per run, resumable; statistics
+per speed (outcome probabilities, ejected-fragment size distribution, shattering degree, power-law exponent) and the
+exponent against speed (the report's eqs. 22-23). DEM reduced units.
+
+Each finished run is written atomically to ``runs/s<seed>_v<speed>.json``; a restarted campaign skips every run
+whose file exists, so killing it (even with SIGKILL) loses at most the runs in flight and redoes none. A run that
+fails is retried once; if it fails again its error is written to ``runs/s<seed>_v<speed>.error.json``.
+"""
+from __future__ import annotations
+
+import math
+import os
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.stats import linregress
+from tqdm import tqdm
+
+from ..errors import MultiscaleError, ParameterError, check_int, check_real
+from ..io import read_json, to_json, write_atomic, write_json
+
+
+def _run_file(out: Path, seed: int, v: float) -> Path:
+    return out / "runs" / f"s{seed}_v{v:.6g}.json"
+
+
+def _task(spec: dict) -> dict:
+    """Worker: build aggregate ``seed`` and throw it at ``velocity``; write the run file; return its summary."""
+    from ..contact import jkr_equilibrium
+    from .aggregate import generate
+    from .contact_model import ContactModel
+    from .impact import throw
+    from .material import REPORT_REGIME
+    if spec["params"]:
+        from ..bridge.handoff import material_and_law
+        material, law, _ = material_and_law(spec["params"])
+    else:
+        material = REPORT_REGIME
+        law = ContactModel.from_material(material, damping=50.0, friction=0.5)
+    overlap = jkr_equilibrium(material.pair_contact()).overlap if law.normal.model == "jkr" else 0.0
+    atoms = generate(spec["n"], spec["fractal_dimension"], spec["prefactor"], spec["method"], spec["seed"],
+                     overlap=overlap)
+    res = throw(atoms, material, law, spec["velocity"], wall_adhesion=spec["wall_adhesion"])
+    summary = res.summary() | {"seed": spec["seed"], "spec": spec}
+    write_json(spec["file"], summary)
+    return summary
+
+
+@dataclass
+class CampaignResult:
+    """Runs (summaries), statistics per speed, counts of runs done now / reused / failed, written files."""
+    out: Path
+    runs: list
+    stats: list
+    ran: int
+    reused: int
+    failed: list
+    alpha_fit: dict | None = None
+    files: dict = field(default_factory=dict)
+
+
+def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: str | None = None,
+                 workers: int | None = None, dask_scheduler: str | None = None, fractal_dimension: float = 2.05,
+                 prefactor: float = 1.3, method: str = "pca", wall_adhesion: bool = True, progress: bool = True,
+                 seed_offset: int = 0) -> CampaignResult:
+    """Throw ``clusters`` random aggregates of ``n`` spheres at each speed (reduced); see the module docstring."""
+    n = check_int("n", n, 1, 10_000_000)
+    clusters = check_int("clusters", clusters, 1, 1_000_000)
+    if isinstance(velocities, (int, float)):
+        velocities = [velocities]
+    velocities = sorted({check_real("velocities", v, 0.0, 1e4, lo_open=True) for v in velocities})
+    if not velocities:
+        raise ParameterError("velocities", velocities, "a non-empty list of impact speeds")
+    if params is not None:
+        from ..bridge.handoff import load
+        load(params)  # verified before any run
+        params = str(Path(params).resolve())
+    out = Path(out)
+    (out / "runs").mkdir(parents=True, exist_ok=True)
+    specs, runs, reused = [], [], 0
+    for seed in range(seed_offset + 1, seed_offset + clusters + 1):
+        for v in velocities:
+            f = _run_file(out, seed, v)
+            if f.is_file():
+                runs.append(read_json(f))
+                reused += 1
+                continue
+            specs.append(dict(n=n, seed=seed, velocity=v, params=params, fractal_dimension=fractal_dimension,
+                              prefactor=prefactor, method=method, wall_adhesion=wall_adhesion, file=str(f)))
+    failed, ran = [], 0
+    bar = tqdm(total=len(specs), desc="campaign", unit="run", disable=not progress or not specs)
+    if dask_scheduler:
+        try:
+            from dask.distributed import Client, as_completed as dask_completed
+        except ImportError as err:
+            raise ParameterError("--dask-scheduler", dask_scheduler, "usable only with dask.distributed installed "
+                                 "(pip install 'dask[distributed]')") from err
+        client = Client(dask_scheduler)
+        submit, completed, close = client.submit, dask_completed, client.close
+    else:
+        pool = ProcessPoolExecutor(max_workers=workers or min(os.cpu_count() or 1, max(1, len(specs))),
+                                   max_tasks_per_child=1)
+        submit, completed, close = pool.submit, as_completed, pool.shutdown
+    try:
+        pending = {submit(_task, s): (s, 0) for s in specs}
+        while pending:
+            fut = next(iter(completed(list(pending))))
+            spec, tries = pending.pop(fut)
+            try:
+                runs.append(fut.result())
+                ran += 1
+                bar.update()
+            except (MultiscaleError, RuntimeError, OSError) as err:
+                if tries == 0:
+                    pending[submit(_task, spec)] = (spec, 1)
+                else:
+                    failed.append(dict(seed=spec["seed"], velocity=spec["velocity"], error=str(err)))
+                    write_json(Path(spec["file"]).with_suffix(".error.json"), failed[-1])
+                    bar.update()
+    finally:
+        close()
+        bar.close()
+    runs.sort(key=lambda r: (r["velocity"], r["seed"]))
+    result = CampaignResult(out, runs, statistics(runs), ran, reused, failed)
+    result.alpha_fit = fit_alpha(result.stats)
+    result.files = write_report(result)
+    return result
+
+
+def statistics(runs: list) -> list:
+    """Per speed: outcome probabilities, mean shattering degree, mean/std fraction of ejected fragments of each size
+    (the report's Figure 8), and the power-law exponent of the pooled ejected sizes with its 95 % interval."""
+    from .powerlaw import fit_power_law
+    rows = []
+    for v in sorted({r["velocity"] for r in runs}):
+        group = [r for r in runs if r["velocity"] == v]
+        k = len(group)
+        outcomes = {o: sum(r["outcome"] == o for r in group) / k for o in ("stick", "bounce", "break-up")}
+        shattering = [(r["n_spheres"] - r["largest_fragment"]) / r["n_spheres"] for r in group]
+        top = max([max(r["ejected_sizes"], default=0) for r in group] + [1])
+        table = np.zeros((k, top))
+        for i, r in enumerate(group):
+            if r["ejected_sizes"]:
+                c = np.bincount(r["ejected_sizes"], minlength=top + 1)[1:]
+                table[i] = c / c.sum()
+        pooled = [s for r in group for s in r["ejected_sizes"]]
+        row = dict(velocity=v, runs=k, outcome_probability=outcomes, shattering_mean=float(np.mean(shattering)),
+                   shattering_std=float(np.std(shattering, ddof=1)) if k > 1 else None,
+                   ejected_fragments=len(pooled), sizes=list(range(1, top + 1)),
+                   fraction_mean=table.mean(axis=0).tolist(),
+                   fraction_std=(table.std(axis=0, ddof=1) if k > 1 else np.zeros(top)).tolist(), alpha=None)
+        try:
+            fit = fit_power_law(pooled)
+            row["alpha"] = dict(value=fit.alpha, stderr=fit.stderr, ci95=list(fit.ci95), x_min=fit.x_min,
+                                x_max=fit.x_max, n=fit.n, ks=fit.ks)
+        except ParameterError as err:
+            row["alpha_note"] = str(err)
+        rows.append(row)
+    return rows
+
+
+def fit_alpha(stats: list) -> dict | None:
+    """alpha ~ v^b by a least-squares line through ln alpha against ln v (the report's eq. 23 found b ~ 0.3)."""
+    pts = [(r["velocity"], r["alpha"]["value"]) for r in stats if r.get("alpha") and r["alpha"]["value"] > 0]
+    if len(pts) < 3:
+        return None
+    v, a = np.log([p[0] for p in pts]), np.log([p[1] for p in pts])
+    fit = linregress(v, a)
+    return dict(exponent=float(fit.slope), stderr=float(fit.stderr), prefactor=float(math.exp(fit.intercept)),
+                points=len(pts), report_exponent=0.3)
+
+
+def write_report(result: CampaignResult) -> dict:
+    """statistics.json, size_distribution.png (log-log), alpha.png and report.md in the campaign folder."""
+    from ..plots import plt
+    out = result.out
+    files = {"statistics": str(write_json(out / "statistics.json", {"stats": result.stats,
+                                                                    "alpha_fit": result.alpha_fit,
+                                                                    "failed": result.failed}))}
+    fig, ax = plt.subplots(figsize=(5.5, 4.0), constrained_layout=True)
+    for r in result.stats:
+        s, m, e = np.array(r["sizes"]), np.array(r["fraction_mean"]), np.array(r["fraction_std"])
+        keep = m > 0
+        if keep.any():
+            ax.errorbar(s[keep], m[keep], yerr=e[keep], fmt="o-", ms=3, capsize=2, label=f"v = {r['velocity']:g}")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("ejected cluster size N")
+    ax.set_ylabel("fraction of ejected clusters")
+    ax.legend(fontsize=8)
+    fig.savefig(out / "size_distribution.png", dpi=120)
+    plt.close(fig)
+    files["size_distribution"] = str(out / "size_distribution.png")
+    with_alpha = [r for r in result.stats if r.get("alpha")]
+    if with_alpha:
+        fig, ax = plt.subplots(figsize=(5.0, 3.6), constrained_layout=True)
+        ax.errorbar([r["velocity"] for r in with_alpha], [r["alpha"]["value"] for r in with_alpha],
+                    yerr=[1.96 * r["alpha"]["stderr"] for r in with_alpha], fmt="o", capsize=3)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("impact speed [d/sqrt(d/g)]")
+        ax.set_ylabel(r"power-law exponent $\alpha$")
+        fig.savefig(out / "alpha.png", dpi=120)
+        plt.close(fig)
+        files["alpha"] = str(out / "alpha.png")
+    lines = ["# Campaign report", "", f"{len(result.runs)} runs ({result.ran} run now, {result.reused} reused), "
+             f"{len(result.failed)} failed.", "", "| v | runs | P(stick) | P(bounce) | P(break-up) | shattering | "
+             "ejected | alpha (95 % CI) |", "|---|---|---|---|---|---|---|---|"]
+    for r in result.stats:
+        p = r["outcome_probability"]
+        a = r.get("alpha")
+        alpha = f"{a['value']:.3f} ({a['ci95'][0]:.3f}-{a['ci95'][1]:.3f})" if a else "-"
+        lines.append(f"| {r['velocity']:g} | {r['runs']} | {p['stick']:.2f} | {p['bounce']:.2f} | "
+                     f"{p['break-up']:.2f} | {r['shattering_mean']:.3f} | {r['ejected_fragments']} | {alpha} |")
+    if result.alpha_fit:
+        f = result.alpha_fit
+        lines += ["", f"alpha ~ v^b: b = {f['exponent']:.3f} +- {f['stderr']:.3f} over {f['points']} speeds "
+                  f"(the report's eq. 23: b ~ 0.3)."]
+    lines += ["", "![size distribution](size_distribution.png)", ""]
+    if "alpha" in files:
+        lines += ["![alpha](alpha.png)", ""]
+    write_atomic(out / "report.md", "\n".join(lines) + "\n")
+    files["report"] = str(out / "report.md")
+    return files
+
+
+__all__ = ["run_campaign", "statistics", "fit_alpha", "write_report", "CampaignResult", "to_json"]

@@ -1,0 +1,54 @@
+"""Campaigns: statistics and report, and a SIGKILLed campaign that restarts with every run present exactly once."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+from multiscale.cli import main
+from multiscale.mesoscale.campaign import run_campaign
+
+SPEEDS = [0.3, 3.0, 10.0]
+
+
+def test_campaign_statistics_and_report(tmp_path):
+    res = run_campaign(60, 3, SPEEDS, tmp_path, workers=2, progress=False)
+    assert res.ran == 9 and res.reused == 0 and not res.failed
+    by_v = {r["velocity"]: r for r in res.stats}
+    for r in res.stats:
+        assert abs(sum(r["outcome_probability"].values()) - 1.0) < 1e-12 and r["runs"] == 3
+    assert by_v[10.0]["shattering_mean"] > by_v[3.0]["shattering_mean"] > by_v[0.3]["shattering_mean"]
+    assert by_v[10.0]["alpha"]["value"] > 1.0 and by_v[10.0]["alpha"]["ci95"][0] < by_v[10.0]["alpha"]["value"]
+    for name in ("report", "statistics", "size_distribution"):
+        assert os.path.isfile(res.files[name])
+    assert "| 10 | 3 |" in open(res.files["report"]).read()
+    again = run_campaign(60, 3, SPEEDS, tmp_path, workers=2, progress=False)
+    assert again.ran == 0 and again.reused == 9 and again.stats == res.stats
+
+
+def test_sigkill_and_restart_keeps_every_run_exactly_once(tmp_path):
+    out = tmp_path / "camp"
+    cmd = [sys.executable, "-m", "multiscale", "campaign", "--n", "60", "--clusters", "4", "--velocities",
+           "0.3,3,10", "--workers", "2", "--out", str(out), "--json"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list((out / "runs").glob("*.json"))) < 2:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done_before = len(list((out / "runs").glob("s*_v*.json")))
+    assert 2 <= done_before < 12
+    res = subprocess.run(cmd, capture_output=True, text=True, check=True)
+    summary = json.loads(res.stdout)
+    files = sorted(p.name for p in (out / "runs").glob("s*_v*.json"))
+    assert len(files) == len(set(files)) == 12 and summary["runs"] == 12
+    assert summary["reused"] == done_before and summary["ran"] == 12 - done_before
+    for f in files:
+        json.loads((out / "runs" / f).read_text())  # complete, valid files only
+
+
+def test_campaign_refuses_bad_input(tmp_path, capsys):
+    assert main(["campaign", "--n", "0", "--clusters", "2", "--velocities", "1", "--out", str(tmp_path)]) == 2
+    assert "n=0" in capsys.readouterr().err
+    assert main(["campaign", "--n", "10", "--clusters", "2", "--velocities", "1,-2", "--out", str(tmp_path)]) == 2
