@@ -2,7 +2,7 @@
 per speed (outcome probabilities, ejected-fragment size distribution, shattering degree, power-law exponent) and the
 exponent against speed (the report's eqs. 22-23). DEM reduced units.
 
-Each finished run is written atomically to ``runs/s<seed>_v<speed>.json``; a restarted campaign skips every run
+Each finished run is a record in ``<out>/store`` and is written atomically to ``runs/s<seed>_v<speed>.json``; a restarted campaign skips every run
 whose file exists, so killing it (even with SIGKILL) loses at most the runs in flight and redoes none. A run that
 fails is retried once; if it fails again its error is written to ``runs/s<seed>_v<speed>.error.json``.
 """
@@ -18,6 +18,7 @@ import numpy as np
 from scipy.stats import linregress
 from tqdm import tqdm
 
+from ..bridge.records import Store, atoms_hash
 from ..errors import MultiscaleError, ParameterError, check_int, check_real
 from ..io import read_json, to_json, write_atomic, write_json
 
@@ -44,6 +45,11 @@ def _task(spec: dict) -> dict:
                      overlap=overlap)
     res = throw(atoms, material, law, spec["velocity"], wall_adhesion=spec["wall_adhesion"])
     summary = res.summary() | {"seed": spec["seed"], "spec": spec}
+    inputs = {k: v for k, v in spec.items() if k not in ("file", "store")} | {
+        "aggregate_atoms_sha256": atoms_hash(atoms), "contact_law": law.words(), "units": "dem_reduced"}
+    record = Store(spec["store"]).write("mesoscale.impact", inputs,
+                                        {k: v for k, v in summary.items() if k not in ("spec",)})
+    summary["record"] = record["id"]
     write_json(spec["file"], summary)
     return summary
 
@@ -59,6 +65,7 @@ class CampaignResult:
     failed: list
     alpha_fit: dict | None = None
     files: dict = field(default_factory=dict)
+    record: dict | None = None
 
 
 def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: str | None = None,
@@ -73,12 +80,14 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
     velocities = sorted({check_real("velocities", v, 0.0, 1e4, lo_open=True) for v in velocities})
     if not velocities:
         raise ParameterError("velocities", velocities, "a non-empty list of impact speeds")
+    handoff_id = None
     if params is not None:
         from ..bridge.handoff import load
-        load(params)  # verified before any run
+        handoff_id = load(params)["id"]  # verified before any run
         params = str(Path(params).resolve())
     out = Path(out)
     (out / "runs").mkdir(parents=True, exist_ok=True)
+    store = Store(out / "store")
     specs, runs, reused = [], [], 0
     for seed in range(seed_offset + 1, seed_offset + clusters + 1):
         for v in velocities:
@@ -87,8 +96,9 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
                 runs.append(read_json(f))
                 reused += 1
                 continue
-            specs.append(dict(n=n, seed=seed, velocity=v, params=params, fractal_dimension=fractal_dimension,
-                              prefactor=prefactor, method=method, wall_adhesion=wall_adhesion, file=str(f)))
+            specs.append(dict(n=n, seed=seed, velocity=v, params=params, handoff_id=handoff_id,
+                              fractal_dimension=fractal_dimension, prefactor=prefactor, method=method,
+                              wall_adhesion=wall_adhesion, file=str(f), store=str(store.path)))
     failed, ran = [], 0
     bar = tqdm(total=len(specs), desc="campaign", unit="run", disable=not progress or not specs)
     if dask_scheduler:
@@ -125,6 +135,13 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
     runs.sort(key=lambda r: (r["velocity"], r["seed"]))
     result = CampaignResult(out, runs, statistics(runs), ran, reused, failed)
     result.alpha_fit = fit_alpha(result.stats)
+    if not failed:
+        result.record = store.write("mesoscale.campaign",
+                                    dict(n=n, clusters=clusters, velocities=velocities, handoff_id=handoff_id,
+                                         fractal_dimension=fractal_dimension, prefactor=prefactor, method=method,
+                                         wall_adhesion=wall_adhesion, units="dem_reduced"),
+                                    {"stats": result.stats, "alpha_fit": result.alpha_fit},
+                                    [r["record"] for r in runs if "record" in r])
     result.files = write_report(result)
     return result
 
@@ -205,8 +222,9 @@ def write_report(result: CampaignResult) -> dict:
         fig.savefig(out / "alpha.png", dpi=120)
         plt.close(fig)
         files["alpha"] = str(out / "alpha.png")
+    rec = f"campaign record `{result.record['id']}` in `{out / 'store'}`" if result.record else "no campaign record"
     lines = ["# Campaign report", "", f"{len(result.runs)} runs ({result.ran} run now, {result.reused} reused), "
-             f"{len(result.failed)} failed.", "", "| v | runs | P(stick) | P(bounce) | P(break-up) | shattering | "
+             f"{len(result.failed)} failed; {rec} (each run's record id is in its runs/*.json).", "", "| v | runs | P(stick) | P(bounce) | P(break-up) | shattering | "
              "ejected | alpha (95 % CI) |", "|---|---|---|---|---|---|---|---|"]
     for r in result.stats:
         p = r["outcome_probability"]
