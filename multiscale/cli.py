@@ -131,17 +131,11 @@ def _cmd_aggregate(args) -> dict:
 
 
 def _cmd_fragments(args) -> dict:
-    import ase.io
+    from .mesoscale.dem import read_spheres
     from .mesoscale.fragments import find_fragments
-    path = Path(args.file)
-    if not path.is_file():
-        raise ParameterError("FILE", str(path), "an existing extxyz (or other ASE-readable) file")
-    atoms = ase.io.read(path)
-    radii = atoms.arrays.get("radius")
-    if radii is None:
-        raise ParameterError("FILE", str(path), "a file with per-sphere radii (extxyz column 'radius')")
-    frag = find_fragments(atoms.positions, radii, args.link_distance)
-    result = frag.summary() | {"file": str(path)}
+    atoms = read_spheres(args.file)
+    frag = find_fragments(atoms.positions, atoms.arrays["radius"], args.link_distance)
+    result = frag.summary() | {"file": str(args.file)}
     if not args.json:
         print(f"{frag.n_fragments} fragment(s) of {int(frag.sizes.sum())} spheres: largest {frag.largest}, "
               f"{frag.monomers} monomers, shattering degree {frag.shattering_degree:.4f}; sizes "
@@ -183,19 +177,11 @@ def _cmd_provenance(args) -> dict:
 
 def _cmd_impact(args) -> dict:
     import ase.io
-    from .mesoscale.contact_model import ContactModel
+    from .mesoscale.contact_model import contact_from
+    from .mesoscale.dem import read_spheres
     from .mesoscale.impact import throw
-    from .mesoscale.material import REPORT_REGIME
-    path = Path(args.aggregate)
-    if not path.is_file():
-        raise ParameterError("--aggregate", str(path), "an existing extxyz file with per-sphere radii")
-    atoms = ase.io.read(path)
-    if args.params:
-        from .bridge.handoff import material_and_law
-        material, law, _ = material_and_law(args.params)
-    else:
-        material = REPORT_REGIME
-        law = ContactModel.from_material(material, damping=50.0, friction=0.5)
+    atoms = read_spheres(args.aggregate, "--aggregate")
+    material, law = contact_from(args.params)
     out = None if args.out is None else Path(args.out)
     traj = None
     if out is not None:

@@ -20,7 +20,7 @@ from tqdm import tqdm
 
 from ..bridge.records import Store, atoms_hash
 from ..errors import MultiscaleError, ParameterError, check_int, check_real
-from ..io import read_json, to_json, write_atomic, write_json
+from ..io import read_json, write_atomic, write_json
 
 
 def _run_file(out: Path, seed: int, v: float) -> Path:
@@ -31,15 +31,9 @@ def _task(spec: dict) -> dict:
     """Worker: build aggregate ``seed`` and throw it at ``velocity``; write the run file; return its summary."""
     from ..contact import jkr_equilibrium
     from .aggregate import generate
-    from .contact_model import ContactModel
+    from .contact_model import contact_from
     from .impact import throw
-    from .material import REPORT_REGIME
-    if spec["params"]:
-        from ..bridge.handoff import material_and_law
-        material, law, _ = material_and_law(spec["params"])
-    else:
-        material = REPORT_REGIME
-        law = ContactModel.from_material(material, damping=50.0, friction=0.5)
+    material, law = contact_from(spec["params"])
     overlap = jkr_equilibrium(material.pair_contact()).overlap if law.normal.model == "jkr" else 0.0
     atoms = generate(spec["n"], spec["fractal_dimension"], spec["prefactor"], spec["method"], spec["seed"],
                      overlap=overlap)
@@ -244,4 +238,4 @@ def write_report(result: CampaignResult) -> dict:
     return files
 
 
-__all__ = ["run_campaign", "statistics", "fit_alpha", "write_report", "CampaignResult", "to_json"]
+__all__ = ["run_campaign", "statistics", "fit_alpha", "write_report", "CampaignResult"]

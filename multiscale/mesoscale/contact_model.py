@@ -203,3 +203,18 @@ class FlatWall:
     def commands(self, fix_id: str = "wall", group: str = "all") -> list[str]:
         law = self.contact if self.adhesive else self.contact.without_adhesion()
         return [f"fix {fix_id} {group} wall/gran granular {' '.join(law.words())} zplane {_num(self.z)} NULL"]
+
+
+#: The report's section 3.3 coefficients used when no hand-off file is given: eta_n = 50, mu = 0.5.
+REPORT_DAMPING, REPORT_FRICTION = 50.0, 0.5
+
+
+def contact_from(params=None) -> tuple[Material, "ContactModel"]:
+    """(material, law) from a hand-off file, or the report regime with damping 50 and friction 0.5 if None."""
+    if params is not None:
+        from ..bridge.handoff import material_and_law
+        material, law, _ = material_and_law(params)
+        return material, law
+    from .material import REPORT_REGIME
+    return REPORT_REGIME, ContactModel.from_material(REPORT_REGIME, damping=REPORT_DAMPING,
+                                                     friction=REPORT_FRICTION)

@@ -29,6 +29,20 @@ def sphere_radii(atoms: Atoms) -> np.ndarray:
     return r
 
 
+def read_spheres(path, name: str = "FILE") -> Atoms:
+    """Spheres from an extxyz (or other ASE-readable) file that has per-sphere radii; ``name`` for the error."""
+    from pathlib import Path
+
+    import ase.io
+    path = Path(path)
+    if not path.is_file():
+        raise ParameterError(name, str(path), "an existing extxyz file with per-sphere radii")
+    atoms = ase.io.read(path)
+    if "radius" not in atoms.arrays:
+        raise ParameterError(name, str(path), "a file with per-sphere radii (extxyz column 'radius')")
+    return atoms
+
+
 def start_dem(atoms: Atoms, material: Material, law: ContactModel, timestep: TimeStep,
               wall: FlatWall | None = None, log_file: str | None = None) -> Engine:
     """A LAMMPS instance holding the spheres of ``atoms`` with ``law`` between them, ``wall`` if given, NVE

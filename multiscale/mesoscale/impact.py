@@ -11,7 +11,6 @@ adhesive wall may keep merging as it slides; it is not ejected); ``max_time`` gu
 """
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import asdict, dataclass, field
 
