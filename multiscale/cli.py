@@ -217,6 +217,14 @@ def _cmd_campaign(args) -> dict:
     return summary
 
 
+def _cmd_pipeline(args) -> dict:
+    from .pipeline import run_pipeline
+    summary = run_pipeline(args.scene, args.out, workers=args.workers, progress=not args.json)
+    if not args.json:
+        print(open(Path(args.out) / "report.md").read())
+    return summary
+
+
 def build_parser() -> argparse.ArgumentParser:
     from .atomistic.collision import DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS
     from .atomistic.sweep import DEFAULT_VELOCITIES
@@ -313,6 +321,12 @@ def build_parser() -> argparse.ArgumentParser:
     cp.add_argument("--out", required=True)
     cp.add_argument("--json", action="store_true")
 
+    pl = sub.add_parser("pipeline", help="the main job: sweep -> fit -> calibration -> hand-off -> campaign -> report")
+    pl.add_argument("--scene", default=None, help="TOML scene (default data/scenes/default.toml)")
+    pl.add_argument("--out", default="results/pipeline")
+    pl.add_argument("--workers", type=int, default=None)
+    pl.add_argument("--json", action="store_true")
+
     pv = sub.add_parser("provenance", help="lineage of a hand-off file down to the raw runs")
     pv.add_argument("handoff")
     pv.add_argument("--verify", action="store_true", help="check every hash; exit 1 on any mismatch")
@@ -326,7 +340,8 @@ def main(argv: list[str] | None = None) -> int:
     handler = {"info": _cmd_info, "collide": _cmd_collide, "sweep": _cmd_sweep,
                "validate-contact": _cmd_validate_contact, "aggregate": _cmd_aggregate,
                "fragments": _cmd_fragments, "fit-dissipation": _cmd_fit_dissipation,
-               "provenance": _cmd_provenance, "impact": _cmd_impact, "campaign": _cmd_campaign}[args.verb]
+               "provenance": _cmd_provenance, "impact": _cmd_impact, "campaign": _cmd_campaign,
+               "pipeline": _cmd_pipeline}[args.verb]
     try:
         result = handler(args)
     except ParameterError as err:
@@ -345,7 +360,7 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     if args.verb == "provenance" and not result["ok"]:
         return 1
-    if args.verb == "campaign" and result["failed"]:
+    if args.verb in ("campaign", "pipeline") and result["failed"]:
         return 1
     return 0
 

@@ -90,7 +90,8 @@ def _collide_task(hot, velocity, dt, settings, run_dir):
 def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=3, out: str | Path = "sweep", *,
               workers: int | None = None, temperature: float = DEFAULT_TEMPERATURE,
               thermostat_steps: int = DEFAULT_THERMOSTAT_STEPS, dt: float = DEFAULT_DT, progress: bool = True,
-              store: str | Path | None = None, force: bool = False, **nve_kwargs) -> SweepResult:
+              store: str | Path | None = None, force: bool = False, plots: bool = True,
+              **nve_kwargs) -> SweepResult:
     """Collide pairs of radius ``radius`` (sigma) at each speed (sigma/tau) for each thermal seed.
 
     ``seeds`` is a count K (seeds 1..K) or a list of seeds. Every thermalisation, collision and the sweep itself
@@ -178,7 +179,7 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=3, out: str | 
     if not failed:
         result.record = store.write("atomistic.sweep", dict(params, velocities=velocities, seeds=seed_list),
                                     {"table": result.table}, run_ids)
-    result.files = write_tables(result)
+    result.files = write_tables(result, plots)
     write_json(out / "sweep.json", {"record": None if result.record is None else result.record["id"],
                                     "store": str(store.path.resolve()), "files": result.files})
     return result
@@ -215,8 +216,8 @@ RUN_COLUMNS = ["velocity", "seed", "radius", "n_atoms", "outcome", "restitution"
                "dissipated_thermal", "dissipated_potential", "final_temperature", "wall_seconds"]
 
 
-def write_tables(result: SweepResult) -> dict:
-    """Write runs.csv, restitution.csv and restitution.png into ``result.out``; return their paths."""
+def write_tables(result: SweepResult, plots: bool = True) -> dict:
+    """Write runs.csv, restitution.csv and (if ``plots``) restitution.png into ``result.out``; return their paths."""
     from ..plots import plot_restitution
 
     out = result.out
@@ -224,6 +225,7 @@ def write_tables(result: SweepResult) -> dict:
     files = {"runs": _write_csv(out / RUNS_FILE, result.runs, RUN_COLUMNS)}
     if result.table:
         files["table"] = _write_csv(out / SUMMARY_FILE, result.table, list(result.table[0]))
+    if result.table and plots:
         files["plot"] = plot_restitution(result.table, out / PLOT_FILE,
                                          title=f"R = {result.runs[0]['radius']:g} sigma, "
                                                f"T = {result.runs[0]['temperature']:g} epsilon/kB")

@@ -41,7 +41,8 @@ def _with(fit, values):
 
 def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material = REPORT_REGIME,
                     yield_speed_meso: float = 1.0, max_impact_speed: float = 100.0,
-                    friction: float | None = None) -> dict:
+                    friction: float | None = None, rolling: dict | None = None, twisting: dict | None = None,
+                    plots: bool = True) -> dict:
     """Fit the sweep's e(v), calibrate the mesoscale viscoelastic damping, write the hand-off file ``out``.
     Returns the hand-off document (with ``fit`` and ``calibration`` summaries under ``notes``)."""
     sweep_dir = Path(sweep_dir)
@@ -55,10 +56,16 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
     sweep = store.load(meta["record"])
     from ..atomistic.sweep import _summary_from_record
     runs = [_summary_from_record(store.load(pid)) for pid in sweep["parents"]]
+    from ..mesoscale.contact_model import Rolling, Twisting
+    if rolling is not None:
+        Rolling(**rolling)  # checked before any run
+    if twisting is not None:
+        Twisting("sds", **twisting)
     chosen, fits = fit_restitution(runs)
-    plot_path = Path(out).with_suffix(".fit.png")
+    plot_path = Path(out).with_suffix(".fit.png") if plots else None
     Path(out).parent.mkdir(parents=True, exist_ok=True)
-    plot_fit(chosen, fits, plot_path)
+    if plots:
+        plot_fit(chosen, fits, plot_path)
     fit_rec = store.write("bridge.dissipation_fit",
                           {"sweep": sweep["id"], "forms": sorted(f.form for f in fits), "criterion": "AIC",
                            "max_budget_error": MAX_BUDGET_ERROR, "units": "lj"},
@@ -110,9 +117,14 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
     }
     if friction is not None:
         params["friction"] = handoff.parameter(friction, "1", "input", parents)
+    for name, slot in (("rolling", rolling), ("twisting", twisting)):
+        for key, value in (slot or {}).items():
+            field_name = f"{name}_{key}"
+            params[field_name] = handoff.parameter(value, handoff.FIELD_UNITS[field_name], "input (scene)", parents)
     doc = handoff.build(params, store.path, notes={
         "fit": {"form": chosen.form, "parameters": dict(zip(chosen.names, chosen.values)),
-                "speed_range_sigma_tau": list(chosen.speed_range), "record": fit_rec["id"], "plot": str(plot_path)},
+                "speed_range_sigma_tau": list(chosen.speed_range), "record": fit_rec["id"],
+                "plot": None if plot_path is None else str(plot_path)},
         "calibration": {"record": cal_rec["id"], "bridge": BRIDGE_ASSUMPTION,
                         "yield_speed_meso": yield_speed_meso,
                         "residuals": cal_rec["outputs"]["calibration"]["residuals"],

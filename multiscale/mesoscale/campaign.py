@@ -37,7 +37,8 @@ def _task(spec: dict) -> dict:
     overlap = jkr_equilibrium(material.pair_contact()).overlap if law.normal.model == "jkr" else 0.0
     atoms = generate(spec["n"], spec["fractal_dimension"], spec["prefactor"], spec["method"], spec["seed"],
                      overlap=overlap)
-    res = throw(atoms, material, law, spec["velocity"], wall_adhesion=spec["wall_adhesion"])
+    trajectory = Path(spec["file"]).with_suffix(".lammpstrj") if spec.get("trajectory") else None
+    res = throw(atoms, material, law, spec["velocity"], wall_adhesion=spec["wall_adhesion"], trajectory=trajectory)
     summary = res.summary() | {"seed": spec["seed"], "spec": spec}
     inputs = {k: v for k, v in spec.items() if k not in ("file", "store")} | {
         "aggregate_atoms_sha256": atoms_hash(atoms), "contact_law": law.words(), "units": "dem_reduced"}
@@ -65,7 +66,7 @@ class CampaignResult:
 def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: str | None = None,
                  workers: int | None = None, dask_scheduler: str | None = None, fractal_dimension: float = 2.05,
                  prefactor: float = 1.3, method: str = "pca", wall_adhesion: bool = True, progress: bool = True,
-                 seed_offset: int = 0) -> CampaignResult:
+                 seed_offset: int = 0, plots: bool = True, trajectories: bool = False) -> CampaignResult:
     """Throw ``clusters`` random aggregates of ``n`` spheres at each speed (reduced); see the module docstring."""
     n = check_int("n", n, 1, 10_000_000)
     clusters = check_int("clusters", clusters, 1, 1_000_000)
@@ -92,7 +93,8 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
                 continue
             specs.append(dict(n=n, seed=seed, velocity=v, params=params, handoff_id=handoff_id,
                               fractal_dimension=fractal_dimension, prefactor=prefactor, method=method,
-                              wall_adhesion=wall_adhesion, file=str(f), store=str(store.path)))
+                              wall_adhesion=wall_adhesion, file=str(f), store=str(store.path),
+                              trajectory=bool(trajectories)))
     failed, ran = [], 0
     bar = tqdm(total=len(specs), desc="campaign", unit="run", disable=not progress or not specs)
     if dask_scheduler:
@@ -136,7 +138,7 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
                                          wall_adhesion=wall_adhesion, units="dem_reduced"),
                                     {"stats": result.stats, "alpha_fit": result.alpha_fit},
                                     [r["record"] for r in runs if "record" in r])
-    result.files = write_report(result)
+    result.files = write_report(result, plots)
     return result
 
 
@@ -183,13 +185,10 @@ def fit_alpha(stats: list) -> dict | None:
                 points=len(pts), report_exponent=0.3)
 
 
-def write_report(result: CampaignResult) -> dict:
-    """statistics.json, size_distribution.png (log-log), alpha.png and report.md in the campaign folder."""
+def _plots(result: CampaignResult) -> dict:
+    """size_distribution.png (log-log, report Figure 8) and alpha.png in the campaign folder."""
     from ..plots import plt
-    out = result.out
-    files = {"statistics": str(write_json(out / "statistics.json", {"stats": result.stats,
-                                                                    "alpha_fit": result.alpha_fit,
-                                                                    "failed": result.failed}))}
+    out, files = result.out, {}
     fig, ax = plt.subplots(figsize=(5.5, 4.0), constrained_layout=True)
     for r in result.stats:
         s, m, e = np.array(r["sizes"]), np.array(r["fraction_mean"]), np.array(r["fraction_std"])
@@ -216,6 +215,17 @@ def write_report(result: CampaignResult) -> dict:
         fig.savefig(out / "alpha.png", dpi=120)
         plt.close(fig)
         files["alpha"] = str(out / "alpha.png")
+    return files
+
+
+def write_report(result: CampaignResult, plots: bool = True) -> dict:
+    """statistics.json, report.md and, if ``plots``, size_distribution.png (log-log) and alpha.png."""
+    out = result.out
+    files = {"statistics": str(write_json(out / "statistics.json", {"stats": result.stats,
+                                                                    "alpha_fit": result.alpha_fit,
+                                                                    "failed": result.failed}))}
+    if plots:
+        files.update(_plots(result))
     rec = f"campaign record `{result.record['id']}` in `{out / 'store'}`" if result.record else "no campaign record"
     lines = ["# Campaign report", "", f"{len(result.runs)} runs ({result.ran} run now, {result.reused} reused), "
              f"{len(result.failed)} failed; {rec} (each run's record id is in its runs/*.json).", "", "| v | runs | P(stick) | P(bounce) | P(break-up) | shattering | "
@@ -230,7 +240,8 @@ def write_report(result: CampaignResult) -> dict:
         f = result.alpha_fit
         lines += ["", f"alpha ~ v^b: b = {f['exponent']:.3f} +- {f['stderr']:.3f} over {f['points']} speeds "
                   f"(the report's eq. 23: b ~ 0.3)."]
-    lines += ["", "![size distribution](size_distribution.png)", ""]
+    if "size_distribution" in files:
+        lines += ["", "![size distribution](size_distribution.png)", ""]
     if "alpha" in files:
         lines += ["![alpha](alpha.png)", ""]
     write_atomic(out / "report.md", "\n".join(lines) + "\n")

@@ -1,0 +1,97 @@
+"""The pipeline on a tiny scene: only what the scene lists is simulated and written."""
+import json
+
+import pytest
+
+from multiscale.errors import ParameterError
+from multiscale.pipeline import run_pipeline
+from multiscale.scene import DEFAULT_SCENE, load_scene
+
+TINY = """
+[atomistic]
+radius = 3.0
+velocities = [0.1, 0.4, 0.8, 1.2, 1.8, 2.5]
+seeds = 2
+thermostat_steps = 300
+
+[mesoscale]
+spheres = 40
+clusters = 2
+velocities = [0.1, 3.0, 30.0]
+
+[physics]
+adhesion = true
+wall_adhesion = true
+friction = 0.5
+{extra_physics}
+
+[outputs]
+plots = false
+trajectories = false
+"""
+
+
+def _laws(out):
+    runs = sorted((out / "campaign" / "runs").glob("s*_v*.json"))
+    assert runs
+    return [json.loads(r.read_text())["spec"] for r in runs], runs
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    root = tmp_path_factory.mktemp("pipe")
+    scene = root / "tiny.toml"
+    scene.write_text(TINY.format(extra_physics=""))
+    summary = run_pipeline(scene, root / "out", workers=2, progress=False)
+    return root / "out", summary
+
+
+def test_tiny_pipeline_writes_report_with_record_ids(tiny):
+    out, summary = tiny
+    report = (out / "report.md").read_text()
+    for key in ("sweep_record", "handoff", "campaign_record"):
+        assert summary[key] and summary[key] in report
+    assert summary["failed"] == 0 and set(summary["outcomes"]) == {0.1, 3.0, 30.0}
+
+
+def test_only_listed_terms_and_outputs(tiny):
+    out, _ = tiny
+    assert not list(out.rglob("*.png")) and not list(out.rglob("*.lammpstrj"))  # plots and trajectories off
+    handoff = json.loads((out / "handoff.json").read_text())
+    assert not any(k.startswith(("rolling", "twisting")) for k in handoff["parameters"])
+    from multiscale.bridge.records import Store
+    store = Store(out / "campaign" / "store")
+    for path in (out / "campaign" / "runs").glob("s*_v*.json"):
+        words = store.load(json.loads(path.read_text())["record"])["inputs"]["contact_law"]
+        assert "rolling" not in words and "twisting" not in words and "mindlin" in words
+
+
+def test_rolling_listed_reaches_lammps(tmp_path):
+    scene = tmp_path / "roll.toml"
+    scene.write_text(TINY.format(extra_physics="rolling = {stiffness = 1000.0, damping = 10.0, friction = 0.1}")
+                     .replace("velocities = [0.1, 3.0, 30.0]", "velocities = [3.0]").replace("clusters = 2",
+                                                                                              "clusters = 1"))
+    run_pipeline(scene, tmp_path / "out", workers=2, progress=False)
+    from multiscale.bridge.records import Store
+    path = next((tmp_path / "out" / "campaign" / "runs").glob("s*_v*.json"))
+    words = Store(tmp_path / "out" / "campaign" / "store").load(json.loads(path.read_text())["record"])["inputs"]
+    assert words["contact_law"][-5:] == ["rolling", "sds", "1000.0", "10.0", "0.1"]
+
+
+@pytest.mark.parametrize("text,name", [("[physics]\ngravity = true\n", "physics.gravity"),
+                                       ("[physics]\nadhesion = false\n", "physics.adhesion"),
+                                       ("[physics]\nmagnetism = 1\n", "physics.magnetism"),
+                                       ("[weather]\nrain = 1\n", "[weather]"),
+                                       ("[atomistic]\nradius = 1.0\n", "atomistic.radius")])
+def test_scene_refusals(tmp_path, text, name):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(ParameterError) as err:
+        load_scene(path)
+    assert err.value.name == name
+
+
+def test_default_scenes_load():
+    assert load_scene().mesoscale["velocities"] == [0.1, 1.0, 3.0, 10.0, 100.0]
+    full = load_scene(DEFAULT_SCENE.with_name("report_full.toml"))
+    assert full.mesoscale["spheres"] == 4096 and full.mesoscale["clusters"] == 100
