@@ -61,3 +61,14 @@ def check_int(name: str, value, lo: int | None = None, hi: int | None = None) ->
     if (lo is not None and x < lo) or (hi is not None and x > hi):
         raise ParameterError(name, value, allowed)
     return x
+
+
+def check_reals(name: str, values, lo: float | None = None, hi: float | None = None, *,
+                lo_open: bool = False, hi_open: bool = False) -> list[float]:
+    """A number or a list of numbers, each checked by :func:`check_real`, returned sorted without repeats;
+    an empty list is refused."""
+    values = [values] if isinstance(values, Real) else list(values)
+    out = sorted({check_real(name, v, lo, hi, lo_open=lo_open, hi_open=hi_open) for v in values})
+    if not out:
+        raise ParameterError(name, values, f"a non-empty list of numbers in [{lo}, {hi}]")
+    return out

@@ -20,7 +20,7 @@ import numpy as np
 from tqdm import tqdm
 
 from ..bridge.records import Store, atoms_hash, quantity
-from ..errors import MultiscaleError, ParameterError, check_int, check_real
+from ..errors import MultiscaleError, check_int, check_real, check_reals
 from ..io import write_json
 from .build import colliding_pair
 from .collision import (DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, NVESettings, _checked_protocol,
@@ -102,11 +102,7 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=3, out: str | 
     where one seed gives no spread) and ``restitution.png``. All checks happen before any LAMMPS run.
     """
     radius = check_real("radius", radius, 2.0, 60.0)
-    if isinstance(velocities, (int, float)):
-        velocities = [velocities]
-    velocities = sorted({check_real("velocities", v, 0.0, 20.0, lo_open=True) for v in velocities})
-    if not velocities:
-        raise ParameterError("velocities", velocities, "a non-empty list of speeds in (0, 20] sigma/tau")
+    velocities = check_reals("velocities", velocities, 0.0, 20.0, lo_open=True)
     seed_list = (list(range(1, check_int("seeds", seeds, 1, 10_000) + 1)) if isinstance(seeds, int)
                  else sorted({check_int("seeds", s, 1, 900_000_000) for s in seeds}))
     temperature, thermostat_steps, dt, _ = _checked_protocol(temperature, thermostat_steps, dt, seed_list[0])

@@ -19,7 +19,7 @@ from scipy.stats import linregress
 from tqdm import tqdm
 
 from ..bridge.records import Store, atoms_hash
-from ..errors import MultiscaleError, ParameterError, check_int, check_real
+from ..errors import MultiscaleError, ParameterError, check_int, check_reals
 from ..io import read_json, write_atomic, write_json
 
 
@@ -70,11 +70,7 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
     """Throw ``clusters`` random aggregates of ``n`` spheres at each speed (reduced); see the module docstring."""
     n = check_int("n", n, 1, 10_000_000)
     clusters = check_int("clusters", clusters, 1, 1_000_000)
-    if isinstance(velocities, (int, float)):
-        velocities = [velocities]
-    velocities = sorted({check_real("velocities", v, 0.0, 1e4, lo_open=True) for v in velocities})
-    if not velocities:
-        raise ParameterError("velocities", velocities, "a non-empty list of impact speeds")
+    velocities = check_reals("velocities", velocities, 0.0, 1e4, lo_open=True)
     handoff_id = None
     if params is not None:
         from ..bridge.handoff import load
