@@ -125,6 +125,19 @@ class Engine:
         with lammps_errors(self.context):
             return float(self.lmp.extract_variable(name, None, 0))
 
+    def gather(self, name: str, width: int = 3):
+        """Per-atom double quantity ``name`` (x, v, omega, radius...) ordered by atom id, shape (N, width)."""
+        import numpy as np
+        with lammps_errors(self.context):
+            return np.array(self.lmp.gather_atoms(name, 1, width), dtype=float).reshape(-1, width)
+
+    def fix_rows(self, fix_id: str, first: int, stop: int, n_cols: int):
+        """Rows ``first`` to ``stop - 1`` of the global array of fix ``fix_id`` (e.g. ``fix vector``)."""
+        import numpy as np
+        with lammps_errors(self.context):
+            return np.array([[self.lmp.extract_fix(fix_id, 0, 2, i, j) for j in range(n_cols)]
+                             for i in range(first, stop)], dtype=float).reshape(-1, n_cols)
+
     def run(self, n_steps: int, first: bool = True) -> None:
         """``run n_steps`` (subsequent chunks skip the set-up with ``pre no``)."""
         self.command(f"run {int(n_steps)}" + ("" if first else " pre no post no"))

@@ -118,16 +118,11 @@ def _scatter_velocities(eng: Engine, velocities_lj: np.ndarray) -> None:
         eng.lmp.scatter_atoms("v", 1, 3, (ctypes.c_double * v.size)(*v))
 
 
-def _gather(eng: Engine, name: str, n: int) -> np.ndarray:
-    with lammps_errors(eng.context):
-        return np.array(eng.lmp.gather_atoms(name, 1, 3), dtype=float).reshape(n, 3)
-
-
 def _finish(atoms: Atoms, eng: Engine) -> Atoms:
     """Copy LAMMPS positions and velocities (LJ units) back into a calculator-free copy of ``atoms``."""
     out = atoms.copy()
-    out.positions = _gather(eng, "x", len(atoms))
-    out.set_velocities(metal_to_lj(_gather(eng, "v", len(atoms)), "velocity"))
+    out.positions = eng.gather("x")
+    out.set_velocities(metal_to_lj(eng.gather("v"), "velocity"))
     return out
 
 
@@ -275,17 +270,13 @@ def _run_until_settled(eng: Engine, stop_rule: "StopRule", samples: list, max_ti
                        sample_every: int, check_every: int) -> tuple[str, str, int]:
     """Run NVE in chunks of ``check_every`` steps, appending budget rows to ``samples``, until ``stop_rule`` or
     ``max_time`` (tau) ends it. Returns (outcome, stop_reason, steps run)."""
-    def row(i: int) -> list[float]:
-        with lammps_errors(eng.context):
-            return [eng.lmp.extract_fix("budget", 0, 2, i, j) for j in range(len(BUDGET_COLUMNS))]
-
     max_steps = int(math.ceil(max_time / dt / check_every)) * check_every
     per_chunk = check_every // sample_every + 1  # fix vector restarts each run, its first row repeating the last one
     i_inter, i_vz1, i_vz2 = (BUDGET_COLUMNS.index(c) for c in ("inter", "vz1", "vz2"))
     steps_done = 0
     while steps_done < max_steps:
         eng.run(check_every, first=steps_done == 0)
-        samples.extend(row(i) for i in range(0 if steps_done == 0 else 1, per_chunk))
+        samples.extend(eng.fix_rows("budget", 0 if steps_done == 0 else 1, per_chunk, len(BUDGET_COLUMNS)).tolist())
         steps_done += check_every
         arr = np.asarray(samples)
         verdict = stop_rule(arr[:, i_inter], metal_to_lj(arr[:, i_vz2] - arr[:, i_vz1], "velocity"), _spread(arr))

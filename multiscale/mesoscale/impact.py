@@ -19,7 +19,6 @@ from ase import Atoms
 
 from ..contact import lammps_detach
 from ..errors import ParameterError, check_int, check_real
-from ..lammps import lammps_errors
 from .contact_model import ContactModel, FlatWall
 from .dem import sphere_radii, start_dem
 from .fragments import TOUCH_TOLERANCE, find_fragments, link_pairs
@@ -57,14 +56,6 @@ class ImpactResult:
         d.pop("atoms")
         d["units"] = "dem_reduced"
         return d
-
-
-def _state(eng, n):
-    with lammps_errors(eng.context):
-        x = np.array(eng.lmp.gather_atoms("x", 1, 3)).reshape(n, 3)
-        v = np.array(eng.lmp.gather_atoms("v", 1, 3)).reshape(n, 3)
-        w = np.array(eng.lmp.gather_atoms("omega", 1, 3)).reshape(n, 3)
-    return x, v, w
 
 
 def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, direction=(0.0, 0.0, -1.0),
@@ -111,7 +102,7 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
         while steps * ts.dt < max_time:
             eng.run(chunk, first=steps == 0)
             steps += chunk
-            x, v, _ = _state(eng, n)
+            x, v = eng.gather("x"), eng.gather("v")
             frag = find_fragments(x, radii, link)
             leaving, resting = [], []
             for k in range(frag.n_fragments):
@@ -129,7 +120,7 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
                 reason = (f"settled: ejected fragments and spheres on the wall unchanged for {window} checks "
                           f"({window * check_interval:g} contact times), every fragment leaving the wall or on it")
                 break
-        x, v, w = _state(eng, n)
+        x, v, w = eng.gather("x"), eng.gather("v"), eng.gather("omega")
         lost = n - int(eng.lmp.get_natoms())
     finally:
         eng.lmp.close()

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import SimulationError, check_int, check_real
-from ..lammps import Engine, lammps_errors, new_instance, number
+from ..lammps import Engine, new_instance, number
 from .contact_model import ContactModel, FlatWall
 from .material import Material
 
@@ -38,15 +38,6 @@ def _setup(material: Material, model: ContactModel, wall: bool, z_positions: lis
     return eng
 
 
-def _series(eng: Engine, fix_id: str, n_rows: int, n_cols: int) -> np.ndarray:
-    with lammps_errors(eng.context):
-        return np.array([[eng.lmp.extract_fix(fix_id, 0, 2, i, j) for j in range(n_cols)] for i in range(n_rows)])
-
-
-def _close(eng: Engine) -> None:
-    eng.lmp.close()
-
-
 def force_at_overlap(material: Material, model: ContactModel, overlap: float, wall: bool = False) -> float:
     """Normal force (reduced; positive = repulsive) that LAMMPS gives at a fixed overlap, contact formed first.
 
@@ -63,7 +54,7 @@ def force_at_overlap(material: Material, model: ContactModel, overlap: float, wa
                     f"fix push mover move linear 0 0 {number((-speed))}", f"run {n}")
         return eng.equal("fz1" if wall else "fz2")  # on the moved body, +z = away from the other: repulsion > 0
     finally:
-        _close(eng)
+        eng.lmp.close()
 
 
 @dataclass(frozen=True)
@@ -94,9 +85,9 @@ def pull_off(material: Material, model: ContactModel, start_overlap: float, end_
                     f"fix pull mover move linear 0 0 {number(((start_overlap - end_overlap) / (steps * dt)))}",
                     f"variable gap equal {'v_z1-' + number(0.5 * d) if wall else 'v_z2-v_z1-' + number(d)}",
                     f"variable f equal v_{force}", "fix rec all vector 1 v_f v_gap", f"run {steps}")
-        rows = _series(eng, "rec", steps, 2)
+        rows = eng.fix_rows("rec", 0, steps, 2)
     finally:
-        _close(eng)
+        eng.lmp.close()
     f, gap = rows[:, 0], rows[:, 1]
     # force on the moved body: positive = pushed away (repulsion); tension is negative
     in_contact = f != 0.0
@@ -147,7 +138,7 @@ def impact(material: Material, model: ContactModel, speed: float, dt: float, max
         while done < n:
             m = min(chunk, n - done)
             eng.run(m, first=done == 0)
-            block = _series(eng, "rec", m + (0 if done == 0 else 1), 2)[(0 if done == 0 else 1):]
+            block = eng.fix_rows("rec", 0 if done == 0 else 1, m + (0 if done == 0 else 1), 2)
             rows.append(block)
             done += m
             contact = block[:, 1] != 0.0
@@ -156,7 +147,7 @@ def impact(material: Material, model: ContactModel, speed: float, dt: float, max
                 break
         atoms_left = int(eng.lmp.get_natoms())
     finally:
-        _close(eng)
+        eng.lmp.close()
     data = np.concatenate(rows)
     vrel, f = data[:, 0], data[:, 1]
     touching = np.nonzero(f != 0.0)[0]
