@@ -187,7 +187,8 @@ def _cmd_impact(args) -> dict:
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         traj = out / "trajectory.lammpstrj" if args.trajectory else None
-    res = throw(atoms, material, law, args.velocity, wall_adhesion=args.wall_adhesion, trajectory=traj)
+    res = throw(atoms, material, law, args.velocity, direction=args.direction, wall_adhesion=args.wall_adhesion,
+                trajectory=traj)
     summary = res.summary()
     if out is not None:
         write_json(out / "result.json", summary)
@@ -207,7 +208,7 @@ def _cmd_campaign(args) -> dict:
     res = run_campaign(args.n, args.clusters, args.velocities, args.out, params=args.params, workers=args.workers,
                        dask_scheduler=args.dask_scheduler, fractal_dimension=args.fractal_dimension,
                        prefactor=args.prefactor, method=args.method, wall_adhesion=args.wall_adhesion,
-                       progress=not args.json)
+                       direction=args.direction, progress=not args.json)
     summary = {"out": str(res.out), "runs": len(res.runs), "ran": res.ran, "reused": res.reused,
                "failed": res.failed, "alpha_fit": res.alpha_fit, "files": res.files,
                "stats": [{k: r[k] for k in ("velocity", "runs", "outcome_probability", "shattering_mean",
@@ -302,6 +303,8 @@ def build_parser() -> argparse.ArgumentParser:
     im.add_argument("--aggregate", required=True, help="extxyz with radii (multiscale aggregate --out)")
     im.add_argument("--velocity", type=float, required=True, help="impact speed, d/sqrt(d/g)")
     im.add_argument("--params", help="hand-off file (default: the report regime, damping 50, friction 0.5)")
+    im.add_argument("--direction", type=_floats, default=[0.0, 0.0, -1.0],
+                    help="X,Y,Z of the impact velocity, towards the wall (z < 0); oblique allowed (default 0,0,-1)")
     im.add_argument("--wall-adhesion", action=argparse.BooleanOptionalAction, default=True)
     im.add_argument("--out", help="folder for result.json and final.extxyz")
     im.add_argument("--trajectory", action="store_true", help="also write a LAMMPS dump into --out")
@@ -317,6 +320,8 @@ def build_parser() -> argparse.ArgumentParser:
     cp.add_argument("--fractal-dimension", type=float, default=2.05)
     cp.add_argument("--prefactor", type=float, default=1.3)
     cp.add_argument("--method", choices=["pca", "cca", "bcca"], default="pca")
+    cp.add_argument("--direction", type=_floats, default=[0.0, 0.0, -1.0],
+                    help="X,Y,Z of the impact velocity, towards the wall (z < 0; default 0,0,-1)")
     cp.add_argument("--wall-adhesion", action=argparse.BooleanOptionalAction, default=True)
     cp.add_argument("--out", required=True)
     cp.add_argument("--json", action="store_true")

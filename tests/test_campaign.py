@@ -6,6 +6,8 @@ import subprocess
 import sys
 import time
 
+import pytest
+
 from multiscale.cli import main
 from multiscale.mesoscale.campaign import run_campaign
 
@@ -52,3 +54,30 @@ def test_campaign_refuses_bad_input(tmp_path, capsys):
     assert main(["campaign", "--n", "0", "--clusters", "2", "--velocities", "1", "--out", str(tmp_path)]) == 2
     assert "n=0" in capsys.readouterr().err
     assert main(["campaign", "--n", "10", "--clusters", "2", "--velocities", "1,-2", "--out", str(tmp_path)]) == 2
+
+
+def test_dask_campaign_equals_local_processes(tmp_path):
+    """The Dask path (a local two-process cluster) gives the same runs as local worker processes, and this process
+    writes the run files and records."""
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as lc:
+        dask = run_campaign(40, 2, [0.3, 10.0], tmp_path / "dask", dask_scheduler=lc.scheduler_address,
+                            progress=False, plots=False)
+    local = run_campaign(40, 2, [0.3, 10.0], tmp_path / "local", workers=2, progress=False, plots=False)
+    assert dask.ran == 4 and not dask.failed and dask.record is not None
+    keys = ("outcome", "fragment_sizes", "ejected_sizes", "steps", "energy_dissipated")
+    assert [{k: r[k] for k in keys} for r in dask.runs] == [{k: r[k] for k in keys} for r in local.runs]
+    assert len(list((tmp_path / "dask" / "runs").glob("s*_v*.json"))) == 4
+
+
+def test_oblique_campaign_and_changed_settings_refused(tmp_path, capsys):
+    out = str(tmp_path / "c")
+    args = ["campaign", "--n", "20", "--clusters", "1", "--velocities", "3", "--out", out, "--json"]
+    assert main(args + ["--direction", "1,0,-2"]) == 0
+    run = json.loads(next((tmp_path / "c" / "runs").glob("s*_v*.json")).read_text())
+    assert run["spec"]["direction"] == pytest.approx([1 / 5 ** 0.5, 0.0, -2 / 5 ** 0.5], abs=1e-12)
+    capsys.readouterr()
+    assert main(args) == 2  # same folder, normal incidence: refused, nothing overwritten
+    assert "direction" in capsys.readouterr().err
+    assert main(["campaign", "--n", "20", "--clusters", "1", "--velocities", "3", "--out", str(tmp_path / "d"),
+                 "--direction", "1,0,1"]) == 2

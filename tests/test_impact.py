@@ -1,5 +1,6 @@
 """Aggregates thrown at the wall: the report's three regimes on a small case, single spheres against V_s, CLI."""
 import json
+import math
 
 import numpy as np
 import pytest
@@ -10,7 +11,7 @@ from multiscale.contact import jkr_equilibrium, sticking_velocity
 from multiscale.errors import ParameterError
 from multiscale.mesoscale.aggregate import generate, write_aggregate
 from multiscale.mesoscale.contact_model import ContactModel
-from multiscale.mesoscale.impact import throw
+from multiscale.mesoscale.impact import on_collision_course, throw
 from multiscale.mesoscale.material import REPORT_REGIME as M
 
 LAW = ContactModel.from_material(M, damping=50.0, friction=0.5)
@@ -63,10 +64,48 @@ def test_bad_direction_refused(cluster):
 def test_impact_cli(cluster, tmp_path, capsys):
     path = tmp_path / "agg.extxyz"
     write_aggregate(cluster, path)
-    assert main(["impact", "--aggregate", str(path), "--velocity", "1.0", "--no-wall-adhesion", "--out",
-                 str(tmp_path / "run"), "--json"]) == 0
+    assert main(["impact", "--aggregate", str(path), "--velocity", "1.0", "--no-wall-adhesion", "--direction",
+                 "0.2,0,-1", "--out", str(tmp_path / "run"), "--json"]) == 0
     res = json.loads(capsys.readouterr().out)
     for key in ("outcome", "fragment_sizes", "largest_fragment", "stop_time", "stop_reason", "energy_dissipated"):
         assert key in res
     assert sum(res["fragment_sizes"]) == 200
     assert {p.name for p in (tmp_path / "run").iterdir()} == {"result.json", "final.extxyz"}
+
+
+def test_adaptive_stop_takes_the_fragments_of_a_run_three_times_longer(cluster):
+    """At v = 10 slow debris drifts back onto the wall long after the impact; the stop waits for it."""
+    adaptive = throw(cluster, M, LAW, 10.0)
+    fixed = throw(cluster, M, LAW, 10.0, adaptive=False, max_time=3.0 * adaptive.stop_time)
+    assert adaptive.settled and adaptive.stop_reason.startswith("settled")
+    assert fixed.stop_reason.startswith("fixed duration") and fixed.steps >= 2.99 * adaptive.steps
+    assert sorted(adaptive.ejected_sizes) == sorted(fixed.ejected_sizes) and len(adaptive.ejected_sizes) > 20
+
+
+def test_oblique_frictionless_elastic_sphere_keeps_tangential_speed():
+    """45 degrees, no friction, no damping: v_x is kept, v_z^2 = v_n^2 - V_s^2 (elastic JKR, the wall's V_s)."""
+    one = Atoms("X", positions=[[0.0, 0.0, 0.0]])
+    one.set_array("radius", np.array([0.5]))
+    elastic = ContactModel.from_material(M)
+    v_s = sticking_velocity(M.wall_contact())
+    speed = 3.0 * v_s * math.sqrt(2.0)  # normal component 3 V_s
+    res = throw(one, M, elastic, speed, direction=(1.0, 0.0, -1.0), max_time=20.0)
+    assert res.outcome == "bounce"
+    vx, _, vz = res.atoms.get_velocities()[0]
+    assert vx == pytest.approx(3.0 * v_s, rel=1e-9)
+    assert vz == pytest.approx(math.sqrt(9.0 - 1.0) * v_s, rel=0.03)
+
+
+def test_collision_course_of_free_fragments():
+    x = np.array([[0.0, 0.0, 5.0], [3.0, 0.0, 5.0]])
+    r = np.full(2, 0.5)
+    labels = np.array([0, 1])
+    free = np.array([True, True])
+    towards = np.array([[1.0, 0.0, 1.0], [-1.0, 0.0, 1.0]])
+    assert on_collision_course(x, towards, r, labels, free, 0.0, horizon=10.0)
+    assert not on_collision_course(x, towards, r, labels, free, 0.0, horizon=0.5)  # they meet at t = 1
+    assert not on_collision_course(x, -towards, r, labels, free, 0.0, horizon=10.0)  # receding
+    passing = np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]]) + [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+    offset = x + [[0.0, 0.0, 0.0], [0.0, 1.2, 0.0]]  # miss by 1.2 > 2 r
+    assert not on_collision_course(offset, passing, r, labels, free, 0.0, horizon=10.0)
+    assert on_collision_course(offset, passing, r, labels, free, 0.25, horizon=10.0)  # within the link distance

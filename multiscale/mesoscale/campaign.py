@@ -2,12 +2,17 @@
 per speed (outcome probabilities, ejected-fragment size distribution, shattering degree, power-law exponent) and the
 exponent against speed (the report's eqs. 22-23). DEM reduced units.
 
-Each finished run is a record in ``<out>/store`` and is written atomically to ``runs/s<seed>_v<speed>.json``; a restarted campaign skips every run
-whose file exists, so killing it (even with SIGKILL) loses at most the runs in flight and redoes none. A run that
-fails is retried once; if it fails again its error is written to ``runs/s<seed>_v<speed>.error.json``.
+Runs go to local worker processes (a fresh process per run) or, given a scheduler address, to Dask workers, which
+only simulate (the hand-off document travels with each task; start them with ``--nthreads 1``, one LAMMPS per
+process) while this process writes records and run files. Each finished run is a record in ``<out>/store`` and is
+written atomically to ``runs/s<seed>_v<speed>.json``; a restarted campaign skips every run whose file exists (and
+refuses a folder whose runs were made with other settings), so killing it (even with SIGKILL) loses at most the runs
+in flight and redoes none. A run that fails is retried once; if it fails again its error is written to
+``runs/s<seed>_v<speed>.error.json``.
 """
 from __future__ import annotations
 
+import functools
 import math
 import os
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -27,26 +32,44 @@ def _run_file(out: Path, seed: int, v: float) -> Path:
     return out / "runs" / f"s{seed}_v{v:.6g}.json"
 
 
-def _task(spec: dict) -> dict:
-    """Worker: build aggregate ``seed`` and throw it at ``velocity``; write the run file; return its summary."""
+def _simulate(spec: dict) -> dict:
+    """Worker: build aggregate ``spec['seed']`` and throw it at ``spec['velocity']``; return the run's summary and
+    the inputs of its record (nothing written)."""
     from ..contact import jkr_equilibrium
     from .aggregate import generate
     from .contact_model import contact_from
     from .impact import throw
-    material, law = contact_from(spec["params"])
+    material, law = contact_from(spec.get("params_doc") or spec["params"])
     overlap = jkr_equilibrium(material.pair_contact()).overlap if law.normal.model == "jkr" else 0.0
     atoms = generate(spec["n"], spec["fractal_dimension"], spec["prefactor"], spec["method"], spec["seed"],
                      overlap=overlap)
     trajectory = Path(spec["file"]).with_suffix(".lammpstrj") if spec.get("trajectory") else None
-    res = throw(atoms, material, law, spec["velocity"], wall_adhesion=spec["wall_adhesion"], trajectory=trajectory)
-    summary = res.summary() | {"seed": spec["seed"], "spec": spec}
-    inputs = {k: v for k, v in spec.items() if k not in ("file", "store")} | {
-        "aggregate_atoms_sha256": atoms_hash(atoms), "contact_law": law.words(), "units": "dem_reduced"}
-    record = Store(spec["store"]).write("mesoscale.impact", inputs,
-                                        {k: v for k, v in summary.items() if k not in ("spec",)})
+    res = throw(atoms, material, law, spec["velocity"], direction=spec["direction"],
+                wall_adhesion=spec["wall_adhesion"], trajectory=trajectory)
+    summary = res.summary() | {"seed": spec["seed"], "spec": {k: v for k, v in spec.items() if k != "params_doc"}}
+    inputs = _identity(spec) | {"aggregate_atoms_sha256": atoms_hash(atoms), "contact_law": law.words(),
+                                "units": "dem_reduced"}
+    return {"summary": summary, "inputs": inputs}
+
+
+def _commit(spec: dict, done: dict) -> dict:
+    """Write the run's record into the store and its summary to ``spec['file']`` (atomically); return the summary."""
+    summary = done["summary"]
+    record = Store(spec["store"]).write("mesoscale.impact", done["inputs"],
+                                        {k: v for k, v in summary.items() if k != "spec"})
     summary["record"] = record["id"]
     write_json(spec["file"], summary)
     return summary
+
+
+def _task(spec: dict) -> dict:
+    """Local worker process: simulate and commit (a finished run is on disk even if the parent is killed)."""
+    return _commit(spec, _simulate(spec))
+
+
+def _identity(spec: dict) -> dict:
+    """What makes a run the run it is: its spec without the file locations."""
+    return {k: v for k, v in spec.items() if k not in ("file", "store", "params_doc")}
 
 
 @dataclass
@@ -66,31 +89,43 @@ class CampaignResult:
 def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: str | None = None,
                  workers: int | None = None, dask_scheduler: str | None = None, fractal_dimension: float = 2.05,
                  prefactor: float = 1.3, method: str = "pca", wall_adhesion: bool = True, progress: bool = True,
-                 seed_offset: int = 0, plots: bool = True, trajectories: bool = False) -> CampaignResult:
-    """Throw ``clusters`` random aggregates of ``n`` spheres at each speed (reduced); see the module docstring."""
+                 seed_offset: int = 0, plots: bool = True, trajectories: bool = False,
+                 direction=(0.0, 0.0, -1.0)) -> CampaignResult:
+    """Throw ``clusters`` random aggregates of ``n`` spheres at each speed (reduced) along ``direction`` (towards the
+    wall, z < 0; normalised); see the module docstring. A folder holding runs made with other settings is refused."""
     n = check_int("n", n, 1, 10_000_000)
     clusters = check_int("clusters", clusters, 1, 1_000_000)
     velocities = check_reals("velocities", velocities, 0.0, 1e4, lo_open=True)
+    from ..bridge.handoff import load
     handoff_id = None
     if params is not None:
-        from ..bridge.handoff import load
         handoff_id = load(params)["id"]  # verified before any run
         params = str(Path(params).resolve())
     out = Path(out)
     (out / "runs").mkdir(parents=True, exist_ok=True)
     store = Store(out / "store")
+    direction = _direction(direction)
+    if trajectories and dask_scheduler:
+        raise ParameterError("trajectories", True, "off with a Dask scheduler (its workers may not share this "
+                                                  "machine's file system)")
     specs, runs, reused = [], [], 0
     for seed in range(seed_offset + 1, seed_offset + clusters + 1):
         for v in velocities:
             f = _run_file(out, seed, v)
+            spec = dict(n=n, seed=seed, velocity=v, direction=direction, params=params, handoff_id=handoff_id,
+                        fractal_dimension=fractal_dimension, prefactor=prefactor, method=method,
+                        wall_adhesion=wall_adhesion, file=str(f), store=str(store.path),
+                        trajectory=bool(trajectories))
             if f.is_file():
-                runs.append(read_json(f))
+                old = read_json(f)
+                if _identity(old.get("spec", {})) != _identity(spec):
+                    changed = sorted(k for k in _identity(spec) if old.get("spec", {}).get(k) != spec[k])
+                    raise ParameterError("out", str(out), f"a folder whose finished runs were made with the same "
+                                         f"settings ({f.name} differs in {', '.join(changed)}); use another --out")
+                runs.append(old)
                 reused += 1
                 continue
-            specs.append(dict(n=n, seed=seed, velocity=v, params=params, handoff_id=handoff_id,
-                              fractal_dimension=fractal_dimension, prefactor=prefactor, method=method,
-                              wall_adhesion=wall_adhesion, file=str(f), store=str(store.path),
-                              trajectory=bool(trajectories)))
+            specs.append(spec)
     failed, ran = [], 0
     bar = tqdm(total=len(specs), desc="campaign", unit="run", disable=not progress or not specs)
     if dask_scheduler:
@@ -99,24 +134,32 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
         except ImportError as err:
             raise ParameterError("--dask-scheduler", dask_scheduler, "usable only with dask.distributed installed "
                                  "(pip install 'dask[distributed]')") from err
+        # Dask workers may sit on other machines: they only simulate; this process writes records and run files.
+        # pure=False: a retried spec must run again, not come back as the cached failed future.
+        # The hand-off document travels with the task: a remote worker cannot read this machine's file.
         client = Client(dask_scheduler)
-        submit, completed, close = client.submit, dask_completed, client.close
+        doc = None if params is None else load(params)
+
+        def submit(spec):
+            return client.submit(_simulate, spec | {"params_doc": doc}, pure=False)
+        completed, close, finish = dask_completed, client.close, _commit
     else:
         pool = ProcessPoolExecutor(max_workers=workers or min(os.cpu_count() or 1, max(1, len(specs))),
                                    max_tasks_per_child=1)
-        submit, completed, close = pool.submit, as_completed, pool.shutdown
+        submit = functools.partial(pool.submit, _task)
+        completed, close, finish = as_completed, pool.shutdown, (lambda spec, summary: summary)
     try:
-        pending = {submit(_task, s): (s, 0) for s in specs}
+        pending = {submit(s): (s, 0) for s in specs}
         while pending:
             fut = next(iter(completed(list(pending))))
             spec, tries = pending.pop(fut)
             try:
-                runs.append(fut.result())
+                runs.append(finish(spec, fut.result()))
                 ran += 1
                 bar.update()
             except (MultiscaleError, RuntimeError, OSError) as err:
                 if tries == 0:
-                    pending[submit(_task, spec)] = (spec, 1)
+                    pending[submit(spec)] = (spec, 1)
                 else:
                     failed.append(dict(seed=spec["seed"], velocity=spec["velocity"], error=str(err)))
                     write_json(Path(spec["file"]).with_suffix(".error.json"), failed[-1])
@@ -130,12 +173,21 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
     if not failed:
         result.record = store.write("mesoscale.campaign",
                                     dict(n=n, clusters=clusters, velocities=velocities, handoff_id=handoff_id,
+                                         direction=direction,
                                          fractal_dimension=fractal_dimension, prefactor=prefactor, method=method,
                                          wall_adhesion=wall_adhesion, units="dem_reduced"),
                                     {"stats": result.stats, "alpha_fit": result.alpha_fit},
                                     [r["record"] for r in runs if "record" in r])
     result.files = write_report(result, plots)
     return result
+
+
+def _direction(direction) -> list:
+    """A unit 3-vector towards the wall (z < 0) as a list, rounded to 12 digits so that it keys runs stably."""
+    u = np.asarray(direction, dtype=float)
+    if u.shape != (3,) or not np.all(np.isfinite(u)) or u[2] >= 0:
+        raise ParameterError("direction", direction, "a finite 3-vector pointing towards the wall (z < 0)")
+    return [round(float(c), 12) + 0.0 for c in u / np.linalg.norm(u)]
 
 
 def statistics(runs: list) -> list:
