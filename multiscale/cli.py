@@ -226,6 +226,16 @@ def _cmd_pipeline(args) -> dict:
     return summary
 
 
+def _cmd_tradeoff(args) -> dict:
+    from .tradeoff import QUICK, run_tradeoff
+    res = run_tradeoff(args.out, QUICK if args.quick else None, workers=args.workers, progress=not args.json,
+                       command="multiscale tradeoff" + (" --quick" if args.quick else ""))
+    if not args.json:
+        print(open(res["files"]["table"]).read())
+    return {"out": str(args.out), "files": res["files"], "wall_seconds": res["wall_seconds"],
+            "machine": res["machine"], "tables": res["tables"]}
+
+
 def build_parser() -> argparse.ArgumentParser:
     from .atomistic.collision import DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS
     from .atomistic.sweep import DEFAULT_VELOCITIES
@@ -332,6 +342,12 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--workers", type=int, default=None)
     pl.add_argument("--json", action="store_true")
 
+    to = sub.add_parser("tradeoff", help="the speed-accuracy study: cost against error of each knob, table + plot")
+    to.add_argument("--quick", action="store_true", help="a small plan (about a minute) instead of the full one")
+    to.add_argument("--out", default="results/tradeoff")
+    to.add_argument("--workers", type=int, default=None)
+    to.add_argument("--json", action="store_true")
+
     pv = sub.add_parser("provenance", help="lineage of a hand-off file down to the raw runs")
     pv.add_argument("handoff")
     pv.add_argument("--verify", action="store_true", help="check every hash; exit 1 on any mismatch")
@@ -346,7 +362,7 @@ def main(argv: list[str] | None = None) -> int:
                "validate-contact": _cmd_validate_contact, "aggregate": _cmd_aggregate,
                "fragments": _cmd_fragments, "fit-dissipation": _cmd_fit_dissipation,
                "provenance": _cmd_provenance, "impact": _cmd_impact, "campaign": _cmd_campaign,
-               "pipeline": _cmd_pipeline}[args.verb]
+               "pipeline": _cmd_pipeline, "tradeoff": _cmd_tradeoff}[args.verb]
     try:
         result = handler(args)
     except ParameterError as err:

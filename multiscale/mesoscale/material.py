@@ -4,7 +4,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field, replace
 
 from ..contact import Contact, sphere_sphere, sphere_wall
-from ..errors import check_real
+from ..errors import ParameterError, check_real
 from ..units import DEMUnits
 
 
@@ -66,15 +66,36 @@ def soften(material: Material, factor: float) -> Material:
     (the report's section 3.1). The contact's length scales (a0/R, delta0, the pull-off overlap, all functions of
     gamma/E) are then unchanged, forces scale as 1/s, the adhesion energy W as 1/s, so impact speeds must scale as
     s^(-1/2) to keep W / (m v^2) (the report's eq. 21) and times (contact time, sticking dynamics) as s^(1/2). The
-    returned material records these factors, multiplied onto any earlier softening."""
+    returned material records these factors, multiplied onto any earlier softening; the viscoelastic damping
+    coefficient eta_n0 must be multiplied by s^(-1/2) (``softening['damping']``) for the similarity to hold."""
     s = check_real("factor", factor, 1.0, 1e12)
     previous = material.softening.get("factor", 1.0)
     total = previous * s
     record = {"factor": total, "youngs_modulus": 1.0 / total, "surface_energy": 1.0 / total, "force": 1.0 / total,
-              "energy": 1.0 / total, "velocity": total ** -0.5, "time": total ** 0.5,
+              "energy": 1.0 / total, "velocity": total ** -0.5, "time": total ** 0.5, "damping": total ** -0.5,
               "rule": "E/s, gamma/s (gamma/k_n kept), v s^-1/2 (adhesion/kinetic kept, report eq. 21), t s^1/2"}
     return replace(material, youngs_modulus=material.youngs_modulus / s, surface_energy=material.surface_energy / s,
                    softening=record)
+
+
+def soften_at_fixed_speed(material: Material, factor: float) -> Material:
+    """Divide E by ``factor`` s and gamma by s^(2/5), keeping the impact speeds. At a fixed speed v the Hertz
+    overlap scale delta* ~ (m v^2 / E*)^(2/5) R^(-1/5) and the JKR lengths (gamma^2 R / E*^2)^(1/3) (Johnson,
+    Kendall & Roberts 1971) then both grow as s^(2/5), forces (E* delta*^(3/2) R^(1/2) and F_c = 3 pi gamma R) fall
+    as s^(-2/5), the work of separation W and the sticking speed V_s = sqrt(2 W / m*) (Thornton & Ning 1998, sec. 2)
+    are kept, and the contact time, hence the stable time step, grows as s^(2/5). With the viscoelastic damping
+    coefficient eta_n0 (LAMMPS: eta_n = eta_n0 a m*) multiplied by s^(-3/5), recorded as ``softening['damping']``,
+    a two-sphere impact is the stiff one stretched in time (e equal to 1e-12, tested); what is not kept is the
+    overlap relative to the radius (x s^(2/5)) and the timing of contacts in many-body collisions, the error the
+    speed-accuracy study measures. The caller applies the damping factor when it builds the law."""
+    s = check_real("factor", factor, 1.0, 1e12)
+    if material.softening:
+        raise ParameterError("material", "already softened", "an unsoftened material (one softening rule at a time)")
+    record = {"factor": s, "youngs_modulus": 1.0 / s, "surface_energy": s ** -0.4, "velocity": 1.0,
+              "damping": s ** -0.6, "time": s ** 0.4, "force": s ** -0.4,
+              "rule": "E/s, gamma s^-2/5, eta_n0 s^-3/5 (binary JKR impacts kept at the same speed), speeds unchanged"}
+    return replace(material, youngs_modulus=material.youngs_modulus / s,
+                   surface_energy=material.surface_energy * s ** -0.4, softening=record)
 
 
 def softened_speed(material: Material, physical_speed: float) -> float:
