@@ -9,6 +9,7 @@ import time
 import pytest
 
 from multiscale.cli import main
+from multiscale.errors import ParameterError
 from multiscale.mesoscale.campaign import run_campaign
 
 SPEEDS = [0.3, 3.0, 10.0]
@@ -81,3 +82,24 @@ def test_oblique_campaign_and_changed_settings_refused(tmp_path, capsys):
     assert "direction" in capsys.readouterr().err
     assert main(["campaign", "--n", "20", "--clusters", "1", "--velocities", "3", "--out", str(tmp_path / "d"),
                  "--direction", "1,0,1"]) == 2
+
+
+def test_failed_runs_are_retried_once_and_recorded(tmp_path):
+    """cca at Df = 2.3 and N = 2,048 cannot join its subclusters at the JKR overlap (a failure inside the worker, not foreseeable)."""
+    res = run_campaign(2048, 1, [1.0], tmp_path, method="cca", fractal_dimension=2.3, workers=1, progress=False,
+                       plots=False)
+    assert res.ran == 0 and len(res.failed) == 1 and res.record is None
+    fail = res.failed[0]
+    assert fail["attempts"] == 2 and "cannot join clusters of" in fail["error"]
+    assert json.loads((tmp_path / "runs" / "s1_v1.error.json").read_text()) == fail
+    assert not list((tmp_path / "runs").glob("s*_v1.json"))
+    assert "1 failed" in (tmp_path / "report.md").read_text()
+
+
+@pytest.mark.parametrize("kwargs,name", [(dict(prefactor=5.0), "prefactor"), (dict(velocities=[1.0, 5000.0]),
+                                                                            "max_speed")])
+def test_infeasible_campaigns_refused_before_any_run(tmp_path, kwargs, name):
+    args = dict(n=30, clusters=1, velocities=[1.0]) | kwargs
+    with pytest.raises(ParameterError, match=name):
+        run_campaign(args.pop("n"), args.pop("clusters"), args.pop("velocities"), tmp_path, progress=False, **args)
+    assert not list(tmp_path.glob("runs/*"))

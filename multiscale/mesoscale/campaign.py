@@ -105,6 +105,7 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
     (out / "runs").mkdir(parents=True, exist_ok=True)
     store = Store(out / "store")
     direction = _direction(direction)
+    _check_feasible(n, max(velocities), params, fractal_dimension, prefactor, method, seed_offset + 1)
     if trajectories and dask_scheduler:
         raise ParameterError("trajectories", True, "off with a Dask scheduler (its workers may not share this "
                                                   "machine's file system)")
@@ -161,7 +162,7 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
                 if tries == 0:
                     pending[submit(spec)] = (spec, 1)
                 else:
-                    failed.append(dict(seed=spec["seed"], velocity=spec["velocity"], error=str(err)))
+                    failed.append(dict(seed=spec["seed"], velocity=spec["velocity"], attempts=2, error=str(err)))
                     write_json(Path(spec["file"]).with_suffix(".error.json"), failed[-1])
                     bar.update()
     finally:
@@ -180,6 +181,25 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
                                     [r["record"] for r in runs if "record" in r])
     result.files = write_report(result, plots)
     return result
+
+
+def _check_feasible(n: int, v_max: float, params, fractal_dimension: float, prefactor: float, method: str,
+                    seed: int) -> None:
+    """Refuse, before any run, a top speed the contact cannot take (the time-step rule) and a (Df, kf) that
+    tuned aggregation cannot reach on a small probe (up to 64 spheres; larger failures are run failures)."""
+    from ..contact import jkr_equilibrium
+    from .aggregate import AggregationError, generate
+    from .contact_model import contact_from
+    from .timestep import choose_timestep
+    material, law = contact_from(params)
+    for c in (material.pair_contact(), material.wall_contact()):
+        choose_timestep(c, v_max)
+    overlap = jkr_equilibrium(material.pair_contact()).overlap if law.normal.model == "jkr" else 0.0
+    try:
+        generate(min(n, 64), fractal_dimension, prefactor, method, seed, overlap=overlap)
+    except AggregationError as err:
+        raise ParameterError("prefactor", prefactor, f"with fractal_dimension={fractal_dimension} a pair that "
+                                                     f"{method} aggregation reaches ({err})") from err
 
 
 def _direction(direction) -> list:
