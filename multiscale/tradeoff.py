@@ -391,8 +391,8 @@ def write_tables(result: dict, out: Path, plots: bool = True) -> dict:
                      f"{r['d_restitution_max']:.3f} | {_f(r['seed_std'], '.3f')} |")
     lines += ["", f"## Atomistic particle radius (v_coll = {plan['radius_speed']:g}, dt = 0.005, "
                   f"{plan['thermostat_steps']} NVT steps, {plan['seeds']} seeds)", "",
-              "| R (sigma) | atoms (both particles) | particle-steps | wall s | max drift | e (mean +- sem) | abs(e - e_ref) | "
-              "its sigma |", "|---|---|---|---|---|---|---|---|"]
+              "| R (sigma) | atoms (both particles) | particle-steps | wall s | max drift | e (mean +- sem) | "
+              "abs(e - e_ref) | its sigma |", "|---|---|---|---|---|---|---|---|"]
     r_ref = max(plan["radii"])
     for r in t["atomistic_radius"]:
         lines.append(f"| {r['radius']:g}{' (ref)' if r['radius'] == r_ref else ''} | {r['n_atoms']} | "

@@ -296,7 +296,8 @@ def write_report(result: CampaignResult, plots: bool = True) -> dict:
         files.update(_plots(result))
     rec = f"campaign record `{result.record['id']}` in `{out / 'store'}`" if result.record else "no campaign record"
     lines = ["# Campaign report", "", f"{len(result.runs)} runs ({result.ran} run now, {result.reused} reused), "
-             f"{len(result.failed)} failed; {rec} (each run's record id is in its runs/*.json).", "", "| v | runs | P(stick) | P(bounce) | P(break-up) | shattering | "
+             f"{len(result.failed)} failed; {rec} (each run's record id is in its runs/*.json).", "",
+             "| v | runs | P(stick) | P(bounce) | P(break-up) | shattering | "
              "ejected | alpha (95 % CI) |", "|---|---|---|---|---|---|---|---|"]
     for r in result.stats:
         p = r["outcome_probability"]
