@@ -5,12 +5,14 @@ The aggregate starts ``gap`` above the wall moving rigidly at ``velocity`` along
 down). LAMMPS integrates in chunks; after each chunk the fragments are found (spheres bonded within the JKR pull-off
 separation) and the run stops when, for ``window`` consecutive checks, every fragment is either moving away from the
 wall (centre of mass receding, not touching) or resting on it (touching, normal speed below ``rest_speed`` x v0;
-or drifting onto an adhesive wall slower than that, no sphere of it able to arrive faster than V_s(wall)/sqrt(N)),
-no two fragments are on course to meet before ``max_time`` (bounding spheres about their centres of mass moving
-ballistically, which free fragments do: there is no gravity), and neither the sizes of the ejected fragments nor
-the number of spheres left on the wall has changed (debris on an adhesive wall may keep merging as it slides; it is
-not ejected); ``max_time`` guards the rest. Outcome: ``stick`` (one body resting on the wall), ``bounce`` (one body
-leaving), ``break-up`` (several fragments).
+or drifting onto an adhesive wall slower than that, no sphere of it able to arrive faster than V_s(wall)/sqrt(N);
+a fragment drifting that slowly onto a wall without adhesion that cannot break - a monomer, or less kinetic energy
+than one pair bond takes to break - will bounce off whole and counts as leaving), no two fragments are on course to
+meet within twice the elapsed time, what a run three times as long would see (bounding spheres about their
+centres of mass moving ballistically, which free fragments do: there is no gravity), and neither the sizes of the
+ejected fragments nor the number of spheres left on the wall has changed (debris on an adhesive wall may keep
+merging as it slides; it is not ejected); ``max_time`` guards the rest. Outcome: ``stick`` (one body resting on
+the wall), ``bounce`` (one body leaving), ``break-up`` (several fragments).
 
 Fragments flying apart make the shrink-wrapped box huge and sparse, and LAMMPS's neighbour and sort bins grow with
 its volume (a 200-sphere run at v = 30 spent 99 % of 129 s binning): atom sorting is off and the neighbour bin size
@@ -25,7 +27,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 from ase import Atoms
 
-from ..contact import lammps_detach, sticking_velocity
+from ..contact import lammps_detach, sticking_velocity, work_to_separate
 from ..errors import ParameterError, check_int, check_real
 from .contact_model import ContactModel, FlatWall
 from .dem import sphere_radii, start_dem
@@ -73,10 +75,13 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
     """Throw ``atoms`` (sphere centres, ``arrays['radius']``) at the wall at ``velocity`` (reduced) and run it until
     the outcome settles (module docstring): checks every ``check_interval`` contact times; a fragment rests when it
     touches the wall and its centre-of-mass normal speed is below ``rest_speed`` x velocity. ``max_time`` (reduced
-    time) defaults to 200 d / velocity + 500 contact times. ``adaptive=False`` turns the stop rule off and runs the
-    whole ``max_time`` (the fixed-duration reference of the speed-accuracy study); ``settled`` then says whether
-    the final state passes the settle test once. ``dt`` (reduced time) replaces the automatic step (t_c/50 or 0.2
-    t_R) and is refused above the stability limit (:func:`choose_timestep`)."""
+    time) defaults to 200 d / min(velocity, V_s) + 500 contact times (V_s: the elastic sphere-sphere sticking speed
+    of a cohesive law; debris that drifts back onto the wall moves at speeds of that order at any impact speed).
+    ``adaptive=False`` turns the stop rule off and runs the whole ``max_time`` (the fixed-duration reference of the
+    speed-accuracy study); ``settled`` then says whether the final state passes the settle test once. ``dt``
+    (reduced time) replaces the automatic step (t_c/50 or 0.2 t_R) and is refused above the stability limit
+    (:func:`choose_timestep`).
+    """
     t0 = time.perf_counter()
     radii = sphere_radii(atoms)
     v0 = check_real("velocity", velocity, 0.0, 1e6, lo_open=True)
@@ -88,8 +93,9 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
     window = check_int("window", window, 1, 10_000)
     ts = min((choose_timestep(c, v0, dt=dt) for c in (material.pair_contact(), material.wall_contact())),
              key=lambda t: t.dt)
-    if max_time is None:
-        max_time = 200.0 * material.diameter / v0 + 500.0 * ts.contact_time
+    if max_time is None:  # slow debris moves at speeds of order V_s whatever the impact speed
+        slow = min(v0, sticking_velocity(material.pair_contact())) if law.normal.cohesive else v0
+        max_time = 200.0 * material.diameter / slow + 500.0 * ts.contact_time
     max_time = check_real("max_time", max_time, 0.0, None, lo_open=True)
     link = -lammps_detach(material.pair_contact()).overlap if law.normal.model == "jkr" else TOUCH_TOLERANCE
     start = atoms.copy()
@@ -113,26 +119,36 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
     # wall faster than V_s(wall) / sqrt(N) (elastic sticking speed, m* = N m: V_s ~ m*^-1/2, Thornton & Ning 1998;
     # damping only lowers a rebound), so it counts as on the wall
     v_stick = sticking_velocity(material.wall_contact()) if wall_link > 0 else 0.0
+    # on a wall without adhesion a slow fragment drifting onto it bounces off whole if it cannot break: a monomer,
+    # or a fragment whose kinetic energy (translation and spin of its spheres) is below the work to break one
+    # elastic pair bond; it counts as leaving
+    bond_work = work_to_separate(material.pair_contact()) if law.normal.cohesive else 0.0
+    spin = 0.5 * 0.4 * mass * radii ** 2  # I/2 of each sphere
 
     def state(t_now: float):
         """(settled, ejected sizes, spheres on the wall) of the current LAMMPS state."""
-        x, v = eng.gather("x"), eng.gather("v")
+        x, v, w = eng.gather("x"), eng.gather("v"), eng.gather("omega")
         frag = find_fragments(x, radii, link)
         leaving, resting, ballistic = [], [], []
         for k in range(frag.n_fragments):
             members = frag.labels == k
             vz = float(v[members, 2].mean())
             touching = bool(np.any(x[members, 2] - radii[members] <= wall_link + TOUCH_TOLERANCE))
-            # bound on the normal speed any of its spheres can arrive with: centre-of-mass plus rotation
-            arrival = -vz + float(np.linalg.norm(v[members] - v[members].mean(0), axis=1).max())
-            landing = not touching and -rest_speed * v0 <= vz < 0 and arrival < v_stick / math.sqrt(frag.sizes[k])
+            drifting = not touching and -rest_speed * v0 <= vz < 0
+            if wall_link > 0:  # bound on the normal speed any of its spheres can arrive with: COM plus rotation
+                arrival = -vz + float(np.linalg.norm(v[members] - v[members].mean(0), axis=1).max())
+                landing, returning = drifting and arrival < v_stick / math.sqrt(frag.sizes[k]), False
+            else:
+                kinetic = 0.5 * mass * float(np.sum(v[members] ** 2)) + float(np.sum(spin[members, None]
+                                                                                     * w[members] ** 2))
+                landing, returning = False, drifting and (frag.sizes[k] == 1 or kinetic < bond_work)
             resting.append((touching and abs(vz) <= rest_speed * v0) or landing)
-            leaving.append(vz > 0 and not touching)
+            leaving.append((vz > 0 and not touching) or returning)
             ballistic.append(not touching)
         settled = all(a or b for a, b in zip(leaving, resting))
-        if settled and frag.n_fragments > 1:
+        if settled and frag.n_fragments > 1:  # encounters a run three times as long would see
             settled = not on_collision_course(x, v, radii, frag.labels, np.array(ballistic), link,
-                                              max_time - t_now)
+                                              min(max_time - t_now, 2.0 * t_now))
         # the ejected fragments and how many spheres stay on the wall (debris there may still merge)
         ejected = tuple(sorted(int(frag.sizes[k]) for k in range(frag.n_fragments) if leaving[k]))
         on_wall = int(sum(frag.sizes[k] for k in range(frag.n_fragments) if resting[k]))
@@ -153,20 +169,16 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
             if len(history) >= window and history[-1] is not None and all(h == history[-1] for h in history[-window:]):
                 reason = (f"settled: ejected fragments and spheres on the wall unchanged for {window} checks "
                           f"({window * check_interval:g} contact times), every fragment leaving the wall or on it, "
-                          f"none on course to meet another before max_time")
+                          f"none on course to meet another within twice the elapsed time")
                 break
-        final_settled = reason is not None if adaptive else state(steps * ts.dt)[0]
+        final_settled, ejected, _ = state(steps * ts.dt)
+        final_settled = reason is not None if adaptive else final_settled
         x, v, w = eng.gather("x"), eng.gather("v"), eng.gather("omega")
         lost = n - int(eng.lmp.get_natoms())
     finally:
         eng.lmp.close()
     frag = find_fragments(x, radii, link)
     bonds_after = {tuple(p) for p in link_pairs(x, radii, link).tolist()}
-    ejected = []
-    for k in range(frag.n_fragments):
-        members = frag.labels == k
-        if not np.any(x[members, 2] - radii[members] <= wall_link + TOUCH_TOLERANCE) and v[members, 2].mean() > 0:
-            ejected.append(int(frag.sizes[k]))
     inertia = 0.4 * mass * radii ** 2
     kinetic_after = float(0.5 * mass * np.sum(v * v) + 0.5 * np.sum(inertia[:, None] * w * w))
     if frag.n_fragments > 1:
