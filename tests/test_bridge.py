@@ -123,6 +123,16 @@ def test_fit_recovers_known_parameters_and_picks_the_better_form():
     assert chosen.form == "thornton" and chosen.values == pytest.approx([0.95, 0.3], rel=1e-4)
 
 
+def test_fit_does_not_depend_on_the_order_of_the_runs():
+    """The same collisions in another order (stores key records by id) give the same fit to the last bit."""
+    v = [0.1, 0.3, 0.6, 1.0, 1.5, 2.5]
+    base = [1.0, 0.97, 0.8, 0.5, 0.3, 0.15]
+    runs = _runs([s for s in v for _ in range(3)], [e + d for e in base for d in (0.1, 0.2, 0.3)])
+    forward, _ = fit_restitution(runs)
+    backward, _ = fit_restitution(runs[::-1])
+    assert forward.means == backward.means and forward.values == backward.values
+
+
 def test_unreachable_calibration_targets_fail_clearly():
     import numpy as np
     v = np.geomspace(0.05, 5, 12)

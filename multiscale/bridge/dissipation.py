@@ -76,7 +76,8 @@ class DissipationFit:
 
 
 def speed_table(runs: list[dict]):
-    """(speeds, mean e, standard error, count) over usable runs; refuses NaN or missing values."""
+    """(speeds, mean e, standard error, count) over usable runs; refuses NaN or missing values. Independent of
+    the order of ``runs`` to the last bit (each speed's values are summed in sorted order)."""
     by_v: dict[float, list[float]] = {}
     for r in runs:
         e, v = r.get("restitution"), r.get("velocity")
@@ -85,6 +86,7 @@ def speed_table(runs: list[dict]):
         if r["energy_drift_abs"] <= MAX_BUDGET_ERROR * r["kinetic_cm_initial"]:
             by_v.setdefault(float(v), []).append(float(e))
     speeds = sorted(by_v)
+    by_v = {v: sorted(by_v[v]) for v in speeds}  # the same values in any run order give the same bits
     means = [float(np.mean(by_v[v])) for v in speeds]
     counts = [len(by_v[v]) for v in speeds]
     stderr = [float(np.std(by_v[v], ddof=1) / math.sqrt(len(by_v[v]))) if len(by_v[v]) > 1 else math.nan
