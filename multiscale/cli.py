@@ -210,7 +210,7 @@ def _cmd_campaign(args) -> dict:
                        prefactor=args.prefactor, method=args.method, wall_adhesion=args.wall_adhesion,
                        direction=args.direction, progress=not args.json)
     summary = {"out": str(res.out), "runs": len(res.runs), "ran": res.ran, "reused": res.reused,
-               "failed": res.failed, "alpha_fit": res.alpha_fit, "files": res.files,
+               "retried": res.retried, "failed": res.failed, "alpha_fit": res.alpha_fit, "files": res.files,
                "stats": [{k: r[k] for k in ("velocity", "runs", "outcome_probability", "shattering_mean",
                                             "ejected_fragments", "alpha") if k in r} for r in res.stats]}
     if not args.json:

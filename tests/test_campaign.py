@@ -85,7 +85,8 @@ def test_oblique_campaign_and_changed_settings_refused(tmp_path, capsys):
 
 
 def test_failed_runs_are_retried_once_and_recorded(tmp_path):
-    """cca at Df = 2.3 and N = 2,048 cannot join its subclusters at the JKR overlap (a failure inside the worker, not foreseeable)."""
+    """cca at Df = 2.3 and N = 2,048 cannot join its subclusters at the JKR overlap (a failure inside the worker,
+    not foreseeable)."""
     res = run_campaign(2048, 1, [1.0], tmp_path, method="cca", fractal_dimension=2.3, workers=1, progress=False,
                        plots=False)
     assert res.ran == 0 and len(res.failed) == 1 and res.record is None
@@ -93,7 +94,7 @@ def test_failed_runs_are_retried_once_and_recorded(tmp_path):
     assert fail["attempts"] == 2 and "cannot join clusters of" in fail["error"]
     assert json.loads((tmp_path / "runs" / "s1_v1.error.json").read_text()) == fail
     assert not list((tmp_path / "runs").glob("s*_v1.json"))
-    assert "1 failed" in (tmp_path / "report.md").read_text()
+    assert "1 failed, 1 retried" in (tmp_path / "report.md").read_text() and res.retried == 1
 
 
 @pytest.mark.parametrize("kwargs,name", [(dict(prefactor=5.0), "prefactor"), (dict(velocities=[1.0, 5000.0]),
@@ -103,3 +104,33 @@ def test_infeasible_campaigns_refused_before_any_run(tmp_path, kwargs, name):
     with pytest.raises(ParameterError, match=name):
         run_campaign(args.pop("n"), args.pop("clusters"), args.pop("velocities"), tmp_path, progress=False, **args)
     assert not list(tmp_path.glob("runs/*"))
+
+
+def test_a_worker_killed_mid_run_is_retried_and_the_campaign_finishes(tmp_path):
+    """The out-of-memory killer's case: SIGKILL one worker process while it runs. The broken pool is rebuilt, the
+    runs that were in a worker count one attempt and run again, and every run is present exactly once."""
+    import threading
+    killed = []
+
+    def kill_first_worker():
+        deadline = time.time() + 120
+        while time.time() < deadline:
+            for marker in (tmp_path / "runs").glob("*.running"):
+                try:
+                    pid = int(marker.read_text())
+                    os.kill(pid, signal.SIGKILL)
+                except (OSError, ValueError):
+                    continue
+                killed.append(marker.stem)
+                return
+            time.sleep(0.01)
+
+    killer = threading.Thread(target=kill_first_worker, daemon=True)
+    killer.start()
+    res = run_campaign(100, 2, [3.0, 10.0], tmp_path, workers=2, progress=False, plots=False)
+    killer.join()
+    assert killed and res.ran == 4 and not res.failed and res.retried >= 1
+    assert sorted(p.name for p in (tmp_path / "runs").glob("s*_v*.json")) == [
+        "s1_v10.json", "s1_v3.json", "s2_v10.json", "s2_v3.json"]
+    assert not list((tmp_path / "runs").glob("*.running"))
+    assert f"{res.retried} retried" in (tmp_path / "report.md").read_text()

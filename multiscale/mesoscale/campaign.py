@@ -8,14 +8,17 @@ process) while this process writes records and run files. Each finished run is a
 written atomically to ``runs/s<seed>_v<speed>.json``; a restarted campaign skips every run whose file exists (and
 refuses a folder whose runs were made with other settings), so killing it (even with SIGKILL) loses at most the runs
 in flight and redoes none. A run that fails is retried once; if it fails again its error is written to
-``runs/s<seed>_v<speed>.error.json``.
+``runs/s<seed>_v<speed>.error.json`` (a restart tries it again). A local worker process writes
+``runs/s<seed>_v<speed>.running`` (its pid) while it runs; a worker that dies (killed, out of memory, a crash)
+breaks the process pool, which kills the other workers: the pool is rebuilt, every run whose marker was left
+behind counts one attempt, and the runs that had not started are resubmitted as they were.
 """
 from __future__ import annotations
 
-import functools
 import math
 import os
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -24,7 +27,7 @@ from scipy.stats import linregress
 from tqdm import tqdm
 
 from ..bridge.records import Store, atoms_hash
-from ..errors import MultiscaleError, ParameterError, check_int, check_reals
+from ..errors import ParameterError, check_int, check_reals
 from ..io import read_json, write_atomic, write_json
 
 
@@ -62,9 +65,19 @@ def _commit(spec: dict, done: dict) -> dict:
     return summary
 
 
+def _running_marker(spec: dict) -> Path:
+    return Path(spec["file"]).with_suffix(".running")
+
+
 def _task(spec: dict) -> dict:
-    """Local worker process: simulate and commit (a finished run is on disk even if the parent is killed)."""
-    return _commit(spec, _simulate(spec))
+    """Local worker process: simulate and commit (a finished run is on disk even if the parent is killed); the
+    run's ``.running`` marker holds this process's pid until it ends, and stays behind if the process dies."""
+    marker = _running_marker(spec)
+    write_atomic(marker, str(os.getpid()))
+    try:
+        return _commit(spec, _simulate(spec))
+    finally:
+        marker.unlink(missing_ok=True)
 
 
 def _identity(spec: dict) -> dict:
@@ -74,13 +87,15 @@ def _identity(spec: dict) -> dict:
 
 @dataclass
 class CampaignResult:
-    """Runs (summaries), statistics per speed, counts of runs done now / reused / failed, written files."""
+    """Runs (summaries), statistics per speed, counts of runs done now / reused / failed / retried (attempts
+    after a failure or a dead worker), written files."""
     out: Path
     runs: list
     stats: list
     ran: int
     reused: int
     failed: list
+    retried: int = 0
     alpha_fit: dict | None = None
     files: dict = field(default_factory=dict)
     record: dict | None = None
@@ -127,6 +142,8 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
                 reused += 1
                 continue
             specs.append(spec)
+    for stale in (out / "runs").glob("*.running"):  # left by workers of a campaign that was killed
+        stale.unlink(missing_ok=True)
     failed, ran = [], 0
     bar = tqdm(total=len(specs), desc="campaign", unit="run", disable=not progress or not specs)
     if dask_scheduler:
@@ -145,10 +162,26 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
             return client.submit(_simulate, spec | {"params_doc": doc}, pure=False)
         completed, close, finish = dask_completed, client.close, _commit
     else:
-        pool = ProcessPoolExecutor(max_workers=workers or min(os.cpu_count() or 1, max(1, len(specs))),
-                                   max_tasks_per_child=1)
-        submit = functools.partial(pool.submit, _task)
-        completed, close, finish = as_completed, pool.shutdown, (lambda spec, summary: summary)
+        n_workers = workers or min(os.cpu_count() or 1, max(1, len(specs)))
+        pools = [ProcessPoolExecutor(max_workers=n_workers, max_tasks_per_child=1)]
+
+        def submit(spec):
+            return pools[-1].submit(_task, spec)
+
+        def close():
+            pools[-1].shutdown()
+        completed, finish = as_completed, (lambda spec, summary: summary)
+    retried = 0
+
+    def attempt_failed(spec: dict, tries: int, error: str) -> None:
+        nonlocal retried
+        if tries == 0:
+            pending[submit(spec)] = (spec, 1)
+            retried += 1
+        else:
+            failed.append(dict(seed=spec["seed"], velocity=spec["velocity"], attempts=2, error=error))
+            write_json(Path(spec["file"]).with_suffix(".error.json"), failed[-1])
+            bar.update()
     try:
         pending = {submit(s): (s, 0) for s in specs}
         while pending:
@@ -158,18 +191,25 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
                 runs.append(finish(spec, fut.result()))
                 ran += 1
                 bar.update()
-            except (MultiscaleError, RuntimeError, OSError) as err:
-                if tries == 0:
-                    pending[submit(spec)] = (spec, 1)
-                else:
-                    failed.append(dict(seed=spec["seed"], velocity=spec["velocity"], attempts=2, error=str(err)))
-                    write_json(Path(spec["file"]).with_suffix(".error.json"), failed[-1])
-                    bar.update()
+            except BrokenProcessPool as err:  # a worker died; the pool killed the others and failed every future
+                lost = [(spec, tries), *pending.values()]
+                pending.clear()
+                pools[-1].shutdown(wait=False, cancel_futures=True)
+                pools.append(ProcessPoolExecutor(max_workers=n_workers, max_tasks_per_child=1))
+                for s, t in lost:
+                    marker = _running_marker(s)
+                    if marker.is_file():  # it was in a worker process when the pool broke: one attempt
+                        marker.unlink()
+                        attempt_failed(s, t, f"its worker process died ({err})")
+                    else:
+                        pending[submit(s)] = (s, t)
+            except Exception as err:  # noqa: BLE001 - any failure of one run is recorded, not fatal to the others
+                attempt_failed(spec, tries, f"{type(err).__name__}: {err}")
     finally:
         close()
         bar.close()
     runs.sort(key=lambda r: (r["velocity"], r["seed"]))
-    result = CampaignResult(out, runs, statistics(runs), ran, reused, failed)
+    result = CampaignResult(out, runs, statistics(runs), ran, reused, failed, retried)
     result.alpha_fit = fit_alpha(result.stats)
     if not failed:
         result.record = store.write("mesoscale.campaign",
@@ -296,7 +336,8 @@ def write_report(result: CampaignResult, plots: bool = True) -> dict:
         files.update(_plots(result))
     rec = f"campaign record `{result.record['id']}` in `{out / 'store'}`" if result.record else "no campaign record"
     lines = ["# Campaign report", "", f"{len(result.runs)} runs ({result.ran} run now, {result.reused} reused), "
-             f"{len(result.failed)} failed; {rec} (each run's record id is in its runs/*.json).", "",
+             f"{len(result.failed)} failed, {result.retried} retried; {rec} (each run's record id is in its "
+             "runs/*.json).", "",
              "| v | runs | P(stick) | P(bounce) | P(break-up) | shattering | "
              "ejected | alpha (95 % CI) |", "|---|---|---|---|---|---|---|---|"]
     for r in result.stats:
