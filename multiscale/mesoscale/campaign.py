@@ -192,7 +192,14 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
                 ran += 1
                 bar.update()
             except BrokenProcessPool as err:  # a worker died; the pool killed the others and failed every future
-                lost = [(spec, tries), *pending.values()]
+                lost = [(spec, tries)]
+                for other, (s, t) in pending.items():
+                    if other.done() and not other.cancelled() and other.exception() is None:
+                        runs.append(finish(s, other.result()))  # finished before the pool broke: keep it
+                        ran += 1
+                        bar.update()
+                    else:
+                        lost.append((s, t))
                 pending.clear()
                 pools[-1].shutdown(wait=False, cancel_futures=True)
                 pools.append(ProcessPoolExecutor(max_workers=n_workers, max_tasks_per_child=1))

@@ -123,7 +123,11 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
     # or a fragment whose kinetic energy (translation and spin of its spheres) is below the work to break one
     # elastic pair bond; it counts as leaving
     bond_work = work_to_separate(material.pair_contact()) if law.normal.cohesive else 0.0
-    spin = 0.5 * 0.4 * mass * radii ** 2  # I/2 of each sphere
+    inertia = 0.4 * mass * radii ** 2  # solid spheres
+
+    def kinetic(v, w, members=slice(None)) -> float:
+        """Translational plus rotational kinetic energy (m g d) of the spheres ``members`` (all by default)."""
+        return float(0.5 * mass * np.sum(v[members] ** 2) + 0.5 * np.sum(inertia[members, None] * w[members] ** 2))
 
     def state(t_now: float):
         """(settled, ejected sizes, spheres on the wall) of the current LAMMPS state."""
@@ -139,9 +143,8 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
                 arrival = -vz + float(np.linalg.norm(v[members] - v[members].mean(0), axis=1).max())
                 landing, returning = drifting and arrival < v_stick / math.sqrt(frag.sizes[k]), False
             else:
-                kinetic = 0.5 * mass * float(np.sum(v[members] ** 2)) + float(np.sum(spin[members, None]
-                                                                                     * w[members] ** 2))
-                landing, returning = False, drifting and (frag.sizes[k] == 1 or kinetic < bond_work)
+                energy = kinetic(v, w, members)
+                landing, returning = False, drifting and (frag.sizes[k] == 1 or energy < bond_work)
             resting.append((touching and abs(vz) <= rest_speed * v0) or landing)
             leaving.append((vz > 0 and not touching) or returning)
             ballistic.append(not touching)
@@ -179,8 +182,7 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
         eng.lmp.close()
     frag = find_fragments(x, radii, link)
     bonds_after = {tuple(p) for p in link_pairs(x, radii, link).tolist()}
-    inertia = 0.4 * mass * radii ** 2
-    kinetic_after = float(0.5 * mass * np.sum(v * v) + 0.5 * np.sum(inertia[:, None] * w * w))
+    kinetic_after = kinetic(v, w)
     if frag.n_fragments > 1:
         outcome = "break-up"
     else:
