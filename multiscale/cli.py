@@ -6,10 +6,37 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from pathlib import Path
 
-from .errors import LammpsError, MultiscaleError, ParameterError
+import ase
+import ase.io
+
+from . import __version__
+from .atomistic.build import DEFAULT_RADIUS
+from .atomistic.collision import DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, run_collision
+from .atomistic.sweep import DEFAULT_SEEDS, DEFAULT_VELOCITIES, run_sweep
+from .bridge.chain import (DEFAULT_MAX_IMPACT_SPEED, DEFAULT_YIELD_SPEED_MESO, fit_dissipation, prov_json,
+                           provenance)
+from .contact import recommended_model, sphere_sphere, tabor_parameter
+from .contact.tabor import DEFAULT_EQUILIBRIUM_SEPARATION
+from .errors import MultiscaleError, ParameterError
 from .io import to_json, write_json
+from .lammps import engine_info, lammps_word
+from .mesoscale.aggregate import (DEFAULT_FRACTAL_DIMENSION, DEFAULT_METHOD, DEFAULT_PREFACTOR, METHODS, generate,
+                                  write_aggregate)
+from .mesoscale.campaign import run_campaign
+from .mesoscale.contact_model import NORMAL_MODELS, contact_from, from_handoff
+from .mesoscale.dem import read_spheres
+from .mesoscale.fragments import TOUCH_TOLERANCE, find_fragments
+from .mesoscale.impact import DOWN, throw
+from .mesoscale.material import from_si
+from .mesoscale.morphology import describe
+from .mesoscale.validation import validate_contact
+from .pipeline import format_plan, plan_pipeline, run_pipeline
+from .scene import load_scene, shipped_scenes
+from .tradeoff import QUICK, run_tradeoff
+from .units import describe_lj_mapping
 
 
 def _floats(text: str) -> list[float]:
@@ -20,15 +47,10 @@ def _floats(text: str) -> list[float]:
 
 
 def _cmd_info(args) -> dict:
-    from .lammps import engine_info
-    from .units import describe_lj_mapping
-    import ase
-    from . import __version__
     return {"multiscale": __version__, "ase": ase.__version__, **engine_info(), "lj_units": describe_lj_mapping()}
 
 
 def _cmd_collide(args) -> dict:
-    from .atomistic.collision import run_collision
     out = None if args.out is None else Path(args.out)
     if args.trajectory and out is None:
         raise ParameterError("--trajectory", True, "used together with --out DIR (the trajectory goes there)")
@@ -40,7 +62,7 @@ def _cmd_collide(args) -> dict:
             kwargs["trajectory"] = out / "trajectory.lammpstrj"
     result = run_collision(args.radius, args.velocity, seed=args.seed, temperature=args.temperature,
                            thermostat_steps=args.thermostat_steps, dt=args.dt, **kwargs)
-    summary = result.summary()
+    summary = result.to_dict()
     if out is not None:
         write_json(out / "result.json", summary)
         result.budget.to_csv(out / "budget.csv")
@@ -53,7 +75,6 @@ def _cmd_collide(args) -> dict:
 
 
 def _cmd_sweep(args) -> dict:
-    from .atomistic.sweep import run_sweep
     res = run_sweep(args.radius, args.velocities, args.seeds, args.out, workers=args.workers,
                     temperature=args.temperature, thermostat_steps=args.thermostat_steps, dt=args.dt,
                     progress=not args.json, force=args.force)
@@ -76,13 +97,9 @@ def _cmd_sweep(args) -> dict:
 
 
 def _cmd_validate_contact(args) -> list[dict]:
-    from .contact import recommended_model, tabor_parameter, sphere_sphere
-    from .mesoscale.material import from_si
-    from .mesoscale.validation import validate_contact
     friction = args.friction
     if args.params:
-        from .bridge.handoff import material_and_law
-        material, law, _ = material_and_law(args.params)
+        material, law, _ = from_handoff(args.params)
         friction = friction if friction is not None else (law.tangential.friction if law.tangential else None)
         header = f"material from the hand-off file {args.params} (reduced units)"
     else:
@@ -104,10 +121,6 @@ def _cmd_validate_contact(args) -> list[dict]:
 
 
 def _cmd_aggregate(args) -> dict:
-    import time
-    from .mesoscale.aggregate import generate, write_aggregate
-    from .mesoscale.morphology import describe
-    from .lammps import lammps_word
     out = Path(lammps_word("--out", args.out)) if args.out else None
     t0 = time.perf_counter()
     atoms = generate(args.n, args.fractal_dimension, args.prefactor, args.method, args.seed, args.overlap)
@@ -131,11 +144,9 @@ def _cmd_aggregate(args) -> dict:
 
 
 def _cmd_fragments(args) -> dict:
-    from .mesoscale.dem import read_spheres
-    from .mesoscale.fragments import find_fragments
     atoms = read_spheres(args.file)
     frag = find_fragments(atoms.positions, atoms.arrays["radius"], args.link_distance)
-    result = frag.summary() | {"file": str(args.file)}
+    result = frag.to_dict() | {"file": str(args.file)}
     if not args.json:
         print(f"{frag.n_fragments} fragment(s) of {int(frag.sizes.sum())} spheres: largest {frag.largest}, "
               f"{frag.monomers} monomers, shattering degree {frag.shattering_degree:.4f}; sizes "
@@ -144,7 +155,6 @@ def _cmd_fragments(args) -> dict:
 
 
 def _cmd_fit_dissipation(args) -> dict:
-    from .bridge.chain import fit_dissipation
     doc = fit_dissipation(args.sweep_dir, args.out, yield_speed_meso=args.yield_speed,
                           max_impact_speed=args.max_impact_speed, friction=args.friction)
     if not args.json:
@@ -160,8 +170,6 @@ def _cmd_fit_dissipation(args) -> dict:
 
 
 def _cmd_provenance(args) -> dict:
-    from .bridge.chain import prov_json, provenance
-    from .io import write_json
     lineage = provenance(args.handoff, verify=args.verify)
     if args.prov_json and lineage["handoff"]:
         write_json(args.prov_json, prov_json(lineage["handoff"], lineage))
@@ -176,10 +184,6 @@ def _cmd_provenance(args) -> dict:
 
 
 def _cmd_impact(args) -> dict:
-    import ase.io
-    from .mesoscale.contact_model import contact_from
-    from .mesoscale.dem import read_spheres
-    from .mesoscale.impact import throw
     atoms = read_spheres(args.aggregate, "--aggregate")
     material, law = contact_from(args.params)
     out = None if args.out is None else Path(args.out)
@@ -189,7 +193,7 @@ def _cmd_impact(args) -> dict:
         traj = out / "trajectory.lammpstrj" if args.trajectory else None
     res = throw(atoms, material, law, args.velocity, direction=args.direction, wall_adhesion=args.wall_adhesion,
                 trajectory=traj)
-    summary = res.summary()
+    summary = res.to_dict()
     if out is not None:
         write_json(out / "result.json", summary)
         ase.io.write(out / "final.extxyz", res.atoms, format="extxyz")
@@ -202,7 +206,6 @@ def _cmd_impact(args) -> dict:
 
 
 def _cmd_campaign(args) -> dict:
-    from .mesoscale.campaign import run_campaign
     if args.workers is not None and args.dask_scheduler:
         raise ParameterError("--workers", args.workers, "left out when --dask-scheduler is given")
     res = run_campaign(args.n, args.clusters, args.velocities, args.out, params=args.params, workers=args.workers,
@@ -214,176 +217,193 @@ def _cmd_campaign(args) -> dict:
                "stats": [{k: r[k] for k in ("velocity", "runs", "outcome_probability", "shattering_mean",
                                             "ejected_fragments", "alpha") if k in r} for r in res.stats]}
     if not args.json:
-        print(open(res.files["report"]).read())
+        print(Path(res.files["report"]).read_text())
     return summary
 
 
 def _cmd_pipeline(args) -> dict:
-    from .pipeline import run_pipeline
-    summary = run_pipeline(args.scene, args.out, workers=args.workers, progress=not args.json)
+    scene = load_scene(args.scene)
+    if args.check:
+        plan = plan_pipeline(scene, args.workers)
+        if not args.json:
+            print(format_plan(plan))
+        return plan | {"failed": 0}
+    summary = run_pipeline(scene, args.out, workers=args.workers, progress=not args.json)
     if not args.json:
-        print(open(Path(args.out) / "report.md").read())
+        print((Path(args.out) / "report.md").read_text())
     return summary
 
 
 def _cmd_tradeoff(args) -> dict:
-    from .tradeoff import QUICK, run_tradeoff
     res = run_tradeoff(args.out, QUICK if args.quick else None, workers=args.workers, progress=not args.json,
                        command="multiscale tradeoff" + (" --quick" if args.quick else ""))
     if not args.json:
-        print(open(res["files"]["table"]).read())
+        print(Path(res["files"]["table"]).read_text())
     return {"out": str(args.out), "files": res["files"], "wall_seconds": res["wall_seconds"],
             "machine": res["machine"], "tables": res["tables"]}
 
 
-def build_parser() -> argparse.ArgumentParser:
-    from .atomistic.collision import DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS
-    from .atomistic.sweep import DEFAULT_VELOCITIES
+def _parser(sub, name: str, help_text: str) -> argparse.ArgumentParser:
+    """A sub-command whose help shows every default (argparse's own formatter, never retyped text)."""
+    sp = sub.add_parser(name, help=help_text, description=help_text,
+                        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    sp.add_argument("--json", action="store_true", help="print the result as one JSON object on stdout")
+    return sp
 
-    p = argparse.ArgumentParser(prog="multiscale", description=__doc__)
-    sub = p.add_subparsers(dest="verb", required=True)
 
-    def protocol(sp):
-        sp.add_argument("--temperature", type=float, default=DEFAULT_TEMPERATURE, help="epsilon/kB (default 0.02)")
-        sp.add_argument("--thermostat-steps", type=int, default=DEFAULT_THERMOSTAT_STEPS,
-                        help="Nose-Hoover steps before the collision (default 10000)")
-        sp.add_argument("--dt", type=float, default=DEFAULT_DT, help="time step, tau (default 0.005)")
-        sp.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
+def _protocol(sp) -> None:
+    sp.add_argument("--temperature", type=float, default=DEFAULT_TEMPERATURE, help="thermostat target, epsilon/kB")
+    sp.add_argument("--thermostat-steps", type=int, default=DEFAULT_THERMOSTAT_STEPS,
+                    help="Nose-Hoover steps before the collision")
+    sp.add_argument("--dt", type=float, default=DEFAULT_DT, help="time step, tau")
 
-    info = sub.add_parser("info", help="versions of the package and engines, LAMMPS packages, unit mapping")
-    info.add_argument("--json", action="store_true")
 
-    c = sub.add_parser("collide", help="one head-on collision of two LJ nanoparticles")
+def _atomistic_verbs(sub) -> None:
+    _parser(sub, "info", "versions of the package and engines, LAMMPS packages, unit mapping")
+    c = _parser(sub, "collide", "one head-on collision of two LJ nanoparticles")
     c.add_argument("--radius", type=float, required=True, help="particle radius, sigma")
     c.add_argument("--velocity", type=float, required=True, help="relative collision speed, sigma/tau")
-    c.add_argument("--seed", type=int, default=1, help="thermal seed (default 1)")
+    c.add_argument("--seed", type=int, default=1, help="thermal seed")
     c.add_argument("--out", help="folder for result.json, budget.csv, log.lammps")
     c.add_argument("--trajectory", action="store_true", help="also write a LAMMPS dump into --out")
-    protocol(c)
-
-    s = sub.add_parser("sweep", help="e(v) over speeds x thermal seeds in parallel; table, plot, per-run files")
-    s.add_argument("--radius", type=float, default=6.5, help="particle radius, sigma (default 6.5)")
+    _protocol(c)
+    s = _parser(sub, "sweep", "e(v) over speeds x thermal seeds in parallel; table, plot, per-run files")
+    s.add_argument("--radius", type=float, default=DEFAULT_RADIUS, help="particle radius, sigma")
     s.add_argument("--velocities", type=_floats, default=list(DEFAULT_VELOCITIES),
-                   help="comma-separated speeds, sigma/tau (default %(default)s)")
-    s.add_argument("--seeds", type=int, default=3, help="number of thermal seeds (1..K, default 3)")
-    s.add_argument("--workers", type=int, default=None, help="worker processes (default: number of cores)")
-    s.add_argument("--out", default="results/sweep", help="output folder (default results/sweep)")
+                   help="comma-separated speeds, sigma/tau")
+    s.add_argument("--seeds", type=int, default=DEFAULT_SEEDS, help="number of thermal seeds (1..K)")
+    s.add_argument("--workers", type=int, default=None, help="worker processes (None: one per core)")
+    s.add_argument("--out", default="results/sweep", help="output folder")
     s.add_argument("--force", action="store_true", help="rerun collisions even if the record store has them")
-    protocol(s)
+    _protocol(s)
 
-    v = sub.add_parser("validate-contact", help="two-body LAMMPS GRANULAR runs against Hertz/JKR/DMT theory (SI in)")
-    v.add_argument("--model", choices=["jkr", "dmt", "hertz"], default="jkr")
-    v.add_argument("--youngs-modulus", type=float, help="Pa")
-    v.add_argument("--poisson", type=float)
+
+def _contact_verbs(sub) -> None:
+    v = _parser(sub, "validate-contact", "two-body LAMMPS GRANULAR runs against Hertz/JKR/DMT theory (SI in)")
+    v.add_argument("--model", choices=list(NORMAL_MODELS), default="jkr", help="normal contact model")
+    v.add_argument("--youngs-modulus", type=float, help="Young's modulus, Pa")
+    v.add_argument("--poisson", type=float, help="Poisson's ratio")
     v.add_argument("--surface-energy", type=float, default=0.0, help="J/m^2, per surface (work of adhesion / 2)")
-    v.add_argument("--diameter", type=float, help="m")
+    v.add_argument("--diameter", type=float, help="sphere diameter, m")
     v.add_argument("--density", type=float, help="kg/m^3")
     v.add_argument("--params", help="a hand-off file instead of the SI material")
     v.add_argument("--friction", type=float, default=None, help="Mindlin friction coefficient added to the law")
-    v.add_argument("--z0", type=float, default=0.4e-9, help="equilibrium separation for the Tabor parameter, m")
-    v.add_argument("--json", action="store_true")
-
-    a = sub.add_parser("aggregate", help="a fractal aggregate of identical spheres (d = 1), written as extxyz")
+    v.add_argument("--z0", type=float, default=DEFAULT_EQUILIBRIUM_SEPARATION,
+                   help="equilibrium separation for the Tabor parameter, m")
+    a = _parser(sub, "aggregate", "a fractal aggregate of identical spheres (d = 1), written as extxyz")
     a.add_argument("--n", type=int, required=True, help="number of spheres")
-    a.add_argument("--fractal-dimension", type=float, default=2.05)
-    a.add_argument("--prefactor", type=float, default=1.3)
-    a.add_argument("--method", choices=["pca", "cca", "bcca"], default="pca")
-    a.add_argument("--seed", type=int, default=None)
+    a.add_argument("--fractal-dimension", type=float, default=DEFAULT_FRACTAL_DIMENSION, help="Df")
+    a.add_argument("--prefactor", type=float, default=DEFAULT_PREFACTOR, help="kf of N = kf (Rg/a)^Df")
+    a.add_argument("--method", choices=list(METHODS), default=DEFAULT_METHOD, help="aggregation algorithm")
+    a.add_argument("--seed", type=int, default=None, help="random seed (None: fresh entropy)")
     a.add_argument("--overlap", type=float, default=0.0, help="contact overlap, d (e.g. the JKR equilibrium one)")
     a.add_argument("--out", help="FILE.extxyz")
-    a.add_argument("--json", action="store_true")
+    f = _parser(sub, "fragments", "connected fragments of a sphere configuration (extxyz with radii)")
+    f.add_argument("file", help="extxyz with per-sphere radii")
+    f.add_argument("--link-distance", type=float, default=TOUCH_TOLERANCE,
+                   help="largest surface gap still bonded, d (touching, to extxyz precision; LAMMPS JKR: |delta_c|)")
 
-    f = sub.add_parser("fragments", help="connected fragments of a sphere configuration (extxyz with radii)")
-    f.add_argument("file")
-    f.add_argument("--link-distance", type=float, default=1e-6,
-                   help="largest surface gap still bonded, d (default 1e-6: touching, to extxyz precision; "
-                        "LAMMPS JKR: |delta_c|)")
-    f.add_argument("--json", action="store_true")
 
-    fd = sub.add_parser("fit-dissipation", help="fit a sweep's e(v), calibrate DEM damping, write a hand-off file")
-    fd.add_argument("sweep_dir")
+def _bridge_verbs(sub) -> None:
+    fd = _parser(sub, "fit-dissipation", "fit a sweep's e(v), calibrate DEM damping, write a hand-off file")
+    fd.add_argument("sweep_dir", help="a folder written by 'multiscale sweep'")
     fd.add_argument("--out", required=True, help="HANDOFF.json")
-    fd.add_argument("--yield-speed", type=float, default=1.0,
-                    help="mesoscale yield speed v_y,meso in d/sqrt(d/g) that the atomistic v_y maps onto (default 1)")
-    fd.add_argument("--max-impact-speed", type=float, default=100.0, help="for the recommended dt (default 100)")
-    fd.add_argument("--friction", type=float, default=None)
-    fd.add_argument("--json", action="store_true")
+    fd.add_argument("--yield-speed", type=float, default=DEFAULT_YIELD_SPEED_MESO,
+                    help="mesoscale yield speed v_y,meso in d/sqrt(d/g) that the atomistic v_y maps onto")
+    fd.add_argument("--max-impact-speed", type=float, default=DEFAULT_MAX_IMPACT_SPEED,
+                    help="top impact speed, d/sqrt(d/g), for the recommended dt")
+    fd.add_argument("--friction", type=float, default=None, help="Mindlin friction coefficient handed over")
+    pv = _parser(sub, "provenance", "lineage of a hand-off file down to the raw runs")
+    pv.add_argument("handoff", help="HANDOFF.json")
+    pv.add_argument("--verify", action="store_true", help="check every hash; exit 1 on any mismatch")
+    pv.add_argument("--prov-json", help="write W3C PROV-JSON here")
 
-    im = sub.add_parser("impact", help="throw an aggregate at a flat wall (LAMMPS GRANULAR) until it settles")
+
+def _impact_options(sp) -> None:
+    sp.add_argument("--params", help="hand-off file (None: the report regime, damping 50, friction 0.5)")
+    sp.add_argument("--direction", type=_floats, default=list(DOWN),
+                    help="X,Y,Z of the impact velocity, towards the wall (z < 0); oblique allowed")
+    sp.add_argument("--wall-adhesion", action=argparse.BooleanOptionalAction, default=True,
+                    help="JKR adhesion of the wall")
+
+
+def _mesoscale_verbs(sub) -> None:
+    im = _parser(sub, "impact", "throw an aggregate at a flat wall (LAMMPS GRANULAR) until it settles")
     im.add_argument("--aggregate", required=True, help="extxyz with radii (multiscale aggregate --out)")
     im.add_argument("--velocity", type=float, required=True, help="impact speed, d/sqrt(d/g)")
-    im.add_argument("--params", help="hand-off file (default: the report regime, damping 50, friction 0.5)")
-    im.add_argument("--direction", type=_floats, default=[0.0, 0.0, -1.0],
-                    help="X,Y,Z of the impact velocity, towards the wall (z < 0); oblique allowed (default 0,0,-1)")
-    im.add_argument("--wall-adhesion", action=argparse.BooleanOptionalAction, default=True)
+    _impact_options(im)
     im.add_argument("--out", help="folder for result.json and final.extxyz")
     im.add_argument("--trajectory", action="store_true", help="also write a LAMMPS dump into --out")
-    im.add_argument("--json", action="store_true")
-
-    cp = sub.add_parser("campaign", help="random aggregates x impact speeds at the wall; statistics and a report")
+    cp = _parser(sub, "campaign", "random aggregates x impact speeds at the wall; statistics and a report")
     cp.add_argument("--n", type=int, required=True, help="spheres per aggregate")
     cp.add_argument("--clusters", type=int, required=True, help="random aggregates per speed")
     cp.add_argument("--velocities", type=_floats, required=True, help="comma-separated speeds, d/sqrt(d/g)")
-    cp.add_argument("--params", help="hand-off file (default: the report regime, damping 50, friction 0.5)")
-    cp.add_argument("--workers", type=int, default=None)
+    _impact_options(cp)
+    cp.add_argument("--workers", type=int, default=None, help="worker processes (None: one per core)")
     cp.add_argument("--dask-scheduler", default=None, help="address of a Dask scheduler (needs dask.distributed)")
-    cp.add_argument("--fractal-dimension", type=float, default=2.05)
-    cp.add_argument("--prefactor", type=float, default=1.3)
-    cp.add_argument("--method", choices=["pca", "cca", "bcca"], default="pca")
-    cp.add_argument("--direction", type=_floats, default=[0.0, 0.0, -1.0],
-                    help="X,Y,Z of the impact velocity, towards the wall (z < 0; default 0,0,-1)")
-    cp.add_argument("--wall-adhesion", action=argparse.BooleanOptionalAction, default=True)
-    cp.add_argument("--out", required=True)
-    cp.add_argument("--json", action="store_true")
+    cp.add_argument("--fractal-dimension", type=float, default=DEFAULT_FRACTAL_DIMENSION, help="Df")
+    cp.add_argument("--prefactor", type=float, default=DEFAULT_PREFACTOR, help="kf of N = kf (Rg/a)^Df")
+    cp.add_argument("--method", choices=list(METHODS), default=DEFAULT_METHOD, help="aggregation algorithm")
+    cp.add_argument("--out", required=True, help="campaign folder")
 
-    pl = sub.add_parser("pipeline", help="the main job: sweep -> fit -> calibration -> hand-off -> campaign -> report")
-    pl.add_argument("--scene", default=None, help="TOML scene (default data/scenes/default.toml)")
-    pl.add_argument("--out", default="results/pipeline")
-    pl.add_argument("--workers", type=int, default=None)
-    pl.add_argument("--json", action="store_true")
 
-    to = sub.add_parser("tradeoff", help="the speed-accuracy study: cost against error of each knob, table + plot")
+def _study_verbs(sub) -> None:
+    pl = _parser(sub, "pipeline", "the main job: sweep -> fit -> calibration -> hand-off -> campaign -> report")
+    pl.add_argument("--scene", default=None,
+                    help=f"TOML scene, or the name of a shipped one ({', '.join(shipped_scenes())}); None: default")
+    pl.add_argument("--out", default="results/pipeline", help="output folder")
+    pl.add_argument("--workers", type=int, default=None, help="worker processes (None: one per core)")
+    pl.add_argument("--check", action="store_true",
+                    help="validate the whole scene and print the plan (stages, runs, estimated cost); run nothing")
+    to = _parser(sub, "tradeoff", "the speed-accuracy study: cost against error of each knob, table + plot")
     to.add_argument("--quick", action="store_true", help="a small plan (about a minute) instead of the full one")
-    to.add_argument("--out", default="results/tradeoff")
-    to.add_argument("--workers", type=int, default=None)
-    to.add_argument("--json", action="store_true")
+    to.add_argument("--out", default="results/tradeoff", help="output folder")
+    to.add_argument("--workers", type=int, default=None, help="worker processes (None: one per core)")
 
-    pv = sub.add_parser("provenance", help="lineage of a hand-off file down to the raw runs")
-    pv.add_argument("handoff")
-    pv.add_argument("--verify", action="store_true", help="check every hash; exit 1 on any mismatch")
-    pv.add_argument("--prov-json", help="write W3C PROV-JSON here")
-    pv.add_argument("--json", action="store_true")
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``multiscale`` argument parser, one sub-command per verb."""
+    p = argparse.ArgumentParser(prog="multiscale", description=__doc__)
+    sub = p.add_subparsers(dest="verb", required=True)
+    for add in (_atomistic_verbs, _contact_verbs, _bridge_verbs, _mesoscale_verbs, _study_verbs):
+        add(sub)
     return p
 
 
+def _failed(verb: str, result) -> bool:
+    """Whether ``result`` of ``verb`` reports a failed run or check (exit 1)."""
+    if verb in ("sweep", "campaign", "pipeline"):
+        return bool(result.get("failed"))
+    if verb == "validate-contact":
+        return not all(c["passed"] for c in result)
+    return verb == "provenance" and not result["ok"]
+
+
+_HANDLERS = {"info": _cmd_info, "collide": _cmd_collide, "sweep": _cmd_sweep,
+             "validate-contact": _cmd_validate_contact, "aggregate": _cmd_aggregate, "fragments": _cmd_fragments,
+             "fit-dissipation": _cmd_fit_dissipation, "provenance": _cmd_provenance, "impact": _cmd_impact,
+             "campaign": _cmd_campaign, "pipeline": _cmd_pipeline, "tradeoff": _cmd_tradeoff}
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Run ``multiscale <verb>``; exit code 0 (done), 1 (a run or check failed), 2 (bad input, nothing run)."""
     args = build_parser().parse_args(argv)
-    handler = {"info": _cmd_info, "collide": _cmd_collide, "sweep": _cmd_sweep,
-               "validate-contact": _cmd_validate_contact, "aggregate": _cmd_aggregate,
-               "fragments": _cmd_fragments, "fit-dissipation": _cmd_fit_dissipation,
-               "provenance": _cmd_provenance, "impact": _cmd_impact, "campaign": _cmd_campaign,
-               "pipeline": _cmd_pipeline, "tradeoff": _cmd_tradeoff}[args.verb]
     try:
-        result = handler(args)
+        result = _HANDLERS[args.verb](args)
     except ParameterError as err:
         print(f"multiscale {args.verb}: error: {err}", file=sys.stderr)
         return 2
-    except (LammpsError, MultiscaleError) as err:
+    except MultiscaleError as err:
         print(f"multiscale {args.verb}: failed: {err}", file=sys.stderr)
         return 1
     if args.json:
         print(to_json(result, indent=None))
     elif args.verb == "info":
         print(to_json(result))
-    if args.verb == "sweep" and result["failed"]:
-        return 1
-    if args.verb == "validate-contact" and not all(c["passed"] for c in result):
-        return 1
-    if args.verb == "provenance" and not result["ok"]:
-        return 1
-    if args.verb in ("campaign", "pipeline") and result["failed"]:
-        return 1
-    return 0
+    return 1 if _failed(args.verb, result) else 0
+
+
+__all__ = ["build_parser", "main"]
 
 
 if __name__ == "__main__":

@@ -14,7 +14,28 @@ class MultiscaleError(Exception):
 
 
 class ParameterError(MultiscaleError, ValueError):
-    """A parameter is out of its allowed range or of the wrong kind (raised before any simulation starts)."""
+    """A parameter is out of its allowed range or of the wrong kind (raised before any simulation starts).
+
+    It is also a ``ValueError``, so callers may catch either.
+
+    Parameters
+    ----------
+    name : str
+        Name of the parameter, as the caller knows it.
+    value : object
+        The refused value, in the caller's units.
+    allowed : str
+        What would have been allowed, in words (e.g. ``"a finite number in (0.0, inf]"``).
+
+    Attributes
+    ----------
+    name : str
+        As given.
+    value : object
+        As given.
+    allowed : str
+        As given.
+    """
 
     def __init__(self, name: str, value, allowed: str):
         self.name, self.value, self.allowed = name, value, allowed
@@ -22,7 +43,26 @@ class ParameterError(MultiscaleError, ValueError):
 
 
 class LammpsError(MultiscaleError, RuntimeError):
-    """LAMMPS failed; ``lammps_message`` is what LAMMPS said, ``output_dir`` where partial output was kept."""
+    """LAMMPS failed; carries LAMMPS's own message.
+
+    Parameters
+    ----------
+    lammps_message : str
+        What LAMMPS said (surrounding whitespace is stripped).
+    context : str, optional
+        What the package was doing (e.g. ``"start-up"``), named in the message.
+    output_dir : str or None, optional
+        Folder where partial output was kept, named in the message.
+
+    Attributes
+    ----------
+    lammps_message : str
+        What LAMMPS said, stripped.
+    context : str
+        As given.
+    output_dir : str or None
+        As given.
+    """
 
     def __init__(self, lammps_message: str, context: str = "", output_dir: str | None = None):
         self.lammps_message, self.context, self.output_dir = lammps_message.strip(), context, output_dir
@@ -38,7 +78,33 @@ class SimulationError(MultiscaleError, RuntimeError):
 
 def check_real(name: str, value, lo: float | None = None, hi: float | None = None, *,
                lo_open: bool = False, hi_open: bool = False) -> float:
-    """Return ``value`` as a finite float inside [lo, hi] (open ends as flagged) or raise ParameterError."""
+    """Return a value as a finite float inside [lo, hi] (open ends as flagged) or raise ParameterError.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name for the error message.
+    value : object
+        The value to check, in the caller's units; a real number (not a bool).
+    lo : float or None, optional
+        Lower bound, in the units of ``value``; None for none.
+    hi : float or None, optional
+        Upper bound, in the units of ``value``; None for none.
+    lo_open : bool, optional
+        Exclude ``lo`` itself.
+    hi_open : bool, optional
+        Exclude ``hi`` itself.
+
+    Returns
+    -------
+    float
+        ``value`` as a float, in the caller's units.
+
+    Raises
+    ------
+    ParameterError
+        If ``value`` is not a finite real number inside the bounds.
+    """
     lo_b = "(" if lo_open else "["
     hi_b = ")" if hi_open else "]"
     allowed = f"a finite number in {lo_b}{'-inf' if lo is None else lo}, {'inf' if hi is None else hi}{hi_b}"
@@ -53,7 +119,29 @@ def check_real(name: str, value, lo: float | None = None, hi: float | None = Non
 
 
 def check_int(name: str, value, lo: int | None = None, hi: int | None = None) -> int:
-    """Return ``value`` as an int inside [lo, hi] or raise ParameterError."""
+    """Return a value as an int inside [lo, hi] or raise ParameterError.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name for the error message.
+    value : object
+        The value to check; an integral number (not a bool).
+    lo : int or None, optional
+        Lower bound (inclusive); None for none.
+    hi : int or None, optional
+        Upper bound (inclusive); None for none.
+
+    Returns
+    -------
+    int
+        ``value`` as an int.
+
+    Raises
+    ------
+    ParameterError
+        If ``value`` is not an integer inside the bounds.
+    """
     allowed = f"an integer in [{'-inf' if lo is None else lo}, {'inf' if hi is None else hi}]"
     if isinstance(value, bool) or not isinstance(value, Integral):
         raise ParameterError(name, value, allowed)
@@ -65,10 +153,39 @@ def check_int(name: str, value, lo: int | None = None, hi: int | None = None) ->
 
 def check_reals(name: str, values, lo: float | None = None, hi: float | None = None, *,
                 lo_open: bool = False, hi_open: bool = False) -> list[float]:
-    """A number or a list of numbers, each checked by :func:`check_real`, returned sorted without repeats;
-    an empty list is refused."""
+    """Check a number or a sequence of numbers with :func:`check_real`; return them sorted without repeats.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name for the error message.
+    values : float or iterable of float
+        One number or several, in the caller's units.
+    lo : float or None, optional
+        Lower bound, in the units of ``values``; None for none.
+    hi : float or None, optional
+        Upper bound, in the units of ``values``; None for none.
+    lo_open : bool, optional
+        Exclude ``lo`` itself.
+    hi_open : bool, optional
+        Exclude ``hi`` itself.
+
+    Returns
+    -------
+    list of float
+        The checked values, sorted, without repeats.
+
+    Raises
+    ------
+    ParameterError
+        If a value fails :func:`check_real`, or if there is none (an empty list is refused).
+    """
     values = [values] if isinstance(values, Real) else list(values)
     out = sorted({check_real(name, v, lo, hi, lo_open=lo_open, hi_open=hi_open) for v in values})
     if not out:
         raise ParameterError(name, values, f"a non-empty list of numbers in [{lo}, {hi}]")
     return out
+
+
+__all__ = ["MultiscaleError", "ParameterError", "LammpsError", "SimulationError", "check_real", "check_int",
+           "check_reals"]

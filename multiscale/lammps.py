@@ -12,7 +12,10 @@ import os
 import re
 import site
 import sys
+from importlib.metadata import PackageNotFoundError, distribution, version
 from pathlib import Path
+
+import numpy as np
 
 from .errors import LammpsError, ParameterError
 
@@ -24,7 +27,6 @@ def _mpi_library_candidates() -> list[Path]:
     roots = [sys.prefix, sys.base_prefix, site.getuserbase()]
     found = [Path(r) / "lib" / _MPI_LIBRARY for r in roots]
     try:  # wherever pip put the ``mpich`` distribution's files
-        from importlib.metadata import PackageNotFoundError, distribution
         dist = distribution("mpich")
         found += [Path(dist.locate_file(f)) for f in (dist.files or []) if f.name == _MPI_LIBRARY]
     except (ImportError, PackageNotFoundError):
@@ -34,13 +36,24 @@ def _mpi_library_candidates() -> list[Path]:
 
 @functools.cache
 def load():
-    """Import and return the ``lammps`` Python module, preloading MPICH first. Raises LammpsError if impossible."""
+    """Import and return the ``lammps`` Python module, preloading MPICH first (cached).
+
+    Returns
+    -------
+    module
+        The ``lammps`` Python module.
+
+    Raises
+    ------
+    LammpsError
+        If the module cannot be imported (``pip install 'lammps[mpi]'``).
+    """
     for path in _mpi_library_candidates():
         if path.is_file():
             ctypes.CDLL(str(path), mode=ctypes.RTLD_GLOBAL)
             break
     try:
-        import lammps as lammps_module
+        import lammps as lammps_module  # only here: after the MPICH preload above
     except ImportError as err:
         raise LammpsError(str(err), context="import of the lammps module (pip install 'lammps[mpi]')") from err
     return lammps_module
@@ -55,7 +68,23 @@ def _is_lammps_exception(err: BaseException) -> bool:
 
 @contextlib.contextmanager
 def lammps_errors(context: str = "", output_dir: str | os.PathLike | None = None):
-    """Translate exceptions raised by LAMMPS inside the block into :class:`LammpsError` (chained ``from`` them)."""
+    """Context manager that translates exceptions raised by LAMMPS inside the block into :class:`LammpsError`.
+
+    Only the engine's own exceptions (plain ``Exception`` or ``MPIAbortException``) are translated, chained ``from``
+    them; any other exception passes through unchanged.
+
+    Parameters
+    ----------
+    context : str, optional
+        What the block does, named in the error message.
+    output_dir : str or os.PathLike or None, optional
+        Folder where partial output is kept, named in the error message.
+
+    Raises
+    ------
+    LammpsError
+        If LAMMPS raised inside the block.
+    """
     try:
         yield
     except Exception as err:  # noqa: BLE001 - only the engine's own plain Exception is translated, below
@@ -66,7 +95,25 @@ def lammps_errors(context: str = "", output_dir: str | os.PathLike | None = None
 
 
 def new_instance(log_file: str | os.PathLike | None = None):
-    """A fresh serial LAMMPS instance with screen output off and the given log file (or none)."""
+    """A fresh serial LAMMPS instance with screen output off and the given log file (or none).
+
+    Parameters
+    ----------
+    log_file : str or os.PathLike or None, optional
+        LAMMPS log file; None for no log. It must be one safe LAMMPS word (:func:`lammps_word`).
+
+    Returns
+    -------
+    lammps.lammps
+        The instance (``-log``, ``-screen none``, ``-nocite``); its unit style is whatever the caller sets next.
+
+    Raises
+    ------
+    ParameterError
+        If ``log_file`` is not a safe LAMMPS word.
+    LammpsError
+        If LAMMPS cannot be imported or started.
+    """
     mod = load()
     log = "none" if log_file is None else lammps_word("log_file", str(log_file))
     with lammps_errors("start-up"):
@@ -75,7 +122,19 @@ def new_instance(log_file: str | os.PathLike | None = None):
 
 @functools.cache
 def engine_info() -> dict:
-    """LAMMPS version (YYYYMMDD int and the wheel's version string), installed packages, MPI flavour."""
+    """LAMMPS version, installed packages and MPI support, from a throw-away instance (cached).
+
+    Returns
+    -------
+    dict
+        ``lammps_version`` (YYYYMMDD int), ``lammps_python_version``, ``packages`` (sorted list of str),
+        ``has_mpi_support`` (bool) and, when the wheel's metadata is found, ``lammps_wheel`` (its version string).
+
+    Raises
+    ------
+    LammpsError
+        If LAMMPS cannot be imported or started.
+    """
     mod = load()
     lmp = new_instance()
     try:
@@ -85,21 +144,47 @@ def engine_info() -> dict:
                 "has_mpi_support": bool(lmp.has_mpi_support)}
     finally:
         lmp.close()
-    try:
-        from importlib.metadata import version
+    with contextlib.suppress(PackageNotFoundError):  # a LAMMPS built from source has no wheel metadata
         info["lammps_wheel"] = version("lammps")
-    except ImportError:  # pragma: no cover
-        pass
     return info
 
 
 def number(x) -> str:
-    """A float as LAMMPS input text: the shortest decimal that reads back to the same double (numpy scalars too)."""
+    """A float as LAMMPS input text: the shortest decimal that reads back to the same double.
+
+    Parameters
+    ----------
+    x : float
+        The number (numpy scalars too), in the engine's units.
+
+    Returns
+    -------
+    str
+        ``repr(float(x))``.
+    """
     return repr(float(x))
 
 
 def lammps_word(name: str, text: str) -> str:
-    """Return ``text`` if it is safe as one LAMMPS word (no spaces, quotes, ``$``, ``#``, ``&``...), else raise."""
+    """Return text unchanged if it is safe as one LAMMPS word (no spaces, quotes, ``$``, ``#``, ``&``...).
+
+    Parameters
+    ----------
+    name : str
+        Parameter name for the error message.
+    text : str
+        The word: letters, digits and ``_ . / + - = : , @`` only.
+
+    Returns
+    -------
+    str
+        ``text``.
+
+    Raises
+    ------
+    ParameterError
+        If ``text`` is not a string or holds any other character.
+    """
     if not isinstance(text, str) or not _SAFE_WORD.match(text):
         raise ParameterError(name, text, "one word of letters, digits and _ . / + - = : , @ (no spaces, quotes, "
                                          "$, # or &), because it is passed to LAMMPS")
@@ -109,35 +194,132 @@ def lammps_word(name: str, text: str) -> str:
 class Engine:
     """A LAMMPS instance with every call translated into package errors.
 
-    ``lmp`` may be an instance created elsewhere in this package (e.g. the one an ASE ``LAMMPSlib`` calculator holds).
+    Values go in and come out in the instance's own unit style (``units metal`` or ``units lj`` in this package).
+
+    Parameters
+    ----------
+    lmp : lammps.lammps
+        The instance; it may be one created elsewhere in this package (e.g. the one an ASE ``LAMMPSlib`` calculator
+        holds).
+    context : str, optional
+        What the instance is for, named in every :class:`LammpsError` it raises.
+
+    Attributes
+    ----------
+    lmp : lammps.lammps
+        As given.
+    context : str
+        As given.
     """
 
     def __init__(self, lmp, context: str = ""):
         self.lmp, self.context = lmp, context
 
     def command(self, *cmds: str) -> None:
+        """Run LAMMPS input commands, one after the other.
+
+        Parameters
+        ----------
+        *cmds : str
+            One LAMMPS command each (values in the engine's units).
+
+        Raises
+        ------
+        LammpsError
+            If LAMMPS refuses a command.
+        """
         with lammps_errors(self.context):
             for cmd in cmds:
                 self.lmp.command(cmd)
 
     def equal(self, name: str) -> float:
-        """Value of an equal-style variable ``name``."""
+        """Value of an equal-style variable.
+
+        Parameters
+        ----------
+        name : str
+            Name of the LAMMPS equal-style variable.
+
+        Returns
+        -------
+        float
+            Its value, in the engine's units.
+
+        Raises
+        ------
+        LammpsError
+            If LAMMPS cannot evaluate it.
+        """
         with lammps_errors(self.context):
             return float(self.lmp.extract_variable(name, None, 0))
 
     def gather(self, name: str, width: int = 3):
-        """Per-atom double quantity ``name`` (x, v, omega, radius...) ordered by atom id, shape (N, width)."""
-        import numpy as np
+        """Per-atom double quantity of all atoms, ordered by atom id.
+
+        Parameters
+        ----------
+        name : str
+            LAMMPS per-atom property (``x``, ``v``, ``omega``, ``radius``...).
+        width : int, optional
+            Values per atom (3 for vectors, 1 for scalars).
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (N, width), in the engine's units.
+
+        Raises
+        ------
+        LammpsError
+            If LAMMPS cannot gather it.
+        """
         with lammps_errors(self.context):
             return np.array(self.lmp.gather_atoms(name, 1, width), dtype=float).reshape(-1, width)
 
     def fix_rows(self, fix_id: str, first: int, stop: int, n_cols: int):
-        """Rows ``first`` to ``stop - 1`` of the global array of fix ``fix_id`` (e.g. ``fix vector``)."""
-        import numpy as np
+        """Rows of the global array of a fix (e.g. ``fix vector``).
+
+        Parameters
+        ----------
+        fix_id : str
+            ID of the LAMMPS fix.
+        first : int
+            First row, 0-based.
+        stop : int
+            One past the last row.
+        n_cols : int
+            Number of columns to read.
+
+        Returns
+        -------
+        numpy.ndarray
+            Rows ``first`` to ``stop - 1``, shape (stop - first, n_cols), in the engine's units.
+
+        Raises
+        ------
+        LammpsError
+            If LAMMPS cannot extract them.
+        """
         with lammps_errors(self.context):
             return np.array([[self.lmp.extract_fix(fix_id, 0, 2, i, j) for j in range(n_cols)]
                              for i in range(first, stop)], dtype=float).reshape(-1, n_cols)
 
     def run(self, n_steps: int, first: bool = True) -> None:
-        """``run n_steps`` (subsequent chunks skip the set-up with ``pre no``)."""
+        """``run n_steps`` (subsequent chunks skip the set-up with ``pre no``).
+
+        Parameters
+        ----------
+        n_steps : int
+            Number of time steps (each of the engine's ``timestep``, engine time units).
+        first : bool, optional
+            True for the first chunk of a run; False adds ``pre no post no`` to skip set-up and summary.
+
+        Raises
+        ------
+        LammpsError
+            If the run fails.
+        """
         self.command(f"run {int(n_steps)}" + ("" if first else " pre no post no"))
+
+
+__all__ = ["load", "lammps_errors", "new_instance", "engine_info", "number", "lammps_word", "Engine"]

@@ -1,41 +1,130 @@
 """The main job: atomistic sweep -> dissipation fit -> calibration -> hand-off -> impact campaign -> report.
 
-Everything a scene (:mod:`multiscale.scene`) lists, and nothing else, is simulated and written; every number in the
-report is linked to its record id. Units: atomistic LJ, mesoscale DEM reduced.
+Everything a scene (:mod:`multiscale.scene`) lists, and nothing else, is simulated and written; each stage gets the
+typed, verified result of the one before (the hand-off document is built, verified and passed on, not re-read);
+every number in the report is linked to its record id. Units: atomistic LJ, mesoscale DEM reduced.
 """
 from __future__ import annotations
 
+import math
 import time
 from pathlib import Path
 
+from .atomistic.build import DEFAULT_GAP, WCA_CUTOFF, lj_sphere
+from .atomistic.collision import DEFAULT_DT, STICK_WINDOW_MIN, STICK_WINDOW_RADII
 from .atomistic.sweep import run_sweep
 from .bridge.chain import fit_dissipation
 from .io import write_atomic, write_json
 from .mesoscale.campaign import run_campaign
+from .runner import default_workers
 from .scene import Scene, load_scene
+
+#: Measured cost rates (this 2-core x86_64 VM, one core each, README "Benchmarks" and "The pipeline"):
+#: LJ atom-steps per core-second (4.95 M at R = 6.5, 3.95 M at R = 11.4, collision benchmark);
+ATOM_STEPS_PER_SECOND = 4.5e6
+#: core-seconds of the bridge (fit + ~25 two-sphere LAMMPS calibration runs; 4-5 s measured);
+BRIDGE_SECONDS = 5.0
+#: core-seconds of one impact of MESO_REFERENCE_SPHERES spheres (default scene: 20 runs in 58 s on 2 workers),
+#: scaled as (N / MESO_REFERENCE_SPHERES)^MESO_EXPONENT through the measured 683 s per 4,096-sphere run (mean of
+#: v = 0.1, 1, 100): two points, a rough rule.
+MESO_REFERENCE_SPHERES, MESO_REFERENCE_SECONDS, MESO_EXPONENT = 200, 5.8, 1.58
+
+
+def plan_pipeline(scene: Scene, workers: int | None = None) -> dict:
+    """What :func:`run_pipeline` would run for ``scene``, with estimated costs; runs nothing.
+
+    Parameters
+    ----------
+    scene : Scene
+        A validated scene.
+    workers : int, optional
+        Worker processes (default: one per core, no more than the runs of a stage).
+
+    Returns
+    -------
+    dict
+        ``stages``: per stage its runs, sizes, estimated core-seconds and wall seconds on the workers; ``total``;
+        ``rule``: how the estimates are made. Estimates, not measurements.
+    """
+    a, m = scene.atomistic, scene.mesoscale
+    atoms = 2 * len(lj_sphere(a.radius))
+    approach = DEFAULT_GAP - WCA_CUTOFF  # sigma travelled before the particles interact
+    nve_tau = [approach / v + max(STICK_WINDOW_MIN, STICK_WINDOW_RADII * a.radius) for v in a.velocities]
+    thermal_s = a.seeds * atoms * a.thermostat_steps / ATOM_STEPS_PER_SECOND
+    collide_s = a.seeds * sum(atoms * t / DEFAULT_DT for t in nve_tau) / ATOM_STEPS_PER_SECOND
+    n_collisions = a.seeds * len(a.velocities)
+    n_impacts = m.clusters * len(m.velocities)
+    per_impact = MESO_REFERENCE_SECONDS * (m.spheres / MESO_REFERENCE_SPHERES) ** MESO_EXPONENT
+    w_atom = workers or default_workers(n_collisions)
+    w_meso = workers or default_workers(n_impacts)
+    stages = [
+        dict(stage="atomistic sweep", runs=a.seeds + n_collisions, atoms=atoms,
+             detail=f"R = {a.radius:g} sigma, {len(a.velocities)} speeds x {a.seeds} seeds, "
+                    f"{a.thermostat_steps} NVT steps", core_seconds=thermal_s + collide_s,
+             wall_seconds=(thermal_s + collide_s) / min(w_atom, max(n_collisions, 1))),
+        dict(stage="bridge (fit, calibration, hand-off)", runs=1, atoms=2,
+             detail=f"v_y,meso = {scene.bridge.yield_speed_meso:g}", core_seconds=BRIDGE_SECONDS,
+             wall_seconds=BRIDGE_SECONDS),
+        dict(stage="impact campaign", runs=n_impacts, atoms=m.spheres,
+             detail=f"{m.clusters} aggregates of {m.spheres} ({m.method}, Df {m.fractal_dimension:g}, kf "
+                    f"{m.prefactor:g}) x {len(m.velocities)} speeds", core_seconds=n_impacts * per_impact,
+             wall_seconds=math.ceil(n_impacts / w_meso) * per_impact),
+    ]
+    total = {k: sum(s[k] for s in stages) for k in ("runs", "core_seconds", "wall_seconds")}
+    rule = (f"atomistic: {ATOM_STEPS_PER_SECOND:.3g} atom-steps per core-second, NVE ~ approach + stick window; "
+            f"bridge: {BRIDGE_SECONDS:g} s; impacts: {MESO_REFERENCE_SECONDS:g} s x (N/{MESO_REFERENCE_SPHERES})^"
+            f"{MESO_EXPONENT:g} per run (two measured points); wall time assumes the runs spread evenly")
+    return dict(scene=scene.source, workers=workers, stages=stages, total=total, rule=rule)
+
+
+def format_plan(plan: dict) -> str:
+    """The plan of :func:`plan_pipeline` as a short text table (times in seconds and hours)."""
+    lines = [f"scene {plan['scene']}: valid", "", f"{'stage':38} {'runs':>6} {'core-s':>10} {'wall-s':>10}  what"]
+    for s in plan["stages"]:
+        lines.append(f"{s['stage']:38} {s['runs']:>6} {s['core_seconds']:>10.0f} {s['wall_seconds']:>10.0f}  "
+                     f"{s['detail']}")
+    t = plan["total"]
+    lines += [f"{'total':38} {t['runs']:>6} {t['core_seconds']:>10.0f} {t['wall_seconds']:>10.0f}  "
+              f"(~{t['wall_seconds'] / 3600:.2g} h wall)", "", f"estimates: {plan['rule']}"]
+    return "\n".join(lines)
 
 
 def run_pipeline(scene: Scene | str | Path | None = None, out: str | Path = "results/pipeline",
                  workers: int | None = None, progress: bool = True) -> dict:
-    """Run the whole chain for ``scene`` (default ``data/scenes/default.toml``) into ``out``; return a summary."""
+    """Run the whole chain for ``scene`` into ``out``.
+
+    Parameters
+    ----------
+    scene : Scene, path or None
+        A scene, a TOML file, a shipped scene's name, or None for the default scene.
+    out : path
+        Output folder: ``atomistic/``, ``handoff.json``, ``campaign/``, ``pipeline.json``, ``report.md``.
+    workers : int, optional
+        Worker processes of each stage (default: one per core).
+    progress : bool
+        Progress bars.
+
+    Returns
+    -------
+    dict
+        Record ids, stage times (s), outcome probabilities, shattering and the alpha(v) fit per speed, and the
+        number of failed runs.
+    """
     scene = scene if isinstance(scene, Scene) else load_scene(scene)
     out = Path(out)
-    a, b, m, p, o = scene.atomistic, scene.bridge, scene.mesoscale, scene.physics, scene.outputs
-    plots = bool(o.get("plots", True))
+    a, m, p, plots = scene.atomistic, scene.mesoscale, scene.physics, scene.outputs.plots
     t0 = time.perf_counter()
-    sweep = run_sweep(a.get("radius", 6.5), a["velocities"], a.get("seeds", 3), out / "atomistic", workers=workers,
-                      thermostat_steps=a.get("thermostat_steps", 10_000), progress=progress, plots=plots)
+    sweep = run_sweep(a.radius, a.velocities, a.seeds, out / "atomistic", workers=workers,
+                      thermostat_steps=a.thermostat_steps, progress=progress, plots=plots)
     t_sweep = time.perf_counter() - t0
-    handoff_path = out / "handoff.json"
-    doc = fit_dissipation(out / "atomistic", handoff_path, yield_speed_meso=b.get("yield_speed_meso", 1.0),
-                          max_impact_speed=max(m["velocities"]), friction=p.get("friction"),
-                          rolling=p.get("rolling"), twisting=p.get("twisting"), plots=plots)
+    doc = fit_dissipation(out / "atomistic", out / "handoff.json", yield_speed_meso=scene.bridge.yield_speed_meso,
+                          max_impact_speed=max(m.velocities), friction=p.friction, rolling=p.rolling,
+                          twisting=p.twisting, plots=plots)
     t_bridge = time.perf_counter() - t0 - t_sweep
-    camp = run_campaign(m.get("spheres", 200), m.get("clusters", 4), m["velocities"], out / "campaign",
-                        params=str(handoff_path), workers=workers,
-                        fractal_dimension=m.get("fractal_dimension", 2.05), prefactor=m.get("prefactor", 1.3),
-                        method=m.get("method", "pca"), wall_adhesion=p.get("wall_adhesion", True),
-                        progress=progress, plots=plots, trajectories=bool(o.get("trajectories", False)))
+    camp = run_campaign(m.spheres, m.clusters, m.velocities, out / "campaign", params=doc, workers=workers,
+                        fractal_dimension=m.fractal_dimension, prefactor=m.prefactor, method=m.method,
+                        wall_adhesion=p.wall_adhesion, progress=progress, plots=plots,
+                        trajectories=scene.outputs.trajectories)
     t_total = time.perf_counter() - t0
     summary = {"scene": scene.source, "out": str(out), "sweep_record": sweep.record["id"] if sweep.record else None,
                "handoff": doc["id"], "campaign_record": camp.record["id"] if camp.record else None,
@@ -84,3 +173,7 @@ def _report(out: Path, scene: Scene, sweep, doc, camp, summary: dict, plots: boo
     if plots:
         lines += ["", "![fragments](campaign/size_distribution.png)"]
     write_atomic(out / "report.md", "\n".join(lines) + "\n")
+
+
+__all__ = ["ATOM_STEPS_PER_SECOND", "BRIDGE_SECONDS", "MESO_REFERENCE_SPHERES", "MESO_REFERENCE_SECONDS",
+           "MESO_EXPONENT", "plan_pipeline", "format_plan", "run_pipeline"]

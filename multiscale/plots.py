@@ -1,23 +1,42 @@
-"""Figures (matplotlib, Agg backend: no screen needed)."""
+"""Figures as matplotlib ``Figure`` objects built without pyplot, so the caller's backend is never switched and no
+screen is needed; each ``plot_*`` saves a PNG when given a path and returns the figure. Units are those of the
+data passed in (named on the axes)."""
 from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.ticker import NullFormatter
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+#: Resolution of saved figures (dots per inch).
+DPI = 120
 
 
-def plot_restitution(table: list[dict], path: str | Path, title: str = "") -> Path:
+def figure(width: float = 5.5, height: float = 4.0, ncols: int = 1):
+    """A constrained-layout ``Figure`` (inches) and its axes (one, or an array of ``ncols``)."""
+    fig = Figure(figsize=(width, height), layout="constrained")
+    return fig, fig.subplots(1, ncols)
+
+
+def save(fig, path: str | Path | None, dpi: int = DPI) -> Path | None:
+    """Save ``fig`` as ``path`` (nothing for None); return the path."""
+    if path is None:
+        return None
+    path = Path(path)
+    fig.savefig(path, dpi=dpi)
+    return path
+
+
+def plot_restitution(table: list[dict], path: str | Path | None = None, title: str = ""):
     """Coefficient of restitution against relative speed (sigma/tau), mean +- standard deviation over seeds.
 
     Filled markers: all runs of that speed reliable; open markers: at least one run was flagged unreliable.
+    Returns the ``Figure``.
     """
     v = np.array([r["velocity"] for r in table])
     ok = np.array([r["n_reliable"] == r["n_runs"] for r in table])
-    fig, ax = plt.subplots(figsize=(5.5, 4.0), constrained_layout=True)
+    fig, ax = figure()
     for key, label, color in (("restitution", "energy budget", "C0"), ("restitution_cm", "normal COM velocity", "C1")):
         m = np.array([r[f"{key}_mean"] for r in table])
         s = np.array([r[f"{key}_std"] or 0.0 for r in table])  # None: a single seed, no error bar
@@ -30,7 +49,48 @@ def plot_restitution(table: list[dict], path: str | Path, title: str = "") -> Pa
     ax.set_ylim(0, 1.05)
     ax.set_title(title, fontsize=9)
     ax.legend(fontsize=8)
-    path = Path(path)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    save(fig, path)
+    return fig
+
+
+def plot_size_distribution(stats: list[dict], path: str | Path | None = None):
+    """Fraction of ejected clusters of each size N per impact speed, mean +- std over clusters (log-log, the
+    report's Figure 8); ``stats`` are rows of :func:`multiscale.mesoscale.ensemble.statistics`."""
+    fig, ax = figure()
+    for r in stats:
+        s, m, e = np.array(r["sizes"]), np.array(r["fraction_mean"]), np.array(r["fraction_std"])
+        keep = m > 0
+        if keep.any():
+            ax.errorbar(s[keep], m[keep], yerr=e[keep], fmt="o-", ms=3, capsize=2, label=f"v = {r['velocity']:g}")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("ejected cluster size N")
+    ax.set_ylabel("fraction of ejected clusters")
+    ax.legend(fontsize=8)
+    save(fig, path)
+    return fig
+
+
+def plot_alpha(stats: list[dict], path: str | Path | None = None):
+    """Power-law exponent alpha (95 % bars) against impact speed (d/sqrt(d/g)); None when no speed has alpha."""
+    with_alpha = [r for r in stats if r.get("alpha")]
+    if not with_alpha:
+        return None
+    fig, ax = figure(5.0, 3.6)
+    ax.errorbar([r["velocity"] for r in with_alpha], [r["alpha"]["value"] for r in with_alpha],
+                yerr=[1.96 * r["alpha"]["stderr"] for r in with_alpha], fmt="o", capsize=3)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("impact speed [d/sqrt(d/g)]")
+    ax.set_ylabel(r"power-law exponent $\alpha$")
+    save(fig, path)
+    return fig
+
+
+def no_minor_labels(axes) -> None:
+    """Hide minor tick labels on the x axes (log axes spanning less than a decade crowd them)."""
+    for ax in np.atleast_1d(axes):
+        ax.xaxis.set_minor_formatter(NullFormatter())
+
+
+__all__ = ["DPI", "figure", "save", "plot_restitution", "plot_size_distribution", "plot_alpha", "no_minor_labels"]

@@ -1,66 +1,202 @@
-"""Scenes: what a pipeline run simulates and writes, loaded from TOML (``data/scenes/``). Unknown sections or keys are
-refused, so a scene lists exactly the physics and outputs its question needs; a term that is not listed is not
-simulated. Units: atomistic LJ (sigma, sigma/tau), mesoscale DEM reduced (d, d/sqrt(d/g))."""
+"""Scenes: what a pipeline run simulates and writes, as frozen dataclasses validated completely when built.
+
+A scene is read from TOML (the shipped ones live in ``multiscale/scenes/``); unknown sections or keys are refused,
+so a scene lists exactly the physics and outputs its question needs, and a term that is not listed is not
+simulated. Every default is the stage's own constant. Units: atomistic LJ (sigma, sigma/tau), mesoscale DEM
+reduced (d, d/sqrt(d/g)).
+"""
 from __future__ import annotations
 
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 
-from .errors import ParameterError, check_int, check_real
+from .atomistic.build import DEFAULT_RADIUS, MAX_RADIUS, MIN_RADIUS
+from .atomistic.collision import DEFAULT_THERMOSTAT_STEPS, MAX_THERMOSTAT_STEPS, MAX_VELOCITY
+from .atomistic.sweep import DEFAULT_SEEDS, DEFAULT_VELOCITIES, MAX_SEEDS
+from .bridge.chain import DEFAULT_YIELD_SPEED_MESO
+from .errors import ParameterError, check_int, check_real, check_reals
+from .mesoscale.aggregate import DEFAULT_FRACTAL_DIMENSION, DEFAULT_METHOD, DEFAULT_PREFACTOR, METHODS
+from .mesoscale.campaign import MAX_CLUSTERS, MAX_IMPACT_SPEED, MAX_SPHERES
+from .mesoscale.contact_model import Rolling, Twisting
 
-DEFAULT_SCENE = Path(__file__).resolve().parents[1] / "data" / "scenes" / "default.toml"
+#: The shipped scenes, by name.
+SCENE_DIR = Path(__file__).resolve().parent / "scenes"
+DEFAULT_SCENE = SCENE_DIR / "default.toml"
+#: Scene defaults that belong to no stage: a mesoscale study that runs in about a minute on 2 cores.
+DEFAULT_SPHERES, DEFAULT_CLUSTERS = 200, 4
+DEFAULT_IMPACT_SPEEDS = (0.1, 1.0, 3.0, 10.0, 100.0)
 
-_ALLOWED = {
-    "atomistic": {"radius", "velocities", "seeds", "thermostat_steps"},
-    "bridge": {"yield_speed_meso"},
-    "mesoscale": {"spheres", "clusters", "velocities", "fractal_dimension", "prefactor", "method"},
-    "physics": {"adhesion", "wall_adhesion", "friction", "rolling", "twisting", "gravity"},
-    "outputs": {"plots", "trajectories"},
-}
+
+def _bool(name: str, value) -> bool:
+    if not isinstance(value, bool):
+        raise ParameterError(name, value, "true or false")
+    return value
+
+
+@dataclass(frozen=True)
+class AtomisticScene:
+    """The e(v) sweep: particle ``radius`` (sigma), ``velocities`` (sigma/tau), ``seeds`` (count), Nose-Hoover
+    ``thermostat_steps``."""
+    radius: float = DEFAULT_RADIUS
+    velocities: tuple = DEFAULT_VELOCITIES
+    seeds: int = DEFAULT_SEEDS
+    thermostat_steps: int = DEFAULT_THERMOSTAT_STEPS
+
+    def __post_init__(self):
+        check_real("atomistic.radius", self.radius, MIN_RADIUS, MAX_RADIUS)
+        v = check_reals("atomistic.velocities", self.velocities, 0.0, MAX_VELOCITY, lo_open=True)
+        object.__setattr__(self, "velocities", tuple(v))
+        check_int("atomistic.seeds", self.seeds, 1, MAX_SEEDS)
+        check_int("atomistic.thermostat_steps", self.thermostat_steps, 0, MAX_THERMOSTAT_STEPS)
+
+
+@dataclass(frozen=True)
+class BridgeScene:
+    """The scale mapping: ``yield_speed_meso`` (d/sqrt(d/g)) that the atomistic yield speed maps onto."""
+    yield_speed_meso: float = DEFAULT_YIELD_SPEED_MESO
+
+    def __post_init__(self):
+        check_real("bridge.yield_speed_meso", self.yield_speed_meso, 0.0, None, lo_open=True)
+
+
+@dataclass(frozen=True)
+class MesoscaleScene:
+    """The impact campaign: ``spheres`` per aggregate, ``clusters`` per speed, impact ``velocities``
+    (d/sqrt(d/g)), and the aggregates' ``fractal_dimension``, ``prefactor`` and ``method``."""
+    spheres: int = DEFAULT_SPHERES
+    clusters: int = DEFAULT_CLUSTERS
+    velocities: tuple = DEFAULT_IMPACT_SPEEDS
+    fractal_dimension: float = DEFAULT_FRACTAL_DIMENSION
+    prefactor: float = DEFAULT_PREFACTOR
+    method: str = DEFAULT_METHOD
+
+    def __post_init__(self):
+        check_int("mesoscale.spheres", self.spheres, 1, MAX_SPHERES)
+        check_int("mesoscale.clusters", self.clusters, 1, MAX_CLUSTERS)
+        v = check_reals("mesoscale.velocities", self.velocities, 0.0, MAX_IMPACT_SPEED, lo_open=True)
+        object.__setattr__(self, "velocities", tuple(v))
+        check_real("mesoscale.fractal_dimension", self.fractal_dimension, 1.0, 3.0, lo_open=True, hi_open=True)
+        check_real("mesoscale.prefactor", self.prefactor, 0.0, None, lo_open=True)
+        if self.method not in METHODS:
+            raise ParameterError("mesoscale.method", self.method, f"one of {', '.join(METHODS)}")
+
+
+@dataclass(frozen=True)
+class PhysicsScene:
+    """The terms simulated: JKR ``adhesion`` between spheres (required: the bridge calibrates a JKR contact),
+    ``wall_adhesion``, Mindlin ``friction`` (None: no tangential force), ``rolling`` and ``twisting`` (sds
+    ``stiffness``, ``damping``, ``friction``; None: absent), ``gravity`` (refused: not implemented)."""
+    adhesion: bool = True
+    wall_adhesion: bool = True
+    friction: float | None = None
+    rolling: dict | None = None
+    twisting: dict | None = None
+    gravity: bool = False
+
+    def __post_init__(self):
+        _bool("physics.gravity", self.gravity)
+        if self.gravity:
+            raise ParameterError("physics.gravity", True, "absent or false: gravity is not implemented yet (the "
+                                                          "report ignores it too)")
+        if not _bool("physics.adhesion", self.adhesion):
+            raise ParameterError("physics.adhesion", False, "true: the bridge calibrates a JKR contact (a scene "
+                                 "without adhesion has no dissipation fit to hand over yet)")
+        _bool("physics.wall_adhesion", self.wall_adhesion)
+        if self.friction is not None:
+            check_real("physics.friction", self.friction, 0.0, None)
+        for name, model in (("rolling", Rolling), ("twisting", Twisting)):  # checked now, built by the bridge
+            value = getattr(self, name)
+            if value is None:
+                continue
+            if not isinstance(value, dict) or set(value) != {"stiffness", "damping", "friction"}:
+                raise ParameterError(f"physics.{name}", value, "a table {stiffness, damping, friction}")
+            if model is Rolling:
+                Rolling(**value)
+            else:
+                Twisting("sds", **value)
+
+
+@dataclass(frozen=True)
+class OutputsScene:
+    """What is written besides the records and tables: ``plots`` (PNG figures), ``trajectories`` (LAMMPS dumps)."""
+    plots: bool = True
+    trajectories: bool = False
+
+    def __post_init__(self):
+        _bool("outputs.plots", self.plots)
+        _bool("outputs.trajectories", self.trajectories)
+
+
+_SECTIONS = {"atomistic": AtomisticScene, "bridge": BridgeScene, "mesoscale": MesoscaleScene,
+             "physics": PhysicsScene, "outputs": OutputsScene}
 
 
 @dataclass(frozen=True)
 class Scene:
-    """A validated scene (see the module docstring); ``source`` is the file it came from."""
-    atomistic: dict
-    bridge: dict
-    mesoscale: dict
-    physics: dict
-    outputs: dict
-    source: str = field(default="")
+    """A validated scene; ``source`` is the file it came from."""
+    atomistic: AtomisticScene = field(default_factory=AtomisticScene)
+    bridge: BridgeScene = field(default_factory=BridgeScene)
+    mesoscale: MesoscaleScene = field(default_factory=MesoscaleScene)
+    physics: PhysicsScene = field(default_factory=PhysicsScene)
+    outputs: OutputsScene = field(default_factory=OutputsScene)
+    source: str = ""
+
+    @classmethod
+    def from_dict(cls, data: dict, source: str = "") -> Scene:
+        """Build from ``{section: {key: value}}``; unknown sections or keys are refused, naming them."""
+        sections = {}
+        for section, keys in data.items():
+            if section not in _SECTIONS:
+                raise ParameterError(f"[{section}]", section, f"one of the sections {', '.join(_SECTIONS)}")
+            allowed = [f.name for f in fields(_SECTIONS[section])]
+            if not isinstance(keys, dict):
+                raise ParameterError(f"[{section}]", keys, f"a table of {', '.join(allowed)}")
+            for key in keys:
+                if key not in allowed:
+                    raise ParameterError(f"{section}.{key}", keys[key], f"one of {', '.join(sorted(allowed))}")
+            sections[section] = _SECTIONS[section](**keys)
+        return cls(**sections, source=source)
+
+
+def scene_path(path: str | Path | None = None) -> Path:
+    """The file of ``path``: the default scene for None, a shipped scene for its bare name (``report_full``), else
+    the path itself."""
+    if path is None:
+        return DEFAULT_SCENE
+    shipped = SCENE_DIR / f"{path}.toml"
+    if isinstance(path, str) and "/" not in path and not path.endswith(".toml") and shipped.is_file():
+        return shipped
+    return Path(path)
+
+
+def shipped_scenes() -> list[str]:
+    """Names of the scenes that ship with the package."""
+    return sorted(p.stem for p in SCENE_DIR.glob("*.toml"))
 
 
 def load_scene(path: str | Path | None = None) -> Scene:
-    """Read and check a TOML scene (default: ``data/scenes/default.toml``)."""
-    path = DEFAULT_SCENE if path is None else Path(path)
+    """Read and validate a TOML scene (default: the shipped ``default.toml``; a bare name picks a shipped scene).
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        A missing or invalid file (named ``--scene``), an unknown section or key, or a bad value (named
+        ``section.key``).
+    """
+    path = scene_path(path)
     if not path.is_file():
-        raise ParameterError("--scene", str(path), "an existing TOML scene file")
+        raise ParameterError("--scene", str(path), f"an existing TOML scene file or one of {shipped_scenes()}")
     try:
         data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as err:
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
         raise ParameterError("--scene", str(path), f"valid TOML ({err})") from None
-    for section, keys in data.items():
-        if section not in _ALLOWED:
-            raise ParameterError(f"[{section}]", section, f"one of the sections {', '.join(_ALLOWED)}")
-        for key in keys:
-            if key not in _ALLOWED[section]:
-                raise ParameterError(f"{section}.{key}", keys[key], f"one of {', '.join(sorted(_ALLOWED[section]))}")
-    a, m, p = data.get("atomistic", {}), data.get("mesoscale", {}), data.get("physics", {})
-    check_real("atomistic.radius", a.get("radius", 6.5), 2.0, 60.0)
-    for v in a.get("velocities", []):
-        check_real("atomistic.velocities", v, 0.0, 20.0, lo_open=True)
-    check_int("atomistic.seeds", a.get("seeds", 3), 1, 10_000)
-    check_int("mesoscale.spheres", m.get("spheres", 200), 1, 10_000_000)
-    check_int("mesoscale.clusters", m.get("clusters", 4), 1, 1_000_000)
-    for v in m.get("velocities", []):
-        check_real("mesoscale.velocities", v, 0.0, 1e4, lo_open=True)
-    if p.get("gravity"):
-        raise ParameterError("physics.gravity", p["gravity"], "absent or false: gravity is not implemented yet "
-                             "(the report ignores it too)")
-    if "friction" in p:
-        check_real("physics.friction", p["friction"], 0.0, None)
-    if not p.get("adhesion", True):
-        raise ParameterError("physics.adhesion", False, "true: the bridge calibrates a JKR contact (a scene "
-                             "without adhesion has no dissipation fit to hand over yet)")
-    return Scene(a, data.get("bridge", {}), m, p, data.get("outputs", {}), str(path))
+    try:
+        return Scene.from_dict(data, str(path))
+    except TypeError as err:  # a table where a number belongs, or the like
+        raise ParameterError("--scene", str(path), f"well-typed values ({err})") from None
+
+
+__all__ = ["SCENE_DIR", "DEFAULT_SCENE", "DEFAULT_SPHERES", "DEFAULT_CLUSTERS", "DEFAULT_IMPACT_SPEEDS",
+           "AtomisticScene", "BridgeScene", "MesoscaleScene", "PhysicsScene", "OutputsScene", "Scene", "load_scene",
+           "scene_path", "shipped_scenes"]

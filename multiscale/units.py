@@ -1,21 +1,15 @@
 """Unit systems and the one place where values cross between them.
 
-Atomistic stage: Lennard-Jones reduced units (epsilon, sigma, m, tau = sigma sqrt(m/epsilon), epsilon/kB) are mapped
-onto LAMMPS ``units metal`` (eV, Angstrom, g/mol, ps, K) with
-
-    epsilon = 1 eV,   sigma = 1 Angstrom,   m = 1 g/mol (amu).
-
-Then energies and lengths are numerically identical in both systems, ASE's own units (eV, Angstrom, amu and
-Angstrom*sqrt(amu/eV) for time) coincide with LJ units, and only time, velocity and temperature need factors, which are
-derived from LAMMPS's own ``metal`` constants (``src/update.cpp``) so that what LAMMPS integrates is exactly LJ:
-
-    tau = sqrt(mvv2e) ps = 0.01018051 ps,     epsilon/kB = 1/boltz K = 11604.5 K.
-
-ASE's CODATA-2014 time unit differs from this tau by 1e-7 relative (irrelevant, stated for completeness).
+Atomistic stage: LJ reduced units are mapped onto LAMMPS ``units metal`` with epsilon = 1 eV, sigma = 1 Angstrom,
+m = 1 g/mol, so lengths, energies, masses and forces are numerically identical and only time (tau = 0.01018051 ps),
+velocity and temperature (epsilon/kB = 11604.5 K) need factors. DEM stage: :class:`DEMUnits`, the reduced units
+(d, m, sqrt(d/g)) run in LAMMPS ``units lj``. Background: ``docs/units.md``.
 """
 from __future__ import annotations
 
 import math
+
+from .errors import check_real
 
 #: LAMMPS ``units metal`` constants (src/update.cpp, LAMMPS 22Jul2025): mvv2e converts amu*A^2/ps^2 to eV,
 #: boltz is kB in eV/K. A test checks them against the running engine.
@@ -38,7 +32,26 @@ LJ_TO_METAL = {
 
 
 def lj_to_metal(value, quantity: str):
-    """Convert ``value`` from LJ reduced units to LAMMPS ``metal`` units (see the module docstring for the mapping)."""
+    """Convert a value from LJ reduced units to LAMMPS ``metal`` units.
+
+    Parameters
+    ----------
+    value : float or numpy.ndarray
+        The value in LJ reduced units (epsilon, sigma, m, tau, epsilon/kB and their combinations).
+    quantity : str
+        Its kind, a key of :data:`LJ_TO_METAL`: ``"length"``, ``"energy"``, ``"mass"``, ``"force"``, ``"time"``,
+        ``"velocity"`` or ``"temperature"``.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The value in LAMMPS metal units (Angstrom, eV, g/mol, eV/Angstrom, ps, Angstrom/ps, K).
+
+    Raises
+    ------
+    ValueError
+        If ``quantity`` is not a key of :data:`LJ_TO_METAL`.
+    """
     try:
         return value * LJ_TO_METAL[quantity]
     except KeyError:
@@ -46,7 +59,25 @@ def lj_to_metal(value, quantity: str):
 
 
 def metal_to_lj(value, quantity: str):
-    """Convert ``value`` from LAMMPS ``metal`` units to LJ reduced units."""
+    """Convert a value from LAMMPS ``metal`` units to LJ reduced units.
+
+    Parameters
+    ----------
+    value : float or numpy.ndarray
+        The value in LAMMPS metal units (Angstrom, eV, g/mol, eV/Angstrom, ps, Angstrom/ps, K).
+    quantity : str
+        Its kind, a key of :data:`LJ_TO_METAL` (see :func:`lj_to_metal`).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The value in LJ reduced units.
+
+    Raises
+    ------
+    ValueError
+        If ``quantity`` is not a key of :data:`LJ_TO_METAL`.
+    """
     try:
         return value / LJ_TO_METAL[quantity]
     except KeyError:
@@ -54,7 +85,14 @@ def metal_to_lj(value, quantity: str):
 
 
 def describe_lj_mapping() -> dict:
-    """The LJ -> metal mapping as a plain dict, for records and hand-off files."""
+    """The LJ -> metal mapping as a plain dict, for records and hand-off files.
+
+    Returns
+    -------
+    dict
+        ``unit_system``, ``engine_units``, the ``mapping`` of epsilon, sigma and m, the :data:`LJ_TO_METAL`
+        factors and the ``source`` of the metal constants.
+    """
     return {"unit_system": "lj", "engine_units": "metal",
             "mapping": {"epsilon": "1 eV", "sigma": "1 Angstrom", "m": "1 g/mol"},
             "lj_to_metal": dict(LJ_TO_METAL),
@@ -69,10 +107,38 @@ STANDARD_GRAVITY = 9.80665
 class DEMUnits:
     """The seed report's reduced units for the mesoscale stage (its section 3.1), run in LAMMPS ``units lj``.
 
+    Parameters
+    ----------
+    diameter : float
+        Particle diameter d, the unit of length, > 0; m (SI).
+    density : float
+        Particle material density rho, > 0; kg/m^3 (SI).
+    gravity : float, optional
+        Gravitational acceleration g, > 0; m/s^2 (SI). Default :data:`STANDARD_GRAVITY`.
+
+    Attributes
+    ----------
+    diameter : float
+        d, the unit of length; m.
+    density : float
+        rho; kg/m^3.
+    gravity : float
+        g; m/s^2.
+    mass : float
+        m = rho pi d^3 / 6, the unit of mass; kg.
+    time : float
+        sqrt(d/g), the unit of time; s.
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        If a parameter is not a finite positive number.
+
+    Notes
+    -----
     Length d (particle diameter), mass m = rho pi d^3 / 6, time sqrt(d/g); hence velocity sqrt(g d), force m g,
     energy m g d, stress (and Young's modulus) m g / d^2, surface energy m g / d, damping coefficient of LAMMPS's
-    ``viscoelastic`` model (force / (mass length velocity)) 1 / (d sqrt(d/g)). Built from SI ``diameter`` (m),
-    ``density`` (kg/m^3) and ``gravity`` (m/s^2).
+    ``viscoelastic`` model (force / (mass length velocity)) 1 / (d sqrt(d/g)).
     """
 
     #: Exponents of (length, mass, time) of each quantity.
@@ -82,7 +148,6 @@ class DEMUnits:
                   "frequency": (0, 0, -1), "torque": (2, 1, -2)}
 
     def __init__(self, diameter: float, density: float, gravity: float = STANDARD_GRAVITY):
-        from .errors import check_real
         self.diameter = check_real("diameter", diameter, 0.0, None, lo_open=True)
         self.density = check_real("density", density, 0.0, None, lo_open=True)
         self.gravity = check_real("gravity", gravity, 0.0, None, lo_open=True)
@@ -90,7 +155,23 @@ class DEMUnits:
         self.time = math.sqrt(diameter / gravity)
 
     def unit(self, quantity: str) -> float:
-        """SI value of one reduced unit of ``quantity``."""
+        """SI value of one reduced unit of a quantity.
+
+        Parameters
+        ----------
+        quantity : str
+            A key of :attr:`DIMENSIONS` (``"length"``, ``"force"``, ``"surface_energy"``...).
+
+        Returns
+        -------
+        float
+            d^l m^m (sqrt(d/g))^t for the quantity's exponents (l, m, t); in the quantity's SI unit.
+
+        Raises
+        ------
+        ValueError
+            If ``quantity`` is not a key of :attr:`DIMENSIONS`.
+        """
         try:
             l, m, t = self.DIMENSIONS[quantity]
         except KeyError:
@@ -98,15 +179,62 @@ class DEMUnits:
         return self.diameter ** l * self.mass ** m * self.time ** t
 
     def to_reduced(self, value, quantity: str):
-        """SI -> reduced."""
+        """Convert a value from SI to the reduced units.
+
+        Parameters
+        ----------
+        value : float or numpy.ndarray
+            The value in SI units.
+        quantity : str
+            Its kind, a key of :attr:`DIMENSIONS`.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            The value in DEM reduced units.
+
+        Raises
+        ------
+        ValueError
+            If ``quantity`` is not a key of :attr:`DIMENSIONS`.
+        """
         return value / self.unit(quantity)
 
     def to_si(self, value, quantity: str):
-        """Reduced -> SI."""
+        """Convert a value from the reduced units to SI.
+
+        Parameters
+        ----------
+        value : float or numpy.ndarray
+            The value in DEM reduced units.
+        quantity : str
+            Its kind, a key of :attr:`DIMENSIONS`.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            The value in SI units.
+
+        Raises
+        ------
+        ValueError
+            If ``quantity`` is not a key of :attr:`DIMENSIONS`.
+        """
         return value * self.unit(quantity)
 
     def describe(self) -> dict:
-        """The definition and every unit's SI value, for records and hand-off files."""
+        """The definition and every unit's SI value, for records and hand-off files.
+
+        Returns
+        -------
+        dict
+            ``unit_system``, ``engine_units``, the defining ``diameter_m``, ``density_kg_m3``, ``gravity_m_s2``,
+            ``mass_kg``, and ``si_value_of_unit`` mapping each quantity of :attr:`DIMENSIONS` to its SI value.
+        """
         return {"unit_system": "dem_reduced", "engine_units": "lj", "diameter_m": self.diameter,
                 "density_kg_m3": self.density, "gravity_m_s2": self.gravity, "mass_kg": self.mass,
                 "si_value_of_unit": {q: self.unit(q) for q in self.DIMENSIONS}}
+
+
+__all__ = ["METAL_MVV2E", "METAL_BOLTZ", "TAU_PS", "LJ_TO_METAL", "lj_to_metal", "metal_to_lj", "describe_lj_mapping",
+           "STANDARD_GRAVITY", "DEMUnits"]

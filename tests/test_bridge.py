@@ -4,12 +4,13 @@ import math
 
 import pytest
 
-from multiscale.bridge import handoff
+from multiscale.provenance import handoff
 from multiscale.bridge.calibration import CalibrationError, calibrate
 from multiscale.bridge.chain import provenance
 from multiscale.bridge.dissipation import FitError, fit_restitution, plateau_power, thornton
-from multiscale.bridge.records import Store, canonical_json, content_id
+from multiscale.provenance.records import Store, canonical_json, content_id
 from multiscale.cli import main
+from multiscale.mesoscale.contact_model import from_handoff
 from multiscale.mesoscale.material import REPORT_REGIME
 from multiscale.mesoscale.two_body import impact
 
@@ -85,7 +86,7 @@ def test_rerunning_the_sweep_reuses_every_record(chain, capsys):
 
 def test_handoff_feeds_the_dem_stage(chain):
     _, _, out = chain
-    material, law, dt = handoff.material_and_law(out)
+    material, law, dt = from_handoff(out)
     assert law.normal.model == "jkr" and law.damping.coefficient == handoff.load(out)["parameters"]["damping"]["value"]
     res = impact(material, law, 3.0, dt, 0.5)
     assert 0.0 <= res.restitution < 1.0 and res.atoms_left == 2
@@ -101,7 +102,7 @@ def test_validate_contact_takes_the_handoff_file(chain, capsys):
 
 def _runs(speeds, es):
     return [dict(velocity=v, restitution=e, energy_drift_abs=0.0, kinetic_cm_initial=1.0, record=f"r{i}")
-            for i, (v, e) in enumerate(zip(speeds, es))]
+            for i, (v, e) in enumerate(zip(speeds, es, strict=True))]
 
 
 def test_fit_refusals():
@@ -172,9 +173,19 @@ def test_handoff_load_refusals(tmp_path):
 
 def test_canonical_json_float_policy():
     assert canonical_json({"b": 0.1, "a": [1, 2.5e-300]}) == '{"a":[1,2.5e-300],"b":0.1}'
-    assert content_id({"x": 1}) == content_id({"x": 1})
     with pytest.raises(ValueError):
         canonical_json({"x": math.nan})
+
+
+def test_content_id_is_fixed_independent_of_key_order_and_sees_every_bit():
+    """A fixed expected hash (sha256 of the canonical text), the same for any key order, and changed by the last
+    bit of a float or by a type (1 vs 1.0)."""
+    doc = {"b": [1, 0.1], "a": {"y": "s", "x": None}}
+    reordered = {"a": {"x": None, "y": "s"}, "b": [1, 0.1]}
+    assert content_id(doc) == "713eb97013931bf85476b9e81ae8057b502e2d4c2fadd9226b9cefeb35a585a6"
+    assert content_id(doc) == content_id(reordered)
+    assert content_id({"v": 0.1}) != content_id({"v": math.nextafter(0.1, 1.0)})
+    assert content_id({"v": 1}) != content_id({"v": 1.0})
 
 
 def test_force_reruns_what_the_store_has(tmp_path):

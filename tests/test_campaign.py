@@ -5,6 +5,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -25,7 +26,7 @@ def test_campaign_statistics_and_report(tmp_path):
     assert by_v[10.0]["alpha"]["value"] > 1.0 and by_v[10.0]["alpha"]["ci95"][0] < by_v[10.0]["alpha"]["value"]
     for name in ("report", "statistics", "size_distribution"):
         assert os.path.isfile(res.files[name])
-    assert "| 10 | 3 |" in open(res.files["report"]).read()
+    assert "| 10 | 3 |" in Path(res.files["report"]).read_text()
     again = run_campaign(60, 3, SPEEDS, tmp_path, workers=2, progress=False)
     assert again.ran == 0 and again.reused == 9 and again.stats == res.stats
 

@@ -15,10 +15,11 @@ def test_collide_json_contract(capsys, tmp_path):
                "--out", str(out), "--trajectory", "--json"])
     assert rc == 0
     result = json.loads(capsys.readouterr().out)
-    assert COLLIDE_KEYS <= set(result)
+    assert set(result) >= COLLIDE_KEYS
     assert result["n_atoms"] == 270 and result["radius"] == 3.0 and result["velocity"] == 0.8
-    assert result["outcome"] in ("bounce", "stick", "shatter", "undecided")
-    assert 0.0 < result["restitution"] <= 1.0
+    # R = 3 at v_coll = 0.8 rebounds (measured e = 0.78 budget, 0.74 COM; sticking needs v << 0.1)
+    assert result["outcome"] == "bounce" and result["reliable"]
+    assert 0.2 < result["restitution"] < 0.9
     assert {p.name for p in out.iterdir()} == {"result.json", "budget.csv", "log.lammps", "trajectory.lammpstrj"}
     assert json.loads((out / "result.json").read_text())["restitution"] == result["restitution"]
 

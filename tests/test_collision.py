@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from multiscale.atomistic import collide, colliding_pair, thermalize
-from multiscale.atomistic.collision import StopRule
 
 
 @pytest.fixture(scope="module")
@@ -78,7 +77,7 @@ def test_largest_time_step_is_flagged_by_its_drift(hot_6p5):
 def test_extreme_speeds_complete_without_nan(small_hot_pair, velocity):
     res = collide(small_hot_pair, velocity)
     assert res.outcome in ("bounce", "stick", "shatter")
-    for k, x in res.summary().items():
+    for k, x in res.to_dict().items():
         if isinstance(x, float):
             assert math.isfinite(x), k
     # at 0.01 the 2 x 135-atom budget is below the integration error and must say so
@@ -95,16 +94,6 @@ def test_trajectory_only_when_asked_and_readable_by_mdanalysis(small_hot_pair, t
     u = mda.Universe(str(path), format="LAMMPSDUMP")
     assert len(u.atoms) == res.n_atoms == 270
     assert len(u.trajectory) == round(res.stop_time / res.dt) // 100 + 1
-
-
-def test_stop_rule_stick_and_bounce():
-    rule = StopRule(velocity=1.0, window=1.0, speed=0.02, dt=0.005, sample_every=20)  # window = 10 samples
-    inter = np.r_[np.zeros(5), np.ones(20)]
-    v_rel = np.r_[-np.ones(5), 0.1 * np.sin(np.arange(20))]  # in contact, jittering, no net motion
-    assert rule(inter, v_rel, np.ones(25))[0] == "stick"
-    rule = StopRule(velocity=1.0, window=1.0, speed=0.02, dt=0.005, sample_every=20)
-    assert rule(np.array([0.0, 1.0, 0.0]), np.array([-1.0, 0.0, 0.8]), np.ones(3)) is None  # one check apart
-    assert rule(np.array([0.0, 1.0, 0.0, 0.0]), np.array([-1.0, 0.0, 0.8, 0.8]), np.ones(4))[0] == "bounce"
 
 
 def test_failed_run_says_where_its_output_is(small_hot_pair, tmp_path):

@@ -61,7 +61,7 @@ def test_jkr_contact_radius_inverts_overlap_and_matches_numpy_roots(c):
     np.testing.assert_allclose(jkr_overlap(c, a), deltas, rtol=1e-9, atol=1e-12 * abs(d_f))
     # quartic in s = sqrt(a): s^4 - p s - q = 0; the stable branch is the largest real root
     p = c.radius * math.sqrt(2 * math.pi * 2 * c.gamma / c.modulus)
-    for d, ai in zip(deltas[1::20], a[1::20]):  # (at d_f itself the double root defeats np.roots)
+    for d, ai in zip(deltas[1::20], a[1::20], strict=True):  # (at d_f itself the double root defeats np.roots)
         r = np.roots([1, 0, 0, -p, -c.radius * d])
         s = max(x.real for x in r if abs(x.imag) < 1e-9 * abs(x))
         assert ai == pytest.approx(s * s, rel=1e-8)

@@ -59,7 +59,7 @@ def test_only_listed_terms_and_outputs(tiny):
     assert not list(out.rglob("*.png")) and not list(out.rglob("*.lammpstrj"))  # plots and trajectories off
     handoff = json.loads((out / "handoff.json").read_text())
     assert not any(k.startswith(("rolling", "twisting")) for k in handoff["parameters"])
-    from multiscale.bridge.records import Store
+    from multiscale.provenance.records import Store
     store = Store(out / "campaign" / "store")
     for path in (out / "campaign" / "runs").glob("s*_v*.json"):
         words = store.load(json.loads(path.read_text())["record"])["inputs"]["contact_law"]
@@ -72,7 +72,7 @@ def test_rolling_listed_reaches_lammps(tmp_path):
                      .replace("velocities = [0.1, 3.0, 30.0]", "velocities = [3.0]").replace("clusters = 2",
                                                                                               "clusters = 1"))
     run_pipeline(scene, tmp_path / "out", workers=2, progress=False)
-    from multiscale.bridge.records import Store
+    from multiscale.provenance.records import Store
     path = next((tmp_path / "out" / "campaign" / "runs").glob("s*_v*.json"))
     words = Store(tmp_path / "out" / "campaign" / "store").load(json.loads(path.read_text())["record"])["inputs"]
     assert words["contact_law"][-5:] == ["rolling", "sds", "1000.0", "10.0", "0.1"]
@@ -92,6 +92,42 @@ def test_scene_refusals(tmp_path, text, name):
 
 
 def test_default_scenes_load():
-    assert load_scene().mesoscale["velocities"] == [0.1, 1.0, 3.0, 10.0, 100.0]
+    assert load_scene().mesoscale.velocities == (0.1, 1.0, 3.0, 10.0, 100.0)
     full = load_scene(DEFAULT_SCENE.with_name("report_full.toml"))
-    assert full.mesoscale["spheres"] == 4096 and full.mesoscale["clusters"] == 100
+    assert full.mesoscale.spheres == 4096 and full.mesoscale.clusters == 100
+
+
+def test_pipeline_check_prints_the_plan_and_runs_nothing(tmp_path, monkeypatch, capsys):
+    from multiscale.cli import main
+    monkeypatch.chdir(tmp_path)
+    assert main(["pipeline", "--check"]) == 0
+    text = capsys.readouterr().out
+    assert "valid" in text and "atomistic sweep" in text and "impact campaign" in text and "30 " in text
+    assert not list(tmp_path.iterdir())  # nothing ran, nothing written
+    assert main(["pipeline", "--check", "--scene", "report_full", "--json"]) == 0
+    plan = json.loads(capsys.readouterr().out)
+    runs = {s["stage"]: s["runs"] for s in plan["stages"]}
+    assert runs["atomistic sweep"] == 5 + 12 * 5 and runs["impact campaign"] == 300
+    # the README's measured cost of the full study: ~57 core-hours for the impacts
+    assert 40 * 3600 < plan["stages"][2]["core_seconds"] < 80 * 3600
+
+
+@pytest.mark.parametrize("text,name", [("[outputs]\nplots = \"yes\"\n", "outputs.plots"),
+                                       ("[mesoscale]\nmethod = \"dla\"\n", "mesoscale.method"),
+                                       ("[atomistic]\nvelocities = [0.5, -1.0]\n", "atomistic.velocities"),
+                                       ("[physics]\nrolling = {stiffness = 1.0}\n", "physics.rolling")])
+def test_pipeline_check_names_the_bad_key(tmp_path, capsys, text, name):
+    from multiscale.cli import main
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    assert main(["pipeline", "--check", "--scene", str(path)]) == 2
+    assert f"{name}=" in capsys.readouterr().err
+
+
+def test_scenes_are_typed_and_frozen():
+    import dataclasses
+    scene = load_scene("default")
+    assert scene.atomistic.radius == 6.5 and scene.physics.friction == 0.5 and scene.outputs.plots is True
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        scene.atomistic.radius = 3.0
+    assert load_scene(DEFAULT_SCENE).atomistic == scene.atomistic

@@ -5,12 +5,13 @@ from plastic deformation, and e well below 0.7 by v_coll = 1.
 """
 import csv
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from multiscale.atomistic.sweep import run_sweep
-from multiscale.bridge.records import Store
+from multiscale.provenance.records import Store
 
 VELOCITIES = [0.1, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0]
 
@@ -36,7 +37,7 @@ def test_plastic_by_unit_speed(sweep):
 def test_fall_begins_near_0p4(sweep):
     e = np.array([_mean(sweep, v) for v in VELOCITIES])
     onset = VELOCITIES[int(np.argmax(e < 0.95 * e[0]))]
-    assert 0.2 <= onset <= 0.7, list(zip(VELOCITIES, e.round(3)))
+    assert 0.2 <= onset <= 0.7, list(zip(VELOCITIES, e.round(3), strict=True))
     assert np.all(np.diff(e[VELOCITIES.index(0.4):]) < 0.02)  # past the onset e keeps falling (noise aside)
 
 
@@ -46,11 +47,11 @@ def test_drift_below_report_bound_for_v_up_to_1(sweep):
 
 
 def test_sweep_files_and_reuse(sweep):
-    rows = list(csv.DictReader(open(sweep.files["table"])))
+    rows = list(csv.DictReader(Path(sweep.files["table"]).read_text().splitlines()))
     assert [float(r["velocity"]) for r in rows] == VELOCITIES
     assert all(int(r["n_runs"]) == 3 for r in rows)
-    assert len(list(csv.DictReader(open(sweep.files["runs"])))) == 21
-    run = json.load(open(sweep.out / "runs" / "v0.4_seed2" / "result.json"))
+    assert len(list(csv.DictReader(Path(sweep.files["runs"]).read_text().splitlines()))) == 21
+    run = json.loads((sweep.out / "runs" / "v0.4_seed2" / "result.json").read_text())
     record = Store(sweep.store).load(run["record"])
     assert record["kind"] == "atomistic.collision"
     assert record["inputs"]["seed"] == 2 and record["inputs"]["velocity"] == 0.4
@@ -58,7 +59,7 @@ def test_sweep_files_and_reuse(sweep):
     assert len(record["parents"]) == 1 and Store(sweep.store).load(record["parents"][0])["kind"] == \
         "atomistic.thermalization"
     assert (sweep.out / "runs" / "v0.4_seed2" / "budget.csv").stat().st_size > 0
-    assert open(sweep.files["plot"], "rb").read(8) == b"\x89PNG\r\n\x1a\n"
+    assert Path(sweep.files["plot"]).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert sweep.ran == 21 and sweep.reused == 0
     again = run_sweep(6.5, VELOCITIES, 3, sweep.out, workers=2, progress=False)
     assert again.ran == 0 and again.reused == 21 and again.table == sweep.table  # no LAMMPS run the second time

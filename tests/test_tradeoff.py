@@ -1,5 +1,6 @@
 """The speed-accuracy study on its small plan: files, the physics its tables must show, refusals."""
 import json
+import math
 
 import pytest
 
@@ -7,7 +8,7 @@ from multiscale.cli import main
 from multiscale.contact import hertz_contact_time, sticking_velocity
 from multiscale.errors import ParameterError
 from multiscale.mesoscale.material import REPORT_REGIME, soften, soften_at_fixed_speed
-from multiscale.tradeoff import QUICK, StudyPlan, run_tradeoff
+from multiscale.tradeoff import StudyPlan, run_tradeoff
 
 
 @pytest.fixture(scope="module")
@@ -28,7 +29,10 @@ def test_atomistic_drift_grows_like_dt_squared(study):
     rows = {r["dt"]: r for r in study[1]["tables"]["atomistic_dt"]}
     assert rows[0.002]["d_restitution_mean"] == 0.0  # the reference
     assert rows[0.002]["max_drift"] < rows[0.005]["max_drift"] < rows[0.02]["max_drift"]
-    assert rows[0.02]["max_drift"] / rows[0.005]["max_drift"] > 4.0  # (0.02/0.005)^2 = 16 for Verlet
+    # velocity Verlet: drift ~ dt^2. Measured here: x 11.5 from 0.005 to 0.02 (16 ideal), slope 1.67 over 0.002-0.02
+    assert 8.0 < rows[0.02]["max_drift"] / rows[0.005]["max_drift"] < 32.0
+    slope = math.log(rows[0.02]["max_drift"] / rows[0.002]["max_drift"]) / math.log(10.0)
+    assert 1.4 < slope < 2.3
     assert rows[0.002]["particle_steps"] == pytest.approx(10 * rows[0.02]["particle_steps"], rel=0.05)
 
 
@@ -65,7 +69,6 @@ def test_bad_plans_refused_before_any_run(tmp_path, change, name):
     with pytest.raises(ParameterError, match=name):
         run_tradeoff(tmp_path, StudyPlan(**change), progress=False)
     assert not list(tmp_path.iterdir())
-    assert QUICK.clusters >= 2
 
 
 def test_softening_with_scaled_damping_keeps_a_binary_impact():

@@ -28,7 +28,7 @@ def main() -> None:
     else:
         command = "python workflows/tradeoff.py" + (" --quick" if args.quick else "")
         files = run_tradeoff(args.out, QUICK if args.quick else None, workers=args.workers, command=command)["files"]
-    print(open(files["table"]).read())
+    print(Path(files["table"]).read_text())
 
 
 if __name__ == "__main__":

@@ -1,4 +1,8 @@
-"""Energy budget of a two-particle collision over time (LJ units: epsilon, sigma/tau, epsilon/kB, tau)."""
+"""Energy budget of a two-particle collision over time, from LAMMPS ``fix vector`` samples.
+
+The samples come in LAMMPS ``metal`` units and are converted to LJ units (epsilon, sigma/tau, epsilon/kB, tau) with
+:func:`multiscale.units.metal_to_lj`.
+"""
 from __future__ import annotations
 
 import csv
@@ -9,8 +13,11 @@ import numpy as np
 
 from ..units import metal_to_lj
 
-#: Columns of the LAMMPS ``fix vector`` sampled during NVE (engine units), in order.
+# Components of the symmetric inertia tensor, in LAMMPS ``inertia()`` order.
 _TENSOR = ("xx", "yy", "zz", "xy", "yz", "xz")
+#: Columns of the LAMMPS ``fix vector`` sampled during NVE (engine units), in order: step, kinetic energies ke1, ke2,
+#: potential energies pe1, pe2, inter-particle energy, centre-of-mass velocities v{x,y,z}{1,2}, angular momenta
+#: L{x,y,z}{1,2} and inertia tensors I{xx,...}{1,2} of each particle.
 BUDGET_COLUMNS = ("step", "ke1", "ke2", "pe1", "pe2", "inter",
                   *[f"v{d}{g}" for g in (1, 2) for d in "xyz"],
                   *[f"L{d}{g}" for g in (1, 2) for d in "xyz"],
@@ -26,15 +33,40 @@ def _rotational_energy(c: dict, g: int) -> np.ndarray:
     return 0.5 * np.sum(omega * L, axis=-1)
 
 
+def _column_unit(name: str) -> str:
+    """LJ unit of a budget column: time in tau, temperatures in epsilon/kB, velocities in sigma/tau, else epsilon."""
+    if name == "time":
+        return "tau"
+    if name.startswith("temp"):
+        return "epsilon/kB"
+    return "sigma/tau" if name.startswith("v") else "epsilon"
+
+
 @dataclass
 class EnergyBudget:
     """Per-particle energy budget sampled during NVE; arrays over samples, LJ units.
 
-    kinetic_cm{1,2}: centre-of-mass kinetic energy 1/2 M |v_cm|^2; rotational{1,2}: rigid-rotation kinetic energy
-    1/2 L.I^-1.L about the centre of mass (L, I from LAMMPS ``angmom()``, ``inertia()``); thermal{1,2}: the rest of
-    the kinetic energy (vibrations); intra{1,2}: potential energy within each particle; inter: potential energy
-    between them (LAMMPS ``compute group/group``); temperature{1,2}: 2 thermal / ((3N - 6) kB);
-    vz{1,2}: centre-of-mass velocities along the collision axis.
+    Attributes
+    ----------
+    time : numpy.ndarray
+        Time since the first sample; tau.
+    kinetic_cm1, kinetic_cm2 : numpy.ndarray
+        Centre-of-mass kinetic energy 1/2 M |v_cm|^2 of particle 1 and 2; epsilon.
+    rotational1, rotational2 : numpy.ndarray
+        Rigid-rotation kinetic energy 1/2 L.I^-1.L about the centre of mass (L, I from LAMMPS ``angmom()``,
+        ``inertia()``); epsilon.
+    thermal1, thermal2 : numpy.ndarray
+        The rest of the kinetic energy (vibrations); epsilon.
+    intra1, intra2 : numpy.ndarray
+        Potential energy within each particle; epsilon.
+    inter : numpy.ndarray
+        Potential energy between the particles (LAMMPS ``compute group/group``); epsilon.
+    temperature1, temperature2 : numpy.ndarray
+        Internal temperature 2 thermal / ((3N - 6) kB); epsilon/kB.
+    vz1, vz2 : numpy.ndarray
+        Centre-of-mass velocities along the collision axis z; sigma/tau.
+    n1, n2 : int
+        Number of atoms in particle 1 and 2.
     """
     time: np.ndarray
     kinetic_cm1: np.ndarray
@@ -55,7 +87,25 @@ class EnergyBudget:
 
     @classmethod
     def from_engine_rows(cls, rows: np.ndarray, n1: int, n2: int, dt: float) -> "EnergyBudget":
-        """Build from ``fix vector`` rows in metal units (columns :data:`BUDGET_COLUMNS`); ``dt`` in tau."""
+        """Build the budget from ``fix vector`` rows in metal units.
+
+        Parameters
+        ----------
+        rows : numpy.ndarray
+            Samples, shape (n_samples, len(:data:`BUDGET_COLUMNS`)), columns :data:`BUDGET_COLUMNS`; LAMMPS metal
+            units (eV, Angstrom/ps, amu Angstrom^2/ps, amu Angstrom^2).
+        n1 : int
+            Number of atoms in particle 1 (each of mass m = 1).
+        n2 : int
+            Number of atoms in particle 2 (each of mass m = 1).
+        dt : float
+            Time step; tau.
+
+        Returns
+        -------
+        EnergyBudget
+            The budget in LJ units.
+        """
         c = {name: rows[:, i] for i, name in enumerate(BUDGET_COLUMNS)}
         v = {k: metal_to_lj(c[k], "velocity") for k in ("vx1", "vy1", "vz1", "vx2", "vy2", "vz2")}
         kcm1 = 0.5 * n1 * (v["vx1"] ** 2 + v["vy1"] ** 2 + v["vz1"] ** 2)  # m = 1
@@ -70,22 +120,27 @@ class EnergyBudget:
 
     @property
     def kinetic_cm(self) -> np.ndarray:
+        """Centre-of-mass kinetic energy of both particles; epsilon."""
         return self.kinetic_cm1 + self.kinetic_cm2
 
     @property
     def rotational(self) -> np.ndarray:
+        """Rigid-rotation kinetic energy of both particles; epsilon."""
         return self.rotational1 + self.rotational2
 
     @property
     def thermal(self) -> np.ndarray:
+        """Thermal (vibrational) kinetic energy of both particles; epsilon."""
         return self.thermal1 + self.thermal2
 
     @property
     def potential(self) -> np.ndarray:
+        """Total potential energy, intra1 + intra2 + inter; epsilon."""
         return self.intra1 + self.intra2 + self.inter
 
     @property
     def total(self) -> np.ndarray:
+        """Total energy, kinetic (centre-of-mass, rotational, thermal) plus potential; epsilon."""
         return self.kinetic_cm + self.rotational + self.thermal + self.potential
 
     @property
@@ -95,18 +150,37 @@ class EnergyBudget:
         return (w1 * self.temperature1 + w2 * self.temperature2) / (w1 + w2)
 
     def energy_drift_abs(self) -> float:
-        """max_t |E(t) - E(0)| of the total energy (epsilon)."""
+        """Largest drift of the total energy, max_t |E(t) - E(0)|.
+
+        Returns
+        -------
+        float
+            The drift; epsilon.
+        """
         return float(np.max(np.abs(self.total - self.total[0])))
 
     def to_csv(self, path: str | Path) -> Path:
-        """Write the time series with a header naming each column and its unit."""
+        """Write the time series as CSV, with a header naming each column and its unit.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            Destination file (overwritten).
+
+        Returns
+        -------
+        pathlib.Path
+            ``path``. Columns: every array field, then ``total``, with units tau, epsilon, sigma/tau or epsilon/kB.
+        """
         names = [f.name for f in fields(self) if f.name not in ("n1", "n2")]
         cols = [getattr(self, k) for k in names] + [self.total]
-        header = [f"{k} [{'tau' if k == 'time' else 'epsilon/kB' if k.startswith('temp') else 'sigma/tau' if k.startswith('v') else 'epsilon'}]"
-                  for k in names] + ["total [epsilon]"]
+        header = [f"{k} [{_column_unit(k)}]" for k in names] + ["total [epsilon]"]
         path = Path(path)
         with path.open("w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow(header)
             w.writerows(np.column_stack(cols).tolist())
         return path
+
+
+__all__ = ["BUDGET_COLUMNS", "EnergyBudget"]

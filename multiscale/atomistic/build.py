@@ -17,17 +17,38 @@ from .lattice import fcc_lattice_constant
 PARTICLE_SYMBOLS = ("Ar", "Kr")
 #: Inter-particle cutoff of the purely repulsive (WCA) interaction, sigma.
 WCA_CUTOFF = 2.0 ** (1.0 / 6.0)
+#: Particle radii accepted, sigma (the report's range is 6.5-29.4; below 2 there is hardly a facet).
+MIN_RADIUS, MAX_RADIUS = 2.0, 60.0
+#: Default radius of sweeps and scenes, sigma: the report's smallest particle (1,253 atoms).
+DEFAULT_RADIUS = 6.5
 #: Default facet-to-facet gap: just outside the inter-particle cutoff (sigma).
 DEFAULT_GAP = WCA_CUTOFF + 0.25
 
 
 def lj_sphere(radius: float, lattice_constant: float | None = None, symbol: str = PARTICLE_SYMBOLS[0]) -> Atoms:
-    """fcc sphere of all lattice sites within ``radius`` (sigma) of a lattice site at the origin.
+    """fcc sphere of all lattice sites within a radius of a lattice site at the origin.
 
-    ``lattice_constant`` (sigma) defaults to :func:`fcc_lattice_constant` for the 2.5 sigma cutoff. Masses are 1.
-    R = 6.5 gives 1,253 atoms.
+    Parameters
+    ----------
+    radius : float
+        Particle radius, in [:data:`MIN_RADIUS`, :data:`MAX_RADIUS`]; sigma. R = 6.5 gives 1,253 atoms.
+    lattice_constant : float or None, optional
+        fcc lattice constant, in [1, 3]; sigma. Defaults to :func:`fcc_lattice_constant` for the 2.5 sigma cutoff.
+    symbol : str, optional
+        Element symbol given to every atom (a label only, see :data:`PARTICLE_SYMBOLS`).
+
+    Returns
+    -------
+    ase.Atoms
+        The sphere, centred on the origin, cube axes along x, y, z, masses 1 (m), no cell, non-periodic; ``info``
+        holds ``radius_sigma``, ``lattice_constant_sigma`` and ``facet``. Positions in sigma.
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        If ``radius`` or ``lattice_constant`` is out of range.
     """
-    radius = check_real("radius", radius, 2.0, 60.0)
+    radius = check_real("radius", radius, MIN_RADIUS, MAX_RADIUS)
     a = fcc_lattice_constant(2.5) if lattice_constant is None else check_real(
         "lattice_constant", lattice_constant, 1.0, 3.0)
     n = int(np.ceil(radius / a)) + 1
@@ -44,13 +65,37 @@ def lj_sphere(radius: float, lattice_constant: float | None = None, symbol: str 
 
 def colliding_pair(radius: float, gap: float = DEFAULT_GAP, lattice_constant: float | None = None,
                    vacuum: float = 5.0) -> Atoms:
-    """Two identical :func:`lj_sphere` particles stacked along z with (100) facets facing, ``gap`` sigma apart.
+    """Two identical :func:`lj_sphere` particles stacked along z with (100) facets facing, a gap apart.
 
+    Parameters
+    ----------
+    radius : float
+        Radius of each particle, in [:data:`MIN_RADIUS`, :data:`MAX_RADIUS`]; sigma.
+    gap : float, optional
+        Distance between the facing facet planes, in (2^(1/6), 50]; sigma. It must exceed the inter-particle cutoff
+        :data:`WCA_CUTOFF` = 2^(1/6) sigma so the particles start without interacting.
+    lattice_constant : float or None, optional
+        fcc lattice constant; sigma. Defaults as in :func:`lj_sphere`.
+    vacuum : float, optional
+        Empty space around the atoms in the cell, in [0, 1000]; sigma.
+
+    Returns
+    -------
+    ase.Atoms
+        The pair, positions in sigma, masses 1 (m). Particle 0 (below, symbol Ar, LAMMPS type 1) and particle 1
+        (above, Kr, type 2) are labelled in ``atoms.arrays['particle']``; ``info`` holds ``radius_sigma``,
+        ``lattice_constant_sigma``, ``gap_sigma``, ``collision_axis`` and ``n_per_particle``. The cell is a box with
+        ``vacuum`` sigma around the atoms (non-periodic); LAMMPS shrink-wraps it.
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        If a parameter is out of range.
+
+    Notes
+    -----
     The upper particle is shifted by a/2 along x so its facet atoms face the hollows of the lower facet (the fcc
-    stacking registry; an atop registry is laterally unstable). The gap is measured between the facing facet planes; it must exceed the inter-particle cutoff 2^(1/6) sigma so the
-    particles start without interacting. Particle 0 (below, symbol Ar, LAMMPS type 1) and particle 1 (above, Kr,
-    type 2) are labelled in ``atoms.arrays['particle']``. The cell is a box with ``vacuum`` sigma around the atoms
-    (non-periodic); LAMMPS shrink-wraps it.
+    stacking registry; an atop registry is laterally unstable).
     """
     gap = check_real("gap", gap, WCA_CUTOFF, 50.0, lo_open=True)
     vacuum = check_real("vacuum", vacuum, 0.0, 1000.0)
@@ -66,6 +111,11 @@ def colliding_pair(radius: float, gap: float = DEFAULT_GAP, lattice_constant: fl
     pair.set_array("particle", np.repeat([0, 1], [len(lower), len(upper)]).astype(int))
     pair.center(vacuum=vacuum)
     pair.pbc = False
-    pair.info.update(radius_sigma=lower.info["radius_sigma"], lattice_constant_sigma=lower.info["lattice_constant_sigma"],
+    pair.info.update(radius_sigma=lower.info["radius_sigma"],
+                     lattice_constant_sigma=lower.info["lattice_constant_sigma"],
                      gap_sigma=gap, collision_axis="z", n_per_particle=len(lower))
     return pair
+
+
+__all__ = ["PARTICLE_SYMBOLS", "WCA_CUTOFF", "MIN_RADIUS", "MAX_RADIUS", "DEFAULT_RADIUS", "DEFAULT_GAP", "lj_sphere",
+           "colliding_pair"]

@@ -15,7 +15,7 @@ from __future__ import annotations
 import ctypes
 import math
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +25,7 @@ from ..errors import LammpsError, ParameterError, check_int, check_real
 from ..lammps import Engine, lammps_errors, lammps_word
 from ..units import lj_to_metal, metal_to_lj
 from .budget import BUDGET_COLUMNS, EnergyBudget
-from .build import colliding_pair
+from .build import MAX_RADIUS, MIN_RADIUS, WCA_CUTOFF, colliding_pair
 from .potential import lj_calculator
 
 DEFAULT_TEMPERATURE = 0.02
@@ -40,9 +40,20 @@ DEFAULT_MAX_BUDGET_ERROR = 0.02
 #: LAMMPS runs out of neighbour bins); 0.02 completes up to v_coll = 5 with its drift flagged. Steps up to this are
 #: run and judged by their drift.
 MAX_DT = 0.02
+#: Largest relative collision speed accepted, sigma/tau (the report goes to 3.3; v_coll = 5 splashes R = 3 apart).
+MAX_VELOCITY = 20.0
+#: Largest temperature accepted, epsilon/kB (the LJ triple point is at ~0.69).
+MAX_TEMPERATURE = 2.0
+#: Largest thermostat length and seed accepted (LAMMPS ``velocity create`` needs a seed below 2^31).
+MAX_THERMOSTAT_STEPS, MAX_SEED = 10_000_000, 900_000_000
+#: Nose-Hoover damping time in time steps when ``tdamp`` is not given (LAMMPS docs: ~100 steps).
+TDAMP_STEPS = 100
+#: Default NVE limits, in units of the radius R (sigma): max_time = 2 x approach time + NVE_TIME_RADII R, and the
+#: stick window max(STICK_WINDOW_MIN, STICK_WINDOW_RADII R) tau (several contact times).
+NVE_TIME_RADII, STICK_WINDOW_RADII, STICK_WINDOW_MIN = 30.0, 3.0, 10.0
 
 
-@dataclass
+@dataclass(frozen=True)
 class CollisionResult:
     """Outcome and energy budget of one collision (LJ units).
 
@@ -86,7 +97,7 @@ class CollisionResult:
     budget: EnergyBudget | None = field(default=None, repr=False)
     atoms: Atoms | None = field(default=None, repr=False)
 
-    def summary(self) -> dict:
+    def to_dict(self) -> dict:
         """JSON-ready dict of the scalar results (no time series, no atoms)."""
         d = asdict(self)
         d.pop("budget"), d.pop("atoms")
@@ -94,11 +105,13 @@ class CollisionResult:
         return d
 
 
-def _checked_protocol(temperature, thermostat_steps, dt, seed):
-    return (check_real("temperature", temperature, 0.0, 2.0),
-            check_int("thermostat_steps", thermostat_steps, 0, 10_000_000),
+def checked_protocol(temperature, thermostat_steps, dt, seed):
+    """(temperature epsilon/kB, thermostat steps, dt tau, seed) checked against their limits; ParameterError names
+    the first one out of range."""
+    return (check_real("temperature", temperature, 0.0, MAX_TEMPERATURE),
+            check_int("thermostat_steps", thermostat_steps, 0, MAX_THERMOSTAT_STEPS),
             check_real("dt", dt, 0.0, MAX_DT, lo_open=True),
-            check_int("seed", seed, 1, 900_000_000))
+            check_int("seed", seed, 1, MAX_SEED))
 
 
 def _start(atoms: Atoms, log_file, context: str) -> tuple[Atoms, Engine]:
@@ -142,8 +155,8 @@ def thermalize(pair: Atoms, temperature: float = DEFAULT_TEMPERATURE, steps: int
     (tau) defaults to 100 dt. Returns a copy with positions and velocities (sigma/tau) and ``info['thermalization']``.
     """
     _check_pair(pair)
-    temperature, steps, dt, seed = _checked_protocol(temperature, 0 if steps is None else steps, dt, seed)
-    tdamp = 100.0 * dt if tdamp is None else check_real("tdamp", tdamp, dt, 1e4)
+    temperature, steps, dt, seed = checked_protocol(temperature, 0 if steps is None else steps, dt, seed)
+    tdamp = TDAMP_STEPS * dt if tdamp is None else check_real("tdamp", tdamp, dt, 1e4)
     atoms, eng = _start(pair, log_file, "thermalization")
     t_metal = lj_to_metal(temperature, "temperature")
     try:
@@ -301,7 +314,7 @@ def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, sett
     """
     t_start = time.perf_counter()
     _check_pair(thermalized)
-    velocity = check_real("velocity", velocity, 0.0, 20.0, lo_open=True)
+    velocity = check_real("velocity", velocity, 0.0, MAX_VELOCITY, lo_open=True)
     dt = check_real("dt", dt, 0.0, MAX_DT, lo_open=True)
     settings = settings or NVESettings(**settings_kwargs)
     trajectory = _checked_trajectory(trajectory)
@@ -309,10 +322,10 @@ def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, sett
     info = thermalized.info
     lower = thermalized.positions[thermalized.arrays["particle"] == 0]
     radius = float(info.get("radius_sigma", np.ptp(lower[:, 2]) / 2))  # from the builder, else from the atoms
-    approach_time = max(float(info.get("gap_sigma", 0.0)) - 2.0 ** (1 / 6), 0.0) / velocity
-    max_time = settings.max_time or 2.0 * approach_time + 30.0 * radius
-    stop_rule = StopRule(velocity, settings.stick_window or max(10.0, 3.0 * radius), settings.stick_speed, dt,
-                         sample_every)
+    approach_time = max(float(info.get("gap_sigma", 0.0)) - WCA_CUTOFF, 0.0) / velocity
+    max_time = settings.max_time or 2.0 * approach_time + NVE_TIME_RADII * radius
+    window = settings.stick_window or max(STICK_WINDOW_MIN, STICK_WINDOW_RADII * radius)
+    stop_rule = StopRule(velocity, window, settings.stick_speed, dt, sample_every)
     if trajectory is not None:
         trajectory.parent.mkdir(parents=True, exist_ok=True)
 
@@ -339,9 +352,8 @@ def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, sett
     budget = EnergyBudget.from_engine_rows(np.array(samples), n1, len(atoms) - n1, dt)
     result = _assemble(budget, final, thermalized, radius, velocity, dt, outcome, stop_reason, steps_done * dt,
                        settings, stop_rule.touched)
-    result.trajectory = None if trajectory is None else str(trajectory)
-    result.wall_seconds = time.perf_counter() - t_start
-    return result
+    return replace(result, trajectory=None if trajectory is None else str(trajectory),
+                   wall_seconds=time.perf_counter() - t_start)
 
 
 def _assemble(budget: EnergyBudget, final: Atoms, thermalized: Atoms, radius: float, velocity: float, dt: float,
@@ -392,14 +404,19 @@ def run_collision(radius: float, velocity: float, seed: int = 1, temperature: fl
     Every parameter is checked before LAMMPS starts. LJ units throughout; see :func:`thermalize` and :func:`collide`.
     """
     t0 = time.perf_counter()
-    check_real("radius", radius, 2.0, 60.0)
-    check_real("velocity", velocity, 0.0, 20.0, lo_open=True)
-    _checked_protocol(temperature, thermostat_steps, dt, seed)
+    check_real("radius", radius, MIN_RADIUS, MAX_RADIUS)
+    check_real("velocity", velocity, 0.0, MAX_VELOCITY, lo_open=True)
+    checked_protocol(temperature, thermostat_steps, dt, seed)
     trajectory = _checked_trajectory(collide_kwargs.pop("trajectory", None))
     log_file = collide_kwargs.pop("log_file", None)
     settings = collide_kwargs.pop("settings", None) or NVESettings(**collide_kwargs)
     pair = colliding_pair(radius)
     hot = thermalize(pair, temperature, thermostat_steps, seed, dt)
     result = collide(hot, velocity, dt, settings=settings, trajectory=trajectory, log_file=log_file)
-    result.wall_seconds = time.perf_counter() - t0
-    return result
+    return replace(result, wall_seconds=time.perf_counter() - t0)
+
+
+__all__ = ["DEFAULT_TEMPERATURE", "DEFAULT_THERMOSTAT_STEPS", "DEFAULT_DT", "DEFAULT_MAX_DRIFT",
+           "DEFAULT_MAX_BUDGET_ERROR", "MAX_DT", "MAX_VELOCITY", "MAX_TEMPERATURE", "MAX_THERMOSTAT_STEPS", "MAX_SEED",
+           "TDAMP_STEPS", "NVE_TIME_RADII", "STICK_WINDOW_RADII", "STICK_WINDOW_MIN", "CollisionResult", "NVESettings",
+           "StopRule", "checked_protocol", "thermalize", "collide", "run_collision"]

@@ -1,4 +1,7 @@
-"""Zero-temperature fcc lattice constant of a truncated (and shifted) Lennard-Jones solid (LJ units)."""
+"""Zero-temperature fcc lattice constant and cohesive energy of a truncated (and shifted) Lennard-Jones solid.
+
+LJ units throughout: lengths in sigma, energies in epsilon.
+"""
 from __future__ import annotations
 
 import functools
@@ -13,14 +16,48 @@ _FCC_BASIS = np.array([[0.0, 0.0, 0.0], [0.5, 0.5, 0.0], [0.5, 0.0, 0.5], [0.0, 
 
 
 def lj_pair_energy(r, cutoff: float, shifted: bool = True):
-    """LJ pair energy 4 (r^-12 - r^-6) (epsilon, r in sigma), zero beyond ``cutoff`` and shifted to 0 there if asked."""
+    """Lennard-Jones pair energy, zero beyond the cutoff and shifted to 0 there if asked.
+
+    Parameters
+    ----------
+    r : float or array_like
+        Pair distance(s), > 0; sigma.
+    cutoff : float
+        Truncation distance; sigma.
+    shifted : bool, optional
+        Subtract the energy at the cutoff, so that the energy is continuous there (LAMMPS ``pair_modify shift yes``).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Pair energy, same shape as ``r``; epsilon.
+
+    Notes
+    -----
+    V(r) = 4 (r^-12 - r^-6) for r < cutoff, 0 beyond (LJ units, epsilon = sigma = 1).
+    """
     r = np.asarray(r, dtype=float)
     shift = 4.0 * (cutoff ** -12 - cutoff ** -6) if shifted else 0.0
     return np.where(r < cutoff, 4.0 * (r ** -12 - r ** -6) - shift, 0.0)
 
 
 def fcc_cohesive_energy(lattice_constant: float, cutoff: float = 2.5, shifted: bool = True) -> float:
-    """Energy per atom (epsilon) of a perfect fcc LJ crystal: half the lattice sum of :func:`lj_pair_energy`."""
+    """Energy per atom of a perfect fcc LJ crystal: half the lattice sum of :func:`lj_pair_energy`.
+
+    Parameters
+    ----------
+    lattice_constant : float
+        Cubic fcc lattice constant a, > 0; sigma.
+    cutoff : float, optional
+        Truncation distance of the pair potential; sigma.
+    shifted : bool, optional
+        Use the shifted potential (see :func:`lj_pair_energy`).
+
+    Returns
+    -------
+    float
+        Cohesive energy per atom (negative); epsilon.
+    """
     a = lattice_constant
     n = int(np.ceil(cutoff / a)) + 1
     cells = np.arange(-n, n + 1)
@@ -33,8 +70,25 @@ def fcc_cohesive_energy(lattice_constant: float, cutoff: float = 2.5, shifted: b
 
 @functools.cache
 def fcc_lattice_constant(cutoff: float = 2.5) -> float:
-    """Zero-temperature, zero-pressure fcc lattice constant (sigma) of LJ truncated at ``cutoff`` (sigma).
+    """Zero-temperature, zero-pressure fcc lattice constant of LJ truncated at a cutoff (cached).
 
+    Parameters
+    ----------
+    cutoff : float, optional
+        Truncation distance of the pair potential, in [1.5, 20]; sigma.
+
+    Returns
+    -------
+    float
+        Lattice constant a of the conventional cubic cell; sigma.
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        If ``cutoff`` is out of range.
+
+    Notes
+    -----
     Minimises :func:`fcc_cohesive_energy` with scipy's bounded Brent method. The shift does not move the minimum (it
     only adds a constant per pair inside the cutoff). Values: 1.549603 sigma for cutoff 2.5 (cohesive energy
     -7.4633 epsilon/atom shifted); 1.5422 sigma for the untruncated potential (Kittel, *Introduction to Solid State
@@ -44,3 +98,6 @@ def fcc_lattice_constant(cutoff: float = 2.5) -> float:
     res = minimize_scalar(lambda a: fcc_cohesive_energy(a, cutoff, False), bounds=(1.45, 1.65), method="bounded",
                           options={"xatol": 1e-10})
     return float(res.x)
+
+
+__all__ = ["lj_pair_energy", "fcc_cohesive_energy", "fcc_lattice_constant"]

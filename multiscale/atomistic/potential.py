@@ -16,7 +16,12 @@ from ..errors import ParameterError, check_real
 from ..lammps import new_instance
 from .build import PARTICLE_SYMBOLS, WCA_CUTOFF
 
+#: Cutoff of the LJ interaction within each particle (types 1-1 and 2-2), sigma.
 INTRA_CUTOFF = 2.5
+
+#: Seed of ``create_atoms ... random``: the random positions are overwritten by the Atoms' own right after, so it
+#: only has to be a valid LAMMPS seed.
+CREATE_ATOMS_SEED = 12345
 
 #: Neighbour skin in sigma. LAMMPS's metal default (2 A = 2 sigma) makes LJ runs 3-5x slower (DESIGN.md).
 DEFAULT_SKIN = 0.3
@@ -24,7 +29,28 @@ DEFAULT_SKIN = 0.3
 
 def pair_commands(intra_cutoff: float = INTRA_CUTOFF, inter_cutoff: float = WCA_CUTOFF,
                   skin: float = DEFAULT_SKIN) -> list[str]:
-    """LAMMPS commands for LJ within each particle and between them (epsilon = sigma = 1, cutoffs in sigma)."""
+    """LAMMPS commands for LJ within each particle and between them (epsilon = sigma = 1).
+
+    Parameters
+    ----------
+    intra_cutoff : float, optional
+        Cutoff of the 1-1 and 2-2 pairs, in [1, 10]; sigma.
+    inter_cutoff : float, optional
+        Cutoff of the 1-2 pairs, in [0.5, 10]; sigma. The default 2^(1/6) with the shift makes them WCA.
+    skin : float, optional
+        Neighbour-list skin, in [0.05, 2]; sigma.
+
+    Returns
+    -------
+    list of str
+        ``pair_style lj/cut``, three ``pair_coeff``, ``pair_modify shift yes`` and ``neighbor`` commands, with
+        lengths written in sigma = Angstrom and energies in epsilon = eV (``units metal``, see :mod:`multiscale.units`).
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        If a parameter is out of range.
+    """
     intra = check_real("intra_cutoff", intra_cutoff, 1.0, 10.0)
     inter = check_real("inter_cutoff", inter_cutoff, 0.5, 10.0)
     skin = check_real("skin", skin, 0.05, 2.0)
@@ -47,15 +73,41 @@ def _create_atoms_commands(atoms: Atoms, types: dict[str, int]) -> list[str]:
     if len({sym for sym, _ in blocks}) != len(blocks) or any(sym not in types for sym, _ in blocks):
         raise ParameterError("atoms", atoms.get_chemical_formula(),
                              f"ordered in contiguous blocks of the symbols {sorted(types)}")
-    return [f"create_atoms {types[sym]} random {n} 12345 NULL" for sym, n in blocks]
+    return [f"create_atoms {types[sym]} random {n} {CREATE_ATOMS_SEED} NULL" for sym, n in blocks]
 
 
 def lj_calculator(atoms: Atoms, log_file: str | None = None, **pair_kwargs) -> LAMMPSlib:
-    """An ASE ``LAMMPSlib`` calculator for ``atoms`` of the LJ particle pair (types Ar -> 1, Kr -> 2; masses 1).
+    """An ASE ``LAMMPSlib`` calculator for the atoms of the LJ particle pair (types Ar -> 1, Kr -> 2; masses 1).
 
+    Parameters
+    ----------
+    atoms : ase.Atoms
+        The particle pair (positions in sigma), ordered in contiguous blocks of the symbols Ar and Kr, as
+        :func:`multiscale.atomistic.build.colliding_pair` makes them.
+    log_file : str or None, optional
+        LAMMPS log file; None for no log.
+    **pair_kwargs
+        ``intra_cutoff``, ``inter_cutoff`` and ``skin`` (sigma), passed to :func:`pair_commands`.
+
+    Returns
+    -------
+    ase.calculators.lammpslib.LAMMPSlib
+        The calculator, in LAMMPS ``units metal`` with the LJ mapping of :mod:`multiscale.units` (eV, Angstrom,
+        amu are epsilon, sigma, m), kept alive between calls.
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        If the atoms are not in contiguous symbol blocks, a pair parameter is out of range or ``log_file`` is not a
+        safe LAMMPS word.
+    multiscale.errors.LammpsError
+        If LAMMPS cannot be imported or started.
+
+    Notes
+    -----
     The LAMMPS instance is created by :func:`multiscale.lammps.new_instance` (MPICH preload, error handling) and given
     to the calculator; the box is non-periodic, shrink-wrapped but never smaller than the Atoms cell
-    (``boundary m m m``) unless the Atoms are periodic. ``pair_kwargs`` go to :func:`pair_commands` (sigma).
+    (``boundary m m m``) unless the Atoms are periodic.
     """
     types = {PARTICLE_SYMBOLS[0]: 1, PARTICLE_SYMBOLS[1]: 2}
     boundary = "p p p" if all(atoms.pbc) else "m m m"
@@ -67,3 +119,6 @@ def lj_calculator(atoms: Atoms, log_file: str | None = None, **pair_kwargs) -> L
         boundary=False, create_atoms=False, keep_alive=True)
     calc.lmp = new_instance(log_file)
     return calc
+
+
+__all__ = ["INTRA_CUTOFF", "CREATE_ATOMS_SEED", "DEFAULT_SKIN", "pair_commands", "lj_calculator"]

@@ -10,28 +10,28 @@ from __future__ import annotations
 
 import csv
 import math
-import os
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
-from tqdm import tqdm
 
-from ..bridge.records import Store, atoms_hash, quantity
-from ..errors import MultiscaleError, check_int, check_real, check_reals
+from ..errors import check_int, check_real, check_reals
 from ..io import write_json
-from .build import colliding_pair
-from .collision import (DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, NVESettings, _checked_protocol,
-                        collide, thermalize)
+from ..plots import plot_restitution
+from ..provenance import Store, atoms_hash, quantity
+from ..runner import Runner, default_workers
+from .build import MAX_RADIUS, MIN_RADIUS, colliding_pair
+from .collision import (DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, MAX_SEED, MAX_VELOCITY,
+                        NVESettings, checked_protocol, collide, thermalize)
 
 #: Default speeds (sigma/tau): the report's range 0.03-3.3, denser around the onset of plasticity near 0.4.
 DEFAULT_VELOCITIES = (0.03, 0.1, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0, 1.5, 2.0, 3.3)
+#: Default number of thermal seeds (1..3) and the largest count accepted.
+DEFAULT_SEEDS, MAX_SEEDS = 3, 10_000
 SUMMARY_FILE, RUNS_FILE, PLOT_FILE = "restitution.csv", "runs.csv", "restitution.png"
 
 
-@dataclass
+@dataclass(frozen=True)
 class SweepResult:
     """Per-run summaries (``runs``), per-speed statistics (``table``), the files written under ``out``, how many
     collisions were run now (``ran``) or taken from the record store (``reused``), and the sweep's record."""
@@ -60,7 +60,7 @@ def _collision_outputs(summary: dict) -> dict:
     return out
 
 
-def _summary_from_record(record: dict) -> dict:
+def summary_from_record(record: dict) -> dict:
     """The per-run summary dict rebuilt from a collision record (what a fresh run returns)."""
     s = {k: v["value"] for k, v in record["outputs"].items() if isinstance(v, dict) and "value" in v}
     s.update({k: record["outputs"][k] for k in ("outcome", "reliable", "warnings", "n_atoms", "stop_reason")})
@@ -81,104 +81,139 @@ def _thermalize_task(radius, temperature, steps, seed, dt):
 def _collide_task(hot, velocity, dt, settings, run_dir):
     """Worker: one collision; writes result.json and budget.csv into ``run_dir`` as soon as it is done."""
     result = collide(hot, velocity, dt, settings=settings)
-    summary = result.summary()
+    summary = result.to_dict()
     result.budget.to_csv(Path(run_dir) / "budget.csv")
     write_json(Path(run_dir) / "result.json", summary)
     return summary
 
 
-def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=3, out: str | Path = "sweep", *,
-              workers: int | None = None, temperature: float = DEFAULT_TEMPERATURE,
-              thermostat_steps: int = DEFAULT_THERMOSTAT_STEPS, dt: float = DEFAULT_DT, progress: bool = True,
-              store: str | Path | None = None, force: bool = False, plots: bool = True,
-              **nve_kwargs) -> SweepResult:
-    """Collide pairs of radius ``radius`` (sigma) at each speed (sigma/tau) for each thermal seed.
-
-    ``seeds`` is a count K (seeds 1..K) or a list of seeds. Every thermalisation, collision and the sweep itself
-    become records in ``store`` (default ``out/store``, see :mod:`multiscale.bridge.records`); a collision whose
-    inputs and code version match a record there is reused, not rerun (``force=True`` reruns all). Writes ``sweep.json`` (the sweep record's
-    id and the store),  ``runs/<v>_seed<s>/{result.json,budget.csv}``, ``runs.csv`` (one row
-    per run), ``restitution.csv`` (mean, standard deviation (ddof=1) and standard error over seeds per speed; blank
-    where one seed gives no spread) and ``restitution.png``. All checks happen before any LAMMPS run.
-    """
-    radius = check_real("radius", radius, 2.0, 60.0)
-    velocities = check_reals("velocities", velocities, 0.0, 20.0, lo_open=True)
-    seed_list = (list(range(1, check_int("seeds", seeds, 1, 10_000) + 1)) if isinstance(seeds, int)
-                 else sorted({check_int("seeds", s, 1, 900_000_000) for s in seeds}))
-    temperature, thermostat_steps, dt, _ = _checked_protocol(temperature, thermostat_steps, dt, seed_list[0])
-    settings = NVESettings(**nve_kwargs)
-    n_jobs = len(velocities) * len(seed_list)
-    workers = min(os.cpu_count() or 1, n_jobs) if workers is None else check_int("workers", workers, 1, 1024)
-    out = Path(out)
-
-    store = Store(out / "store" if store is None else store)
-    pair_id = atoms_hash(colliding_pair(radius))
-    params = dict(radius=radius, temperature=temperature, thermostat_steps=thermostat_steps, dt=dt,
-                  nve=asdict(settings), pair_atoms_sha256=pair_id, units="lj")
-    todo, runs, run_ids, reused = {}, [], [], 0
+def _plan(out: Path, store: Store, params: dict, velocities: list, seed_list: list, force: bool):
+    """Split the sweep into collisions already in the store (their summaries and ids) and the rest, per seed."""
+    todo, runs, run_ids = {}, [], []
     for seed in seed_list:
         for v in velocities:
             inputs = dict(params, velocity=v, seed=seed)
             old = None if force else store.lookup("atomistic.collision", inputs)
             if old is not None:
-                runs.append(_summary_from_record(old))
+                runs.append(summary_from_record(old))
                 run_ids.append(old["id"])
-                reused += 1
                 continue
             run_dir = _run_dir(out, v, seed)
             run_dir.mkdir(parents=True, exist_ok=True)
             todo.setdefault(seed, []).append((v, run_dir, inputs))
+    return todo, runs, run_ids
 
-    failed, ran, thermal_ids = [], 0, {}
-    bar = tqdm(total=len(todo) + sum(map(len, todo.values())), desc="sweep (thermalise + collide)",
-               disable=not progress or not todo, unit="run")
-    with ProcessPoolExecutor(max_workers=workers, max_tasks_per_child=1) as pool:
-        pending = {pool.submit(_thermalize_task, radius, temperature, thermostat_steps, s, dt): ("thermalize", s)
-                   for s in todo}
-        while pending:
-            fut = next(as_completed(pending))
-            kind, key = pending.pop(fut)
-            bar.update()
-            try:
-                value = fut.result()
-            except (MultiscaleError, BrokenProcessPool) as err:  # a LAMMPS error, or a worker that died
-                if kind == "thermalize":
-                    for v, run_dir, _ in todo[key]:
-                        failed.append(dict(velocity=v, seed=key, error=str(err), run_dir=str(run_dir)))
-                        write_json(run_dir / "error.json", failed[-1])
-                        bar.update()
-                else:
-                    failed.append(dict(velocity=key[0], seed=key[1], error=str(err), run_dir=str(key[2])))
-                    write_json(Path(key[2]) / "error.json", failed[-1])
-                continue
+
+def _fail(failed: list, v: float, seed: int, error: str, run_dir: Path) -> None:
+    failed.append(dict(velocity=v, seed=seed, error=error, run_dir=str(run_dir)))
+    write_json(Path(run_dir) / "error.json", failed[-1])
+
+
+def _execute(todo: dict, store: Store, pair_id: str, protocol: dict, settings: NVESettings, workers: int,
+             progress: bool) -> tuple[list, list, list]:
+    """Thermalise each seed of ``todo`` once, then collide its pair at each speed, in fresh processes; record every
+    run as it finishes. Returns (summaries, record ids, failures)."""
+    radius, temperature, steps, dt = (protocol[k] for k in ("radius", "temperature", "thermostat_steps", "dt"))
+    runs, run_ids, failed, thermal_ids = [], [], [], {}
+    with Runner(workers, progress=progress and bool(todo), desc="sweep (thermalise + collide)") as runner:
+        for seed in todo:
+            runner.submit(("thermalize", seed), _thermalize_task, radius, temperature, steps, seed, dt)
+        for outcome in runner:
+            kind, *key = outcome.key
             if kind == "thermalize":
-                th = value.info["thermalization"]
+                seed = key[0]
+                if not outcome.ok:
+                    for v, run_dir, _ in todo[seed]:
+                        _fail(failed, v, seed, outcome.error, run_dir)
+                    continue
+                th = outcome.value.info["thermalization"]
                 rec = store.write("atomistic.thermalization",
                                   dict(radius=radius, pair_atoms_sha256=pair_id, **th, units="lj"),
-                                  {"state_atoms_sha256": atoms_hash(value)})
-                thermal_ids[key] = rec["id"]
-                for v, run_dir, inputs in todo[key]:
-                    pending[pool.submit(_collide_task, value, v, dt, settings, run_dir)] = \
-                        ("collide", (v, key, run_dir, inputs))
-            else:
-                ran += 1
-                v, seed, run_dir, inputs = key
-                rec = store.write("atomistic.collision", inputs, _collision_outputs(value), [thermal_ids[seed]])
-                value["record"] = rec["id"]
-                write_json(Path(run_dir) / "result.json", value)
-                runs.append(value)
-                run_ids.append(rec["id"])
-    bar.close()
+                                  {"state_atoms_sha256": atoms_hash(outcome.value)})
+                thermal_ids[seed] = rec["id"]
+                for v, run_dir, inputs in todo[seed]:
+                    runner.submit(("collide", v, seed, run_dir, inputs), _collide_task, outcome.value, v, dt,
+                                  settings, run_dir)
+                continue
+            v, seed, run_dir, inputs = key
+            if not outcome.ok:
+                _fail(failed, v, seed, outcome.error, run_dir)
+                continue
+            summary = outcome.value
+            rec = store.write("atomistic.collision", inputs, _collision_outputs(summary), [thermal_ids[seed]])
+            summary["record"] = rec["id"]
+            write_json(Path(run_dir) / "result.json", summary)
+            runs.append(summary)
+            run_ids.append(rec["id"])
+    return runs, run_ids, failed
+
+
+def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS, out: str | Path = "sweep", *,
+              workers: int | None = None, temperature: float = DEFAULT_TEMPERATURE,
+              thermostat_steps: int = DEFAULT_THERMOSTAT_STEPS, dt: float = DEFAULT_DT, progress: bool = True,
+              store: str | Path | None = None, force: bool = False, plots: bool = True,
+              **nve_kwargs) -> SweepResult:
+    """Collide pairs of one radius at each speed for each thermal seed, one fresh process per LAMMPS run.
+
+    Parameters
+    ----------
+    radius : float
+        Particle radius, sigma.
+    velocities : float or list of float
+        Relative speeds, sigma/tau.
+    seeds : int or list of int
+        A count K (seeds 1..K) or the seeds themselves.
+    out : path
+        Folder for ``sweep.json``, ``runs/<v>_seed<s>/{result.json,budget.csv}``, ``runs.csv``, ``restitution.csv``
+        (mean, std (ddof=1), sem over seeds; blank where one seed gives no spread) and ``restitution.png``.
+    workers : int, optional
+        Worker processes (default: one per core, no more than the runs).
+    temperature, thermostat_steps, dt
+        Protocol: epsilon/kB, Nose-Hoover steps, tau.
+    store : path, optional
+        Record store (default ``out/store``); a collision whose inputs and code match a record there is reused.
+    force : bool
+        Rerun every collision.
+    progress, plots : bool
+        Progress bar; the figure.
+    **nve_kwargs
+        Fields of :class:`NVESettings`.
+
+    Returns
+    -------
+    SweepResult
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        Any bad value, before LAMMPS starts.
+    """
+    radius = check_real("radius", radius, MIN_RADIUS, MAX_RADIUS)
+    velocities = check_reals("velocities", velocities, 0.0, MAX_VELOCITY, lo_open=True)
+    seed_list = (list(range(1, check_int("seeds", seeds, 1, MAX_SEEDS) + 1)) if isinstance(seeds, int)
+                 else sorted({check_int("seeds", s, 1, MAX_SEED) for s in seeds}))
+    temperature, thermostat_steps, dt, _ = checked_protocol(temperature, thermostat_steps, dt, seed_list[0])
+    settings = NVESettings(**nve_kwargs)
+    n_jobs = len(velocities) * len(seed_list)
+    workers = default_workers(n_jobs) if workers is None else check_int("workers", workers, 1, 1024)
+    out = Path(out)
+    store = Store(out / "store" if store is None else store)
+    pair_id = atoms_hash(colliding_pair(radius))
+    params = dict(radius=radius, temperature=temperature, thermostat_steps=thermostat_steps, dt=dt,
+                  nve=asdict(settings), pair_atoms_sha256=pair_id, units="lj")
+    todo, runs, run_ids = _plan(out, store, params, velocities, seed_list, force)
+    reused = len(runs)
+    new_runs, new_ids, failed = _execute(todo, store, pair_id, params, settings, workers, progress)
+    runs, run_ids = runs + new_runs, run_ids + new_ids
     runs.sort(key=lambda r: (r["velocity"], r["seed"]))
-    result = SweepResult(out=out, runs=runs, table=summarize(runs), failed=failed, reused=reused, ran=ran,
-                         store=store.path)
-    if not failed:
-        result.record = store.write("atomistic.sweep", dict(params, velocities=velocities, seeds=seed_list),
-                                    {"table": result.table}, run_ids)
-    result.files = write_tables(result, plots)
-    write_json(out / "sweep.json", {"record": None if result.record is None else result.record["id"],
-                                    "store": str(store.path.resolve()), "files": result.files})
-    return result
+    table = summarize(runs)
+    record = None if failed else store.write("atomistic.sweep", dict(params, velocities=velocities,
+                                                                    seeds=seed_list), {"table": table}, run_ids)
+    files = write_tables(out, runs, table, plots)
+    write_json(out / "sweep.json", {"record": None if record is None else record["id"],
+                                    "store": str(store.path.resolve()), "files": files})
+    return SweepResult(out=out, runs=runs, table=table, failed=failed, reused=reused, ran=len(new_runs),
+                       files=files, record=record, store=store.path)
 
 
 def summarize(runs: list[dict]) -> list[dict]:
@@ -212,17 +247,19 @@ RUN_COLUMNS = ["velocity", "seed", "radius", "n_atoms", "outcome", "restitution"
                "dissipated_thermal", "dissipated_potential", "final_temperature", "wall_seconds"]
 
 
-def write_tables(result: SweepResult, plots: bool = True) -> dict:
-    """Write runs.csv, restitution.csv and (if ``plots``) restitution.png into ``result.out``; return their paths."""
-    from ..plots import plot_restitution
-
-    out = result.out
+def write_tables(out: Path, runs: list[dict], table: list[dict], plots: bool = True) -> dict:
+    """Write runs.csv (``runs``), restitution.csv (``table``, see :func:`summarize`) and, if ``plots``,
+    restitution.png into the folder ``out``; return ``{name: path}``. LJ units."""
     out.mkdir(parents=True, exist_ok=True)
-    files = {"runs": _write_csv(out / RUNS_FILE, result.runs, RUN_COLUMNS)}
-    if result.table:
-        files["table"] = _write_csv(out / SUMMARY_FILE, result.table, list(result.table[0]))
-    if result.table and plots:
-        files["plot"] = plot_restitution(result.table, out / PLOT_FILE,
-                                         title=f"R = {result.runs[0]['radius']:g} sigma, "
-                                               f"T = {result.runs[0]['temperature']:g} epsilon/kB")
+    files = {"runs": _write_csv(out / RUNS_FILE, runs, RUN_COLUMNS)}
+    if table:
+        files["table"] = _write_csv(out / SUMMARY_FILE, table, list(table[0]))
+    if table and plots:
+        files["plot"] = out / PLOT_FILE
+        plot_restitution(table, files["plot"], title=f"R = {runs[0]['radius']:g} sigma, "
+                                                    f"T = {runs[0]['temperature']:g} epsilon/kB")
     return {k: str(v) for k, v in files.items()}
+
+
+__all__ = ["DEFAULT_VELOCITIES", "DEFAULT_SEEDS", "MAX_SEEDS", "RUN_COLUMNS", "SweepResult", "run_sweep",
+           "summarize", "summary_from_record", "write_tables"]

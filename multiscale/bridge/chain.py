@@ -1,30 +1,39 @@
 """sweep -> dissipation fit -> calibration -> hand-off file, every step a record in the sweep's store."""
 from __future__ import annotations
 
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
 
+from ..atomistic.sweep import summary_from_record
 from ..errors import ParameterError
 from ..io import read_json
+from ..mesoscale.contact_model import Rolling, Twisting
 from ..mesoscale.material import REPORT_REGIME, Material
 from ..mesoscale.timestep import choose_timestep
-from . import handoff
+from ..provenance import RecordError, Store, handoff, quantity
 from .calibration import calibrate, simulated_restitution
-from .dissipation import MAX_BUDGET_ERROR, fit_restitution, plot_fit
-from .records import Store, quantity
+from .dissipation import MAX_BUDGET_ERROR, DissipationFit, fit_restitution, plot_fit
 
 BRIDGE_ASSUMPTION = ("a mesoscale impact at v (d/tau) corresponds to an atomistic collision at v * v_y,atom / "
                      "v_y,meso: both scales compared at the same ratio to their yield speed")
+#: Default mesoscale yield speed v_y,meso (d/sqrt(d/g)) and top impact speed (for the recommended dt).
+DEFAULT_YIELD_SPEED_MESO, DEFAULT_MAX_IMPACT_SPEED = 1.0, 100.0
+#: Relative step of the central differences (fit gradient, damping slope).
+_GRADIENT_STEP, _DAMPING_STEP = 1e-6, 0.01
 
 
-def _fit_std(fit, v: float) -> float:
+def _with(fit: DissipationFit, values) -> DissipationFit:
+    return replace(fit, values=list(values))
+
+
+def _fit_std(fit: DissipationFit, v: float) -> float:
     """Standard deviation of the fitted e at v from the parameter covariance (delta method, numerical gradient)."""
     p = np.array(fit.values)
     grad = np.zeros(len(p))
     for i in range(len(p)):
-        h = 1e-6 * max(abs(p[i]), 1e-12)
+        h = _GRADIENT_STEP * max(abs(p[i]), 1e-12)
         up, dn = p.copy(), p.copy()
         up[i] += h
         dn[i] -= h
@@ -32,20 +41,8 @@ def _fit_std(fit, v: float) -> float:
     return float(np.sqrt(max(grad @ np.array(fit.covariance) @ grad, 0.0)))
 
 
-def _with(fit, values):
-    from copy import copy
-    f = copy(fit)
-    f.values = list(values)
-    return f
-
-
-def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material = REPORT_REGIME,
-                    yield_speed_meso: float = 1.0, max_impact_speed: float = 100.0,
-                    friction: float | None = None, rolling: dict | None = None, twisting: dict | None = None,
-                    plots: bool = True) -> dict:
-    """Fit the sweep's e(v), calibrate the mesoscale viscoelastic damping, write the hand-off file ``out``.
-    Returns the hand-off document (with ``fit`` and ``calibration`` summaries under ``notes``)."""
-    sweep_dir = Path(sweep_dir)
+def _sweep_runs(sweep_dir: Path) -> tuple[Store, dict, list[dict]]:
+    """The store, the sweep record and its runs' summaries of a folder written by ``multiscale sweep``."""
     meta_path = sweep_dir / "sweep.json"
     if not meta_path.is_file():
         raise ParameterError("SWEEP_DIR", str(sweep_dir), "a folder written by 'multiscale sweep' (with sweep.json)")
@@ -54,53 +51,56 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
         raise ParameterError("SWEEP_DIR", str(sweep_dir), "a sweep that finished without failed runs")
     store = Store(meta["store"])
     sweep = store.load(meta["record"])
-    from ..atomistic.sweep import _summary_from_record
-    runs = [_summary_from_record(store.load(pid)) for pid in sweep["parents"]]
-    from ..mesoscale.contact_model import Rolling, Twisting
-    if rolling is not None:
-        Rolling(**rolling)  # checked before any run
-    if twisting is not None:
-        Twisting("sds", **twisting)
-    chosen, fits = fit_restitution(runs)
-    plot_path = Path(out).with_suffix(".fit.png") if plots else None
-    Path(out).parent.mkdir(parents=True, exist_ok=True)
-    if plots:
-        plot_fit(chosen, fits, plot_path)
-    fit_rec = store.write("bridge.dissipation_fit",
-                          {"sweep": sweep["id"], "forms": sorted(f.form for f in fits), "criterion": "AIC",
-                           "max_budget_error": MAX_BUDGET_ERROR, "units": "lj"},
-                          {"chosen": chosen.form,
-                           "fits": {f.form: {"parameters": {n: quantity(v, "sigma/tau" if n == "v_y" else "1", u)
-                                                             for n, v, u in zip(f.names, f.values, f.uncertainties)},
-                                             "covariance": f.covariance, "aic": f.aic, "chi2": f.chi2,
-                                             "residuals": f.residuals} for f in fits},
-                           "speed_range": quantity(list(chosen.speed_range), "sigma/tau"),
-                           "data": {"speeds": chosen.speeds, "means": chosen.means,
-                                    "stderrs": [None if s != s else s for s in chosen.stderrs],
-                                    "counts": chosen.counts}},
-                          [sweep["id"]])
-    cal_inputs = {"fit": fit_rec["id"], "material": asdict(material), "yield_speed_meso": yield_speed_meso,
-                  "friction": friction, "bridge": BRIDGE_ASSUMPTION,
-                  "units": "atomistic lj (sigma/tau) -> DEM reduced (d/sqrt(d/g)) through the yield-speed ratio"}
-    cal_rec = store.lookup("bridge.calibration", cal_inputs)
-    if cal_rec is None:
-        cal = calibrate(chosen, material, yield_speed_meso, friction=friction)
-        # uncertainty of eta from that of the target: sigma_eta = sigma_e / |de/deta| (finite difference in LAMMPS)
-        v_ref = cal.reference_speed
-        sigma_e = _fit_std(chosen, v_ref * cal.yield_speed_atom / yield_speed_meso)
-        h = 0.01 * cal.damping if cal.damping > 0 else 1.0
-        slope = (simulated_restitution(material, cal.damping + h, v_ref, friction)
-                 - simulated_restitution(material, max(cal.damping - h, 0.0), v_ref, friction)) / (2 * h)
-        sigma_eta = abs(sigma_e / slope) if slope else None
-        cal_rec = store.write("bridge.calibration", cal_inputs,
-                              {"damping": quantity(cal.damping, handoff.FIELD_UNITS["damping"], sigma_eta),
-                               "calibration": cal.to_dict(), "target_uncertainty": sigma_e,
-                               "lammps_runs": cal.lammps_runs + 2},
-                              [fit_rec["id"]])
+    return store, sweep, [summary_from_record(store.load(pid)) for pid in sweep["parents"]]
+
+
+def _fit_record(store: Store, sweep: dict, chosen: DissipationFit, fits: list[DissipationFit]) -> dict:
+    def params(f):
+        return {n: quantity(v, "sigma/tau" if n == "v_y" else "1", u)
+                for n, v, u in zip(f.names, f.values, f.uncertainties, strict=True)}
+    return store.write("bridge.dissipation_fit",
+                       {"sweep": sweep["id"], "forms": sorted(f.form for f in fits), "criterion": "AIC",
+                        "max_budget_error": MAX_BUDGET_ERROR, "units": "lj"},
+                       {"chosen": chosen.form,
+                        "fits": {f.form: {"parameters": params(f), "covariance": f.covariance, "aic": f.aic,
+                                          "chi2": f.chi2, "residuals": f.residuals} for f in fits},
+                        "speed_range": quantity(list(chosen.speed_range), "sigma/tau"),
+                        "data": {"speeds": chosen.speeds, "means": chosen.means,
+                                 "stderrs": [None if s != s else s for s in chosen.stderrs],
+                                 "counts": chosen.counts}},
+                       [sweep["id"]])
+
+
+def _calibration_record(store: Store, fit_rec: dict, chosen: DissipationFit, material: Material,
+                        yield_speed_meso: float, friction: float | None) -> dict:
+    """The calibration record for these inputs: reused from the store, or calibrated in LAMMPS now."""
+    inputs = {"fit": fit_rec["id"], "material": asdict(material), "yield_speed_meso": yield_speed_meso,
+              "friction": friction, "bridge": BRIDGE_ASSUMPTION,
+              "units": "atomistic lj (sigma/tau) -> DEM reduced (d/sqrt(d/g)) through the yield-speed ratio"}
+    old = store.lookup("bridge.calibration", inputs)
+    if old is not None:
+        return old
+    cal = calibrate(chosen, material, yield_speed_meso, friction=friction)
+    # uncertainty of eta from that of the target: sigma_eta = sigma_e / |de/deta| (finite difference in LAMMPS)
+    v_ref = cal.reference_speed
+    sigma_e = _fit_std(chosen, v_ref * cal.yield_speed_atom / yield_speed_meso)
+    h = _DAMPING_STEP * cal.damping if cal.damping > 0 else 1.0
+    slope = (simulated_restitution(material, cal.damping + h, v_ref, friction)
+             - simulated_restitution(material, max(cal.damping - h, 0.0), v_ref, friction)) / (2 * h)
+    sigma_eta = abs(sigma_e / slope) if slope else None
+    return store.write("bridge.calibration", inputs,
+                       {"damping": quantity(cal.damping, handoff.FIELD_UNITS["damping"], sigma_eta),
+                        "calibration": cal.to_dict(), "target_uncertainty": sigma_e,
+                        "lammps_runs": cal.lammps_runs + 2},
+                       [fit_rec["id"]])
+
+
+def _handoff_parameters(material: Material, cal_rec: dict, max_impact_speed: float, friction: float | None,
+                        rolling: dict | None, twisting: dict | None) -> dict:
     damping = cal_rec["outputs"]["damping"]
     ts = choose_timestep(material.wall_contact(), max_impact_speed)
     parents = [cal_rec["id"]]
-    source = material.si.get("units") and "from SI via DEMUnits" or "input material (DEM reduced units)"
+    source = "from SI via DEMUnits" if material.si.get("units") else "input material (DEM reduced units)"
     params = {
         "normal_model": handoff.parameter("jkr", "-", "chosen: JKR adhesion (the report's model)", parents),
         "youngs_modulus": handoff.parameter(material.youngs_modulus, "m g/d^2", source, parents),
@@ -121,25 +121,76 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
         for key, value in (slot or {}).items():
             field_name = f"{name}_{key}"
             params[field_name] = handoff.parameter(value, handoff.FIELD_UNITS[field_name], "input (scene)", parents)
+    return params
+
+
+def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material = REPORT_REGIME,
+                    yield_speed_meso: float = DEFAULT_YIELD_SPEED_MESO,
+                    max_impact_speed: float = DEFAULT_MAX_IMPACT_SPEED, friction: float | None = None,
+                    rolling: dict | None = None, twisting: dict | None = None, plots: bool = True) -> dict:
+    """Fit a sweep's e(v), calibrate the mesoscale viscoelastic damping and write the hand-off file.
+
+    Parameters
+    ----------
+    sweep_dir : path
+        A folder written by :func:`multiscale.atomistic.sweep.run_sweep` (its ``sweep.json`` names the store).
+    out : path
+        The hand-off file to write (refused if a different one exists there); the fit plot goes beside it.
+    material : Material
+        Mesoscale spheres, DEM reduced units (default the report regime).
+    yield_speed_meso : float
+        v_y,meso, d/sqrt(d/g), that the atomistic yield speed maps onto (the recorded bridge assumption).
+    max_impact_speed : float
+        Top impact speed, d/sqrt(d/g), for the recommended time step.
+    friction : float, optional
+        Mindlin friction coefficient, handed over as given.
+    rolling, twisting : dict, optional
+        ``stiffness``, ``damping``, ``friction`` of the sds rolling / twisting sub-models, handed over as given.
+    plots : bool
+        Write ``<out>.fit.png``.
+
+    Returns
+    -------
+    dict
+        The verified hand-off document, with ``fit`` and ``calibration`` summaries under ``notes``.
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        Not a finished sweep folder, or bad rolling/twisting values (before any LAMMPS run).
+    multiscale.bridge.calibration.CalibrationError
+        No damping reproduces the target.
+    """
+    store, sweep, runs = _sweep_runs(Path(sweep_dir))
+    if rolling is not None:
+        Rolling(**rolling)  # checked before any run
+    if twisting is not None:
+        Twisting("sds", **twisting)
+    chosen, fits = fit_restitution(runs)
+    plot_path = Path(out).with_suffix(".fit.png") if plots else None
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    if plots:
+        plot_fit(chosen, fits, plot_path)
+    fit_rec = _fit_record(store, sweep, chosen, fits)
+    cal_rec = _calibration_record(store, fit_rec, chosen, material, yield_speed_meso, friction)
+    params = _handoff_parameters(material, cal_rec, max_impact_speed, friction, rolling, twisting)
+    cal = cal_rec["outputs"]["calibration"]
     doc = handoff.build(params, store.path, notes={
-        "fit": {"form": chosen.form, "parameters": dict(zip(chosen.names, chosen.values)),
+        "fit": {"form": chosen.form, "parameters": dict(zip(chosen.names, chosen.values, strict=True)),
                 "speed_range_sigma_tau": list(chosen.speed_range), "record": fit_rec["id"],
                 "plot": None if plot_path is None else str(plot_path)},
-        "calibration": {"record": cal_rec["id"], "bridge": BRIDGE_ASSUMPTION,
-                        "yield_speed_meso": yield_speed_meso,
-                        "residuals": cal_rec["outputs"]["calibration"]["residuals"],
-                        "speeds": cal_rec["outputs"]["calibration"]["speeds"]},
+        "calibration": {"record": cal_rec["id"], "bridge": BRIDGE_ASSUMPTION, "yield_speed_meso": yield_speed_meso,
+                        "residuals": cal["residuals"], "speeds": cal["speeds"]},
         "softening": material.softening})
     handoff.write(doc, out)
     store.write("bridge.handoff", {"handoff_id": doc["id"]},
-                {"path": str(Path(out).resolve()), "parameters": sorted(params)}, parents)
+                {"path": str(Path(out).resolve()), "parameters": sorted(params)}, [cal_rec["id"]])
     return doc
 
 
 def provenance(path: str | Path, verify: bool = False) -> dict:
     """Lineage of a hand-off file down to the raw runs. With ``verify`` every record's hash is checked (and the
     file's); returns {"ok", "handoff", "records": [...], "errors": [...]}."""
-    from .records import RecordError
     errors = []
     try:
         doc = handoff.load(path)
@@ -190,3 +241,7 @@ def prov_json(doc_id: str, lineage: dict) -> dict:
             out["wasDerivedFrom"][f"_:h{r['id'][:16]}"] = {"prov:generatedEntity": f"ms:{doc_id}",
                                                           "prov:usedEntity": f"ms:{r['id']}"}
     return out
+
+
+__all__ = ["BRIDGE_ASSUMPTION", "DEFAULT_YIELD_SPEED_MESO", "DEFAULT_MAX_IMPACT_SPEED", "fit_dissipation",
+           "provenance", "prov_json"]

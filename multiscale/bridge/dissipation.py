@@ -1,16 +1,9 @@
-"""Fits of the atomistic coefficient of restitution e(v_coll) (LJ units: v in sigma/tau, e dimensionless).
+"""Fits of the atomistic coefficient of restitution e(v_coll) (LJ units: v in sigma/tau, e dimensionless): two forms,
+``thornton`` (Thornton, J. Appl. Mech. 64 (1997) 383) and ``plateau_power``, both an elastic plateau up to a yield
+speed v_y and a decay beyond it, fitted to the per-speed means weighted by their standard errors; the form with the
+lower Akaike information criterion is chosen. Runs whose energy error exceeds 2 % of K_cm are left out.
 
-Two forms, both an elastic plateau up to a yield speed v_y and a decay beyond it:
-
-* ``thornton``: e0 times the elastic-perfectly-plastic result of Thornton (J. Appl. Mech. 64 (1997) 383), with
-  x = v_y/v:  e = 1 for v <= v_y, else sqrt(6 sqrt3 / 5) sqrt(1 - x^2/6) [x / (x + 2 sqrt(6/5 - x^2/5))]^(1/4).
-  Physically derived (onset of plasticity at a contact pressure limit), two parameters, decays as v^(-1/4).
-* ``plateau_power``: e = e0 (1 + (v/v_y)^(2p))^(-1/2): the same plateau and an asymptotic power law v^-p with a free
-  exponent (Johnson's v^(-1/4) is p = 1/4). LJ nanoparticles soften by heating as they deform (the report's Figure
-  4), so their e falls faster than the fixed-exponent law.
-
-The form with the lower Akaike information criterion (AIC = chi^2 + 2 k, weighted by the standard errors over seeds)
-is chosen. Runs whose energy error exceeds 2 % of K_cm are left out (their budget is integration error).
+Background: ``docs/bridge.md``.
 """
 from __future__ import annotations
 
@@ -20,37 +13,117 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy.optimize import curve_fit
 
+from ..atomistic.collision import DEFAULT_MAX_BUDGET_ERROR
 from ..errors import MultiscaleError, ParameterError
+from ..plots import figure, save
 
-#: Runs are used when |energy error| <= this fraction of the initial centre-of-mass kinetic energy.
-MAX_BUDGET_ERROR = 0.02
+#: Runs are used when |energy error| <= this fraction of the initial centre-of-mass kinetic energy (the bound that
+#: flags a collision unreliable).
+MAX_BUDGET_ERROR = DEFAULT_MAX_BUDGET_ERROR
+#: Weights of the fit: a speed with one seed gets this standard error; no standard error counts below the floor.
+SINGLE_SEED_STDERR, STDERR_FLOOR = 0.02, 0.005
 
 
 class FitError(MultiscaleError, ValueError):
-    """The data cannot support the requested fit."""
+    """The data cannot support the requested fit (missing or NaN values, too few speeds, no convergence)."""
 
 
 def thornton(v, e0, v_y):
-    """Thornton (1997) elastic-perfectly-plastic restitution, scaled by e0 (v, v_y in the same speed unit)."""
+    """Thornton (1997) elastic-perfectly-plastic restitution, scaled by e0.
+
+    Parameters
+    ----------
+    v : float or array_like
+        Impact speeds, in sigma/tau for atomistic data (any unit, the same as ``v_y``).
+    e0 : float
+        Restitution on the elastic plateau (dimensionless).
+    v_y : float
+        Yield speed, in the unit of ``v``.
+
+    Returns
+    -------
+    ndarray
+        e(v) (dimensionless), shaped like ``v``.
+
+    Notes
+    -----
+    With x = v_y/v: e = e0 for v <= v_y, else
+    e0 sqrt(6 sqrt3 / 5) sqrt(1 - x^2/6) [x / (x + 2 sqrt(6/5 - x^2/5))]^(1/4) (Thornton, J. Appl. Mech. 64 (1997)
+    383). Physically derived (onset of plasticity at a contact pressure limit), two parameters, decays as v^(-1/4).
+    """
     v = np.asarray(v, dtype=float)
     x = np.clip(v_y / np.where(v > 0, v, np.inf), 0.0, 1.0)  # x = 1 on the elastic plateau (v <= v_y)
-    shape = math.sqrt(6 * math.sqrt(3) / 5) * np.sqrt(1 - x * x / 6) * (x / (x + 2 * np.sqrt(6 / 5 - x * x / 5))) ** 0.25
+    shape = (math.sqrt(6 * math.sqrt(3) / 5) * np.sqrt(1 - x * x / 6)
+             * (x / (x + 2 * np.sqrt(6 / 5 - x * x / 5))) ** 0.25)
     return e0 * np.where(v <= v_y, 1.0, shape)
 
 
 def plateau_power(v, e0, v_y, p):
-    """e0 (1 + (v/v_y)^(2p))^(-1/2)."""
+    """Plateau-power restitution e0 (1 + (v/v_y)^(2p))^(-1/2).
+
+    Parameters
+    ----------
+    v : float or array_like
+        Impact speeds, in sigma/tau for atomistic data (any unit, the same as ``v_y``).
+    e0 : float
+        Restitution on the plateau (dimensionless).
+    v_y : float
+        Yield speed, in the unit of ``v``.
+    p : float
+        Exponent of the asymptotic decay e ~ v^-p (dimensionless).
+
+    Returns
+    -------
+    ndarray
+        e(v) (dimensionless), shaped like ``v``.
+
+    Notes
+    -----
+    The same plateau as :func:`thornton` and an asymptotic power law v^-p with a free exponent (Johnson's v^(-1/4)
+    is p = 1/4). LJ nanoparticles soften by heating as they deform (the report's Figure 4), so their e falls faster
+    than the fixed-exponent law.
+    """
     v = np.asarray(v, dtype=float)
     return e0 / np.sqrt(1.0 + (v / v_y) ** (2 * p))
 
 
+#: The fit forms: name -> (function of (v, *parameters), parameter names).
 FORMS = {"thornton": (thornton, ("e0", "v_y")), "plateau_power": (plateau_power, ("e0", "v_y", "p"))}
 
 
 @dataclass
 class DissipationFit:
-    """One fitted form: parameters (names, values, covariance), valid speed range, residuals (data - fit), chi^2,
-    AIC, and the data it was fitted to (speeds, means, standard errors, runs per speed)."""
+    """One fitted form of e(v), callable: ``fit(v)`` is e at speeds v (sigma/tau).
+
+    Attributes
+    ----------
+    form : str
+        Key of :data:`FORMS`: ``"thornton"`` or ``"plateau_power"``.
+    names : tuple of str
+        Parameter names: ``("e0", "v_y")`` or ``("e0", "v_y", "p")``.
+    values : list of float
+        Fitted parameters: e0 (dimensionless), v_y (sigma/tau), p (dimensionless).
+    covariance : list of list of float
+        Covariance matrix of ``values`` (products of their units).
+    speed_range : tuple of float
+        (smallest, largest) fitted speed, in sigma/tau: where the fit is valid.
+    residuals : list of float
+        data - fit at each speed (dimensionless).
+    chi2 : float
+        Weighted chi^2 (dimensionless).
+    aic : float
+        Akaike information criterion chi^2 + 2 k, k the number of parameters.
+    speeds : list of float
+        Fitted speeds, ascending, in sigma/tau.
+    means : list of float
+        Mean e at each speed (dimensionless).
+    stderrs : list of float
+        Standard error of the mean at each speed; NaN for a single seed.
+    counts : list of int
+        Runs used at each speed.
+    uncertainties : list of float
+        Standard errors of ``values``, sqrt of the covariance diagonal (property).
+    """
     form: str
     names: tuple
     values: list
@@ -65,19 +138,55 @@ class DissipationFit:
     counts: list
 
     def __call__(self, v):
+        """e at speeds ``v`` (sigma/tau), dimensionless."""
         return FORMS[self.form][0](v, *self.values)
 
     @property
     def uncertainties(self) -> list:
+        """Standard errors of ``values``, sqrt of the covariance diagonal (units of ``values``)."""
         return [math.sqrt(max(self.covariance[i][i], 0.0)) for i in range(len(self.values))]
 
     def to_dict(self) -> dict:
+        """The fit as a plain dict.
+
+        Returns
+        -------
+        dict
+            Every field (:func:`dataclasses.asdict`), units as in the attributes.
+        """
         return asdict(self)
 
 
 def speed_table(runs: list[dict]):
-    """(speeds, mean e, standard error, count) over usable runs; refuses NaN or missing values. Independent of
-    the order of ``runs`` to the last bit (each speed's values are summed in sorted order)."""
+    """Per-speed statistics of the usable runs: speeds, mean e, standard error, count.
+
+    Parameters
+    ----------
+    runs : list of dict
+        Collision records with ``restitution`` (dimensionless), ``velocity`` (sigma/tau), ``energy_drift_abs`` and
+        ``kinetic_cm_initial`` (both in epsilon) and optionally ``record`` (named in error messages).
+
+    Returns
+    -------
+    speeds : list of float
+        Distinct speeds with usable runs, ascending, in sigma/tau.
+    means : list of float
+        Mean e at each speed (dimensionless).
+    stderrs : list of float
+        Standard error of the mean (ddof=1) at each speed; NaN for a single run.
+    counts : list of int
+        Usable runs at each speed.
+
+    Raises
+    ------
+    FitError
+        A run has a missing or NaN restitution or velocity.
+
+    Notes
+    -----
+    A run is usable when ``energy_drift_abs`` <= :data:`MAX_BUDGET_ERROR` x ``kinetic_cm_initial``. The result is
+    independent of the order of ``runs`` to the last bit (each speed's values are summed in sorted order).
+    """
     by_v: dict[float, list[float]] = {}
     for r in runs:
         e, v = r.get("restitution"), r.get("velocity")
@@ -95,16 +204,44 @@ def speed_table(runs: list[dict]):
 
 
 def fit_restitution(runs: list[dict], form: str | None = None) -> tuple[DissipationFit, list[DissipationFit]]:
-    """Fit every form (or only ``form``) to the per-speed means, weighted by their standard errors (a floor of
-    0.005 keeps a zero spread from dominating); return (chosen by AIC, all fits)."""
+    """Fit every form (or only ``form``) of e(v) to the per-speed means and choose one by AIC.
+
+    Parameters
+    ----------
+    runs : list of dict
+        Collision records, as :func:`speed_table` reads them (``velocity`` in sigma/tau).
+    form : {"thornton", "plateau_power"}, optional
+        Fit only this form; None: every form with fewer parameters than there are speeds.
+
+    Returns
+    -------
+    chosen : DissipationFit
+        The fit with the lowest AIC.
+    fits : list of DissipationFit
+        Every fit made.
+
+    Raises
+    ------
+    ParameterError
+        ``form`` is not a key of :data:`FORMS`.
+    FitError
+        A run has a missing or NaN value, fewer than two usable speeds, too few speeds for the form(s), or a fit did
+        not converge.
+
+    Notes
+    -----
+    Weighted by the standard errors of the means: a floor of :data:`STDERR_FLOOR` keeps a zero spread from
+    dominating; a single seed counts :data:`SINGLE_SEED_STDERR`. scipy ``curve_fit`` with ``absolute_sigma``, bounds
+    e0 in [0, 1.5], v_y in [1e-6 v_min, 1e3 v_max], p in [0.01, 20]. AIC = chi^2 + 2 k.
+    """
     if form is not None and form not in FORMS:
         raise ParameterError("form", form, f"one of {', '.join(FORMS)}")
     speeds, means, stderr, counts = speed_table(runs)
     if len(speeds) < 2:
         raise FitError(f"{len(speeds)} usable speed(s): a dissipation fit needs several speeds spanning the plateau "
                        "and the decay")
-    sigma = np.array([s if math.isfinite(s) else 0.02 for s in stderr])
-    sigma = np.maximum(sigma, 0.005)
+    sigma = np.array([s if math.isfinite(s) else SINGLE_SEED_STDERR for s in stderr])
+    sigma = np.maximum(sigma, STDERR_FLOOR)
     v, e = np.array(speeds), np.array(means)
     fits = []
     for name in ([form] if form else list(FORMS)):
@@ -131,11 +268,25 @@ def fit_restitution(runs: list[dict], form: str | None = None) -> tuple[Dissipat
     return min(fits, key=lambda f: f.aic), fits
 
 
-def plot_fit(chosen: DissipationFit, fits: list[DissipationFit], path) -> None:
-    """Data (mean +- standard error) and every fitted form; the chosen one solid."""
-    from ..plots import plt
+def plot_fit(chosen: DissipationFit, fits: list[DissipationFit], path=None):
+    """Plot the data (mean +- standard error) and every fitted form, the chosen one solid, against v_coll.
+
+    Parameters
+    ----------
+    chosen : DissipationFit
+        The chosen fit (drawn solid); its data and speed range (sigma/tau) are plotted.
+    fits : list of DissipationFit
+        Every fit (the others drawn dashed).
+    path : str or os.PathLike, optional
+        Where to save a PNG; None: not saved.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure: e against v_coll (sigma/tau, log axis).
+    """
     v = np.geomspace(chosen.speed_range[0], chosen.speed_range[1], 200)
-    fig, ax = plt.subplots(figsize=(5.5, 4.0), constrained_layout=True)
+    fig, ax = figure()
     ax.errorbar(chosen.speeds, chosen.means, yerr=np.nan_to_num(chosen.stderrs), fmt="ko", capsize=3,
                 label="LJ collisions (mean +- s.e.)")
     for f in fits:
@@ -145,5 +296,9 @@ def plot_fit(chosen: DissipationFit, fits: list[DissipationFit], path) -> None:
     ax.set_ylabel("e")
     ax.set_ylim(0, 1.05)
     ax.legend(fontsize=8)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save(fig, path)
+    return fig
+
+
+__all__ = ["MAX_BUDGET_ERROR", "SINGLE_SEED_STDERR", "STDERR_FLOOR", "FORMS", "FitError", "DissipationFit",
+           "thornton", "plateau_power", "speed_table", "fit_restitution", "plot_fit"]

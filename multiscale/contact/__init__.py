@@ -3,6 +3,7 @@
 Every function takes and returns values in one consistent unit system chosen by the caller (SI, or the DEM reduced
 units of :mod:`multiscale.units`): lengths, forces, energies, masses and times all in that system. ``gamma`` is the
 surface energy *per surface*, as in LAMMPS's ``jkr``/``dmt`` coefficient; the work of adhesion is w = 2 gamma.
+Background: ``docs/contact.md``.
 """
 from .effective import Contact, sphere_sphere, sphere_wall
 from .hertz import hertz_contact_time, hertz_force, hertz_max_overlap, rayleigh_time

@@ -1,22 +1,9 @@
-"""JKR adhesive elastic contact, parametrised by the contact radius a (consistent units; gamma per surface).
+"""JKR adhesive elastic contact, parametrised by the contact radius a, exactly as LAMMPS ``jkr`` models it.
 
-With w = 2 gamma the work of adhesion, E* and R* the effective modulus and radius (:mod:`.effective`):
-
-    F(a)     = 4 E* a^3 / (3 R*) - sqrt(8 pi w E* a^3)          (Johnson, Kendall & Roberts, Proc. R. Soc. A 324 (1971) 301)
-    delta(a) = a^2 / R* - sqrt(2 pi w a / E*)                   (Johnson 1985, sec. 5.5; Johnson & Greenwood 1997)
-
-This is exactly LAMMPS ``jkr``: F = k a^3/R - 2 pi a^2 sqrt(4 gamma E*/(pi a)), k = 4/3 E*. Positive overlap delta
-is compression, positive force repulsion. Two detachment conventions exist:
-
-* LAMMPS drops the contact at the load-controlled pull-off point a_c = a0 / 4^(1/3), where F = -F_c = -3 pi gamma R*
-  and delta_c = -(3 pi^2 gamma^2 R* / (16 E*^2))^(1/3) (``gran_normal_jkr_pulloff_distance``);
-* Thornton & Ning (Powder Technol. 99 (1998) 154) and Chokshi, Tielens & Hollenbach (ApJ 407 (1993) 806) let the
-  contact live to the fixed-grip (displacement-controlled) instability d delta/da = 0, a_f = a0 / 6^(2/3), where
-  F = -5/9 F_c and the neck snaps.
-
-Both form the contact at delta = 0 (F jumps to -8/9 F_c). The energy lost in one elastic loading-unloading cycle is
-the work to separate, the integral of -F over the tensile branch from delta = 0 down to the detachment overlap; it
-sets the elastic sticking velocity V_s = sqrt(2 W / m*) and e = sqrt(1 - (V_s / v)^2) above it.
+Consistent units; ``gamma`` is the surface energy per surface (w = 2 gamma). Positive overlap delta is compression,
+positive force repulsion. LAMMPS detaches at the load-controlled pull-off point (F = -F_c), Thornton & Ning (1998) at
+the fixed-grip instability; the ``convention`` arguments choose between them.
+Background (equations, both detachment conventions, sticking velocity): ``docs/contact.md``.
 """
 from __future__ import annotations
 
@@ -34,25 +21,76 @@ def _w(c: Contact) -> float:
 
 
 def jkr_force(contact: Contact, a):
-    """F(a) (force units) at contact radius a."""
+    """JKR normal force at a given contact radius.
+
+    Parameters
+    ----------
+    contact : Contact
+        Effective properties (E*, R*, gamma) of the contact; consistent units.
+    a : float or array_like
+        Contact radius, >= 0; length, consistent units.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Force F(a), positive repulsive, same shape as ``a``; force, consistent units.
+
+    Notes
+    -----
+    F(a) = 4 E* a^3 / (3 R*) - sqrt(8 pi w E* a^3), w = 2 gamma (Johnson, Kendall & Roberts, Proc. R. Soc. A 324
+    (1971) 301); identical to LAMMPS ``jkr``'s F = k a^3/R - 2 pi a^2 sqrt(4 gamma E*/(pi a)), k = 4/3 E*.
+    """
     a = np.asarray(a, dtype=float)
     c = contact
     return 4.0 * c.modulus * a ** 3 / (3.0 * c.radius) - np.sqrt(8.0 * math.pi * _w(c) * c.modulus * a ** 3)
 
 
 def jkr_overlap(contact: Contact, a):
-    """delta(a) (length) at contact radius a."""
+    """JKR overlap at a given contact radius.
+
+    Parameters
+    ----------
+    contact : Contact
+        Effective properties (E*, R*, gamma) of the contact; consistent units.
+    a : float or array_like
+        Contact radius, >= 0; length, consistent units.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Overlap delta(a), positive in compression, same shape as ``a``; length, consistent units.
+
+    Notes
+    -----
+    delta(a) = a^2 / R* - sqrt(2 pi w a / E*), w = 2 gamma (Johnson 1985, sec. 5.5; Johnson & Greenwood 1997).
+    """
     a = np.asarray(a, dtype=float)
     c = contact
     return a ** 2 / c.radius - np.sqrt(2.0 * math.pi * _w(c) * a / c.modulus)
 
 
 def jkr_contact_radius(contact: Contact, overlap):
-    """a(delta): the real root of delta = a^2/R - sqrt(2 pi w a / E*) on the stable branch (a >= a_f), in closed form.
+    """Contact radius a(delta) on the stable JKR branch (a >= a_f), in closed form.
 
-    With s = sqrt(a) the relation is the quartic s^4 - p s - q = 0 (p = R sqrt(2 pi w / E*), q = R delta), solved
-    by Ferrari's method: the resolvent cubic m^3 + q m - p^2/8 = 0 (Cardano, its largest real root), then
-    s = (sqrt(2m) + sqrt(-2m + 2p/sqrt(2m))) / 2. Below the fixed-grip overlap there is no contact: NaN there.
+    Parameters
+    ----------
+    contact : Contact
+        Effective properties (E*, R*, gamma) of the contact; consistent units.
+    overlap : float or array_like
+        Overlap delta, positive in compression; length, consistent units.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Contact radius a, same shape as ``overlap``; length, consistent units. NaN below the fixed-grip overlap
+        delta_f (for gamma = 0: below delta = 0), where no contact exists.
+
+    Notes
+    -----
+    a is the real root of delta = a^2/R - sqrt(2 pi w a / E*) on the stable branch. With s = sqrt(a) the relation is
+    the quartic s^4 - p s - q = 0 (p = R sqrt(2 pi w / E*), q = R delta), solved by Ferrari's method: the resolvent
+    cubic m^3 + q m - p^2/8 = 0 (Cardano, its largest real root), then s = (sqrt(2m) + sqrt(-2m + 2p/sqrt(2m))) / 2.
+    Without adhesion (gamma = 0) it is Hertz's a = sqrt(R delta).
     """
     c = contact
     d = np.asarray(overlap, dtype=float)
@@ -77,40 +115,124 @@ def jkr_contact_radius(contact: Contact, overlap):
 
 
 def jkr_force_at_overlap(contact: Contact, overlap):
-    """F(delta) on the JKR curve (NaN where no JKR contact can exist)."""
+    """JKR force as a function of overlap, F(delta) = F(a(delta)).
+
+    Parameters
+    ----------
+    contact : Contact
+        Effective properties (E*, R*, gamma) of the contact; consistent units.
+    overlap : float or array_like
+        Overlap delta, positive in compression; length, consistent units.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Force F on the stable JKR branch, positive repulsive, same shape as ``overlap``; force, consistent units.
+        NaN where no JKR contact can exist (below the fixed-grip overlap).
+    """
     return jkr_force(contact, jkr_contact_radius(contact, overlap))
 
 
 @dataclass(frozen=True)
 class ContactPoint:
-    """A point of the JKR curve: contact radius, overlap and force (consistent units)."""
+    """A point of the JKR curve (consistent units).
+
+    Attributes
+    ----------
+    contact_radius : float
+        Contact radius a; length, consistent units.
+    overlap : float
+        Overlap delta, positive in compression; length, consistent units.
+    force : float
+        Normal force F, positive repulsive; force, consistent units.
+    """
     contact_radius: float
     overlap: float
     force: float
 
 
 def jkr_equilibrium(contact: Contact) -> ContactPoint:
-    """Zero-load point: a0 = (9 pi w R*^2 / (2 E*))^(1/3), delta0 = a0^2 / (3 R*) (JKR 1971; Johnson 1985, sec. 5.5)."""
+    """Zero-load point of the JKR curve.
+
+    Parameters
+    ----------
+    contact : Contact
+        Effective properties (E*, R*, gamma) of the contact; consistent units.
+
+    Returns
+    -------
+    ContactPoint
+        a0, delta0 (length, consistent units) and F = 0.
+
+    Notes
+    -----
+    a0 = (9 pi w R*^2 / (2 E*))^(1/3), delta0 = a0^2 / (3 R*) (JKR 1971; Johnson 1985, sec. 5.5).
+    """
     c = contact
     a0 = (9.0 * math.pi * _w(c) * c.radius ** 2 / (2.0 * c.modulus)) ** (1.0 / 3.0)
     return ContactPoint(a0, a0 ** 2 / (3.0 * c.radius), 0.0)
 
 
 def jkr_pulloff_force(contact: Contact) -> float:
-    """F_c = 3/2 pi w R* = 3 pi gamma R* (JKR 1971): the largest tensile force (a positive number)."""
+    """JKR pull-off force F_c, the largest tensile force (a positive number).
+
+    Parameters
+    ----------
+    contact : Contact
+        Effective properties (R*, gamma) of the contact; consistent units.
+
+    Returns
+    -------
+    float
+        F_c; force, consistent units.
+
+    Notes
+    -----
+    F_c = 3/2 pi w R* = 3 pi gamma R* (JKR 1971).
+    """
     return 1.5 * math.pi * _w(contact) * contact.radius
 
 
 def lammps_detach(contact: Contact) -> ContactPoint:
-    """Where LAMMPS ``jkr`` drops the contact: a_c = a0 / 4^(1/3), F = -F_c,
-    delta_c = -(3 pi^2 gamma^2 R* / (16 E*^2))^(1/3)."""
+    """Where LAMMPS ``jkr`` drops the contact: the load-controlled pull-off point.
+
+    Parameters
+    ----------
+    contact : Contact
+        Effective properties (E*, R*, gamma) of the contact; consistent units.
+
+    Returns
+    -------
+    ContactPoint
+        a_c, delta_c (length) and F = -F_c (force), consistent units.
+
+    Notes
+    -----
+    a_c = a0 / 4^(1/3), F = -F_c, delta_c = -(3 pi^2 gamma^2 R* / (16 E*^2))^(1/3) (LAMMPS
+    ``gran_normal_jkr_pulloff_distance``).
+    """
     a = jkr_equilibrium(contact).contact_radius / 4.0 ** (1.0 / 3.0)
     return ContactPoint(a, float(jkr_overlap(contact, a)), float(jkr_force(contact, a)))
 
 
 def thornton_ning_detach(contact: Contact) -> ContactPoint:
-    """Fixed-grip instability of Thornton & Ning 1998 (and Chokshi et al. 1993): a_f = a0 / 6^(2/3), F = -5/9 F_c,
-    delta_f = 3^(2/3) delta_c (twice as far into tension as LAMMPS's detachment, to 0.1 %)."""
+    """Fixed-grip (displacement-controlled) instability, where the neck snaps in full JKR theory.
+
+    Parameters
+    ----------
+    contact : Contact
+        Effective properties (E*, R*, gamma) of the contact; consistent units.
+
+    Returns
+    -------
+    ContactPoint
+        a_f, delta_f (length) and F = -5/9 F_c (force), consistent units.
+
+    Notes
+    -----
+    Thornton & Ning 1998 (and Chokshi et al. 1993): d delta / da = 0 at a_f = a0 / 6^(2/3), F = -5/9 F_c,
+    delta_f = 3^(2/3) delta_c = 2.08 delta_c (about twice as far into tension as LAMMPS's detachment).
+    """
     a = jkr_equilibrium(contact).contact_radius / 6.0 ** (2.0 / 3.0)
     return ContactPoint(a, float(jkr_overlap(contact, a)), float(jkr_force(contact, a)))
 
@@ -121,9 +243,31 @@ def _contact_at_zero_overlap(contact: Contact) -> float:
 
 
 def work_to_separate(contact: Contact, convention: str = "lammps") -> float:
-    """Energy lost in one elastic approach-separation cycle: W = integral of -F d delta from the detachment
-    overlap up to delta = 0 (scipy ``quad`` over a, d delta = delta'(a) da). ``convention``: ``"lammps"``
-    (detach at F = -F_c) or ``"thornton_ning"`` (detach at the fixed-grip instability)."""
+    """Energy lost in one elastic approach-separation cycle of a JKR contact.
+
+    Parameters
+    ----------
+    contact : Contact
+        Effective properties (E*, R*, gamma) of the contact; consistent units.
+    convention : {"lammps", "thornton_ning"}, optional
+        ``"lammps"``: detach at F = -F_c (:func:`lammps_detach`); ``"thornton_ning"``: detach at the fixed-grip
+        instability (:func:`thornton_ning_detach`).
+
+    Returns
+    -------
+    float
+        Work to separate W (0 without adhesion); energy, consistent units.
+
+    Raises
+    ------
+    ValueError
+        If ``convention`` is neither ``"lammps"`` nor ``"thornton_ning"``.
+
+    Notes
+    -----
+    W = integral of -F d delta from the detachment overlap up to delta = 0, computed with scipy ``quad`` over a
+    (d delta = delta'(a) da).
+    """
     end = {"lammps": lammps_detach, "thornton_ning": thornton_ning_detach}
     if convention not in end:
         raise ValueError(f"convention={convention!r} is not allowed: use 'lammps' or 'thornton_ning'")
@@ -141,16 +285,33 @@ def work_to_separate(contact: Contact, convention: str = "lammps") -> float:
 
 
 def sticking_velocity(contact: Contact, convention: str = "lammps") -> float:
-    """Elastic sticking velocity V_s = sqrt(2 W / m*) (relative speed; the energy balance of Thornton & Ning 1998).
+    """Elastic sticking velocity of a JKR contact: the relative speed below which an undamped impact sticks.
 
-    ``"lammps"`` is what a LAMMPS ``jkr`` simulation shows; ``"thornton_ning"`` the full-JKR value of the literature
-    (larger: the LAMMPS value is 0.70 of it, for any material).
+    Parameters
+    ----------
+    contact : Contact
+        Effective properties (E*, R*, m*, gamma) of the contact; consistent units.
+    convention : {"lammps", "thornton_ning"}, optional
+        ``"lammps"`` is what a LAMMPS ``jkr`` simulation shows; ``"thornton_ning"`` the full-JKR value of the
+        literature (larger: the LAMMPS value is 0.70 of it, for any material).
+
+    Returns
+    -------
+    float
+        V_s (relative speed); velocity, consistent units.
+
+    Raises
+    ------
+    ValueError
+        If ``convention`` is not allowed (see :func:`work_to_separate`).
+
+    Notes
+    -----
+    V_s = sqrt(2 W / m*) with W from :func:`work_to_separate` (the energy balance of Thornton & Ning 1998).
     """
     return math.sqrt(2.0 * work_to_separate(contact, convention) / contact.mass)
 
 
-def restitution_elastic(contact: Contact, speed, convention: str = "lammps"):
-    """e = sqrt(1 - (V_s / v)^2) above V_s, 0 (stick) below, for an undamped JKR impact at relative speed v."""
-    v = np.asarray(speed, dtype=float)
-    vs = sticking_velocity(contact, convention)
-    return np.sqrt(np.where(v > vs, 1.0 - (vs / np.where(v > 0, v, 1.0)) ** 2, 0.0))
+__all__ = ["ContactPoint", "jkr_force", "jkr_overlap", "jkr_contact_radius", "jkr_force_at_overlap",
+           "jkr_equilibrium", "jkr_pulloff_force", "lammps_detach", "thornton_ning_detach", "work_to_separate",
+           "sticking_velocity"]

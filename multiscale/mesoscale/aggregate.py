@@ -1,27 +1,17 @@
-"""Fractal aggregates of identical spheres: tunable particle-cluster (pca) and cluster-cluster (cca) aggregation in
-the manner of Filippov, Zurita & Rosner (J. Colloid Interface Sci. 229 (2000) 261) and FracVAL (Moran et al.,
-Comput. Phys. Commun. 239 (2019) 225), and untuned ballistic cluster-cluster aggregation (bcca). Lengths in the
-caller's units, sphere radius ``a`` (DEM reduced: a = 0.5).
+"""Fractal aggregates of identical spheres: tuned particle-cluster (``pca``) and cluster-cluster (``cca``)
+aggregation after Filippov, Zurita & Rosner (J. Colloid Interface Sci. 229 (2000) 261) and FracVAL (Moran et al.,
+Comput. Phys. Commun. 239 (2019) 225), and untuned ballistic cluster-cluster aggregation (``bcca``). Every tuned
+merge obeys the fractal law N = kf (Rg/a)^Df exactly. Lengths are in the caller's length unit (d = 1 in DEM, where
+the sphere radius is a = 0.5).
 
-Tuned merging. Joining clusters of N1 and N2 spheres (point-mass radii of gyration Rg1, Rg2) with their centres of
-mass Gamma apart gives, by the parallel-axis theorem, N Rg^2 = N1 Rg1^2 + N2 Rg2^2 + N1 N2 Gamma^2 / N (N = N1 + N2).
-Demanding the fractal law N = kf (Rg/a)^Df for the result fixes
-
-    Gamma^2 = N^2 Rg^2 / (N1 N2) - N Rg1^2 / N2 - N Rg2^2 / N1            (Filippov et al. 2000, sec. 2)
-
-so every tuned merge satisfies the law exactly; pca is the case N2 = 1. The second cluster is then placed with its
-centre at distance Gamma from the first one's and oriented so that one sphere of each touches at the contact
-distance 2a - overlap, with no other pair closer: a sphere pair (i, j) is feasible when the interval of |P - r_i|
-allowed by |P| = Gamma meets the one allowed by |X - P| = |q_j|, |X - r_i| = contact; the centre P and the contact
-point X are drawn on the corresponding intersection circles and the cluster is spun randomly about the contact axis
-until nothing overlaps. The first merges of clusters too small to meet the law (two monomers cannot have an
-arbitrary Rg) are untuned random contacts; their count is recorded.
+Background: ``docs/aggregates.md``.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
+import ase.io
 import numpy as np
 from ase import Atoms
 from scipy.spatial import cKDTree
@@ -29,13 +19,23 @@ from scipy.spatial.transform import Rotation
 
 from ..errors import MultiscaleError, ParameterError, check_int, check_real
 
+#: Aggregation methods :func:`generate` accepts.
 METHODS = ("pca", "cca", "bcca")
-#: Overlap tolerance: no pair of spheres closer than contact - OVERLAP_TOL (in units of the diameter).
+#: Default aggregates: the report's Df ~ 2.05 with kf = 1.3 (within the 1.2-1.8 that tuned aggregation reaches),
+#: grown one sphere at a time.
+DEFAULT_FRACTAL_DIMENSION, DEFAULT_PREFACTOR, DEFAULT_METHOD = 2.05, 1.3, "pca"
+#: Merges making at most this many spheres may be untuned random contacts (a dimer has Rg = contact/2).
+UNTUNED_BELOW = 8
+#: Overlap tolerance, relative: no pair of spheres closer than contact x (1 - OVERLAP_TOL).
 OVERLAP_TOL = 1e-9
 
 
 class AggregationError(MultiscaleError, RuntimeError):
-    """The requested aggregate could not be built within the bounded number of attempts."""
+    """The requested aggregate could not be built within the bounded number of attempts.
+
+    Raised by :func:`generate` when a tuned merge cannot reach the requested (Df, kf), or when an untuned or
+    ballistic join finds no place without overlap.
+    """
 
 
 @dataclass
@@ -52,7 +52,24 @@ class _Cluster:
 
 
 def fractal_rg(n: int, df: float, kf: float, a: float) -> float:
-    """Rg = a (N / kf)^(1/Df): the radius of gyration the fractal law N = kf (Rg/a)^Df asks for."""
+    """Radius of gyration that the fractal law N = kf (Rg/a)^Df asks for ``n`` spheres.
+
+    Parameters
+    ----------
+    n : int
+        Number of spheres N (dimensionless).
+    df : float
+        Fractal dimension Df (dimensionless).
+    kf : float
+        Fractal prefactor kf (dimensionless).
+    a : float
+        Sphere radius, in the caller's length unit (d = 1 in DEM).
+
+    Returns
+    -------
+    float
+        Point-mass radius of gyration Rg = a (N / kf)^(1/Df), in the unit of ``a``.
+    """
     return a * (n / kf) ** (1.0 / df)
 
 
@@ -266,17 +283,62 @@ def _merge_ballistic(c1: _Cluster, c2: _Cluster, a, contact, rng, attempts) -> _
     raise AggregationError(f"ballistic join of clusters of {c1.n} and {c2.n} missed {attempts} times")
 
 
-def generate(n: int, fractal_dimension: float = 2.05, prefactor: float = 1.3, method: str = "pca",
+def generate(n: int, fractal_dimension: float = DEFAULT_FRACTAL_DIMENSION, prefactor: float = DEFAULT_PREFACTOR,
+             method: str = DEFAULT_METHOD,
              seed: int | None = None, overlap: float = 0.0, radius: float = 0.5, subcluster: int = 16,
              attempts: int = 2000) -> Atoms:
-    """An aggregate of ``n`` spheres of radius ``radius`` as :class:`ase.Atoms` centred on its centre of mass.
+    """An aggregate of ``n`` spheres of radius ``radius`` as :class:`ase.Atoms`, centred on its centre of mass.
 
-    ``method``: ``pca`` (one sphere at a time, tuned), ``cca`` (tuned pca subclusters of ``subcluster`` spheres
-    joined pairwise, hierarchically, tuned) or ``bcca`` (monomers joined pairwise ballistically, untuned; Df near 1.9
-    whatever ``fractal_dimension`` says). ``overlap`` (length): contacts are made at centre distance 2 radius -
-    overlap (for JKR, the equilibrium overlap). ``seed`` makes it reproducible. Per-sphere radii are in
-    ``atoms.arrays['radius']``; ``atoms.info`` records the request, the untuned merge count and ``growth``: the
-    (size, Rg) of every cluster formed on the way (the report's Figure 5 is this curve for one aggregate).
+    Parameters
+    ----------
+    n : int
+        Number of spheres, 1 to 10^7 (dimensionless).
+    fractal_dimension : float, default :data:`DEFAULT_FRACTAL_DIMENSION` (2.05)
+        Target fractal dimension Df in (1, 3) (dimensionless). Not used by ``bcca``.
+    prefactor : float, default :data:`DEFAULT_PREFACTOR` (1.3)
+        Target fractal prefactor kf > 0 (dimensionless); tuned aggregation typically reaches 1.2-1.8. Not used by
+        ``bcca``.
+    method : {"pca", "cca", "bcca"}, default :data:`DEFAULT_METHOD` ("pca")
+        ``pca``: one sphere at a time, tuned. ``cca``: tuned pca subclusters of ``subcluster`` spheres joined
+        pairwise, hierarchically, tuned. ``bcca``: monomers joined pairwise ballistically, untuned (Df near 1.9
+        whatever ``fractal_dimension`` says).
+    seed : int or None, default None
+        Seed of :func:`numpy.random.default_rng`; an int makes the aggregate reproducible (None is recorded as -1).
+    overlap : float, default 0.0
+        Overlap of the contacts, in the caller's length unit (d = 1 in DEM), in [0, 2 ``radius``): contacts are made
+        at centre distance 2 ``radius`` - ``overlap`` (for JKR, the equilibrium overlap).
+    radius : float, default 0.5
+        Sphere radius a > 0, in the caller's length unit (0.5 = d/2 in DEM).
+    subcluster : int, default 16
+        Size of the pca subclusters of ``cca``, 2 to 10^4 spheres (dimensionless); recorded as 0 for other methods.
+    attempts : int, default 2000
+        Placement tries per merge, 1 to 10^7 (dimensionless).
+
+    Returns
+    -------
+    ase.Atoms
+        ``n`` spheres (symbol ``X``), positions in the caller's length unit. ``atoms.arrays['radius']``: per-sphere
+        radii (same unit). ``atoms.info``: the request (``method``, ``fractal_dimension``, ``prefactor``, ``seed``,
+        ``overlap``, ``contact_distance`` = 2 radius - overlap, ``subcluster``), ``untuned_merges`` (the number of
+        untuned random contacts made) and ``growth``: a (K, 2) array of (size, Rg) of every cluster formed on the
+        way, Rg in the caller's length unit (the report's Figure 5 is this curve for one aggregate; not written to
+        files, see :func:`write_aggregate`).
+
+    Raises
+    ------
+    ParameterError
+        A parameter is out of its range or ``method`` is unknown.
+    AggregationError
+        A tuned merge making more than :data:`UNTUNED_BELOW` spheres cannot reach (Df, kf) in ``attempts`` tries
+        (change kf, typically 1.2-1.8, or Df), or a random or ballistic join finds no place without overlap.
+
+    Notes
+    -----
+    Tuned merges place the second cluster's centre of mass at the distance Gamma from the first one's given by the
+    parallel-axis theorem and the fractal law (Filippov et al. 2000, sec. 2); pca is the case N2 = 1. Merges that
+    make at most :data:`UNTUNED_BELOW` spheres may be untuned random contacts (two monomers cannot have an
+    arbitrary Rg); their count is ``info['untuned_merges']``. Ballistic joins follow Meakin (1984) and Jullien &
+    Botet (1987). Derivation and placement: ``docs/aggregates.md``.
     """
     n = check_int("n", n, 1, 10_000_000)
     df = check_real("fractal_dimension", fractal_dimension, 1.0, 3.0, lo_open=True, hi_open=True)
@@ -291,7 +353,7 @@ def generate(n: int, fractal_dimension: float = 2.05, prefactor: float = 1.3, me
     contact = 2.0 * a - overlap
     untuned = 0
     growth: list[tuple[int, float]] = []  # (size, Rg) of every cluster made on the way
-    untuned_below = 8  # merges making fewer spheres than this may be untuned (a dimer has Rg = contact/2)
+    untuned_below = UNTUNED_BELOW
 
     def pca(count: int) -> _Cluster:
         nonlocal untuned
@@ -338,8 +400,28 @@ def generate(n: int, fractal_dimension: float = 2.05, prefactor: float = 1.3, me
 
 
 def write_aggregate(atoms: Atoms, path) -> None:
-    """extxyz with positions, radii and the scalar request info (the growth history stays in memory)."""
-    import ase.io
+    """Write an aggregate as extxyz: positions, radii and the scalar request info.
+
+    Parameters
+    ----------
+    atoms : ase.Atoms
+        An aggregate as :func:`generate` returns it (positions and ``arrays['radius']`` in the caller's length
+        unit, d = 1 in DEM).
+    path : str or os.PathLike
+        Output file.
+
+    Returns
+    -------
+    None
+
+    Notes
+    -----
+    ``atoms.info['growth']`` (the growth history) is not written: it stays in memory; ``atoms`` is not modified.
+    """
     out = atoms.copy()
     out.info = {k: v for k, v in atoms.info.items() if k != "growth"}
     ase.io.write(path, out, format="extxyz")
+
+
+__all__ = ["METHODS", "DEFAULT_FRACTAL_DIMENSION", "DEFAULT_PREFACTOR", "DEFAULT_METHOD", "UNTUNED_BELOW",
+           "OVERLAP_TOL", "AggregationError", "fractal_rg", "generate", "write_aggregate"]

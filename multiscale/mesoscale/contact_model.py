@@ -10,10 +10,13 @@ All coefficients are in DEM reduced units (:class:`multiscale.units.DEMUnits`).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
+from ..contact import jkr_equilibrium
 from ..errors import ParameterError, check_real
 from ..lammps import number as _num
-from .material import Material
+from ..provenance import handoff
+from .material import REPORT_REGIME, Material
 
 NORMAL_MODELS = ("hertz", "jkr", "dmt")
 DAMPING_MODELS = ("viscoelastic", "velocity", "mass_velocity", "tsuji", "coeff_restitution")
@@ -41,9 +44,11 @@ class Normal:
 
     @property
     def cohesive(self) -> bool:
+        """Whether the model is adhesive (``jkr`` or ``dmt``)."""
         return self.model in ("jkr", "dmt")
 
     def words(self, damping_coefficient: float) -> list[str]:
+        """The normal-model words of ``pair_coeff``, carrying ``damping_coefficient`` (LAMMPS's eta_n0 slot)."""
         if self.model == "hertz":
             return ["hertz/material", _num(self.youngs_modulus), _num(damping_coefficient), _num(self.poisson)]
         return [self.model, _num(self.youngs_modulus), _num(damping_coefficient), _num(self.poisson),
@@ -63,6 +68,7 @@ class Damping:
         check_real("damping_coefficient", self.coefficient, 0.0, None)
 
     def words(self) -> list[str]:
+        """This sub-model's words of ``pair_coeff`` (and of ``fix wall/gran ... granular``)."""
         return ["damping", self.model]
 
 
@@ -78,6 +84,7 @@ class Tangential:
         check_real("tangential_damping_ratio", self.damping_ratio, 0.0, None)
 
     def words(self) -> list[str]:
+        """This sub-model's words of ``pair_coeff`` (and of ``fix wall/gran ... granular``)."""
         return ["tangential", "mindlin", "NULL", _num(self.damping_ratio), _num(self.friction)]
 
 
@@ -100,6 +107,7 @@ class Rolling:
         check_real("rolling_friction", self.friction, 0.0, None)
 
     def words(self) -> list[str]:
+        """This sub-model's words of ``pair_coeff`` (and of ``fix wall/gran ... granular``)."""
         return ["rolling", "sds", _num(self.stiffness), _num(self.damping), _num(self.friction)]
 
 
@@ -120,6 +128,7 @@ class Twisting:
         check_real("twisting_friction", self.friction, 0.0, None)
 
     def words(self) -> list[str]:
+        """This sub-model's words of ``pair_coeff`` (and of ``fix wall/gran ... granular``)."""
         if self.model == "marshall":
             return ["twisting", "marshall"]
         return ["twisting", "sds", _num(self.stiffness), _num(self.damping), _num(self.friction)]
@@ -181,6 +190,7 @@ class ContactModel:
                       rolling: Rolling | None = None, twisting: Twisting | None = None) -> "ContactModel":
         """Contact law for a :class:`Material`: ``normal`` model (``hertz`` whenever gamma = 0), viscoelastic
         ``damping`` coefficient (omitted when 0), Mindlin friction if ``friction`` is given."""
+        check_real("damping", damping, 0.0, None)  # a negative coefficient is refused, never dropped
         model = "hertz" if material.surface_energy == 0.0 else normal
         return cls(Normal(model, material.youngs_modulus, material.poisson,
                           0.0 if model == "hertz" else material.surface_energy),
@@ -201,6 +211,7 @@ class FlatWall:
         check_real("wall_z", self.z)
 
     def commands(self, fix_id: str = "wall", group: str = "all") -> list[str]:
+        """The ``fix wall/gran`` command for ``group`` (the law without adhesion on a non-adhesive wall)."""
         law = self.contact if self.adhesive else self.contact.without_adhesion()
         return [f"fix {fix_id} {group} wall/gran granular {' '.join(law.words())} zplane {_num(self.z)} NULL"]
 
@@ -209,12 +220,53 @@ class FlatWall:
 REPORT_DAMPING, REPORT_FRICTION = 50.0, 0.5
 
 
-def contact_from(params=None) -> tuple[Material, "ContactModel"]:
-    """(material, law) from a hand-off file, or the report regime with damping 50 and friction 0.5 if None."""
+def from_handoff(doc_or_path: dict | str | Path) -> tuple[Material, ContactModel, float]:
+    """The material, contact law and recommended time step that a hand-off file describes (DEM stage entry point).
+
+    Parameters
+    ----------
+    doc_or_path : dict or path
+        A hand-off document (verified again here: its id must match its content) or the path of a hand-off file.
+
+    Returns
+    -------
+    (Material, ContactModel, float)
+        DEM reduced units; the last item is the hand-off's recommended time step, sqrt(d/g).
+
+    Raises
+    ------
+    multiscale.provenance.HandoffError
+        The document was changed, is of an unknown schema or lacks a unit or provenance.
+    """
+    doc = handoff.load(doc_or_path) if isinstance(doc_or_path, (str, Path)) else handoff.verify(doc_or_path)
+    p = handoff.values(doc)
+    material = Material(p["youngs_modulus"], p["poisson"], p["surface_energy"], p["diameter"], p["mass"])
+    rolling = (Rolling(p["rolling_stiffness"], p["rolling_damping"], p["rolling_friction"])
+               if "rolling_stiffness" in p else None)
+    twisting = (Twisting("sds", p["twisting_stiffness"], p["twisting_damping"], p["twisting_friction"])
+                if "twisting_stiffness" in p else None)
+    law = ContactModel.from_material(material, normal=p["normal_model"], damping=p["damping"],
+                                     friction=p.get("friction"), rolling=rolling, twisting=twisting)
+    return material, law, p["timestep"]
+
+
+def contact_from(params: dict | str | Path | None = None) -> tuple[Material, ContactModel]:
+    """(material, law) from a hand-off document or file (:func:`from_handoff`), or, for None, the report regime
+    with damping :data:`REPORT_DAMPING` and friction :data:`REPORT_FRICTION` (DEM reduced units)."""
     if params is not None:
-        from ..bridge.handoff import material_and_law
-        material, law, _ = material_and_law(params)
+        material, law, _ = from_handoff(params)
         return material, law
-    from .material import REPORT_REGIME
     return REPORT_REGIME, ContactModel.from_material(REPORT_REGIME, damping=REPORT_DAMPING,
                                                      friction=REPORT_FRICTION)
+
+
+def bond_overlap(material: Material, law: ContactModel) -> float:
+    """Overlap (reduced length) at which aggregates of ``material`` are built for ``law``: the JKR zero-load
+    overlap delta0 = a0^2 / (3 R*) for ``jkr`` (a bond built at zero overlap snaps in and releases energy), 0
+    otherwise (Johnson 1985, sec. 5.5; :func:`multiscale.contact.jkr_equilibrium`)."""
+    return jkr_equilibrium(material.pair_contact()).overlap if law.normal.model == "jkr" else 0.0
+
+
+__all__ = ["NORMAL_MODELS", "DAMPING_MODELS", "COHESIVE_REFUSED_DAMPING", "NO_TANGENTIAL", "REPORT_DAMPING",
+           "REPORT_FRICTION", "Normal", "Damping", "Tangential", "Rolling", "Twisting", "ContactModel", "FlatWall",
+           "from_handoff", "contact_from", "bond_overlap"]

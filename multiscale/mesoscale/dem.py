@@ -1,14 +1,16 @@
-"""Set up a LAMMPS GRANULAR run of many spheres from an :class:`ase.Atoms` (DEM reduced units, ``units lj``).
-
-The Atoms hold sphere centres (``positions``), velocities (``atoms.get_velocities()``, reduced) and radii in
-``atoms.arrays['radius']``; masses follow from the material's density (m = 1 for d = 1). Atoms go to LAMMPS through
-the library's ``create_atoms`` in one call (no per-atom commands), then the contact law, the optional flat wall,
+"""Set up a LAMMPS GRANULAR run of many spheres from an :class:`ase.Atoms` (DEM reduced units, ``units lj``): the
+spheres go to LAMMPS in one ``create_atoms`` library call, then the contact law, the optional flat wall,
 ``fix nve/sphere`` and the time step. Nothing else is added: no gravity, no thermo output, no dump.
+
+Background: ``docs/dem.md``.
 """
 from __future__ import annotations
 
+import ctypes
 import math
+from pathlib import Path
 
+import ase.io
 import numpy as np
 from ase import Atoms
 
@@ -20,7 +22,23 @@ from .timestep import TimeStep
 
 
 def sphere_radii(atoms: Atoms) -> np.ndarray:
-    """``atoms.arrays['radius']`` (reduced lengths), checked to exist and be positive."""
+    """Per-sphere radii ``atoms.arrays['radius']``, checked to exist and be positive.
+
+    Parameters
+    ----------
+    atoms : ase.Atoms
+        Spheres with radii in ``arrays['radius']``, in d.
+
+    Returns
+    -------
+    ndarray of float, shape (N,)
+        The radii, in d.
+
+    Raises
+    ------
+    ParameterError
+        ``atoms`` is not an :class:`ase.Atoms` with ``arrays['radius']``, or a radius is not finite and positive.
+    """
     if not isinstance(atoms, Atoms) or "radius" not in atoms.arrays:
         raise ParameterError("atoms", type(atoms).__name__, "an ase.Atoms with per-sphere radii in arrays['radius']")
     r = np.asarray(atoms.arrays["radius"], dtype=float)
@@ -30,10 +48,25 @@ def sphere_radii(atoms: Atoms) -> np.ndarray:
 
 
 def read_spheres(path, name: str = "FILE") -> Atoms:
-    """Spheres from an extxyz (or other ASE-readable) file that has per-sphere radii; ``name`` for the error."""
-    from pathlib import Path
+    """Spheres from an extxyz (or other ASE-readable) file that has per-sphere radii.
 
-    import ase.io
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file; positions and the ``radius`` column in d.
+    name : str, default "FILE"
+        Parameter name that an error message names (e.g. the command-line argument).
+
+    Returns
+    -------
+    ase.Atoms
+        The spheres, radii in ``arrays['radius']`` (d).
+
+    Raises
+    ------
+    ParameterError
+        The file does not exist or has no per-sphere radii.
+    """
     path = Path(path)
     if not path.is_file():
         raise ParameterError(name, str(path), "an existing extxyz file with per-sphere radii")
@@ -45,18 +78,48 @@ def read_spheres(path, name: str = "FILE") -> Atoms:
 
 def start_dem(atoms: Atoms, material: Material, law: ContactModel, timestep: TimeStep,
               wall: FlatWall | None = None, log_file: str | None = None) -> Engine:
-    """A LAMMPS instance holding the spheres of ``atoms`` with ``law`` between them, ``wall`` if given, NVE
-    integration of translations and rotations, and ``timestep.dt`` / ``timestep.skin``. Returns the engine; the
-    caller runs it and closes ``engine.lmp``."""
+    """A LAMMPS instance holding the spheres of ``atoms``, ready to run.
+
+    Parameters
+    ----------
+    atoms : ase.Atoms
+        Sphere centres (``positions``, d), velocities (``atoms.get_velocities()``, d/sqrt(d/g)) and radii
+        (``arrays['radius']``, d).
+    material : Material
+        The spheres' material, in DEM reduced units; its mass and diameter fix the density (m = 1 for d = 1).
+    law : ContactModel
+        Particle-particle contact law (coefficients in DEM reduced units).
+    timestep : TimeStep
+        Supplies ``dt`` (sqrt(d/g)) and the neighbour ``skin`` (d).
+    wall : FlatWall, optional
+        Flat wall normal to z at ``wall.z`` (d); None: no wall.
+    log_file : str, optional
+        LAMMPS log file; None: no log.
+
+    Returns
+    -------
+    multiscale.lammps.Engine
+        The engine with the spheres, ``law`` between them, ``wall`` if given, NVE integration of translations and
+        rotations (``fix nve/sphere``) and ``timestep.dt`` / ``timestep.skin``; the caller runs it and closes
+        ``engine.lmp``.
+
+    Raises
+    ------
+    ParameterError
+        ``atoms`` has no valid radii, or LAMMPS did not create every sphere inside the box.
+    multiscale.errors.LammpsError
+        LAMMPS failed during set-up.
+    """
     radii = sphere_radii(atoms)
-    density = 6.0 * material.mass / (math.pi * material.diameter ** 3)
+    density = material.density
     x = np.ascontiguousarray(atoms.positions, dtype=float)
     lo, hi = x.min(0) - 2 * radii.max(), x.max(0) + 2 * radii.max()
     if wall is not None:
         lo[2] = min(lo[2], wall.z - 2 * radii.max())
     eng = Engine(new_instance(log_file), "DEM run")
     eng.command("units lj", "atom_style sphere", "atom_modify map array", "boundary m m m",
-                "region box block " + " ".join(f"{number(a)} {number(b)}" for a, b in zip(lo, hi)), "create_box 1 box")
+                "region box block " + " ".join(f"{number(a)} {number(b)}" for a, b in zip(lo, hi, strict=True)),
+                "create_box 1 box")
     n = len(atoms)
     with lammps_errors(eng.context):
         created = eng.lmp.create_atoms(n, list(range(1, n + 1)), [1] * n, x.ravel().tolist(),
@@ -77,7 +140,9 @@ def start_dem(atoms: Atoms, material: Material, law: ContactModel, timestep: Tim
 
 
 def _scatter(eng: Engine, name: str, values: np.ndarray) -> None:
-    import ctypes
     v = np.ascontiguousarray(values, dtype=float)
     with lammps_errors(eng.context):
         eng.lmp.scatter_atoms(name, 1, 1, (ctypes.c_double * v.size)(*v))
+
+
+__all__ = ["sphere_radii", "read_spheres", "start_dem"]

@@ -1,10 +1,9 @@
-"""Fragments of a sphere packing: spheres linked when their surfaces are within a link distance, fragments are the
-connected components (scipy.sparse.csgraph). Lengths in the caller's units (DEM reduced: d = 1).
+"""Fragments of a sphere packing: two spheres are linked when their surface gap is at most a link distance, and the
+fragments are the connected components of the link graph (scipy.sparse.csgraph). Lengths are in the caller's length
+unit (d = 1 in DEM). The link distance is the JKR pull-off separation for LAMMPS ``jkr`` contacts and touching
+(:data:`TOUCH_TOLERANCE`) for non-adhesive ones.
 
-The link distance is the largest surface gap (centre distance minus the sum of radii) at which two spheres still
-count as bonded. For LAMMPS JKR that is the pull-off separation |delta_c| = (3 pi^2 gamma^2 R*/(16 E*^2))^(1/3)
-(:func:`multiscale.contact.lammps_detach`): a pair further apart has no contact force and cannot regain one without a
-new collision. For non-adhesive contacts it is 0 (touching or overlapping).
+Background: ``docs/aggregates.md``.
 """
 from __future__ import annotations
 
@@ -15,6 +14,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from ..contact import lammps_detach
 from ..errors import ParameterError, check_real
 
 
@@ -24,10 +24,35 @@ TOUCH_TOLERANCE = 1e-6
 
 
 def contact_link_distance(material, normal: str = "jkr") -> float:
-    """Link distance (reduced length) implied by a LAMMPS contact law between two spheres of ``material``
-    (:class:`multiscale.mesoscale.material.Material`): the JKR pull-off separation |delta_c| for ``jkr``, touching
-    (:data:`TOUCH_TOLERANCE`) for ``dmt`` and ``hertz``, whose contacts end at zero overlap."""
-    from ..contact import lammps_detach
+    """Link distance implied by a LAMMPS contact law between two spheres of ``material``.
+
+    Parameters
+    ----------
+    material : multiscale.mesoscale.material.Material
+        The spheres' material, in DEM reduced units (lengths in d, Young's modulus in m g/d^2, surface energy in
+        m g/d).
+    normal : {"jkr", "dmt", "hertz"}, default "jkr"
+        LAMMPS normal contact model.
+
+    Returns
+    -------
+    float
+        Link distance, in d: the JKR pull-off separation |delta_c| for ``jkr`` (with a surface energy > 0), touching
+        (:data:`TOUCH_TOLERANCE`) for ``dmt`` and ``hertz``, whose contacts end at zero overlap.
+
+    Raises
+    ------
+    ParameterError
+        ``normal`` is not one of the three models.
+
+    Notes
+    -----
+    The link distance is the largest surface gap (centre distance minus the sum of radii) at which two spheres
+    still count as bonded. For LAMMPS JKR that is the pull-off separation
+    |delta_c| = (3 pi^2 gamma^2 R*/(16 E*^2))^(1/3) (:func:`multiscale.contact.lammps_detach`): a pair further apart
+    has no contact force and cannot regain one without a new collision. For non-adhesive contacts it is 0 (touching
+    or overlapping), i.e. :data:`TOUCH_TOLERANCE`.
+    """
     if normal not in ("jkr", "dmt", "hertz"):
         raise ParameterError("normal", normal, "one of jkr, dmt, hertz")
     if normal == "jkr" and material.surface_energy > 0:
@@ -36,7 +61,27 @@ def contact_link_distance(material, normal: str = "jkr") -> float:
 
 
 def link_pairs(positions: np.ndarray, radii, link_distance: float = TOUCH_TOLERANCE) -> np.ndarray:
-    """(M, 2) index pairs whose surface gap |x_i - x_j| - r_i - r_j is <= ``link_distance`` (cKDTree search)."""
+    """Index pairs of spheres whose surface gap |x_i - x_j| - r_i - r_j is at most ``link_distance``.
+
+    Parameters
+    ----------
+    positions : array_like, shape (N, 3)
+        Sphere centres, finite, in the caller's length unit (d = 1 in DEM).
+    radii : float or array_like of shape (N,)
+        Sphere radii > 0, in the unit of ``positions``.
+    link_distance : float, default :data:`TOUCH_TOLERANCE`
+        Largest surface gap of a link, >= 0, in the unit of ``positions``.
+
+    Returns
+    -------
+    ndarray of int64, shape (M, 2)
+        The linked pairs (i, j), found by a cKDTree search; empty for fewer than two spheres.
+
+    Raises
+    ------
+    ParameterError
+        ``positions`` is not an (N, 3) array, a position is not finite, a radius is <= 0, or ``link_distance`` < 0.
+    """
     x = np.asarray(positions, dtype=float)
     if x.ndim != 2 or x.shape[1] != 3:
         raise ParameterError("positions", x.shape, "an (N, 3) array")
@@ -56,8 +101,29 @@ def link_pairs(positions: np.ndarray, radii, link_distance: float = TOUCH_TOLERA
 
 @dataclass
 class Fragments:
-    """Fragment analysis of one configuration: per-sphere ``labels`` (fragment index, largest first), ``sizes``
-    (descending), and the derived counts."""
+    """Fragment analysis of one configuration, as :func:`find_fragments` returns it.
+
+    Attributes
+    ----------
+    labels : ndarray of int, shape (N,)
+        Fragment index of each sphere; fragments are numbered largest first (0 = the largest).
+    sizes : ndarray of int, shape (n_fragments,)
+        Number of spheres in each fragment, in descending order (index = fragment label).
+    n_links : int
+        Number of links (bonded pairs) of the graph.
+    link_distance : float
+        Link distance used, in the caller's length unit (d = 1 in DEM).
+    extra : dict
+        Free-form additional information; empty by default.
+    n_fragments : int
+        Number of fragments (property).
+    largest : int
+        Size of the largest fragment, 0 without spheres (property).
+    monomers : int
+        Number of single-sphere fragments (property).
+    shattering_degree : float
+        Fraction of the spheres not in the largest fragment (property).
+    """
     labels: np.ndarray
     sizes: np.ndarray
     n_links: int
@@ -66,23 +132,34 @@ class Fragments:
 
     @property
     def n_fragments(self) -> int:
+        """Number of fragments (dimensionless count)."""
         return len(self.sizes)
 
     @property
     def largest(self) -> int:
+        """Number of spheres in the largest fragment; 0 for an empty configuration."""
         return int(self.sizes[0]) if len(self.sizes) else 0
 
     @property
     def monomers(self) -> int:
+        """Number of fragments made of one sphere."""
         return int(np.sum(self.sizes == 1))
 
     @property
     def shattering_degree(self) -> float:
-        """Fraction of the spheres not in the largest fragment."""
+        """Fraction of the spheres not in the largest fragment (dimensionless, 0 for an empty configuration)."""
         n = int(self.sizes.sum())
         return (n - self.largest) / n if n else 0.0
 
-    def summary(self) -> dict:
+    def to_dict(self) -> dict:
+        """The analysis as a JSON-ready dict.
+
+        Returns
+        -------
+        dict
+            ``n_spheres``, ``n_fragments``, ``sizes`` (list, descending), ``largest``, ``monomers``,
+            ``shattering_degree``, ``n_links`` and ``link_distance`` (caller's length unit, d = 1 in DEM).
+        """
         return {"n_spheres": int(self.sizes.sum()), "n_fragments": self.n_fragments, "sizes": self.sizes.tolist(),
                 "largest": self.largest, "monomers": self.monomers, "shattering_degree": self.shattering_degree,
                 "n_links": self.n_links, "link_distance": self.link_distance}
@@ -90,8 +167,31 @@ class Fragments:
 
 def find_fragments(positions, radii, link_distance: float = TOUCH_TOLERANCE,
                    pairs: np.ndarray | None = None) -> Fragments:
-    """Connected components of the link graph. ``pairs`` (e.g. LAMMPS's contact list) replaces the distance
-    search when given. Fragment labels are renumbered so that 0 is the largest (ties by lowest sphere index)."""
+    """Fragments of a sphere packing: the connected components of its link graph.
+
+    Parameters
+    ----------
+    positions : array_like, shape (N, 3)
+        Sphere centres, in the caller's length unit (d = 1 in DEM).
+    radii : float or array_like of shape (N,)
+        Sphere radii > 0, in the unit of ``positions`` (not used when ``pairs`` is given).
+    link_distance : float, default :data:`TOUCH_TOLERANCE`
+        Largest surface gap of a link, in the unit of ``positions`` (see :func:`link_pairs`); recorded in the result
+        even when ``pairs`` is given.
+    pairs : array_like of int, shape (M, 2), optional
+        Links to use instead of the distance search (e.g. LAMMPS's contact list).
+
+    Returns
+    -------
+    Fragments
+        Labels renumbered so that 0 is the largest fragment (ties broken by the lowest sphere index), sizes in
+        descending order.
+
+    Raises
+    ------
+    ParameterError
+        From :func:`link_pairs` when ``pairs`` is None and the positions, radii or link distance are invalid.
+    """
     x = np.asarray(positions, dtype=float)
     n = len(x)
     if pairs is None:
@@ -110,23 +210,68 @@ def find_fragments(positions, radii, link_distance: float = TOUCH_TOLERANCE,
     return Fragments(rank[labels], sizes[order], len(pairs), float(link_distance))
 
 
+def size_fractions(size_sets, max_size: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Per configuration, the fraction of its fragments that have each size 1..max_size (dimensionless).
+
+    Parameters
+    ----------
+    size_sets : sequence of Fragments or of integer sequences
+        One item per configuration: a :class:`Fragments` (its ``sizes``) or the fragment sizes themselves (sphere
+        counts).
+    max_size : int, optional
+        Largest size tabulated, in spheres (default: the largest present, at least 1).
+
+    Returns
+    -------
+    sizes : ndarray of int, shape (K,)
+        1..max_size.
+    table : ndarray, shape (n_configurations, K)
+        f_k = (fragments of size k) / (fragments); a configuration without fragments is a row of zeros.
+    """
+    sets = [np.asarray(f.sizes if isinstance(f, Fragments) else f, dtype=np.int64) for f in size_sets]
+    top = max_size or max([int(s.max()) for s in sets if s.size] + [1])
+    table = np.zeros((len(sets), top))
+    for i, s in enumerate(sets):
+        if s.size:
+            c = np.bincount(s, minlength=top + 1)[1: top + 1]
+            table[i] = c / s.size
+    return np.arange(1, top + 1), table
+
+
 def size_distribution(fragment_sets: list[Fragments], exclude_largest: bool = False, max_size: int | None = None):
-    """Ensemble fraction of fragments of each size (the report's Figure 8): for every configuration the fraction
-    f_k = (number of fragments of size k) / (number of fragments), then mean and standard deviation (ddof=1) over the
-    configurations. ``exclude_largest`` drops each configuration's largest fragment (the residue on the wall) to
-    count only the ejected ones. Returns (sizes, mean, std, n_configurations)."""
-    counts = []
-    for f in fragment_sets:
-        s = f.sizes[1:] if exclude_largest else f.sizes
-        counts.append(np.bincount(s) if len(s) else np.zeros(2, dtype=int))
-    top = max_size or max(len(c) for c in counts) - 1
-    table = np.zeros((len(counts), top + 1))
-    for i, c in enumerate(counts):
-        c = c[: top + 1]
-        total = c.sum()
-        table[i, : len(c)] = c / total if total else 0.0
-    k = np.arange(1, top + 1)
-    frac = table[:, 1:]
+    """Ensemble fraction of fragments of each size (the report's Figure 8).
+
+    Parameters
+    ----------
+    fragment_sets : list of Fragments
+        One analysis per configuration.
+    exclude_largest : bool, default False
+        Drop each configuration's largest fragment (the residue on the wall) to count only the ejected ones.
+    max_size : int, optional
+        Largest size tabulated, in spheres (default: the largest present, at least 1).
+
+    Returns
+    -------
+    sizes : ndarray of int
+        Fragment sizes k (sphere counts); sizes that no configuration has are left out.
+    mean : ndarray
+        Mean over the configurations of f_k (dimensionless).
+    std : ndarray
+        Standard deviation (ddof=1) of f_k over the configurations; NaN for a single configuration.
+    n_configurations : int
+        Number of configurations.
+
+    Notes
+    -----
+    For every configuration, f_k = (number of fragments of size k) / (number of fragments)
+    (:func:`size_fractions`); then mean and standard deviation over the configurations.
+    """
+    sets = [f.sizes[1:] if exclude_largest else f.sizes for f in fragment_sets]
+    k, frac = size_fractions(sets, max_size)
     std = frac.std(axis=0, ddof=1) if len(frac) > 1 else np.full(len(k), np.nan)
     keep = frac.sum(axis=0) > 0
     return k[keep], frac.mean(axis=0)[keep], std[keep], len(frac)
+
+
+__all__ = ["TOUCH_TOLERANCE", "Fragments", "contact_link_distance", "find_fragments", "link_pairs",
+           "size_distribution", "size_fractions"]

@@ -1,5 +1,12 @@
-"""Particle material in DEM reduced units, from SI, and the report's stiffness softening (its section 3.1, eq. 21)."""
+"""Particle material in DEM reduced units (lengths in d, masses in m, time in sqrt(d/g)), its conversion from SI, and
+two stiffness-softening rules: the report's (its section 3.1, eq. 21: E and gamma divided alike, speeds scaled) and
+one at fixed impact speed (E/s, gamma s^(-2/5)).
+
+Background: ``docs/dem.md``.
+"""
 from __future__ import annotations
+
+import math
 
 from dataclasses import asdict, dataclass, field, replace
 
@@ -12,9 +19,32 @@ from ..units import DEMUnits
 class Material:
     """Elastic and adhesive properties of identical spheres, in DEM reduced units (d = 1, m = 1, t = sqrt(d/g)).
 
-    youngs_modulus and surface_energy (per surface, w = 2 gamma) in reduced stress and surface-energy units;
-    ``softening`` records every factor applied since the physical values (see :func:`soften`); ``si`` the SI
-    origin if it came from :func:`from_si`.
+    Attributes
+    ----------
+    youngs_modulus : float
+        Young's modulus E > 0, in m g/d^2 (reduced stress).
+    poisson : float
+        Poisson ratio nu in (-1, 0.5) (dimensionless).
+    surface_energy : float, default 0.0
+        Surface energy gamma >= 0 per surface (work of adhesion w = 2 gamma), in m g/d.
+    diameter : float, default 1.0
+        Sphere diameter, in d.
+    mass : float, default 1.0
+        Sphere mass, in m.
+    softening : dict
+        Every factor applied since the physical values (see :func:`soften` and :func:`soften_at_fixed_speed`):
+        dimensionless multipliers ``factor``, ``youngs_modulus``, ``surface_energy``, ``force``, ``velocity``,
+        ``time``, ``damping`` (and ``energy`` for :func:`soften`) and the ``rule`` in words; empty if unsoftened.
+    si : dict
+        The SI origin if the material came from :func:`from_si` (``youngs_modulus_Pa``, ``poisson``,
+        ``surface_energy_J_m2``, ``units``: :meth:`multiscale.units.DEMUnits.describe`); empty otherwise.
+    radius : float
+        Sphere radius d/2, in d (property).
+
+    Raises
+    ------
+    ParameterError
+        A field is out of its range (checked on construction).
     """
     youngs_modulus: float
     poisson: float
@@ -33,25 +63,81 @@ class Material:
 
     @property
     def radius(self) -> float:
+        """Sphere radius, half the diameter, in d."""
         return 0.5 * self.diameter
 
+    @property
+    def density(self) -> float:
+        """Sphere density rho = 6 m / (pi d^3), in m/d^3 (1.91 for d = m = 1)."""
+        return 6.0 * self.mass / (math.pi * self.diameter ** 3)
+
     def pair_contact(self) -> Contact:
-        """Effective contact of two of these spheres (:func:`multiscale.contact.sphere_sphere`)."""
+        """Effective contact of two of these spheres (:func:`multiscale.contact.sphere_sphere`).
+
+        Returns
+        -------
+        multiscale.contact.Contact
+            In DEM reduced units: R* = R/2 (d), E* = E / (2 (1 - nu^2)) (m g/d^2), m* = m/2 (m), gamma (m g/d).
+        """
         return sphere_sphere(self.youngs_modulus, self.poisson, self.radius, self.mass, self.surface_energy)
 
     def wall_contact(self, adhesive: bool = True) -> Contact:
-        """Effective contact of one sphere with a LAMMPS ``wall/gran`` wall (:func:`multiscale.contact.sphere_wall`)."""
+        """Effective contact of one sphere with a LAMMPS ``wall/gran`` wall (:func:`multiscale.contact.sphere_wall`).
+
+        Parameters
+        ----------
+        adhesive : bool, default True
+            Give the wall contact the material's surface energy; False: gamma = 0.
+
+        Returns
+        -------
+        multiscale.contact.Contact
+            In DEM reduced units: R* = R (d), E* = E / (2 (1 - nu^2)) as LAMMPS mixes it for a wall (m g/d^2),
+            m* = m (m), gamma (m g/d) or 0.
+        """
         return sphere_wall(self.youngs_modulus, self.poisson, self.radius, self.mass,
                            self.surface_energy if adhesive else 0.0)
 
     def to_dict(self) -> dict:
+        """The material as a plain dict.
+
+        Returns
+        -------
+        dict
+            Every field (:func:`dataclasses.asdict`), in DEM reduced units.
+        """
         return asdict(self)
 
 
 def from_si(youngs_modulus: float, poisson: float, surface_energy: float, diameter: float, density: float,
             gravity: float | None = None) -> Material:
-    """Material from SI values (Pa, -, J/m^2 per surface, m, kg/m^3), in the reduced units of
-    :class:`DEMUnits` (``gravity`` m/s^2, default standard gravity). Every input is checked first."""
+    """Material from SI values, in the reduced units of :class:`multiscale.units.DEMUnits`.
+
+    Parameters
+    ----------
+    youngs_modulus : float
+        Young's modulus E > 0, in Pa.
+    poisson : float
+        Poisson ratio nu in (-1, 0.5) (dimensionless).
+    surface_energy : float
+        Surface energy gamma >= 0 per surface, in J/m^2.
+    diameter : float
+        Sphere diameter d > 0, in m: the reduced length unit.
+    density : float
+        Particle density rho > 0, in kg/m^3: fixes the reduced mass unit m = rho pi d^3 / 6.
+    gravity : float, optional
+        g > 0, in m/s^2, fixing the reduced time unit sqrt(d/g); default standard gravity.
+
+    Returns
+    -------
+    Material
+        d = 1, m = 1, E in m g/d^2, gamma in m g/d; ``si`` records the SI values and the units.
+
+    Raises
+    ------
+    ParameterError
+        An input is out of its range (every input is checked first).
+    """
     E = check_real("youngs_modulus", youngs_modulus, 0.0, None, lo_open=True)
     nu = check_real("poisson", poisson, -1.0, 0.5, lo_open=True, hi_open=True)
     gamma = check_real("surface_energy", surface_energy, 0.0, None)
@@ -62,12 +148,34 @@ def from_si(youngs_modulus: float, poisson: float, surface_energy: float, diamet
 
 
 def soften(material: Material, factor: float) -> Material:
-    """Divide E by ``factor`` s and gamma by s too, keeping gamma / k_n (k_n proportional to E) at its physical value
-    (the report's section 3.1). The contact's length scales (a0/R, delta0, the pull-off overlap, all functions of
-    gamma/E) are then unchanged, forces scale as 1/s, the adhesion energy W as 1/s, so impact speeds must scale as
-    s^(-1/2) to keep W / (m v^2) (the report's eq. 21) and times (contact time, sticking dynamics) as s^(1/2). The
-    returned material records these factors, multiplied onto any earlier softening; the viscoelastic damping
-    coefficient eta_n0 must be multiplied by s^(-1/2) (``softening['damping']``) for the similarity to hold."""
+    """The report's softening: E and gamma both divided by ``factor`` s, impact speeds to be scaled by s^(-1/2).
+
+    Parameters
+    ----------
+    material : Material
+        Material in DEM reduced units, physical or already softened by this rule.
+    factor : float
+        Softening factor s in [1, 1e12] (dimensionless).
+
+    Returns
+    -------
+    Material
+        E/s (m g/d^2) and gamma/s (m g/d); ``softening`` records the factors multiplied onto any earlier softening:
+        ``factor``, E, gamma, force and energy x 1/s, ``velocity`` and ``damping`` x s^(-1/2), ``time`` x s^(1/2).
+
+    Raises
+    ------
+    ParameterError
+        ``factor`` is outside [1, 1e12].
+
+    Notes
+    -----
+    Keeps gamma / k_n (k_n proportional to E) at its physical value (the report's section 3.1): the contact's length
+    scales (a0/R, delta0, the pull-off overlap, all functions of gamma/E) are unchanged, forces and the adhesion
+    energy W scale as 1/s, so impact speeds must scale as s^(-1/2) to keep W / (m v^2) (the report's eq. 21) and
+    times (contact time, sticking dynamics) as s^(1/2). The viscoelastic damping coefficient eta_n0 must be
+    multiplied by s^(-1/2) (``softening['damping']``) for the similarity to hold. Derivation: ``docs/dem.md``.
+    """
     s = check_real("factor", factor, 1.0, 1e12)
     previous = material.softening.get("factor", 1.0)
     total = previous * s
@@ -79,15 +187,38 @@ def soften(material: Material, factor: float) -> Material:
 
 
 def soften_at_fixed_speed(material: Material, factor: float) -> Material:
-    """Divide E by ``factor`` s and gamma by s^(2/5), keeping the impact speeds. At a fixed speed v the Hertz
-    overlap scale delta* ~ (m v^2 / E*)^(2/5) R^(-1/5) and the JKR lengths (gamma^2 R / E*^2)^(1/3) (Johnson,
-    Kendall & Roberts 1971) then both grow as s^(2/5), forces (E* delta*^(3/2) R^(1/2) and F_c = 3 pi gamma R) fall
-    as s^(-2/5), the work of separation W and the sticking speed V_s = sqrt(2 W / m*) (Thornton & Ning 1998, sec. 2)
-    are kept, and the contact time, hence the stable time step, grows as s^(2/5). With the viscoelastic damping
-    coefficient eta_n0 (LAMMPS: eta_n = eta_n0 a m*) multiplied by s^(-3/5), recorded as ``softening['damping']``,
-    a two-sphere impact is the stiff one stretched in time (e equal to 1e-12, tested); what is not kept is the
-    overlap relative to the radius (x s^(2/5)) and the timing of contacts in many-body collisions, the error the
-    speed-accuracy study measures. The caller applies the damping factor when it builds the law."""
+    """Softening at fixed impact speed: E divided by ``factor`` s, gamma by s^(2/5), speeds unchanged.
+
+    Parameters
+    ----------
+    material : Material
+        Unsoftened material, in DEM reduced units.
+    factor : float
+        Softening factor s in [1, 1e12] (dimensionless).
+
+    Returns
+    -------
+    Material
+        E/s (m g/d^2) and gamma s^(-2/5) (m g/d); ``softening`` records ``factor`` s, E x 1/s, gamma x s^(-2/5),
+        ``velocity`` x 1, ``damping`` x s^(-3/5), ``time`` x s^(2/5), ``force`` x s^(-2/5).
+
+    Raises
+    ------
+    ParameterError
+        ``factor`` is outside [1, 1e12], or ``material`` is already softened (one softening rule at a time).
+
+    Notes
+    -----
+    At a fixed speed v the Hertz overlap scale delta* ~ (m v^2 / E*)^(2/5) R^(-1/5) and the JKR lengths
+    (gamma^2 R / E*^2)^(1/3) (Johnson, Kendall & Roberts 1971) both grow as s^(2/5), forces (E* delta*^(3/2) R^(1/2)
+    and F_c = 3 pi gamma R) fall as s^(-2/5), the work of separation W and the sticking speed V_s = sqrt(2 W / m*)
+    (Thornton & Ning 1998, sec. 2) are kept, and the contact time, hence the stable time step, grows as s^(2/5).
+    With the viscoelastic damping coefficient eta_n0 (LAMMPS: eta_n = eta_n0 a m*) multiplied by s^(-3/5), recorded
+    as ``softening['damping']``, a two-sphere impact is the stiff one stretched in time (e equal to 1e-12, tested);
+    not kept are the overlap relative to the radius (x s^(2/5)) and the timing of contacts in many-body
+    collisions, the error the speed-accuracy study measures. The caller applies the damping factor when it builds
+    the law. Derivation: ``docs/dem.md``.
+    """
     s = check_real("factor", factor, 1.0, 1e12)
     if material.softening:
         raise ParameterError("material", "already softened", "an unsoftened material (one softening rule at a time)")
@@ -99,7 +230,21 @@ def soften_at_fixed_speed(material: Material, factor: float) -> Material:
 
 
 def softened_speed(material: Material, physical_speed: float) -> float:
-    """The speed (reduced) to simulate in the softened material for a physical impact speed (reduced)."""
+    """The speed to simulate in the softened material for a physical impact speed.
+
+    Parameters
+    ----------
+    material : Material
+        The (possibly softened) material.
+    physical_speed : float
+        Physical impact speed, in d/sqrt(d/g).
+
+    Returns
+    -------
+    float
+        ``physical_speed`` x ``softening['velocity']`` (s^(-1/2) after :func:`soften`, 1 after
+        :func:`soften_at_fixed_speed` or without softening), in d/sqrt(d/g).
+    """
     return physical_speed * material.softening.get("velocity", 1.0)
 
 
@@ -113,4 +258,4 @@ REPORT_REGIME = Material(youngs_modulus=1e6, poisson=0.3,
 #: rho = 2200 kg/m^3 (Thornton & Ning 1998 use similar values; Tabor parameter 0.2 with z0 = 0.4 nm).
 SILICA_SI = dict(youngs_modulus=70e9, poisson=0.17, surface_energy=0.025, diameter=1e-6, density=2200.0)
 
-__all__ = ["Material", "from_si", "soften", "softened_speed", "REPORT_REGIME", "SILICA_SI"]
+__all__ = ["Material", "from_si", "soften", "soften_at_fixed_speed", "softened_speed", "REPORT_REGIME", "SILICA_SI"]

@@ -1,5 +1,8 @@
 """Discrete power-law fit P(N) ~ N^-alpha by maximum likelihood (Clauset, Shalizi & Newman, SIAM Rev. 51 (2009)
-661, section 3 and appendix B), for fragment sizes (dimensionless counts)."""
+661, section 3 and appendix B), for fragment sizes (dimensionless counts), untruncated or truncated at x_max.
+
+Background: ``docs/aggregates.md``.
+"""
 from __future__ import annotations
 
 import math
@@ -14,8 +17,25 @@ from ..errors import ParameterError, check_int
 
 @dataclass(frozen=True)
 class PowerLawFit:
-    """alpha with its standard error and 95 % interval (from the observed Fisher information), the size range
-    [x_min, x_max] used, the number of sizes n in it, and the KS distance between data and fit in that range."""
+    """A discrete power-law fit, as :func:`fit_power_law` returns it (all fields dimensionless).
+
+    Attributes
+    ----------
+    alpha : float
+        Maximum-likelihood exponent of P(N) ~ N^-alpha.
+    stderr : float
+        Standard error of alpha, 1/sqrt(observed Fisher information); inf when the curvature is not positive.
+    ci95 : tuple of float
+        95 % interval alpha -+ 1.96 stderr.
+    x_min : int
+        Smallest size used (sphere count).
+    x_max : int or None
+        Largest size used (sphere count); None for the untruncated law.
+    n : int
+        Number of sizes in [x_min, x_max].
+    ks : float
+        Kolmogorov-Smirnov distance between the empirical and the fitted CDF over [x_min, largest size observed].
+    """
     alpha: float
     stderr: float
     ci95: tuple[float, float]
@@ -37,11 +57,35 @@ def _neg_loglike(alpha, logs_sum, n, x_min, x_max):
 
 
 def fit_power_law(sizes, x_min: int = 1, x_max: int | None = None) -> PowerLawFit:
-    """MLE of alpha for integer ``sizes`` in [x_min, x_max] (x_max None: untruncated, needs alpha > 1).
+    """Maximum-likelihood exponent alpha of a discrete power law P(N) ~ N^-alpha fitted to ``sizes``.
 
+    Parameters
+    ----------
+    sizes : array_like of int
+        Observed sizes (sphere counts, positive integers); those outside [x_min, x_max] are ignored.
+    x_min : int, default 1
+        Smallest size fitted (sphere count, >= 1).
+    x_max : int, optional
+        Largest size fitted (sphere count, >= x_min); None: the untruncated law, which needs alpha > 1.
+
+    Returns
+    -------
+    PowerLawFit
+        alpha, its standard error and 95 % interval, the range, the number of sizes used and the KS distance.
+
+    Raises
+    ------
+    ParameterError
+        ``sizes`` is empty or holds a non-positive or non-integer value, ``x_min`` or ``x_max`` is out of range, or
+        fewer than two different sizes lie in [x_min, x_max].
+
+    Notes
+    -----
     Maximises L(alpha) = -n ln Z(alpha) - alpha sum ln x, Z = zeta(alpha, x_min) (Hurwitz zeta,
-    scipy.special.zeta) or the finite sum of x^-alpha over [x_min, x_max], with scipy's bounded Brent method; the standard error is 1/sqrt(-L''(alpha)) by a
-    central difference. Clauset et al. eq. 3.5 is the untruncated case."""
+    scipy.special.zeta) or the finite sum of x^-alpha over [x_min, x_max], with scipy's bounded Brent method (alpha
+    in (1, 10] untruncated, [-5, 10] truncated); the standard error is 1/sqrt(-L''(alpha)) by a central difference.
+    Clauset et al. eq. 3.5 is the untruncated case.
+    """
     x = np.asarray(sizes)
     if x.size == 0 or np.any(x < 1) or np.any(x != np.round(x)):
         raise ParameterError("sizes", "empty or non-positive/non-integer sizes", "positive integers")
@@ -67,3 +111,6 @@ def fit_power_law(sizes, x_min: int = 1, x_max: int | None = None) -> PowerLawFi
     cdf_fit = np.cumsum(pmf)
     cdf_emp = np.searchsorted(np.sort(sel), support, side="right") / n
     return PowerLawFit(a, se, (a - 1.96 * se, a + 1.96 * se), x_min, x_max, n, float(np.max(np.abs(cdf_fit - cdf_emp))))
+
+
+__all__ = ["PowerLawFit", "fit_power_law"]

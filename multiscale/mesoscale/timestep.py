@@ -1,10 +1,9 @@
-"""Time step and neighbour skin for DEM runs, from the contact time and the Rayleigh time (DEM reduced units).
+"""Time step and neighbour skin for DEM runs, from the Hertz contact time of the fastest impact and the Rayleigh
+time of a sphere (DEM reduced units: time in sqrt(d/g), lengths in d). LAMMPS has no time-step check for granular
+contacts: :func:`choose_timestep` picks dt = min(t_c(v_max) / 50, 0.2 t_R) and refuses steps beyond
+min(t_c(v_max) / 10, 0.5 t_R).
 
-LAMMPS has no time-step check for granular contacts. The step must resolve the shortest Hertz contact, which is that
-of the fastest impact (t_c ~ v^(-1/5)), and the Rayleigh-wave time of a sphere (Li, Xu & Thornton 2005). Defaults:
-dt = min(t_c(v_max) / 50, 0.2 t_R); steps beyond min(t_c(v_max) / 10, 0.5 t_R) are refused. Fifty steps per contact
-keep the elastic Hertz rebound exact to ~1e-4 in e (tested at v = 100); ten is where velocity Verlet on the stiff
-Hertz spring still gives a result but no longer a quantitative one.
+Background: ``docs/dem.md``.
 """
 from __future__ import annotations
 
@@ -13,7 +12,11 @@ from dataclasses import dataclass
 from ..contact import Contact, hertz_contact_time, hertz_max_overlap, rayleigh_time
 from ..errors import ParameterError, check_real
 
+#: Default step dt = min(CONTACT_FRACTION t_c(v_max), RAYLEIGH_FRACTION t_R): fifty steps per Hertz contact keep the
+#: elastic rebound exact to ~1e-4 in e (tested at v = 100).
 CONTACT_FRACTION, RAYLEIGH_FRACTION = 1.0 / 50.0, 0.2
+#: Largest step accepted, min(CONTACT_LIMIT t_c(v_max), RAYLEIGH_LIMIT t_R): at ten steps per contact velocity Verlet
+#: on the stiff Hertz spring still gives a result but no longer a quantitative one.
 CONTACT_LIMIT, RAYLEIGH_LIMIT = 1.0 / 10.0, 0.5
 #: Neighbour lists are rebuilt at most this often by the fastest particle: skin = 2 x REBUILD_STEPS x v_max dt.
 REBUILD_STEPS = 10
@@ -24,7 +27,25 @@ MAX_OVERLAP_FRACTION = 0.5
 
 @dataclass(frozen=True)
 class TimeStep:
-    """Chosen step ``dt``, the refusal ``limit``, the times they come from, which governs, and the skin (reduced)."""
+    """A chosen time step, the refusal limit, the times they come from, which governs, and the skin.
+
+    Attributes
+    ----------
+    dt : float
+        Time step, in sqrt(d/g).
+    limit : float
+        Largest accepted step min(t_c / 10, 0.5 t_R), in sqrt(d/g).
+    contact_time : float
+        Hertz contact time t_c at ``max_speed``, in sqrt(d/g).
+    rayleigh_time : float
+        Rayleigh time t_R of one sphere, in sqrt(d/g).
+    governed_by : str
+        ``"contact time"``, ``"Rayleigh time"`` (whichever set the default step) or ``"user"`` (a given ``dt``).
+    skin : float
+        Neighbour-list skin, in d.
+    max_speed : float
+        Largest relative impact speed the step is for, in d/sqrt(d/g).
+    """
     dt: float
     limit: float
     contact_time: float
@@ -36,16 +57,44 @@ class TimeStep:
 
 def choose_timestep(contact: Contact, max_speed: float, dt: float | None = None,
                     min_skin: float = 0.05) -> TimeStep:
-    """Time step for impacts up to relative speed ``max_speed`` (reduced velocity) on ``contact``.
+    """Time step and neighbour skin for impacts up to relative speed ``max_speed`` on ``contact``.
 
-    ``dt`` given by the user is kept if it is within the limit, else refused with the limit named. The skin is
-    2 x 10 x max_speed x dt (a rebuild at most every 10 steps) and at least ``min_skin`` (diameters). A speed whose
-    Hertz overlap would exceed half the sphere radius is refused."""
+    Parameters
+    ----------
+    contact : multiscale.contact.Contact
+        Effective contact, in DEM reduced units (lengths in d, masses in m, Young's modulus in m g/d^2).
+    max_speed : float
+        Largest relative impact speed, in (0, 1e6], in d/sqrt(d/g).
+    dt : float, optional
+        A time step > 0 chosen by the user, in sqrt(d/g): kept if within the limit, else refused with the limit named.
+        Default: the automatic step.
+    min_skin : float, default 0.05
+        Smallest neighbour skin, in d.
+
+    Returns
+    -------
+    TimeStep
+        The step, the limit, t_c, t_R, what governs and the skin.
+
+    Raises
+    ------
+    ParameterError
+        ``max_speed`` is out of range or its Hertz overlap would exceed :data:`MAX_OVERLAP_FRACTION` of the sphere
+        radius, or ``dt`` is not positive or exceeds the limit.
+
+    Notes
+    -----
+    The step must resolve the shortest Hertz contact, which is that of the fastest impact (t_c ~ v^(-1/5)), and the
+    Rayleigh-wave time of a sphere (Li, Xu & Thornton 2005): dt = min(t_c(v_max) / 50, 0.2 t_R) by default, steps
+    beyond min(t_c(v_max) / 10, 0.5 t_R) refused. The skin is 2 x 10 x max_speed x dt (a rebuild at most every
+    :data:`REBUILD_STEPS` = 10 steps) and at least ``min_skin``. The rule and its tests: ``docs/dem.md``.
+    """
     v = check_real("max_speed", max_speed, 0.0, 1e6, lo_open=True)
     overlap = hertz_max_overlap(contact, v)
     if overlap > MAX_OVERLAP_FRACTION * contact.sphere_radius:
-        raise ParameterError("max_speed", v, f"low enough that the Hertz overlap stays below {MAX_OVERLAP_FRACTION:g} "
-                                             f"radius (it would be {overlap / contact.sphere_radius:.2f} R: stiffen the "
+        raise ParameterError("max_speed", v, f"low enough that the Hertz overlap stays below "
+                                             f"{MAX_OVERLAP_FRACTION:g} radius (it would be "
+                                             f"{overlap / contact.sphere_radius:.2f} R: stiffen the "
                                              f"material, soften it less, or lower the speed)")
     t_c, t_r = hertz_contact_time(contact, v), rayleigh_time(contact)
     auto = min(CONTACT_FRACTION * t_c, RAYLEIGH_FRACTION * t_r)
@@ -61,3 +110,7 @@ def choose_timestep(contact: Contact, max_speed: float, dt: float | None = None,
         governed = "user"
     skin = max(min_skin, 2.0 * REBUILD_STEPS * v * dt)
     return TimeStep(dt, limit, t_c, t_r, governed, skin, v)
+
+
+__all__ = ["CONTACT_FRACTION", "RAYLEIGH_FRACTION", "CONTACT_LIMIT", "RAYLEIGH_LIMIT", "REBUILD_STEPS",
+           "MAX_OVERLAP_FRACTION", "TimeStep", "choose_timestep"]

@@ -1,9 +1,9 @@
-"""Two-body LAMMPS GRANULAR runs: two spheres, or one sphere and a flat wall (DEM reduced units).
+"""Two-body LAMMPS GRANULAR runs, two spheres or one sphere and the flat wall z = 0, to check the contact laws against
+:mod:`multiscale.contact` (DEM reduced units): a force at a fixed overlap, a displacement-controlled pull-off (no
+inertia: the second body is moved by ``fix move``, the first is held) and a free head-on impact integrated by
+``fix nve/sphere``. The spheres move along z; each run has its own LAMMPS instance, closed at the end.
 
-Small real simulations used to check the contact laws against :mod:`multiscale.contact`: a displacement-controlled
-pull-off (no inertia: the second body is moved by ``fix move``, the first is held), a single evaluation at a fixed
-overlap, and a free head-on impact integrated by ``fix nve/sphere``. The spheres move along z; the wall is the plane
-z = 0. Each run has its own LAMMPS instance, closed at the end.
+Background: ``docs/dem.md``.
 """
 from __future__ import annotations
 
@@ -18,10 +18,10 @@ from .contact_model import ContactModel, FlatWall
 from .material import Material
 
 
-def _setup(material: Material, model: ContactModel, wall: bool, z_positions: list[float]) -> Engine:
+def _setup(material: Material, law: ContactModel, wall: bool, z_positions: list[float]) -> Engine:
     """A box with spheres on the z axis at ``z_positions``; particle-particle law, plus a wall at z = 0 if asked."""
     d = material.diameter
-    density = 6.0 * material.mass / (math.pi * d ** 3)
+    density = material.density
     eng = Engine(new_instance(), "two-body granular run")
     top = max(z_positions) + 4 * d
     eng.command("units lj", "atom_style sphere", "atom_modify map array", "boundary m m m",
@@ -29,23 +29,47 @@ def _setup(material: Material, model: ContactModel, wall: bool, z_positions: lis
                 "create_box 1 box",
                 *[f"create_atoms 1 single 0 0 {number(z)} units box" for z in z_positions],
                 f"set type 1 diameter {number(d)}", f"set type 1 density {number(density)}",
-                *model.pair_commands(), f"neighbor {number(0.1 * d)} bin", "neigh_modify delay 0 every 1 check yes",
+                *law.pair_commands(), f"neighbor {number(0.1 * d)} bin", "neigh_modify delay 0 every 1 check yes",
                 "variable fz1 equal fz[1]", "variable vz1 equal vz[1]", "variable z1 equal z[1]")
     if len(z_positions) > 1:
         eng.command("variable fz2 equal fz[2]", "variable vz2 equal vz[2]", "variable z2 equal z[2]")
     if wall:
-        eng.command(*FlatWall(model, z=0.0, adhesive=model.normal.cohesive).commands())
+        eng.command(*FlatWall(law, z=0.0, adhesive=law.normal.cohesive).commands())
     return eng
 
 
-def force_at_overlap(material: Material, model: ContactModel, overlap: float, wall: bool = False) -> float:
-    """Normal force (reduced; positive = repulsive) that LAMMPS gives at a fixed overlap, contact formed first.
+def force_at_overlap(material: Material, law: ContactModel, overlap: float, wall: bool = False) -> float:
+    """Normal force that LAMMPS gives at a fixed overlap, the contact formed first.
 
-    The pair starts at zero overlap and is pushed to ``overlap`` in 100 displacement-controlled steps, so the
-    JKR contact exists before the force is read (a contact is only created at overlap >= 0)."""
+    Parameters
+    ----------
+    material : Material
+        The spheres' material, in DEM reduced units.
+    law : ContactModel
+        Contact law (coefficients in DEM reduced units); the wall uses it too, adhesive if the law is cohesive.
+    overlap : float
+        Overlap at which the force is read, in d.
+    wall : bool, default False
+        One sphere on the flat wall z = 0 instead of two spheres.
+
+    Returns
+    -------
+    float
+        Normal force on the moved body, in m g; positive = repulsive.
+
+    Raises
+    ------
+    multiscale.errors.LammpsError
+        LAMMPS failed.
+
+    Notes
+    -----
+    The pair starts at zero overlap and is pushed to ``overlap`` in 100 displacement-controlled steps (dt = 0.001
+    sqrt(d/g)), so the JKR contact exists before the force is read (a contact is only created at overlap >= 0).
+    """
     d = material.diameter
     start = [0.5 * d] if wall else [0.0, d]
-    eng = _setup(material, model, wall, start)
+    eng = _setup(material, law, wall, start)
     try:
         n = 100
         speed = overlap / (n * 1e-3)
@@ -59,22 +83,63 @@ def force_at_overlap(material: Material, model: ContactModel, overlap: float, wa
 
 @dataclass(frozen=True)
 class PullOff:
-    """Largest tensile force seen while pulling the contact apart, and the separation where the force vanished
-    (overlap, negative in tension), both reduced."""
+    """Result of a displacement-controlled pull-off (:func:`pull_off`).
+
+    Attributes
+    ----------
+    max_tension : float
+        Largest tensile force seen while pulling the contact apart, in m g (positive).
+    detach_overlap : float
+        Overlap at the last step with a contact force, where the force vanished, in d (negative in tension).
+    samples : int
+        Number of pull steps recorded.
+    """
     max_tension: float
     detach_overlap: float
     samples: int
 
 
-def pull_off(material: Material, model: ContactModel, start_overlap: float, end_overlap: float,
+def pull_off(material: Material, law: ContactModel, start_overlap: float, end_overlap: float,
              wall: bool = False, steps: int = 4000) -> PullOff:
-    """Pull from ``start_overlap`` to ``end_overlap`` (reduced lengths, end < start) in ``steps`` steps of prescribed
-    motion and record the force on the held body every step. The contact is formed at zero overlap and pushed to
-    ``start_overlap`` first (the approach branch), then pulled."""
+    """Displacement-controlled pull-off: pull a contact from ``start_overlap`` to ``end_overlap``.
+
+    Parameters
+    ----------
+    material : Material
+        The spheres' material, in DEM reduced units.
+    law : ContactModel
+        Contact law (coefficients in DEM reduced units).
+    start_overlap : float
+        Overlap the contact is first pushed to, in d.
+    end_overlap : float
+        Overlap where the pull ends, in d, < ``start_overlap`` (negative: into tension).
+    wall : bool, default False
+        One sphere on the flat wall z = 0 instead of two spheres.
+    steps : int, default 4000
+        Steps of prescribed motion for the pull, 100 to 10^7 (dt = 0.001 sqrt(d/g)).
+
+    Returns
+    -------
+    PullOff
+        Largest tension (m g), detachment overlap (d) and the number of samples.
+
+    Raises
+    ------
+    ParameterError
+        ``steps`` is out of range or ``end_overlap`` >= ``start_overlap``.
+    multiscale.errors.LammpsError
+        LAMMPS failed.
+
+    Notes
+    -----
+    The contact is formed at zero overlap and pushed to ``start_overlap`` first (the approach branch, max(10,
+    steps // 20) steps), then pulled at constant speed while the normal force on the moved body is recorded every
+    step (positive = repulsion, tension negative).
+    """
     steps = check_int("steps", steps, 100, 10_000_000)
     check_real("end_overlap", end_overlap, None, start_overlap, hi_open=True)
     d = material.diameter
-    eng = _setup(material, model, wall, [0.5 * d] if wall else [0.0, d])
+    eng = _setup(material, law, wall, [0.5 * d] if wall else [0.0, d])
     try:
         dt = 1e-3
         mover, force = ("1", "fz1") if wall else ("2", "fz2")
@@ -96,11 +161,27 @@ def pull_off(material: Material, model: ContactModel, start_overlap: float, end_
 
 
 @dataclass(frozen=True)
-class Impact:
-    """Outcome of a free head-on impact at relative speed v (reduced): restitution (relative normal speed after /
-    before), whether it stuck (still in contact at the end), contact duration (first to last step with a contact
-    force), steps and dt used, and the number of atoms LAMMPS still had at the end."""
-    speed: float
+class BinaryImpact:
+    """Outcome of a free head-on impact (:func:`impact`).
+
+    Attributes
+    ----------
+    velocity : float
+        Relative impact speed v, in d/sqrt(d/g).
+    restitution : float
+        Relative normal speed after / before (dimensionless); 0 when the bodies stuck.
+    stuck : bool
+        Still in contact at the end of the run.
+    contact_duration : float
+        First to last step with a contact force, in sqrt(d/g).
+    dt : float
+        Time step used, in sqrt(d/g).
+    steps : int
+        Number of steps recorded.
+    atoms_left : int
+        Number of atoms LAMMPS still had at the end.
+    """
+    velocity: float
     restitution: float
     stuck: bool
     contact_duration: float
@@ -109,17 +190,51 @@ class Impact:
     atoms_left: int
 
 
-def impact(material: Material, model: ContactModel, speed: float, dt: float, max_time: float,
-           wall: bool = False, gap: float | None = None) -> Impact:
-    """Head-on impact: two spheres at +-v/2 (or one sphere at -v onto the wall) starting ``gap`` apart (default
-    min(0.01 d, 20 v dt): contact within 20 steps), integrated with ``fix nve/sphere`` at ``dt`` for ``max_time``
-    (reduced, counted from first contact) or until they separate."""
-    v = check_real("speed", speed, 0.0, 1e6, lo_open=True)
+def impact(material: Material, law: ContactModel, velocity: float, dt: float, max_time: float,
+           wall: bool = False, gap: float | None = None) -> BinaryImpact:
+    """Free head-on impact: two spheres at +-v/2, or one sphere at -v onto the wall z = 0.
+
+    Parameters
+    ----------
+    material : Material
+        The spheres' material, in DEM reduced units.
+    law : ContactModel
+        Contact law (coefficients in DEM reduced units; viscoelastic damping in 1/(d sqrt(d/g))).
+    velocity : float
+        Relative impact speed v, in (0, 1e6], in d/sqrt(d/g).
+    dt : float
+        Time step > 0, in sqrt(d/g).
+    max_time : float
+        Longest run > 0, in sqrt(d/g), counted from first contact (the time ``gap`` / v to close the gap is added).
+    wall : bool, default False
+        One sphere onto the flat wall instead of two spheres.
+    gap : float, optional
+        Initial surface gap > 0, in d; default min(0.01 d, 20 v dt): contact within 20 steps.
+
+    Returns
+    -------
+    BinaryImpact
+        Restitution, whether it stuck, contact duration, steps and dt used.
+
+    Raises
+    ------
+    ParameterError
+        ``velocity``, ``dt``, ``max_time`` or ``gap`` is out of range.
+    multiscale.errors.SimulationError
+        The bodies never made contact within ``max_time``.
+    multiscale.errors.LammpsError
+        LAMMPS failed.
+
+    Notes
+    -----
+    Integrated with ``fix nve/sphere`` at ``dt`` for ``max_time`` or until the bodies separate and recede.
+    """
+    v = check_real("velocity", velocity, 0.0, 1e6, lo_open=True)
     dt = check_real("dt", dt, 0.0, None, lo_open=True)
     d = material.diameter
     g = min(0.01 * d, 20 * v * dt) if gap is None else check_real("gap", gap, 0.0, None, lo_open=True)
     max_time = check_real("max_time", max_time, 0.0, None, lo_open=True) + g / v
-    eng = _setup(material, model, wall, [0.5 * d + g] if wall else [0.0, d + g])
+    eng = _setup(material, law, wall, [0.5 * d + g] if wall else [0.0, d + g])
     try:
         if wall:
             eng.command(f"velocity all set 0 0 {number(-v)} units box")
@@ -155,5 +270,8 @@ def impact(material: Material, model: ContactModel, speed: float, dt: float, max
         raise SimulationError(f"impact at v = {v:g} never made contact in {max_time:g} time units (gap {g:g})")
     duration = (touching[-1] - touching[0] + 1) * dt
     stuck = bool(touching[-1] == len(f) - 1)
-    return Impact(v, float(-vrel[-1] / vrel[0]) if not stuck else 0.0, stuck, float(duration), dt, len(f),
+    return BinaryImpact(v, float(-vrel[-1] / vrel[0]) if not stuck else 0.0, stuck, float(duration), dt, len(f),
                   atoms_left)
+
+
+__all__ = ["force_at_overlap", "PullOff", "pull_off", "BinaryImpact", "impact"]

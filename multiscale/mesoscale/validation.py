@@ -1,7 +1,9 @@
-"""Validation of the LAMMPS GRANULAR contact laws against the analytic companion, with real two-body runs.
+"""Validation of the LAMMPS GRANULAR contact laws against the analytic companion :mod:`multiscale.contact`, with real
+two-body runs (:mod:`multiscale.mesoscale.two_body`). Each check returns a :class:`Check` (name, simulated, analytic,
+relative error, tolerance, passed). Units: DEM reduced (:class:`multiscale.units.DEMUnits`); :func:`validate_contact`
+takes a :class:`Material` already in those units.
 
-Each check returns a :class:`Check` (name, simulated, analytic, relative error, tolerance, passed). Units: DEM reduced
-(:class:`multiscale.units.DEMUnits`); :func:`validate_contact` takes a :class:`Material` already in those units.
+Background: ``docs/dem.md``.
 """
 from __future__ import annotations
 
@@ -18,8 +20,27 @@ from .two_body import force_at_overlap, impact, pull_off
 
 @dataclass(frozen=True)
 class Check:
-    """One comparison of a LAMMPS measurement with theory. For zero-valued analytic quantities the error is
-    relative to ``scale`` (named in ``note``)."""
+    """One comparison of a LAMMPS measurement with theory.
+
+    Attributes
+    ----------
+    name : str
+        What is compared, e.g. ``"jkr pull-off force, two spheres"``.
+    simulated : float
+        The LAMMPS value, in DEM reduced units of the quantity (force m g, length d, time sqrt(d/g); restitution
+        dimensionless).
+    analytic : float
+        The theoretical value, same unit.
+    relative_error : float
+        |simulated - analytic| / |analytic| (dimensionless); for zero-valued analytic quantities the error is
+        relative to a scale named in ``note``.
+    tolerance : float
+        Largest accepted ``relative_error`` (dimensionless).
+    passed : bool
+        ``relative_error`` <= ``tolerance`` (or the qualitative condition the check states).
+    note : str, default ""
+        How the value was obtained, the formula compared with, or the scale of the error.
+    """
     name: str
     simulated: float
     analytic: float
@@ -29,6 +50,13 @@ class Check:
     note: str = ""
 
     def to_dict(self) -> dict:
+        """The check as a plain dict.
+
+        Returns
+        -------
+        dict
+            Every field (:func:`dataclasses.asdict`).
+        """
         return asdict(self)
 
 
@@ -104,10 +132,11 @@ def _damping_check(material: Material, friction: float | None) -> Check:
     for eta in etas:
         law = ContactModel.from_material(material, damping=eta, friction=friction)
         es.append(impact(material, law, v, t_c / 2000, 40 * t_c).restitution)
-    drops = [a - b for a, b in zip(es, es[1:])]
+    drops = [a - b for a, b in zip(es, es[1:], strict=False)]
     monotonic = all(x > 0 for x in drops)
     return Check("viscoelastic damping lowers e monotonically", es[-1], es[0], min(drops) / max(es[0], 1e-300),
-                 0.0, monotonic, "restitution at eta = " + ", ".join(f"{x:.4g}: {e:.4f}" for x, e in zip(etas, es)))
+                 0.0, monotonic,
+                 "restitution at eta = " + ", ".join(f"{x:.4g}: {e:.4f}" for x, e in zip(etas, es, strict=True)))
 
 
 def _hertz_fast_check(material: Material, friction: float | None, speed: float = 100.0) -> Check:
@@ -122,8 +151,36 @@ def _hertz_fast_check(material: Material, friction: float | None, speed: float =
 
 def validate_contact(material: Material, model: str = "jkr", impact_speed: float = 1.0,
                      friction: float | None = None) -> list[Check]:
-    """All checks for ``model`` (``jkr``, ``dmt`` or ``hertz``) on ``material`` (reduced units). With ``friction``,
-    every law also carries Mindlin friction (head-on results must not change)."""
+    """Run all checks of a LAMMPS contact law against theory, with real two-body runs.
+
+    Parameters
+    ----------
+    material : Material
+        The spheres' material, in DEM reduced units (Young's modulus in m g/d^2, surface energy in m g/d).
+    model : {"jkr", "dmt", "hertz"}, default "jkr"
+        Normal contact model; ``jkr`` and ``dmt`` need a surface energy > 0.
+    impact_speed : float, default 1.0
+        Relative speed of the Hertz contact-time check, in d/sqrt(d/g).
+    friction : float, optional
+        Mindlin friction coefficient mu (dimensionless) carried by every law; head-on results must not change.
+        None: no tangential model.
+
+    Returns
+    -------
+    list of Check
+        Always: the Hertz contact time at ``impact_speed`` and the elastic Hertz restitution at v = 100 with the
+        automatic step, and the monotonic drop of e with viscoelastic damping. ``jkr`` and ``dmt``: the pull-off
+        force and zero force at the equilibrium overlap (``jkr``: also the detachment overlap; for two spheres and
+        on the wall). ``jkr``: elastic sticking at 0.5 and 0.9 V_s and restitution e = sqrt(1 - (V_s/v)^2) at 1.5,
+        2 and 4 V_s, for two spheres and on the wall.
+
+    Raises
+    ------
+    ParameterError
+        ``model`` is unknown, ``jkr`` or ``dmt`` is asked for with no surface energy, or ``friction`` is invalid.
+    multiscale.errors.LammpsError
+        LAMMPS failed during a run.
+    """
     if model not in ("jkr", "dmt", "hertz"):
         raise ParameterError("model", model, "one of jkr, dmt, hertz")
     if model != "hertz" and material.surface_energy <= 0:
@@ -140,3 +197,6 @@ def validate_contact(material: Material, model: str = "jkr", impact_speed: float
     else:
         checks.append(_damping_check(replace(material, surface_energy=0.0) if model == "hertz" else material, f))
     return checks
+
+
+__all__ = ["Check", "validate_contact"]

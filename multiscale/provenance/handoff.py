@@ -1,9 +1,6 @@
-"""Parameter hand-off files: the mesoscale contact parameters, each with value, unit, uncertainty, method and the
-ids of the records it derives from, plus the content id of the whole file (schema ``multiscale.handoff/1``).
-
-Loading re-checks the schema version and the id, that every parameter carries the unit its field needs, and that
-every parameter has provenance (a method and at least one parent record); anything else is refused, naming the
-field. Units are DEM reduced units (:class:`multiscale.units.DEMUnits`: d, m, sqrt(d/g)).
+"""Parameter hand-off files (schema ``multiscale.handoff/1``): the mesoscale contact parameters, each with value,
+unit, uncertainty, method and parent record ids, plus the content id of the whole file. Units are DEM reduced units
+(:class:`multiscale.units.DEMUnits`: d, m, sqrt(d/g)). Background: ``docs/provenance.md``.
 """
 from __future__ import annotations
 
@@ -13,7 +10,7 @@ from pathlib import Path
 
 from ..errors import MultiscaleError
 from ..io import write_atomic
-from .records import canonical_json, content_id
+from .records import content_id
 
 SCHEMA = "multiscale.handoff/1"
 
@@ -31,11 +28,41 @@ class HandoffError(MultiscaleError, ValueError):
 
 
 def parameter(value, unit: str, method: str, parents: list[str], uncertainty=None) -> dict:
+    """One hand-off parameter.
+
+    Parameters
+    ----------
+    value : float or str
+        The value, in ``unit`` (a string only for ``normal_model``).
+    unit : str
+        Its unit; must be the field's :data:`FIELD_UNITS` entry.
+    method : str
+        How it was obtained.
+    parents : list of str
+        Ids of the records it derives from (at least one).
+    uncertainty : float, optional
+        One standard deviation, in ``unit``.
+    """
     return {"value": value, "unit": unit, "uncertainty": uncertainty, "method": method, "parents": sorted(parents)}
 
 
 def build(parameters: dict, store: str | Path, notes: dict | None = None) -> dict:
-    """The hand-off document with its ``id`` (sha256 of the canonical JSON of everything else)."""
+    """The hand-off document with its ``id`` (sha256 of the canonical JSON of everything else).
+
+    Parameters
+    ----------
+    parameters : dict
+        ``{field: parameter(...)}``, DEM reduced units.
+    store : path
+        The record store its parents live in.
+    notes : dict, optional
+        Summaries for readers (fit, calibration); hashed with the rest.
+
+    Raises
+    ------
+    HandoffError
+        A required field missing, an unknown field, a wrong unit, a parameter without provenance.
+    """
     body = {"schema": SCHEMA, "unit_system": "dem_reduced (d = 1, m = 1, time sqrt(d/g))",
             "store": str(Path(store).resolve()), "parameters": parameters, "notes": notes or {}}
     _check(body)
@@ -43,7 +70,7 @@ def build(parameters: dict, store: str | Path, notes: dict | None = None) -> dic
 
 
 def write(doc: dict, path: str | Path) -> Path:
-    """Atomically write; refuse to overwrite a different existing file."""
+    """Write ``doc`` to ``path`` atomically; a different existing file there is refused (:class:`HandoffError`)."""
     path = Path(path)
     if path.exists():
         try:
@@ -77,36 +104,33 @@ def _check(body: dict) -> None:
             raise HandoffError(f"parameter {name!r} has a non-numeric or non-finite value {v!r}")
 
 
+def verify(doc: dict, source: str = "hand-off document") -> dict:
+    """Check a hand-off document already in memory (schema, units, provenance and that its ``id`` matches its
+    content); return it. Raises :class:`HandoffError` naming the field or ``source``."""
+    if not isinstance(doc, dict):
+        raise HandoffError(f"{source} is not a JSON object")
+    body = {k: v for k, v in doc.items() if k != "id"}
+    _check(body)
+    if content_id(body) != doc.get("id"):
+        raise HandoffError(f"{source}: the content does not match its id {doc.get('id')} (the file was changed "
+                           f"after it was written)")
+    return doc
+
+
 def load(path: str | Path) -> dict:
-    """Read and verify a hand-off file (schema, id, units, provenance)."""
+    """Read and verify a hand-off file (schema, id, units, provenance); see :func:`verify`."""
     path = Path(path)
     try:
         doc = json.loads(path.read_text())
     except (OSError, json.JSONDecodeError) as err:
         raise HandoffError(f"{path} is not a readable JSON hand-off file: {err}") from err
-    body = {k: v for k, v in doc.items() if k != "id"}
-    _check(body)
-    if content_id(body) != doc.get("id"):
-        raise HandoffError(f"{path}: the content does not match its id {doc.get('id')} (the file was changed after "
-                           f"it was written)")
-    return doc
+    return verify(doc, str(path))
 
 
-def material_and_law(doc_or_path):
-    """The :class:`Material` and :class:`ContactModel` a hand-off file describes (DEM stage entry point)."""
-    from ..mesoscale.contact_model import ContactModel, Rolling, Twisting
-    from ..mesoscale.material import Material
-    doc = load(doc_or_path) if isinstance(doc_or_path, (str, Path)) else doc_or_path
-    p = {k: v["value"] for k, v in doc["parameters"].items()}
-    material = Material(p["youngs_modulus"], p["poisson"], p["surface_energy"], p["diameter"], p["mass"])
-    rolling = (Rolling(p["rolling_stiffness"], p["rolling_damping"], p["rolling_friction"])
-               if "rolling_stiffness" in p else None)
-    twisting = (Twisting("sds", p["twisting_stiffness"], p["twisting_damping"], p["twisting_friction"])
-                if "twisting_stiffness" in p else None)
-    law = ContactModel.from_material(material, normal=p["normal_model"], damping=p["damping"],
-                                     friction=p.get("friction"), rolling=rolling, twisting=twisting)
-    return material, law, p["timestep"]
+def values(doc: dict) -> dict:
+    """``{field: value}`` of a verified hand-off document (DEM reduced units, see :data:`FIELD_UNITS`)."""
+    return {k: v["value"] for k, v in doc["parameters"].items()}
 
 
-__all__ = ["SCHEMA", "FIELD_UNITS", "HandoffError", "parameter", "build", "write", "load", "material_and_law",
-           "canonical_json"]
+__all__ = ["SCHEMA", "FIELD_UNITS", "REQUIRED", "HandoffError", "parameter", "build", "write", "load", "verify",
+           "values"]

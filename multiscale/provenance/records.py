@@ -1,12 +1,6 @@
-"""Immutable, content-addressed records of every run and derived result, in a store folder.
-
-A record is a JSON object: ``kind``, ``inputs``, ``outputs`` (each ``{"value", "unit", "uncertainty"}`` or plain
-JSON), ``parents`` (ids of the records it derives from), ``code`` (package version, git commit, dirty flag) and
-``engines`` (LAMMPS version and packages, ASE version). Its id is the sha256 of its canonical JSON: keys sorted, no
-whitespace, floats written as Python's shortest round-trip ``repr`` (so a value survives a write/read cycle bit for
-bit), NaN and infinities refused. Records live in ``<store>/<id>/record.json``, written atomically, and are never
-overwritten. A cache index ``<store>/cache/<key>`` maps a key made of (kind, inputs, code version, cache version)
-to the record made from it, so identical work is reused instead of rerun (signac / AiiDA style).
+"""Immutable, content-addressed records of every run and derived result, in a store folder (``<store>/<id>/
+record.json``, id = sha256 of the canonical JSON), with a cache index that reuses identical work. Record layout,
+hashing policy and caching: ``docs/provenance.md``.
 """
 from __future__ import annotations
 
@@ -16,9 +10,14 @@ import json
 import subprocess
 from pathlib import Path
 
+import numpy as np
+
+import ase
+
 from .. import __version__
 from ..errors import MultiscaleError
 from ..io import write_atomic
+from ..lammps import engine_info
 
 SCHEMA = "multiscale.record/1"
 #: Bump to invalidate every cached result (e.g. after a physics fix that changes outputs for the same inputs).
@@ -30,12 +29,28 @@ class RecordError(MultiscaleError, ValueError):
 
 
 def canonical_json(obj) -> str:
-    """Sorted keys, no whitespace, shortest round-trip floats, no NaN/inf."""
+    """The canonical JSON text of ``obj``: sorted keys, no whitespace, shortest round-trip floats, ASCII.
+
+    Parameters
+    ----------
+    obj : JSON-compatible object
+        Any units; values are written as they are.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    ValueError
+        NaN or an infinity anywhere in ``obj``.
+    """
     return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=False, ensure_ascii=True)
 
 
 def content_id(obj) -> str:
-    """sha256 hex digest of :func:`canonical_json`."""
+    """The sha256 hex digest (64 characters) of :func:`canonical_json` of ``obj``: independent of key order, changed
+    by any bit of any value."""
     return hashlib.sha256(canonical_json(obj).encode()).hexdigest()
 
 
@@ -58,20 +73,35 @@ def code_info() -> dict:
 
 @functools.cache
 def engine_versions() -> dict:
-    import ase
-    from ..lammps import engine_info
+    """LAMMPS version, wheel and packages, and the ASE version, as recorded in every record."""
     info = engine_info()
     return {"lammps_version": info["lammps_version"], "lammps_wheel": info.get("lammps_wheel"),
             "lammps_packages": info["packages"], "ase_version": ase.__version__}
 
 
 def quantity(value, unit: str, uncertainty=None) -> dict:
-    """An output value with its unit and (optional) uncertainty."""
+    """An output value as ``{"value", "unit", "uncertainty"}``.
+
+    Parameters
+    ----------
+    value : JSON-compatible
+        The value, in ``unit``.
+    unit : str
+        Its unit, e.g. ``"sigma/tau"`` or ``"1"`` for a dimensionless number.
+    uncertainty : float, optional
+        One standard deviation, in ``unit`` (None: not known).
+    """
     return {"value": value, "unit": unit, "uncertainty": uncertainty}
 
 
 class Store:
-    """A folder of records by id, with a cache index. ``Store(path)`` creates the folder if needed."""
+    """A folder of records by id, with a cache index.
+
+    Parameters
+    ----------
+    path : path
+        The store folder (created with its ``cache/`` index if needed).
+    """
 
     def __init__(self, path: str | Path):
         self.path = Path(path)
@@ -83,6 +113,7 @@ class Store:
         return self.path / record_id / "record.json"
 
     def cache_key(self, kind: str, inputs: dict) -> str:
+        """The cache key of (``kind``, ``inputs``, package version, :data:`CACHE_VERSION`)."""
         return content_id({"kind": kind, "inputs": inputs, "code_version": __version__,
                            "cache_version": CACHE_VERSION})
 
@@ -98,7 +129,26 @@ class Store:
 
     def write(self, kind: str, inputs: dict, outputs: dict, parents: list[str] = (), extra: dict | None = None,
               engines: bool = True) -> dict:
-        """Create the record (id = content hash), store it atomically, index it in the cache; return it."""
+        """Create a record, store it atomically (never overwriting) and index it in the cache.
+
+        Parameters
+        ----------
+        kind : str
+            What made it, e.g. ``"atomistic.collision"``.
+        inputs, outputs : dict
+            JSON-compatible; outputs preferably as :func:`quantity` values with units.
+        parents : list of str
+            Ids of the records it derives from.
+        extra : dict, optional
+            More JSON-compatible content.
+        engines : bool
+            Record the LAMMPS and ASE versions (starts a LAMMPS instance once per process).
+
+        Returns
+        -------
+        dict
+            The record, with its ``id``.
+        """
         body = {"schema": SCHEMA, "kind": kind, "inputs": inputs, "outputs": outputs, "parents": sorted(parents),
                 "code": code_info(), "engines": engine_versions() if engines else None}
         if extra:
@@ -112,7 +162,13 @@ class Store:
         return record
 
     def load(self, record_id: str) -> dict:
-        """Read a record and check that its content still hashes to its id."""
+        """Read record ``record_id`` and check that its content still hashes to its id.
+
+        Raises
+        ------
+        RecordError
+            Not a record id, not in the store, not valid JSON, or changed after it was written.
+        """
         path = self._file(record_id)
         if not path.is_file():
             raise RecordError(f"record {record_id} is not in the store {self.path}")
@@ -126,25 +182,9 @@ class Store:
                               f"changed after it was written ({path})")
         return record
 
-    def lineage(self, record_id: str) -> list[dict]:
-        """The record and all its ancestors, each once, parents after children (depth first)."""
-        seen, out = set(), []
-
-        def walk(rid):
-            if rid in seen:
-                return
-            seen.add(rid)
-            rec = self.load(rid)
-            out.append(rec)
-            for p in rec.get("parents", []):
-                walk(p)
-        walk(record_id)
-        return out
-
 
 def atoms_hash(atoms) -> str:
     """sha256 of an Atoms' symbols, positions, masses, cell, pbc and arrays (bitwise: float64 bytes)."""
-    import numpy as np
     h = hashlib.sha256()
     h.update(",".join(atoms.get_chemical_symbols()).encode())
     for arr in (atoms.positions, atoms.get_masses(), atoms.cell.array, atoms.pbc.astype(np.int8)):
@@ -154,3 +194,7 @@ def atoms_hash(atoms) -> str:
             h.update(name.encode())
             h.update(np.ascontiguousarray(atoms.arrays[name]).tobytes())
     return h.hexdigest()
+
+
+__all__ = ["SCHEMA", "CACHE_VERSION", "RecordError", "Store", "atoms_hash", "canonical_json", "code_info",
+           "content_id", "engine_versions", "quantity"]

@@ -1,0 +1,61 @@
+"""The campaign's written outputs: ``statistics.json``, ``report.md`` and, if asked, ``size_distribution.png``
+and ``alpha.png`` (DEM reduced units)."""
+from __future__ import annotations
+
+from ..io import write_atomic, write_json
+from ..plots import plot_alpha, plot_size_distribution
+
+
+def _table(result) -> list[str]:
+    lines = ["| v | runs | P(stick) | P(bounce) | P(break-up) | shattering | ejected | alpha (95 % CI) |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in result.stats:
+        p, a = r["outcome_probability"], r.get("alpha")
+        alpha = f"{a['value']:.3f} ({a['ci95'][0]:.3f}-{a['ci95'][1]:.3f})" if a else "-"
+        lines.append(f"| {r['velocity']:g} | {r['runs']} | {p['stick']:.2f} | {p['bounce']:.2f} | "
+                     f"{p['break-up']:.2f} | {r['shattering_mean']:.3f} | {r['ejected_fragments']} | {alpha} |")
+    return lines
+
+
+def write_report(result, plots: bool = True) -> dict:
+    """Write the outputs of a :class:`~multiscale.mesoscale.campaign.CampaignResult` into ``result.out``.
+
+    Parameters
+    ----------
+    result : CampaignResult
+        Runs, statistics and record of a campaign.
+    plots : bool
+        Also write the figures.
+
+    Returns
+    -------
+    dict
+        ``{name: path}`` of the files written.
+    """
+    out = result.out
+    files = {"statistics": str(write_json(out / "statistics.json", {"stats": result.stats,
+                                                                    "alpha_fit": result.alpha_fit,
+                                                                    "failed": result.failed}))}
+    if plots:
+        files["size_distribution"] = str(out / "size_distribution.png")
+        plot_size_distribution(result.stats, files["size_distribution"])
+        if plot_alpha(result.stats, out / "alpha.png") is not None:
+            files["alpha"] = str(out / "alpha.png")
+    rec = f"campaign record `{result.record['id']}` in `{out / 'store'}`" if result.record else "no campaign record"
+    lines = ["# Campaign report", "", f"{len(result.runs)} runs ({result.ran} run now, {result.reused} reused), "
+             f"{len(result.failed)} failed, {result.retried} retried; {rec} (each run's record id is in its "
+             "runs/*.json).", "", *_table(result)]
+    if result.alpha_fit:
+        f = result.alpha_fit
+        lines += ["", f"alpha ~ v^b: b = {f['exponent']:.3f} +- {f['stderr']:.3f} over {f['points']} speeds "
+                  f"(the report's eq. 23: b ~ {f['report_exponent']:g})."]
+    if "size_distribution" in files:
+        lines += ["", "![size distribution](size_distribution.png)", ""]
+    if "alpha" in files:
+        lines += ["![alpha](alpha.png)", ""]
+    write_atomic(out / "report.md", "\n".join(lines) + "\n")
+    files["report"] = str(out / "report.md")
+    return files
+
+
+__all__ = ["write_report"]

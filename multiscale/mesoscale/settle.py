@@ -1,0 +1,199 @@
+"""When has a wall impact's outcome settled? A rule on DEM states (reduced units: d = 1, m = 1, time sqrt(d/g);
+the wall is the plane z = 0). The narrative of why each test is there: ``docs/impact.md``."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..contact import lammps_detach, sticking_velocity, work_to_separate
+from ..errors import check_int, check_real
+from .contact_model import ContactModel
+from .fragments import TOUCH_TOLERANCE, Fragments, contact_link_distance, find_fragments
+from .material import Material
+
+#: A fragment touching the wall rests when its normal centre-of-mass speed is below this fraction of v0.
+REST_SPEED = 0.05
+#: Consecutive checks with the same settled state that end a run.
+WINDOW = 3
+#: The collision-course horizon is this many times the elapsed time (what a run three times as long would see).
+HORIZON_FACTOR = 2.0
+#: Row block of the pairwise fragment-encounter test (keeps the pair arrays small at thousands of fragments).
+_BLOCK = 512
+
+
+def kinetic_energy(mass: float, radii: np.ndarray, v: np.ndarray, omega: np.ndarray, members=slice(None)) -> float:
+    """Translational plus rotational kinetic energy (m g d) of solid spheres ``members`` of equal ``mass``.
+
+    Parameters
+    ----------
+    mass : float
+        Mass of one sphere, m.
+    radii : ndarray, shape (N,)
+        Sphere radii, d.
+    v, omega : ndarray, shape (N, 3)
+        Velocities (d/sqrt(d/g)) and angular velocities (1/sqrt(d/g)).
+    members : index, optional
+        Which spheres (default all).
+    """
+    inertia = 0.4 * mass * radii[members] ** 2  # solid spheres
+    return float(0.5 * mass * np.sum(v[members] ** 2) + 0.5 * np.sum(inertia[:, None] * omega[members] ** 2))
+
+
+def on_collision_course(x: np.ndarray, v: np.ndarray, radii: np.ndarray, labels: np.ndarray, free: np.ndarray,
+                        link: float, horizon: float) -> bool:
+    """Whether a free fragment and any other fragment come within ``link`` of each other before ``horizon``.
+
+    Parameters
+    ----------
+    x, v : ndarray, shape (N, 3)
+        Sphere positions (d) and velocities (d/sqrt(d/g)); identical masses.
+    radii : ndarray, shape (N,)
+        Radii, d.
+    labels : ndarray of int, shape (N,)
+        Fragment of each sphere.
+    free : ndarray of bool, shape (n_fragments,)
+        Fragments not touching the wall.
+    link : float
+        Bond distance, d.
+    horizon : float
+        Look-ahead time, sqrt(d/g).
+
+    Notes
+    -----
+    Judged on bounding spheres about the centres of mass moving at the centre-of-mass velocities. Free fragments
+    move so (no gravity; a bounding sphere about the centre of mass contains the fragment whatever its rotation),
+    so False means the list of ejected fragments is final.
+    """
+    k = int(labels.max()) + 1
+    count = np.bincount(labels, minlength=k).astype(float)
+    com = np.stack([np.bincount(labels, x[:, i], k) for i in range(3)], axis=1) / count[:, None]
+    vel = np.stack([np.bincount(labels, v[:, i], k) for i in range(3)], axis=1) / count[:, None]
+    reach = np.zeros(k)
+    np.maximum.at(reach, labels, np.linalg.norm(x - com[labels], axis=1) + radii)
+    for lo in range(0, k, _BLOCK):
+        rows = np.arange(lo, min(lo + _BLOCK, k))
+        r = com[None, :, :] - com[rows, None, :]
+        w = vel[None, :, :] - vel[rows, None, :]
+        rw, ww = np.einsum("ijk,ijk->ij", r, w), np.einsum("ijk,ijk->ij", w, w)
+        t = np.where((rw < 0) & (ww > 0), -rw / np.where(ww > 0, ww, 1.0), 0.0)
+        t = np.minimum(t, horizon)
+        closest = np.linalg.norm(r + w * t[..., None], axis=2)
+        meet = (t > 0) & (closest < reach[rows, None] + reach[None, :] + link)
+        meet &= free[rows, None] | free[None, :]
+        meet[np.arange(len(rows)), rows] = False
+        if meet.any():
+            return True
+    return False
+
+
+@dataclass(frozen=True)
+class SettleState:
+    """One check of a DEM state: whether it passes the settle test, the ejected fragment sizes (ascending), the
+    number of spheres on the wall, and the fragments found."""
+    settled: bool
+    ejected: tuple
+    on_wall: int
+    fragments: Fragments
+
+
+class SettleRule:
+    """Decides, check by check, when a cluster-wall impact has settled.
+
+    A fragment is *leaving* (receding, not touching the wall; or drifting back onto a wall without adhesion that
+    it cannot stick to: a monomer, or less kinetic energy than one pair bond takes to break) or *resting*
+    (touching, normal speed below ``rest_speed`` x v0; or landing on an adhesive wall so slowly that no sphere of
+    it can arrive faster than V_s(wall)/sqrt(N)). A state is settled when every fragment is one of the two and no
+    two fragments are on course to meet within :data:`HORIZON_FACTOR` times the elapsed time; the run is over when
+    ``window`` consecutive checks give the same settled (ejected sizes, spheres on the wall).
+
+    Parameters
+    ----------
+    material : Material
+        Spheres (DEM reduced units).
+    law : ContactModel
+        Their contact law.
+    radii : ndarray
+        Sphere radii, d.
+    velocity : float
+        Impact speed v0, d/sqrt(d/g).
+    wall_adhesion : bool
+        Whether the wall is adhesive (JKR) or not.
+    max_time : float
+        The run's time limit, sqrt(d/g) (caps the collision-course horizon).
+    rest_speed : float
+        Fraction of v0 below which a touching fragment rests.
+    window : int
+        Consecutive equal settled checks that end the run.
+
+    Notes
+    -----
+    V_s(wall) is the elastic sticking speed, sqrt(2 W / m*) with m* = N m for a fragment of N spheres (Thornton &
+    Ning, Powder Technol. 99 (1998) 154); damping only lowers a rebound, so slower arrivals stick.
+    """
+
+    def __init__(self, material: Material, law: ContactModel, radii: np.ndarray, velocity: float,
+                 wall_adhesion: bool, max_time: float, rest_speed: float = REST_SPEED, window: int = WINDOW):
+        self.radii, self.mass = np.asarray(radii, dtype=float), material.mass
+        self.v0 = check_real("velocity", velocity, 0.0, None, lo_open=True)
+        self.max_time = check_real("max_time", max_time, 0.0, None, lo_open=True)
+        self.rest_speed = check_real("rest_speed", rest_speed, 0.0, 1.0)
+        self.window = check_int("window", window, 1, 10_000)
+        self.link = contact_link_distance(material, law.normal.model)
+        cohesive_wall = wall_adhesion and law.normal.cohesive
+        self.wall_link = -lammps_detach(material.wall_contact()).overlap if cohesive_wall else 0.0
+        self.v_stick = sticking_velocity(material.wall_contact()) if self.wall_link > 0 else 0.0
+        self.bond_work = work_to_separate(material.pair_contact()) if law.normal.cohesive else 0.0
+        self.history: list = []
+
+    def touching(self, x: np.ndarray, members=slice(None)) -> bool:
+        """Whether any sphere ``members`` is within the wall's contact range."""
+        return bool(np.any(x[members, 2] - self.radii[members] <= self.wall_link + TOUCH_TOLERANCE))
+
+    def _fragment_class(self, x, v, w, members, size) -> tuple[bool, bool, bool]:
+        """(leaving, resting, free) of one fragment."""
+        vz = float(v[members, 2].mean())
+        touching = self.touching(x, members)
+        drifting = not touching and -self.rest_speed * self.v0 <= vz < 0
+        landing = returning = False
+        if self.wall_link > 0:  # bound on the normal speed any of its spheres can arrive with: COM plus rotation
+            arrival = -vz + float(np.linalg.norm(v[members] - v[members].mean(0), axis=1).max())
+            landing = drifting and arrival < self.v_stick / math.sqrt(size)
+        else:
+            energy = kinetic_energy(self.mass, self.radii, v, w, members)
+            returning = drifting and (size == 1 or energy < self.bond_work)
+        resting = (touching and abs(vz) <= self.rest_speed * self.v0) or landing
+        return (vz > 0 and not touching) or returning, resting, not touching
+
+    def classify(self, x: np.ndarray, v: np.ndarray, w: np.ndarray, t: float) -> SettleState:
+        """The settle test on one state: positions ``x`` (d), velocities ``v`` and angular velocities ``w``
+        (reduced) at time ``t`` (sqrt(d/g))."""
+        frag = find_fragments(x, self.radii, self.link)
+        classes = [self._fragment_class(x, v, w, frag.labels == k, int(frag.sizes[k]))
+                   for k in range(frag.n_fragments)]
+        settled = all(leaving or resting for leaving, resting, _ in classes)
+        if settled and frag.n_fragments > 1:
+            free = np.array([c[2] for c in classes])
+            horizon = min(self.max_time - t, HORIZON_FACTOR * t)
+            settled = not on_collision_course(x, v, self.radii, frag.labels, free, self.link, horizon)
+        ejected = tuple(sorted(int(frag.sizes[k]) for k, c in enumerate(classes) if c[0]))
+        on_wall = int(sum(frag.sizes[k] for k, c in enumerate(classes) if c[1]))
+        return SettleState(settled, ejected, on_wall, frag)
+
+    def update(self, x: np.ndarray, v: np.ndarray, w: np.ndarray, t: float) -> bool:
+        """Record one check; True once the last ``window`` checks are settled and equal."""
+        state = self.classify(x, v, w, t)
+        self.history.append((state.ejected, state.on_wall) if state.settled else None)
+        last = self.history[-self.window:]
+        return len(last) == self.window and last[-1] is not None and all(h == last[-1] for h in last)
+
+    def reason(self, check_interval: float) -> str:
+        """The stop reason of a settled run whose checks came every ``check_interval`` contact times."""
+        return (f"settled: ejected fragments and spheres on the wall unchanged for {self.window} checks "
+                f"({self.window * check_interval:g} contact times), every fragment leaving the wall or on it, "
+                f"none on course to meet another within twice the elapsed time")
+
+
+__all__ = ["REST_SPEED", "WINDOW", "HORIZON_FACTOR", "SettleRule", "SettleState", "kinetic_energy",
+           "on_collision_course"]

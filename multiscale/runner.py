@@ -1,0 +1,197 @@
+"""One runner for fresh-process work: every task in a new worker process, rebuilt after a dead worker, retried by
+one policy, on local processes or Dask, with a progress bar.
+
+LAMMPS instances are never reused inside a pooled process (DESIGN.md: ``finalize()`` there kills the next task),
+so each task gets a fresh process (``max_tasks_per_child=1``, hence the ``spawn`` start method: scripts need the
+``if __name__ == "__main__":`` guard). A local task writes a marker file holding its pid while it runs. A worker
+that dies (killed, out of memory, a crash) breaks the pool, which also ends the other workers: the pool is rebuilt,
+every task whose marker was left behind counts one attempt, and the tasks that had not started are resubmitted as
+they were. A task that raises is retried up to ``retries`` times, then reported as failed.
+"""
+from __future__ import annotations
+
+import os
+import tempfile
+from collections import deque
+from collections.abc import Callable, Hashable, Iterator
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
+from pathlib import Path
+
+from tqdm import tqdm
+
+from .errors import ParameterError, check_int
+from .io import write_atomic
+
+
+@dataclass
+class Outcome:
+    """What became of one task: its ``key``, the returned ``value`` or the ``error`` text, and ``attempts``."""
+    key: Hashable
+    value: object = None
+    error: str | None = None
+    attempts: int = 1
+
+    @property
+    def ok(self) -> bool:
+        """True when the task returned a value."""
+        return self.error is None
+
+
+@dataclass
+class _Task:
+    key: Hashable
+    fn: Callable
+    args: tuple
+    marker: Path
+    tries: int = 0
+
+
+def _marked_call(marker: str, fn: Callable, args: tuple):
+    """Worker side: hold ``marker`` (this process's pid) while ``fn(*args)`` runs; it stays behind if we die."""
+    write_atomic(marker, str(os.getpid()))
+    try:
+        return fn(*args)
+    finally:
+        Path(marker).unlink(missing_ok=True)
+
+
+def default_workers(n_tasks: int) -> int:
+    """Worker processes for ``n_tasks`` tasks when none are asked for: one per core, no more than tasks."""
+    return max(1, min(os.cpu_count() or 1, n_tasks))
+
+
+class Runner:
+    """Runs tasks, each in a fresh process, and yields their :class:`Outcome` as they finish.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Local worker processes (default: one per core; :func:`default_workers` gives no more than the tasks).
+        Ignored with ``dask_scheduler``.
+    retries : int
+        How many times a failed task is tried again (a dead worker counts as a failure of the tasks it held).
+    dask_scheduler : str, optional
+        Address of a Dask scheduler: tasks go to its workers (start them with ``--nthreads 1``, one LAMMPS per
+        process); no markers there, and a task's function must not rely on this machine's files.
+    progress : bool
+        Show a tqdm progress bar (``desc`` its label).
+
+    Notes
+    -----
+    ``submit`` may be called while iterating (a task's result can create new tasks). Use as a context manager, or
+    call :meth:`close`.
+    """
+
+    def __init__(self, workers: int | None = None, *, retries: int = 0, dask_scheduler: str | None = None,
+                 progress: bool = True, desc: str = "runs"):
+        self.workers = None if workers is None else check_int("workers", workers, 1, 1024)
+        self.retries = check_int("retries", retries, 0, 100)
+        self.retried = 0
+        self._pending: dict = {}
+        self._ready: deque[Outcome] = deque()
+        self._count = 0
+        self._marker_dir = Path(tempfile.mkdtemp(prefix="multiscale-runner-"))
+        self._bar = tqdm(total=0, desc=desc, unit="run", disable=not progress)
+        self._client = self._pool = None
+        if dask_scheduler:
+            try:
+                from dask.distributed import Client  # optional heavy dependency, imported only when asked for
+            except ImportError as err:
+                raise ParameterError("--dask-scheduler", dask_scheduler, "usable only with dask.distributed "
+                                     "installed (pip install 'dask[distributed]')") from err
+            self._client = Client(dask_scheduler)
+
+    # ------------------------------------------------------------------------------------------------ submission
+    def submit(self, key: Hashable, fn: Callable, *args, marker: str | Path | None = None) -> None:
+        """Queue ``fn(*args)`` under ``key``; ``marker`` names its running-marker file (default: a private one)."""
+        self._count += 1
+        marker = Path(marker) if marker is not None else self._marker_dir / f"task{self._count}.running"
+        self._bar.total += 1
+        self._bar.refresh()
+        self._start(_Task(key, fn, args, marker))
+
+    def _start(self, task: _Task) -> None:
+        if self._client is not None:
+            # pure=False: a retried task must run again, not come back as the cached failed future
+            fut = self._client.submit(task.fn, *task.args, pure=False)
+        else:
+            if self._pool is None:
+                self.workers = self.workers or (os.cpu_count() or 1)
+                self._pool = ProcessPoolExecutor(max_workers=self.workers, max_tasks_per_child=1)
+            fut = self._pool.submit(_marked_call, str(task.marker), task.fn, task.args)
+        self._pending[fut] = task
+
+    # ------------------------------------------------------------------------------------------------ completion
+    def __iter__(self) -> Iterator[Outcome]:
+        while self._pending or self._ready:
+            if not self._ready:
+                self._collect(self._next_done())
+            while self._ready:
+                outcome = self._ready.popleft()
+                self._bar.update()
+                yield outcome
+
+    def _next_done(self):
+        if self._client is not None:
+            from dask.distributed import wait as dask_wait  # only reached when dask was imported above
+            return next(iter(dask_wait(list(self._pending), return_when="FIRST_COMPLETED").done))
+        return next(iter(wait(list(self._pending), return_when=FIRST_COMPLETED).done))
+
+    def _collect(self, fut) -> None:
+        task = self._pending.pop(fut)
+        try:
+            self._ready.append(Outcome(task.key, fut.result(), attempts=task.tries + 1))
+        except BrokenProcessPool as err:
+            self._rebuild(task, err)
+        except Exception as err:  # noqa: BLE001 - any failure of one task is its outcome, not fatal to the others
+            self._failed(task, f"{type(err).__name__}: {err}")
+
+    def _failed(self, task: _Task, error: str) -> None:
+        if task.tries < self.retries:
+            task.tries += 1
+            self.retried += 1
+            self._start(task)
+        else:
+            self._ready.append(Outcome(task.key, error=error, attempts=task.tries + 1))
+
+    def _rebuild(self, first: _Task, err: BaseException) -> None:
+        """A worker died and the pool failed every future: keep what had finished, count an attempt for each task
+        that was in a worker (its marker is left), resubmit the rest as they were."""
+        lost = [first]
+        for fut, task in list(self._pending.items()):
+            if fut.done() and not fut.cancelled() and fut.exception() is None:
+                self._ready.append(Outcome(task.key, fut.result(), attempts=task.tries + 1))
+            else:
+                lost.append(task)
+        self._pending.clear()
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        self._pool = None
+        for task in lost:
+            if task.marker.is_file():
+                task.marker.unlink()
+                self._failed(task, f"its worker process died ({err})")
+            else:
+                self._start(task)
+
+    # ------------------------------------------------------------------------------------------------ clean-up
+    def close(self) -> None:
+        """Shut the pool (or the Dask client) down and remove the private marker folder."""
+        if self._pool is not None:
+            self._pool.shutdown()
+        if self._client is not None:
+            self._client.close()
+        self._bar.close()
+        for p in self._marker_dir.glob("*"):
+            p.unlink(missing_ok=True)
+        self._marker_dir.rmdir()
+
+    def __enter__(self) -> Runner:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+__all__ = ["Outcome", "Runner", "default_workers"]

@@ -1,0 +1,67 @@
+"""The speed-accuracy study: what each shortcut costs in error, measured against the most accurate setting of the
+same study (``multiscale tradeoff``; ``workflows/tradeoff.py`` writes the committed table in ``data/tradeoff/``).
+What is varied and how errors are measured: ``docs/tradeoff.md``."""
+from __future__ import annotations
+
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+from ..errors import MultiscaleError
+from ..io import write_json
+from ..runner import Runner, default_workers
+from .analysis import KS_CRITICAL_95, analyze
+from .plan import DEFAULT_DT_FRACTION, QUICK, StudyPlan, meso_spec, specs, validate_plan
+from .report import machine_info, write_tables
+from .workers import task
+
+
+def _run_all(run_specs: list, workers: int | None, progress: bool, desc: str, done: list) -> None:
+    """Run ``run_specs`` in fresh worker processes and append their rows to ``done`` in the order of the specs;
+    rows of finished runs are kept when another fails, which then raises :class:`MultiscaleError`."""
+    if not run_specs:
+        return
+    out, errors = [None] * len(run_specs), []
+    with Runner(workers or default_workers(len(run_specs)), progress=progress, desc=desc) as runner:
+        for i, spec in enumerate(run_specs):
+            runner.submit(i, task, spec)
+        for outcome in runner:
+            if outcome.ok:
+                out[outcome.key] = outcome.value
+            else:
+                errors.append(outcome.error)
+    done.extend(row for rows in out if rows is not None for row in rows)
+    if errors:
+        raise MultiscaleError(f"{len(errors)} of {len(run_specs)} runs failed; the first: {errors[0]}")
+
+
+def run_tradeoff(out: str | Path, plan: StudyPlan | None = None, *, workers: int | None = None,
+                 progress: bool = True, plots: bool = True, command: str = "multiscale tradeoff") -> dict:
+    """Run the study of ``plan`` (default: the full one, ~10-15 min on 2 cores) and write ``tradeoff.json``,
+    ``tradeoff.md`` and ``tradeoff.png`` into ``out``. Returns the result (plan, machine, rows, tables, files)."""
+    plan = validate_plan(plan or StudyPlan())
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    rows = []
+    try:
+        _run_all(specs(plan), workers, progress, "trade-off", rows)
+        # phase 2: fixed runs three times as long as each default run's adaptive stop, same aggregates
+        base = [r for r in rows if r["knob"] == "baseline" and r["seed"] <= plan.clusters and "refused" not in r]
+        fixed = [meso_spec(plan, "fixed_stop", f"fixed {plan.fixed_factor:g}x", r["seed"], r["velocity"],
+                            adaptive=False, max_time=plan.fixed_factor * r["stop_time"]) for r in base]
+        _run_all(fixed, workers, progress, "fixed runs", rows)
+    except (MultiscaleError, RuntimeError, OSError) as err:
+        partial = write_json(out / "tradeoff_partial.json", {"plan": asdict(plan), "rows": rows})
+        raise MultiscaleError(f"trade-off study failed after {len(rows)} runs: {err}; the finished runs are in "
+                              f"{partial}") from err
+    result = dict(command=command, plan=asdict(plan), machine=machine_info(), wall_seconds=time.perf_counter() - t0,
+                  units={"atomistic": "LJ reduced (sigma, tau, epsilon)", "mesoscale": "DEM reduced (d, sqrt(d/g))"},
+                  tables=analyze(rows, plan), rows=rows)
+    result["files"] = {"json": str(out / "tradeoff.json")} | write_tables(result, out, plots)
+    write_json(out / "tradeoff.json", {k: v for k, v in result.items() if k != "files"})
+    return result
+
+
+__all__ = ["StudyPlan", "QUICK", "DEFAULT_DT_FRACTION", "KS_CRITICAL_95", "run_tradeoff", "analyze",
+           "write_tables", "machine_info"]

@@ -1,0 +1,116 @@
+"""House rules that the linters do not check: function length, ``__all__``, no private names across modules, no
+imports hidden in functions, and the scene files shipped inside the package."""
+import ast
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parents[1] / "multiscale"
+MODULES = sorted(p for p in PACKAGE.rglob("*.py") if p.name != "__main__.py")
+#: Imports allowed inside a function: the optional dask.distributed, and lammps, which must come after the MPICH
+#: library has been preloaded (multiscale.lammps.load).
+LAZY_ALLOWED = {"dask.distributed", "lammps"}
+MAX_FUNCTION_LINES = 80
+
+
+def _tree(path: Path) -> ast.Module:
+    return ast.parse(path.read_text(), filename=str(path))
+
+
+def _functions(tree):
+    return [n for n in ast.walk(tree) if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef))]
+
+
+def test_the_rules_see_the_whole_package():
+    assert len(MODULES) > 40 and PACKAGE / "runner.py" in MODULES
+
+
+def _code_lines(f) -> int:
+    """Lines of a function from its signature to its end, without its docstring (documentation is not length)."""
+    body = f.body
+    doc = body[0] if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant) else None
+    skipped = 0 if doc is None or len(body) == 1 else body[1].lineno - doc.lineno
+    return f.end_lineno - f.lineno + 1 - skipped
+
+
+@pytest.mark.parametrize("path", MODULES, ids=lambda p: str(p.relative_to(PACKAGE)))
+def test_no_function_over_80_lines(path):
+    long = [(f.name, _code_lines(f)) for f in _functions(_tree(path)) if _code_lines(f) > MAX_FUNCTION_LINES]
+    assert not long, f"functions over {MAX_FUNCTION_LINES} lines: {long}"
+
+
+@pytest.mark.parametrize("path", MODULES, ids=lambda p: str(p.relative_to(PACKAGE)))
+def test_every_module_declares_all_and_it_names_real_things(path):
+    tree = _tree(path)
+    declared = [n for n in tree.body if isinstance(n, ast.Assign) and any(
+        isinstance(t, ast.Name) and t.id == "__all__" for t in n.targets)]
+    if path == PACKAGE / "__init__.py":
+        return  # the root holds only __version__
+    assert declared, "no __all__"
+    names = ast.literal_eval(declared[0].value)
+    defined = set()
+    for node in tree.body:
+        if isinstance(node, (ast.FunctionDef, ast.ClassDef)):
+            defined.add(node.name)
+        elif isinstance(node, ast.Assign):
+            defined |= {t.id for t in node.targets if isinstance(t, ast.Name)}
+            defined |= {e.id for t in node.targets if isinstance(t, ast.Tuple) for e in t.elts}
+        elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+            defined.add(node.target.id)
+        elif isinstance(node, (ast.Import, ast.ImportFrom)):
+            defined |= {(a.asname or a.name).split(".")[0] for a in node.names}
+    missing = [n for n in names if n not in defined]
+    assert not missing, f"__all__ names what the module does not define: {missing}"
+    assert not [n for n in names if n.startswith("_")]
+
+
+@pytest.mark.parametrize("path", MODULES, ids=lambda p: str(p.relative_to(PACKAGE)))
+def test_no_private_names_imported_across_modules(path):
+    bad = [(n.module, a.name) for n in ast.walk(_tree(path)) if isinstance(n, ast.ImportFrom)
+           for a in n.names if a.name.startswith("_") and a.name != "__version__"]
+    assert not bad
+
+
+@pytest.mark.parametrize("path", MODULES, ids=lambda p: str(p.relative_to(PACKAGE)))
+def test_no_import_hidden_in_a_function(path):
+    hidden = []
+    for f in _functions(_tree(path)):
+        for n in ast.walk(f):
+            if isinstance(n, ast.Import):
+                hidden += [a.name for a in n.names if a.name not in LAZY_ALLOWED]
+            elif isinstance(n, ast.ImportFrom) and (n.level or n.module not in LAZY_ALLOWED):
+                hidden.append("." * n.level + (n.module or ""))
+    assert not hidden, f"imports inside functions: {hidden}"
+
+
+def test_the_plots_never_switch_the_users_backend():
+    imports = [a.name for n in ast.walk(_tree(PACKAGE / "plots.py")) if isinstance(n, ast.Import) for a in n.names]
+    imports += [f"{n.module}.{a.name}" for n in ast.walk(_tree(PACKAGE / "plots.py")) if isinstance(n, ast.ImportFrom)
+                for a in n.names]
+    assert not [m for m in imports if "pyplot" in m]
+    assert "matplotlib.use(" not in (PACKAGE / "plots.py").read_text()
+
+
+def test_a_built_wheel_ships_the_scenes_and_finds_the_default_from_anywhere(tmp_path):
+    """``pip install .`` (not editable) gets the scenes: build the wheel, unpack it elsewhere and load the default
+    scene from another directory with only the unpacked package on the path."""
+    root = PACKAGE.parent
+    build = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path / "dist"),
+                            str(root)], capture_output=True, text=True)
+    assert build.returncode == 0, build.stderr
+    wheel = next((tmp_path / "dist").glob("multiscale-*.whl"))
+    names = zipfile.ZipFile(wheel).namelist()
+    assert {"multiscale/scenes/default.toml", "multiscale/scenes/report_full.toml"} <= set(names)
+    zipfile.ZipFile(wheel).extractall(tmp_path / "site")
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    code = ("import sys; sys.path.insert(0, sys.argv[1]); import multiscale.scene as s; "
+            "assert s.__file__.startswith(sys.argv[1]), s.__file__; sc = s.load_scene(); "
+            "print(sc.mesoscale.spheres, s.load_scene('report_full').mesoscale.spheres)")
+    res = subprocess.run([sys.executable, "-c", code, str(tmp_path / "site")], cwd=elsewhere, capture_output=True,
+                         text=True)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.split() == ["200", "4096"]

@@ -1,0 +1,97 @@
+"""The one runner for fresh-process work: results by key, retries, a dead worker, a fresh process per task."""
+import os
+import signal
+from pathlib import Path
+
+import pytest
+
+from multiscale.errors import ParameterError
+from multiscale.runner import Runner
+
+
+def square(x):
+    return x * x
+
+
+def pid_of(_):
+    return os.getpid()
+
+
+def fail_until(flag_dir: str, key: str, failures: int):
+    """Raise on the first ``failures`` calls for ``key`` (counted in files), then return ``key``."""
+    calls = len(list(Path(flag_dir).glob(f"{key}.*")))
+    (Path(flag_dir) / f"{key}.{calls}").touch()
+    if calls < failures:
+        raise ValueError(f"attempt {calls + 1} of {key} fails")
+    return key
+
+
+def die_once(flag: str, value):
+    """SIGKILL this worker process the first time (as the out-of-memory killer would), return ``value`` after."""
+    if not Path(flag).exists():
+        Path(flag).touch()
+        os.kill(os.getpid(), signal.SIGKILL)
+    return value
+
+
+def test_results_come_back_by_key_each_in_a_fresh_process():
+    with Runner(2, progress=False) as runner:
+        for i in range(5):
+            runner.submit(i, square, i)
+        for i in range(3):
+            runner.submit(("pid", i), pid_of, i)
+        outcomes = {o.key: o for o in runner}
+    assert {k: o.value for k, o in outcomes.items() if isinstance(k, int)} == {i: i * i for i in range(5)}
+    assert all(o.ok and o.attempts == 1 for o in outcomes.values())
+    pids = {outcomes[("pid", i)].value for i in range(3)}
+    assert len(pids) == 3 and os.getpid() not in pids  # max_tasks_per_child=1: no process runs two tasks
+
+
+def test_tasks_submitted_while_iterating_run_too():
+    with Runner(1, progress=False) as runner:
+        runner.submit("first", square, 3)
+        seen = []
+        for o in runner:
+            seen.append((o.key, o.value))
+            if o.key == "first":
+                runner.submit("second", square, o.value)
+    assert seen == [("first", 9), ("second", 81)]
+
+
+@pytest.mark.parametrize("retries,failures,ok,attempts", [(0, 1, False, 1), (1, 1, True, 2), (1, 2, False, 2),
+                                                          (2, 2, True, 3)])
+def test_retry_policy(tmp_path, retries, failures, ok, attempts):
+    with Runner(1, retries=retries, progress=False) as runner:
+        runner.submit("k", fail_until, str(tmp_path), "k", failures)
+        (outcome,) = list(runner)
+        assert runner.retried == attempts - 1
+    assert outcome.ok is ok and outcome.attempts == attempts
+    if not ok:
+        assert outcome.error == f"ValueError: attempt {attempts} of k fails"
+
+
+def test_a_dead_worker_counts_one_attempt_and_the_other_tasks_finish(tmp_path):
+    flag = tmp_path / "died"
+    with Runner(1, retries=1, progress=False) as runner:
+        runner.submit("victim", die_once, str(flag), "back")
+        for i in range(3):
+            runner.submit(i, square, i)
+        outcomes = {o.key: o for o in runner}
+    assert flag.exists() and outcomes["victim"].ok and outcomes["victim"].value == "back"
+    assert outcomes["victim"].attempts == 2
+    assert {i: outcomes[i].value for i in range(3)} == {0: 0, 1: 1, 2: 4}
+    assert all(outcomes[i].attempts == 1 for i in range(3))  # not started when the pool broke: resubmitted as is
+
+
+def test_a_dead_worker_without_retries_is_a_failure_naming_it(tmp_path):
+    with Runner(1, retries=0, progress=False) as runner:
+        runner.submit("victim", die_once, str(tmp_path / "died"), "back")
+        (outcome,) = list(runner)
+    assert not outcome.ok and "worker process died" in outcome.error
+
+
+def test_bad_settings_refused():
+    with pytest.raises(ParameterError, match="workers"):
+        Runner(0, progress=False)
+    with pytest.raises(ParameterError, match="retries"):
+        Runner(1, retries=-1, progress=False)
