@@ -6,21 +6,49 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from matplotlib.figure import Figure
-from matplotlib.ticker import NullFormatter
 
 #: Resolution of saved figures (dots per inch).
 DPI = 120
 
 
 def figure(width: float = 5.5, height: float = 4.0, ncols: int = 1):
-    """A constrained-layout ``Figure`` (inches) and its axes (one, or an array of ``ncols``)."""
+    """A constrained-layout ``Figure`` and its axes, in one row.
+
+    Parameters
+    ----------
+    width, height : float, optional
+        Figure size, inches.
+    ncols : int, optional
+        Number of axes side by side.
+
+    Returns
+    -------
+    (matplotlib.figure.Figure, Axes or ndarray of Axes)
+        The figure and its axes (one, or an array of ``ncols``).
+    """
+    # matplotlib takes ~0.5 s to import: only a process that draws pays it (worker processes never do)
+    from matplotlib.figure import Figure
     fig = Figure(figsize=(width, height), layout="constrained")
     return fig, fig.subplots(1, ncols)
 
 
 def save(fig, path: str | Path | None, dpi: int = DPI) -> Path | None:
-    """Save ``fig`` as ``path`` (nothing for None); return the path."""
+    """Save ``fig`` as ``path`` (nothing for None).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    path : path or None
+        Destination file (its suffix picks the format); None saves nothing.
+    dpi : int, optional
+        Resolution, dots per inch.
+
+    Returns
+    -------
+    pathlib.Path or None
+        ``path``, None when nothing was saved.
+    """
     if path is None:
         return None
     path = Path(path)
@@ -29,10 +57,26 @@ def save(fig, path: str | Path | None, dpi: int = DPI) -> Path | None:
 
 
 def plot_restitution(table: list[dict], path: str | Path | None = None, title: str = ""):
-    """Coefficient of restitution against relative speed (sigma/tau), mean +- standard deviation over seeds.
+    """Coefficient of restitution against relative speed, mean +- standard deviation over seeds.
 
-    Filled markers: all runs of that speed reliable; open markers: at least one run was flagged unreliable.
-    Returns the ``Figure``.
+    Both coefficients are drawn (energy budget and normal COM velocity) on a log speed axis. Filled markers: all
+    runs of that speed reliable; open markers: at least one run was flagged unreliable. A speed with a single seed
+    (std None) has no error bar.
+
+    Parameters
+    ----------
+    table : list of dict
+        Rows of :func:`multiscale.atomistic.sweep.summarize`: ``velocity`` (sigma/tau), ``n_runs``, ``n_reliable``
+        and the dimensionless ``restitution_mean``/``_std``, ``restitution_cm_mean``/``_std``.
+    path : path, optional
+        Save the figure here as well.
+    title : str, optional
+        Axes title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
     """
     v = np.array([r["velocity"] for r in table])
     ok = np.array([r["n_reliable"] == r["n_runs"] for r in table])
@@ -54,8 +98,24 @@ def plot_restitution(table: list[dict], path: str | Path | None = None, title: s
 
 
 def plot_size_distribution(stats: list[dict], path: str | Path | None = None):
-    """Fraction of ejected clusters of each size N per impact speed, mean +- std over clusters (log-log, the
-    report's Figure 8); ``stats`` are rows of :func:`multiscale.mesoscale.ensemble.statistics`."""
+    """Fraction of ejected clusters of each size N per impact speed (the report's Figure 8).
+
+    Mean +- std over clusters, log-log.
+
+    Parameters
+    ----------
+    stats : list of dict
+        Rows of :func:`multiscale.mesoscale.ensemble.statistics`: ``velocity`` (d/sqrt(d/g), the legend),
+        ``sizes`` (spheres) and the dimensionless ``fraction_mean``, ``fraction_std``; sizes with a zero mean
+        fraction are left out (log axis), and so is a speed without any.
+    path : path, optional
+        Save the figure here as well.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     fig, ax = figure()
     for r in stats:
         s, m, e = np.array(r["sizes"]), np.array(r["fraction_mean"]), np.array(r["fraction_std"])
@@ -72,7 +132,21 @@ def plot_size_distribution(stats: list[dict], path: str | Path | None = None):
 
 
 def plot_alpha(stats: list[dict], path: str | Path | None = None):
-    """Power-law exponent alpha (95 % bars) against impact speed (d/sqrt(d/g)); None when no speed has alpha."""
+    """Power-law exponent alpha (95 % bars) against impact speed, log-log.
+
+    Parameters
+    ----------
+    stats : list of dict
+        Rows of :func:`multiscale.mesoscale.ensemble.statistics`: ``velocity`` (d/sqrt(d/g)) and ``alpha`` (its
+        dimensionless ``value`` and ``stderr``; the bars are +- 1.96 stderr), or None where not fitted.
+    path : path, optional
+        Save the figure here as well.
+
+    Returns
+    -------
+    matplotlib.figure.Figure or None
+        The figure; None (and nothing saved) when no speed has alpha.
+    """
     with_alpha = [r for r in stats if r.get("alpha")]
     if not with_alpha:
         return None
@@ -89,6 +163,7 @@ def plot_alpha(stats: list[dict], path: str | Path | None = None):
 
 def no_minor_labels(axes) -> None:
     """Hide minor tick labels on the x axes (log axes spanning less than a decade crowd them)."""
+    from matplotlib.ticker import NullFormatter  # imported with the figure: see figure()
     for ax in np.atleast_1d(axes):
         ax.xaxis.set_minor_formatter(NullFormatter())
 

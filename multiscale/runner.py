@@ -58,7 +58,18 @@ def _marked_call(marker: str, fn: Callable, args: tuple):
 
 
 def default_workers(n_tasks: int) -> int:
-    """Worker processes for ``n_tasks`` tasks when none are asked for: one per core, no more than tasks."""
+    """Worker processes for ``n_tasks`` tasks when none are asked for: one per core, no more than tasks.
+
+    Parameters
+    ----------
+    n_tasks : int
+        Number of tasks, count.
+
+    Returns
+    -------
+    int
+        min(cores, ``n_tasks``), at least 1 (also for no tasks).
+    """
     return max(1, min(os.cpu_count() or 1, n_tasks))
 
 
@@ -105,7 +116,23 @@ class Runner:
 
     # ------------------------------------------------------------------------------------------------ submission
     def submit(self, key: Hashable, fn: Callable, *args, marker: str | Path | None = None) -> None:
-        """Queue ``fn(*args)`` under ``key``; ``marker`` names its running-marker file (default: a private one)."""
+        """Queue ``fn(*args)`` under ``key``; ``marker`` names its running-marker file (default: a private one).
+
+        The task starts at once if a worker is free (the local pool is created on the first submission). A failure
+        of ``fn`` is not raised here: it comes back, after the retries, as a failed :class:`Outcome` when iterating.
+
+        Parameters
+        ----------
+        key : hashable
+            Names the task in its :class:`Outcome`.
+        fn : callable
+            The task; with local workers (``spawn``) it and ``args`` must be picklable (a module-level function).
+        *args
+            Its arguments.
+        marker : path, optional
+            File that holds the worker's pid while the task runs (local workers only); default
+            ``task<n>.running`` in the runner's private folder.
+        """
         self._count += 1
         marker = Path(marker) if marker is not None else self._marker_dir / f"task{self._count}.running"
         self._bar.total += 1

@@ -36,8 +36,24 @@ def _bool(name: str, value) -> bool:
 
 @dataclass(frozen=True)
 class AtomisticScene:
-    """The e(v) sweep: particle ``radius`` (sigma), ``velocities`` (sigma/tau), ``seeds`` (count), Nose-Hoover
-    ``thermostat_steps``."""
+    """The e(v) sweep, in LJ reduced units.
+
+    Attributes
+    ----------
+    radius : float, default DEFAULT_RADIUS (6.5)
+        Particle radius, in [MIN_RADIUS, MAX_RADIUS] = [2, 60], sigma.
+    velocities : tuple of float, default DEFAULT_VELOCITIES
+        Relative collision speeds, in (0, MAX_VELOCITY], sigma/tau; stored sorted, without repeats.
+    seeds : int, default DEFAULT_SEEDS (3)
+        Number of thermal seeds (1..seeds), in [1, MAX_SEEDS], count.
+    thermostat_steps : int, default DEFAULT_THERMOSTAT_STEPS (10000)
+        Nose-Hoover steps of each thermalisation, in [0, MAX_THERMOSTAT_STEPS], steps.
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        A value out of range, named ``atomistic.<field>`` (checked on construction).
+    """
     radius: float = DEFAULT_RADIUS
     velocities: tuple = DEFAULT_VELOCITIES
     seeds: int = DEFAULT_SEEDS
@@ -53,7 +69,18 @@ class AtomisticScene:
 
 @dataclass(frozen=True)
 class BridgeScene:
-    """The scale mapping: ``yield_speed_meso`` (d/sqrt(d/g)) that the atomistic yield speed maps onto."""
+    """The scale mapping between the atomistic and the mesoscale stage.
+
+    Attributes
+    ----------
+    yield_speed_meso : float, default DEFAULT_YIELD_SPEED_MESO (1.0)
+        Mesoscale yield speed v_y,meso that the atomistic yield speed maps onto, > 0, d/sqrt(d/g).
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        A value that is not a finite number > 0, named ``bridge.yield_speed_meso`` (checked on construction).
+    """
     yield_speed_meso: float = DEFAULT_YIELD_SPEED_MESO
 
     def __post_init__(self):
@@ -62,8 +89,28 @@ class BridgeScene:
 
 @dataclass(frozen=True)
 class MesoscaleScene:
-    """The impact campaign: ``spheres`` per aggregate, ``clusters`` per speed, impact ``velocities``
-    (d/sqrt(d/g)), and the aggregates' ``fractal_dimension``, ``prefactor`` and ``method``."""
+    """The impact campaign, in DEM reduced units.
+
+    Attributes
+    ----------
+    spheres : int, default DEFAULT_SPHERES (200)
+        Spheres per aggregate, in [1, MAX_SPHERES], count.
+    clusters : int, default DEFAULT_CLUSTERS (4)
+        Aggregates per impact speed, in [1, MAX_CLUSTERS], count.
+    velocities : tuple of float, default DEFAULT_IMPACT_SPEEDS
+        Impact speeds, in (0, MAX_IMPACT_SPEED], d/sqrt(d/g); stored sorted, without repeats.
+    fractal_dimension : float, default DEFAULT_FRACTAL_DIMENSION (2.05)
+        Fractal dimension Df of the aggregates, in (1, 3), dimensionless.
+    prefactor : float, default DEFAULT_PREFACTOR (1.3)
+        Fractal prefactor kf, > 0, dimensionless.
+    method : str, default DEFAULT_METHOD ("pca")
+        Aggregation method, one of ``METHODS`` (pca, cca, bcca).
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        A value out of range, named ``mesoscale.<field>`` (checked on construction).
+    """
     spheres: int = DEFAULT_SPHERES
     clusters: int = DEFAULT_CLUSTERS
     velocities: tuple = DEFAULT_IMPACT_SPEEDS
@@ -84,9 +131,31 @@ class MesoscaleScene:
 
 @dataclass(frozen=True)
 class PhysicsScene:
-    """The terms simulated: JKR ``adhesion`` between spheres (required: the bridge calibrates a JKR contact),
-    ``wall_adhesion``, Mindlin ``friction`` (None: no tangential force), ``rolling`` and ``twisting`` (sds
-    ``stiffness``, ``damping``, ``friction``; None: absent), ``gravity`` (refused: not implemented)."""
+    """The terms simulated, in DEM reduced units.
+
+    Attributes
+    ----------
+    adhesion : bool, default True
+        JKR adhesion between spheres; must be true (the bridge calibrates a JKR contact).
+    wall_adhesion : bool, default True
+        Whether the wall is adhesive (JKR) too.
+    friction : float or None, default None
+        Mindlin friction coefficient mu >= 0, dimensionless; None: no tangential force.
+    rolling : dict or None, default None
+        Sds rolling resistance, exactly the keys ``stiffness`` (m g/d), ``damping`` (m sqrt(g/d)) and ``friction``
+        (dimensionless); None: absent.
+    twisting : dict or None, default None
+        Sds twisting resistance, exactly the keys ``stiffness`` (m g d), ``damping`` (m d sqrt(g d)) and
+        ``friction`` (dimensionless); None: absent.
+    gravity : bool, default False
+        Must be false: gravity is refused, not implemented (the report ignores it too).
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        A flag that is not a bool, ``adhesion`` false, ``gravity`` true, a negative friction, or a rolling or
+        twisting table with other keys or bad values (checked on construction, named ``physics.<field>``).
+    """
     adhesion: bool = True
     wall_adhesion: bool = True
     friction: float | None = None
@@ -119,7 +188,20 @@ class PhysicsScene:
 
 @dataclass(frozen=True)
 class OutputsScene:
-    """What is written besides the records and tables: ``plots`` (PNG figures), ``trajectories`` (LAMMPS dumps)."""
+    """What is written besides the records and tables.
+
+    Attributes
+    ----------
+    plots : bool, default True
+        Write the PNG figures.
+    trajectories : bool, default False
+        Write LAMMPS trajectory dumps.
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        A value that is not a bool, named ``outputs.<field>`` (checked on construction).
+    """
     plots: bool = True
     trajectories: bool = False
 
@@ -144,7 +226,27 @@ class Scene:
 
     @classmethod
     def from_dict(cls, data: dict, source: str = "") -> Scene:
-        """Build from ``{section: {key: value}}``; unknown sections or keys are refused, naming them."""
+        """Build from ``{section: {key: value}}``; unknown sections or keys are refused, naming them.
+
+        Parameters
+        ----------
+        data : dict
+            ``{section: {key: value}}`` as read from TOML, in each section's units (atomistic LJ, mesoscale DEM
+            reduced); a missing section or key takes its default.
+        source : str, optional
+            The file it came from, kept as :attr:`source`.
+
+        Returns
+        -------
+        Scene
+            The validated scene.
+
+        Raises
+        ------
+        multiscale.errors.ParameterError
+            An unknown section (named ``[section]``), a section that is not a table, an unknown key (named
+            ``section.key``), or a bad value (as the section's class names it).
+        """
         sections = {}
         for section, keys in data.items():
             if section not in _SECTIONS:
@@ -160,8 +262,22 @@ class Scene:
 
 
 def scene_path(path: str | Path | None = None) -> Path:
-    """The file of ``path``: the default scene for None, a shipped scene for its bare name (``report_full``), else
-    the path itself."""
+    """The scene file that ``path`` names.
+
+    The default scene for None, a shipped scene for its bare name (``report_full``), else the path itself.
+
+    Parameters
+    ----------
+    path : str, path or None, optional
+        A scene file, the bare name of a shipped scene (a str without ``/`` or ``.toml`` whose file exists in
+        :data:`SCENE_DIR`), or None.
+
+    Returns
+    -------
+    pathlib.Path
+        :data:`DEFAULT_SCENE`, the shipped scene's file, or ``Path(path)``; whether that file exists is not
+        checked here.
+    """
     if path is None:
         return DEFAULT_SCENE
     shipped = SCENE_DIR / f"{path}.toml"

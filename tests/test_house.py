@@ -10,9 +10,11 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "multiscale"
 MODULES = sorted(p for p in PACKAGE.rglob("*.py") if p.name != "__main__.py")
-#: Imports allowed inside a function: the optional dask.distributed, and lammps, which must come after the MPICH
-#: library has been preloaded (multiscale.lammps.load).
-LAZY_ALLOWED = {"dask.distributed", "lammps"}
+#: Imports allowed inside a function: the optional dask.distributed; lammps, which must come after the MPICH
+#: library has been preloaded (multiscale.lammps.load); matplotlib, 0.5 s to import, only where a figure is drawn
+#: (worker processes, which import the stage modules, never draw); multiscale.cli from the console command (spawned
+#: workers re-import the command's script).
+LAZY_ALLOWED = {"dask.distributed", "lammps", "matplotlib.figure", "matplotlib.ticker", "multiscale.cli"}
 MAX_FUNCTION_LINES = 80
 
 
@@ -114,3 +116,12 @@ def test_a_built_wheel_ships_the_scenes_and_finds_the_default_from_anywhere(tmp_
                          text=True)
     assert res.returncode == 0, res.stderr
     assert res.stdout.split() == ["200", "4096"]
+
+
+def test_the_console_command_and_the_stage_modules_stay_light():
+    """Spawned workers re-import the console script and import the stage modules: neither may pull in every
+    verb or matplotlib (about 1 s a process)."""
+    code = ("import sys, multiscale.console, multiscale.atomistic.sweep, multiscale.mesoscale.campaign; "
+            "print(sorted(m for m in ('multiscale.cli', 'multiscale.pipeline', 'matplotlib') if m in sys.modules))")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert res.stdout.strip() == "[]"

@@ -55,17 +55,73 @@ NVE_TIME_RADII, STICK_WINDOW_RADII, STICK_WINDOW_MIN = 30.0, 3.0, 10.0
 
 @dataclass(frozen=True)
 class CollisionResult:
-    """Outcome and energy budget of one collision (LJ units).
+    """Outcome and energy budget of one collision, in LJ reduced units.
 
-    ``restitution`` is the energy-budget value sqrt(1 - (dE_thermal + dE_pot)/K_cm) of the seed report (section 2.4),
-    with dE_thermal the change of the particles' vibrational kinetic energy (rigid rotation and centre-of-mass
-    motion are not thermal: a faceted nanoparticle can turn several tens of percent of K_cm into spin at low
-    speed), ``restitution_cm`` minus the ratio of the relative normal centre-of-mass velocities after and before
-    (counts sideways motion and spin as lost). ``kinetic_cm_final`` and ``rotational_final`` say where the rebound
-    energy went.
-    ``energy_drift`` is max_t |E(t) - E(0)| / |E(0)| of the total energy over the NVE stage. ``reliable`` is False when
-    the drift exceeds ``max_drift``, when the run hit ``max_time`` undecided, or when the budget is inconsistent; the
-    reasons are listed in ``warnings``.
+    Attributes
+    ----------
+    radius : float
+        Particle radius R, sigma (from the builder's ``info['radius_sigma']``, else half the lower particle's height).
+    velocity : float
+        Relative collision speed v_coll, sigma/tau.
+    seed : int or None
+        Thermal seed of :func:`thermalize` (None when the pair carries no ``info['thermalization']``).
+    temperature : float or None
+        Thermostat temperature T, epsilon/kB (None as for ``seed``).
+    thermostat_steps : int or None
+        Nose-Hoover steps of the thermalisation, steps (None as for ``seed``).
+    dt : float
+        NVE time step, tau.
+    n_atoms : int
+        Atoms of both particles, count.
+    n_per_particle : int
+        Atoms of particle 0 (the lower one; both particles are identical), count.
+    outcome : str
+        ``"bounce"``, ``"stick"``, ``"shatter"`` or ``"undecided"`` (see :class:`StopRule`).
+    stop_reason : str
+        Why the NVE stage ended, in words.
+    stop_time : float
+        NVE time at the stop (a whole number of ``check_every`` chunks), tau.
+    restitution : float
+        Energy-budget restitution sqrt(1 - (dE_thermal + dE_pot)/K_cm) of the seed report (section 2.4),
+        dimensionless; 0 when the argument is negative (with a warning). dE_thermal is the change of the particles'
+        vibrational kinetic energy: rigid rotation and centre-of-mass motion are not thermal (a faceted nanoparticle
+        can turn several tens of percent of K_cm into spin at low speed).
+    restitution_cm : float
+        Minus the ratio of the relative normal (z) centre-of-mass velocities after and before, dimensionless; it
+        counts sideways motion and spin as lost.
+    energy_drift : float
+        max_t |E(t) - E(0)| / |E(0)| of the total energy over the NVE stage, dimensionless.
+    energy_drift_abs : float
+        max_t |E(t) - E(0)|, epsilon.
+    max_drift : float
+        Bound on ``energy_drift`` the run was judged by, dimensionless.
+    reliable : bool
+        False when the drift exceeds ``max_drift``, when the energy error exceeds ``max_budget_error`` x K_cm, when
+        the run hit ``max_time`` undecided, when the particles never came within the cutoff, or when the budget is
+        inconsistent (1 - (dE_thermal + dE_pot)/K_cm < 0).
+    warnings : list of str
+        The reasons ``reliable`` is False, one per line; empty when reliable.
+    initial_temperature, final_temperature : float
+        Internal (vibrational) temperature of the pair at the first and last NVE sample, epsilon/kB.
+    kinetic_cm_initial : float
+        Centre-of-mass kinetic energy K_cm at the first NVE sample, epsilon.
+    kinetic_cm_final : float
+        Centre-of-mass kinetic energy at the end, epsilon; with ``rotational_final`` it says where the rebound
+        energy went.
+    rotational_final : float
+        Rigid-rotation kinetic energy of both particles at the end, epsilon.
+    dissipated_thermal : float
+        dE_thermal, the change of the vibrational kinetic energy over the NVE stage, epsilon.
+    dissipated_potential : float
+        dE_pot, the change of the potential energy over the NVE stage, epsilon.
+    wall_seconds : float
+        Wall-clock time of the call that made the result, s.
+    trajectory : str or None
+        Path of the LAMMPS text dump, None when none was written.
+    budget : EnergyBudget or None
+        The sampled time series (not in :meth:`to_dict`).
+    atoms : ase.Atoms or None
+        Final state, positions in sigma and velocities in sigma/tau, without calculator (not in :meth:`to_dict`).
     """
     radius: float
     velocity: float
@@ -106,8 +162,29 @@ class CollisionResult:
 
 
 def checked_protocol(temperature, thermostat_steps, dt, seed):
-    """(temperature epsilon/kB, thermostat steps, dt tau, seed) checked against their limits; ParameterError names
-    the first one out of range."""
+    """Check the thermalisation protocol against its limits and return it as (temperature, steps, dt, seed).
+
+    Parameters
+    ----------
+    temperature : float
+        Thermostat temperature, in [0, :data:`MAX_TEMPERATURE`], epsilon/kB.
+    thermostat_steps : int
+        Nose-Hoover steps, in [0, :data:`MAX_THERMOSTAT_STEPS`], steps.
+    dt : float
+        Time step, in (0, :data:`MAX_DT`], tau.
+    seed : int
+        Thermal seed, in [1, :data:`MAX_SEED`], dimensionless.
+
+    Returns
+    -------
+    tuple of (float, int, float, int)
+        The checked temperature (epsilon/kB), thermostat steps, dt (tau) and seed.
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        Naming the first value (in the order above) that is out of range or of the wrong kind.
+    """
     return (check_real("temperature", temperature, 0.0, MAX_TEMPERATURE),
             check_int("thermostat_steps", thermostat_steps, 0, MAX_THERMOSTAT_STEPS),
             check_real("dt", dt, 0.0, MAX_DT, lo_open=True),
@@ -149,10 +226,43 @@ def _check_pair(atoms: Atoms) -> Atoms:
 def thermalize(pair: Atoms, temperature: float = DEFAULT_TEMPERATURE, steps: int = DEFAULT_THERMOSTAT_STEPS,
                seed: int = 1, dt: float = DEFAULT_DT, tdamp: float | None = None,
                log_file: str | Path | None = None) -> Atoms:
-    """Nose-Hoover NVT of the pair at ``temperature`` (epsilon/kB) for ``steps`` steps of ``dt`` (tau).
+    """Nose-Hoover NVT of the pair at ``temperature`` for ``steps`` steps of ``dt``.
 
-    Velocities are drawn inside LAMMPS (``velocity create``, Gaussian, ``loop geom``, seed ``seed``); ``tdamp``
-    (tau) defaults to 100 dt. Returns a copy with positions and velocities (sigma/tau) and ``info['thermalization']``.
+    Velocities are drawn inside LAMMPS (``velocity create``, Gaussian, ``mom yes rot yes``, ``loop geom``, seed
+    ``seed``), then ``fix nvt`` (a Nose-Hoover chain of 3 thermostats) runs. With ``temperature`` = 0 no velocities
+    are drawn and nothing runs; with ``steps`` = 0 the velocities are drawn but no thermostat runs.
+
+    Parameters
+    ----------
+    pair : ase.Atoms
+        The pair from :func:`~multiscale.atomistic.build.colliding_pair` (with ``arrays['particle']``); positions in
+        sigma.
+    temperature : float, optional
+        Thermostat temperature, in [0, :data:`MAX_TEMPERATURE`], epsilon/kB.
+    steps : int, optional
+        Nose-Hoover steps, in [0, :data:`MAX_THERMOSTAT_STEPS`], steps (None counts as 0).
+    seed : int, optional
+        Seed of ``velocity create``, in [1, :data:`MAX_SEED`], dimensionless.
+    dt : float, optional
+        Time step, in (0, :data:`MAX_DT`], tau.
+    tdamp : float, optional
+        Thermostat damping time, in [dt, 1e4], tau; default :data:`TDAMP_STEPS` x dt = 100 dt.
+    log_file : path, optional
+        LAMMPS log file (default: no log).
+
+    Returns
+    -------
+    ase.Atoms
+        A calculator-free copy with positions (sigma) and velocities (sigma/tau) from LAMMPS and
+        ``info['thermalization']``: ``temperature`` (epsilon/kB), ``steps``, ``seed``, ``dt`` (tau), ``tdamp`` (tau)
+        and ``thermostat``.
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        ``pair`` is not a pair from ``colliding_pair``, or a value is out of range (before LAMMPS starts).
+    multiscale.errors.LammpsError
+        LAMMPS failed during the thermalisation.
     """
     _check_pair(pair)
     temperature, steps, dt, seed = checked_protocol(temperature, 0 if steps is None else steps, dt, seed)
@@ -180,11 +290,29 @@ def thermalize(pair: Atoms, temperature: float = DEFAULT_TEMPERATURE, steps: int
 class NVESettings:
     """How the NVE stage is sampled, judged and stopped (validated on construction).
 
-    sample_every: steps between budget samples; check_every: steps between stop checks (a multiple of
-    sample_every); max_time: tau, None for 2 x approach time + 30 R; max_drift: bound on the relative total-energy
-    drift; max_budget_error: bound on |energy error| / K_cm; stick_window: tau, None for max(10, 3 R) (several
-    contact times); stick_speed: fraction of v_coll (see :class:`StopRule`); trajectory_every: steps between
-    trajectory frames (used only when a trajectory path is given).
+    Attributes
+    ----------
+    sample_every : int, default 20
+        Steps between budget samples, in [1, 100000], steps.
+    check_every : int, default 200
+        Steps between stop checks, a multiple of ``sample_every`` in [sample_every, 1e7], steps.
+    max_time : float or None, default None
+        NVE time limit, in (0, 1e7], tau; None for 2 x approach time + :data:`NVE_TIME_RADII` R = 30 R.
+    max_drift : float, default :data:`DEFAULT_MAX_DRIFT`
+        Bound on the relative total-energy drift, in (0, 1], dimensionless.
+    max_budget_error : float, default :data:`DEFAULT_MAX_BUDGET_ERROR`
+        Bound on |energy error| / K_cm, in (0, 10], dimensionless.
+    stick_window : float or None, default None
+        Window of the stick test, in (0, 1e6], tau; None for max(10, 3 R) (several contact times).
+    stick_speed : float, default 0.02
+        Stick threshold on the mean relative normal speed, in [0, 1], fraction of v_coll (see :class:`StopRule`).
+    trajectory_every : int, default 200
+        Steps between trajectory frames, in [1, 1e7], steps (used only when a trajectory path is given).
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        A field out of range, or ``check_every`` not a multiple of ``sample_every``.
     """
     sample_every: int = 20
     check_every: int = 200
@@ -219,6 +347,32 @@ class StopRule:
     initial value (at v_coll ~ 5 a small particle splashes into a cloud of atoms). ``stick``: every sample of the
     last ``window`` tau is in contact and the mean relative normal velocity over that window (their net approach or
     separation, immune to thermal jitter of the centres of mass) is below ``speed`` x v_coll.
+
+    Parameters
+    ----------
+    velocity : float
+        Relative collision speed v_coll, sigma/tau.
+    window : float
+        Length of the stick window, tau.
+    speed : float
+        Stick threshold on the mean |v_rel| over the window, fraction of v_coll (dimensionless).
+    dt : float
+        Time step, tau.
+    sample_every : int
+        Steps between budget samples, steps.
+
+    Attributes
+    ----------
+    SHATTER_SPREAD : float
+        Rg(t)/Rg(0) above which a particle that lost contact without receding has shattered, dimensionless (2.0).
+    velocity, window, speed : float
+        As given: sigma/tau, tau, fraction of v_coll.
+    n_window : int
+        Samples in the stick window, ceil(window / (dt sample_every)) and at least 2, count.
+    touched : bool
+        Whether any sample so far was in contact.
+    apart : int
+        Consecutive checks, after the first contact, whose last sample was out of contact, count.
     """
     SHATTER_SPREAD = 2.0
 
@@ -301,16 +455,48 @@ def _run_until_settled(eng: Engine, stop_rule: "StopRule", samples: list, max_ti
 def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, settings: NVESettings | None = None,
             trajectory: str | Path | None = None, log_file: str | Path | None = None,
             **settings_kwargs) -> CollisionResult:
-    """NVE collision of a thermalised pair at relative speed ``velocity`` (sigma/tau) with time step ``dt`` (tau).
+    """NVE collision of a thermalised pair at relative speed ``velocity`` with time step ``dt``.
 
     Each particle's COM drift and rotation are removed inside LAMMPS, then particle 0 gets +velocity/2 and particle 1
     -velocity/2 along z. The budget is sampled every ``sample_every`` steps; every ``check_every`` steps the run is
     judged: ``bounce`` once the particles have touched, no inter-particle pair is within the cutoff and they recede
     on two consecutive checks; ``stick`` and ``shatter`` as :class:`StopRule` says; ``undecided`` at ``max_time``.
-    ``settings`` (or its fields as keywords) are those of :class:`NVESettings`. A trajectory (LAMMPS text dump: id
-    type x y z in sigma, vx vy vz in A/ps, see :mod:`multiscale.units`) is written only if ``trajectory`` is a path.
-    If LAMMPS fails mid-run, the trajectory and log so far stay, the budget so far is written as
-    ``budget.partial.csv`` beside them, and the :class:`LammpsError` names that folder.
+
+    Parameters
+    ----------
+    thermalized : ase.Atoms
+        A pair from :func:`thermalize` (or any pair from ``colliding_pair``): positions in sigma, velocities in
+        sigma/tau. Its ``info['radius_sigma']`` and ``info['gap_sigma']`` (sigma) set the default limits.
+    velocity : float
+        Relative collision speed, in (0, :data:`MAX_VELOCITY`], sigma/tau.
+    dt : float, optional
+        Time step, in (0, :data:`MAX_DT`], tau.
+    settings : NVESettings, optional
+        Sampling, judging and stopping of the NVE stage; when given, ``settings_kwargs`` are ignored.
+    trajectory : path, optional
+        A LAMMPS text dump (id type x y z in sigma, vx vy vz in A/ps, see :mod:`multiscale.units`) is written here
+        only if this is a path (one LAMMPS word; its folder is created).
+    log_file : path, optional
+        LAMMPS log file (default: no log).
+    **settings_kwargs
+        Fields of :class:`NVESettings`, when ``settings`` is not given.
+
+    Returns
+    -------
+    CollisionResult
+        LJ units; ``wall_seconds`` (s) covers this call.
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        ``thermalized`` is not a pair from ``colliding_pair``, a value or setting is out of range, or ``trajectory``
+        is not one LAMMPS word (before LAMMPS starts).
+    TypeError
+        A keyword that is not a field of :class:`NVESettings`.
+    multiscale.errors.LammpsError
+        LAMMPS failed. If it fails mid-run, the trajectory and log so far stay, the budget so far is written as
+        ``budget.partial.csv`` beside them (in the folder of ``trajectory``, else of ``log_file``; nothing without
+        either, or before the first sample), and the error names that folder.
     """
     t_start = time.perf_counter()
     _check_pair(thermalized)
@@ -399,9 +585,41 @@ def _assemble(budget: EnergyBudget, final: Atoms, thermalized: Atoms, radius: fl
 def run_collision(radius: float, velocity: float, seed: int = 1, temperature: float = DEFAULT_TEMPERATURE,
                   thermostat_steps: int = DEFAULT_THERMOSTAT_STEPS, dt: float = DEFAULT_DT,
                   **collide_kwargs) -> CollisionResult:
-    """Build the pair of radius ``radius`` (sigma), thermalise it and collide it at ``velocity`` (sigma/tau).
+    """Build the pair of radius ``radius``, thermalise it and collide it at ``velocity``.
 
     Every parameter is checked before LAMMPS starts. LJ units throughout; see :func:`thermalize` and :func:`collide`.
+
+    Parameters
+    ----------
+    radius : float
+        Particle radius, in [MIN_RADIUS, MAX_RADIUS] = [2, 60], sigma.
+    velocity : float
+        Relative collision speed, in (0, :data:`MAX_VELOCITY`], sigma/tau.
+    seed : int, optional
+        Thermal seed, in [1, :data:`MAX_SEED`], dimensionless.
+    temperature : float, optional
+        Thermostat temperature, in [0, :data:`MAX_TEMPERATURE`], epsilon/kB.
+    thermostat_steps : int, optional
+        Nose-Hoover steps, in [0, :data:`MAX_THERMOSTAT_STEPS`], steps.
+    dt : float, optional
+        Time step of both stages, in (0, :data:`MAX_DT`], tau.
+    **collide_kwargs
+        ``trajectory``, ``log_file`` (the NVE stage's only; the thermalisation keeps no log), ``settings`` and the
+        fields of :class:`NVESettings`, as for :func:`collide`.
+
+    Returns
+    -------
+    CollisionResult
+        LJ units; ``wall_seconds`` (s) covers build, thermalisation and collision.
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        Any bad value, before LAMMPS starts.
+    TypeError
+        A keyword that is not a field of :class:`NVESettings`.
+    multiscale.errors.LammpsError
+        LAMMPS failed (see :func:`collide`).
     """
     t0 = time.perf_counter()
     check_real("radius", radius, MIN_RADIUS, MAX_RADIUS)

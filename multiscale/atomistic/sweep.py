@@ -33,8 +33,30 @@ SUMMARY_FILE, RUNS_FILE, PLOT_FILE = "restitution.csv", "runs.csv", "restitution
 
 @dataclass(frozen=True)
 class SweepResult:
-    """Per-run summaries (``runs``), per-speed statistics (``table``), the files written under ``out``, how many
-    collisions were run now (``ran``) or taken from the record store (``reused``), and the sweep's record."""
+    """What a sweep produced, in LJ units.
+
+    Attributes
+    ----------
+    out : pathlib.Path
+        The sweep's output folder.
+    runs : list of dict
+        Per-run summaries (:meth:`CollisionResult.to_dict` plus ``record``, the collision record's id), sorted by
+        (velocity, seed); velocities in sigma/tau, times in tau, energies in epsilon, temperatures in epsilon/kB.
+    table : list of dict
+        Per-speed statistics of :func:`summarize`.
+    failed : list of dict
+        Runs that failed: ``velocity`` (sigma/tau), ``seed``, ``error`` (text) and ``run_dir``; empty if none.
+    reused : int
+        Collisions taken from the record store, count.
+    ran : int
+        Collisions run now, count.
+    files : dict
+        ``{name: path}`` of the tables and plot written under ``out`` (see :func:`write_tables`).
+    record : dict or None
+        The sweep's record; None when a run failed.
+    store : pathlib.Path or None
+        The record store folder.
+    """
     out: Path
     runs: list[dict]
     table: list[dict]
@@ -61,7 +83,28 @@ def _collision_outputs(summary: dict) -> dict:
 
 
 def summary_from_record(record: dict) -> dict:
-    """The per-run summary dict rebuilt from a collision record (what a fresh run returns)."""
+    """Rebuild the per-run summary dict (what a fresh run returns) from a collision record.
+
+    Parameters
+    ----------
+    record : dict
+        An ``atomistic.collision`` record, as :meth:`multiscale.provenance.Store.load` returns it.
+
+    Returns
+    -------
+    dict
+        The output values without their units (LJ units: tau, epsilon, epsilon/kB; restitution and drift
+        dimensionless; ``wall_seconds`` in s, of the original run), ``outcome``, ``reliable``, ``warnings``,
+        ``n_atoms``, ``stop_reason``, the inputs ``radius`` (sigma), ``velocity`` (sigma/tau), ``seed``,
+        ``temperature`` (epsilon/kB), ``thermostat_steps`` and ``dt`` (tau), and ``record``, the record's id.
+        Fields that the record does not keep (``n_per_particle``, ``max_drift``, ``trajectory``, ``units``) are
+        absent.
+
+    Raises
+    ------
+    KeyError
+        ``record`` is not a collision record (an expected input or output is missing).
+    """
     s = {k: v["value"] for k, v in record["outputs"].items() if isinstance(v, dict) and "value" in v}
     s.update({k: record["outputs"][k] for k in ("outcome", "reliable", "warnings", "n_atoms", "stop_reason")})
     s.update({k: record["inputs"][k] for k in ("radius", "velocity", "seed", "temperature", "thermostat_steps",
@@ -217,7 +260,24 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
 
 
 def summarize(runs: list[dict]) -> list[dict]:
-    """Per speed: number of runs, reliable runs, outcomes, and mean/std/sem of both restitution coefficients."""
+    """Per-speed statistics of the runs.
+
+    Per speed: number of runs, reliable runs, outcomes, and mean/std/sem of both restitution coefficients.
+
+    Parameters
+    ----------
+    runs : list of dict
+        Per-run summaries with ``velocity`` (sigma/tau), ``reliable``, ``outcome``, ``energy_drift``,
+        ``restitution`` and ``restitution_cm`` (dimensionless).
+
+    Returns
+    -------
+    list of dict
+        One row per speed, in increasing speed: ``velocity`` (sigma/tau), ``n_runs``, ``n_reliable``,
+        ``outcomes`` (the distinct outcomes, sorted, joined by ``;``), ``energy_drift_max`` (dimensionless) and,
+        for ``restitution`` and ``restitution_cm``, ``<key>_mean``, ``<key>_std`` (ddof=1) and ``<key>_sem``
+        (std / sqrt(n)), dimensionless; std and sem are None where one run gives no spread.
+    """
     table = []
     for v in sorted({r["velocity"] for r in runs}):
         group = [r for r in runs if r["velocity"] == v]
@@ -248,8 +308,33 @@ RUN_COLUMNS = ["velocity", "seed", "radius", "n_atoms", "outcome", "restitution"
 
 
 def write_tables(out: Path, runs: list[dict], table: list[dict], plots: bool = True) -> dict:
-    """Write runs.csv (``runs``), restitution.csv (``table``, see :func:`summarize`) and, if ``plots``,
-    restitution.png into the folder ``out``; return ``{name: path}``. LJ units."""
+    """Write the sweep's tables, and its plot if asked, into the folder ``out``.
+
+    runs.csv (``runs``), restitution.csv (``table``, see :func:`summarize`) and, if ``plots``, restitution.png.
+    LJ units.
+
+    Parameters
+    ----------
+    out : pathlib.Path
+        Folder to write into (created if needed).
+    runs : list of dict
+        Per-run summaries; the :data:`RUN_COLUMNS` of each go to runs.csv (None written blank).
+    table : list of dict
+        Rows of :func:`summarize`; restitution.csv and the plot are skipped when it is empty.
+    plots : bool, optional
+        Also draw restitution.png (:func:`multiscale.plots.plot_restitution`), titled with the first run's radius
+        (sigma) and temperature (epsilon/kB).
+
+    Returns
+    -------
+    dict
+        ``{name: path}`` as strings: ``runs`` always, ``table`` and ``plot`` when written.
+
+    Raises
+    ------
+    OSError
+        A file cannot be written.
+    """
     out.mkdir(parents=True, exist_ok=True)
     files = {"runs": _write_csv(out / RUNS_FILE, runs, RUN_COLUMNS)}
     if table:

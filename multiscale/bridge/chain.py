@@ -189,8 +189,34 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
 
 
 def provenance(path: str | Path, verify: bool = False) -> dict:
-    """Lineage of a hand-off file down to the raw runs. With ``verify`` every record's hash is checked (and the
-    file's); returns {"ok", "handoff", "records": [...], "errors": [...]}."""
+    """Lineage of a hand-off file down to the raw runs, walked depth first from the parents of its parameters.
+
+    The hand-off file's id and every record's hash are checked whether or not ``verify`` is set (the file by
+    :func:`multiscale.provenance.handoff.load`, each record by :meth:`multiscale.provenance.Store.load`); a record
+    that is missing or changed is listed with ``ok`` False and its error, and the walk goes on. ``verify`` decides
+    what a hand-off file that does not verify gives: an error (False) or a result with ``ok`` False (True).
+
+    Parameters
+    ----------
+    path : path
+        The hand-off file; its ``store`` names the record store (opened, and created if missing).
+    verify : bool, optional
+        Report a hand-off file that fails to load in the result instead of raising.
+
+    Returns
+    -------
+    dict
+        ``ok`` (no error at all), ``handoff`` (the file's id, None if it did not load), ``records`` and ``errors``
+        (texts). Each record entry has ``id``, ``kind``, ``depth`` (0 for the hand-off's direct parents) and ``ok``;
+        a loaded one also ``key_inputs`` (those of radius sigma, velocity sigma/tau, seed, temperature epsilon/kB,
+        dt tau, steps, yield_speed_meso d/sqrt(d/g) that it has) and ``parents``; an unloadable one has kind ``?``.
+        Each record appears once, at the depth where it was first reached.
+
+    Raises
+    ------
+    multiscale.provenance.HandoffError
+        Without ``verify``: the hand-off file is unreadable, of an unknown schema, or changed after it was written.
+    """
     errors = []
     try:
         doc = handoff.load(path)
@@ -224,7 +250,24 @@ def provenance(path: str | Path, verify: bool = False) -> dict:
 
 
 def prov_json(doc_id: str, lineage: dict) -> dict:
-    """W3C PROV-JSON: each record an entity (and the activity that generated it), wasDerivedFrom its parents."""
+    """The lineage as W3C PROV-JSON.
+
+    Each record is an entity (and the activity that generated it), wasDerivedFrom its parents.
+
+    Parameters
+    ----------
+    doc_id : str
+        Id of the hand-off document (an entity of type ``handoff``, derived from the depth-0 records).
+    lineage : dict
+        The result of :func:`provenance`.
+
+    Returns
+    -------
+    dict
+        ``prefix`` (``ms``), ``entity``, ``activity``, ``wasGeneratedBy`` and ``wasDerivedFrom``; entities are
+        ``ms:<record id>``, activities ``ms:run-<first 16 hex digits of the id>``; the ``prov:type`` of both is the
+        record's kind.
+    """
     out = {"prefix": {"ms": "https://multiscale.invalid/record/"}, "entity": {}, "activity": {},
            "wasGeneratedBy": {}, "wasDerivedFrom": {}}
     out["entity"][f"ms:{doc_id}"] = {"prov:type": "handoff"}

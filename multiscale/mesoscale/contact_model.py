@@ -26,7 +26,24 @@ COHESIVE_REFUSED_DAMPING = ("tsuji", "coeff_restitution")
 
 @dataclass(frozen=True)
 class Normal:
-    """Normal force: ``hertz`` (LAMMPS ``hertz/material E eta nu``), ``jkr`` or ``dmt`` (``E eta nu gamma``)."""
+    """Normal force: ``hertz`` (LAMMPS ``hertz/material E eta nu``), ``jkr`` or ``dmt`` (``E eta nu gamma``).
+
+    Attributes
+    ----------
+    model : str
+        One of :data:`NORMAL_MODELS`: ``"hertz"``, ``"jkr"`` or ``"dmt"``.
+    youngs_modulus : float
+        Young's modulus E > 0, m g/d^2.
+    poisson : float
+        Poisson ratio nu in (-1, 0.5), dimensionless.
+    surface_energy : float, default 0.0
+        Surface energy gamma >= 0, m g/d; must be > 0 for the adhesive models ``jkr`` and ``dmt``.
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        An unknown model, a value out of range, or gamma = 0 with ``jkr`` or ``dmt`` (checked on construction).
+    """
     model: str
     youngs_modulus: float
     poisson: float
@@ -58,7 +75,20 @@ class Normal:
 @dataclass(frozen=True)
 class Damping:
     """Normal damping: LAMMPS ``damping <model>`` with the coefficient the normal model carries.
-    ``viscoelastic``: F = -eta m* a v_n (eta in 1/(d sqrt(d/g)))."""
+
+    Attributes
+    ----------
+    model : str, default "viscoelastic"
+        One of :data:`DAMPING_MODELS`. ``viscoelastic``: F = -eta m* a v_n.
+    coefficient : float, default 0.0
+        The damping coefficient eta >= 0 (LAMMPS's eta_n0 slot of the normal model): for ``viscoelastic`` in
+        1/(d sqrt(d/g)); for the other models in the unit their LAMMPS definition gives it.
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        An unknown model or a negative or non-finite coefficient (checked on construction).
+    """
     model: str = "viscoelastic"
     coefficient: float = 0.0
 
@@ -74,8 +104,23 @@ class Damping:
 
 @dataclass(frozen=True)
 class Tangential:
-    """Mindlin no-slip tangential spring k_t = 8 G* a (``NULL``: from E and nu), damping ``damping_ratio`` times the
-    normal damping, Coulomb limit mu |F_ne + 2 F_pulloff| for cohesive models (LAMMPS ``tangential mindlin``)."""
+    """Tangential force: Mindlin no-slip spring with damping and a Coulomb limit (LAMMPS ``tangential mindlin``).
+
+    Spring k_t = 8 G* a (``NULL``: from E and nu; m g/d), damping ``damping_ratio`` times the normal damping, Coulomb
+    limit mu |F_ne + 2 F_pulloff| for cohesive models.
+
+    Attributes
+    ----------
+    friction : float
+        Coulomb friction coefficient mu >= 0, dimensionless.
+    damping_ratio : float, default 0.0
+        Tangential damping as a multiple of the normal damping, >= 0, dimensionless.
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        A negative or non-finite value (checked on construction).
+    """
     friction: float
     damping_ratio: float = 0.0
 
@@ -95,8 +140,22 @@ NO_TANGENTIAL = ["tangential", "linear_nohistory", "0", "0"]
 
 @dataclass(frozen=True)
 class Rolling:
-    """Rolling resistance, spring-dashpot-slider (LAMMPS ``rolling sds k gamma mu``; k in force/length, gamma in
-    force/velocity, mu dimensionless)."""
+    """Rolling resistance, spring-dashpot-slider (LAMMPS ``rolling sds k gamma mu``).
+
+    Attributes
+    ----------
+    stiffness : float
+        Rolling stiffness k >= 0, force/length: m g/d.
+    damping : float
+        Rolling damping gamma >= 0, force/velocity: m sqrt(g/d).
+    friction : float
+        Rolling friction coefficient mu >= 0, dimensionless.
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        A negative or non-finite value (checked on construction).
+    """
     stiffness: float
     damping: float
     friction: float
@@ -113,8 +172,27 @@ class Rolling:
 
 @dataclass(frozen=True)
 class Twisting:
-    """Twisting resistance: ``sds`` with explicit stiffness (force*length/rad), damping, friction, or ``marshall``
-    (coefficients from the tangential model)."""
+    """Twisting resistance: ``sds`` or ``marshall`` (LAMMPS ``twisting``).
+
+    ``sds`` takes explicit stiffness, damping and friction; ``marshall`` takes its coefficients from the tangential
+    model.
+
+    Attributes
+    ----------
+    model : str, default "sds"
+        ``"sds"`` or ``"marshall"`` (the coefficients below are then not used).
+    stiffness : float, default 0.0
+        Twisting stiffness >= 0, force*length/rad: m g d per radian.
+    damping : float, default 0.0
+        Twisting damping >= 0, torque/angular velocity: m d sqrt(g d).
+    friction : float, default 0.0
+        Twisting friction coefficient >= 0, dimensionless.
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        An unknown model or a negative or non-finite value (checked on construction).
+    """
     model: str = "sds"
     stiffness: float = 0.0
     damping: float = 0.0
@@ -136,7 +214,29 @@ class Twisting:
 
 @dataclass(frozen=True)
 class ContactModel:
-    """A particle-particle contact law: normal + damping, optional tangential, rolling and twisting."""
+    """A particle-particle contact law: normal + damping, optional tangential, rolling and twisting.
+
+    Coefficients in DEM reduced units (see each sub-model). A slot left None emits nothing (no tangential model:
+    :data:`NO_TANGENTIAL`, which LAMMPS needs and which adds no force).
+
+    Attributes
+    ----------
+    normal : Normal
+        Normal force model.
+    damping : Damping or None, default None
+        Normal damping; None: no ``damping`` keyword and a zero coefficient in the normal model.
+    tangential : Tangential or None, default None
+        Mindlin friction; None: no tangential force.
+    rolling : Rolling or None, default None
+        Rolling resistance; needs ``tangential``.
+    twisting : Twisting or None, default None
+        Twisting resistance; needs ``tangential``, and only ``sds`` is accepted.
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        A combination :meth:`validate` refuses (checked on construction).
+    """
     normal: Normal
     damping: Damping | None = None
     tangential: Tangential | None = None
@@ -188,8 +288,40 @@ class ContactModel:
     def from_material(cls, material: Material, normal: str = "jkr", damping: float = 0.0,
                       friction: float | None = None, tangential_damping_ratio: float = 0.0,
                       rolling: Rolling | None = None, twisting: Twisting | None = None) -> "ContactModel":
-        """Contact law for a :class:`Material`: ``normal`` model (``hertz`` whenever gamma = 0), viscoelastic
-        ``damping`` coefficient (omitted when 0), Mindlin friction if ``friction`` is given."""
+        """Contact law for a :class:`Material`.
+
+        The ``normal`` model (``hertz`` whenever gamma = 0), viscoelastic ``damping`` coefficient (omitted when 0),
+        Mindlin friction if ``friction`` is given.
+
+        Parameters
+        ----------
+        material : Material
+            The spheres: E (m g/d^2), nu (dimensionless) and gamma (m g/d) are taken from it.
+        normal : str, optional
+            Normal model, one of :data:`NORMAL_MODELS`, used when gamma > 0 (``hertz``, with gamma dropped, when
+            gamma = 0 whatever is asked).
+        damping : float, optional
+            Viscoelastic damping coefficient eta >= 0, 1/(d sqrt(d/g)); 0 gives no damping sub-model.
+        friction : float or None, optional
+            Mindlin friction coefficient mu >= 0, dimensionless; None: no tangential model.
+        tangential_damping_ratio : float, optional
+            Tangential damping as a multiple of the normal damping, dimensionless (used only with ``friction``).
+        rolling : Rolling or None, optional
+            Rolling sub-model (needs ``friction``).
+        twisting : Twisting or None, optional
+            Twisting sub-model (needs ``friction``).
+
+        Returns
+        -------
+        ContactModel
+            The law, DEM reduced units.
+
+        Raises
+        ------
+        multiscale.errors.ParameterError
+            A negative ``damping`` (refused, never dropped), an unknown ``normal`` model, a bad ``friction`` or
+            ratio, or a combination :meth:`validate` refuses (rolling or twisting without friction).
+        """
         check_real("damping", damping, 0.0, None)  # a negative coefficient is refused, never dropped
         model = "hertz" if material.surface_energy == 0.0 else normal
         return cls(Normal(model, material.youngs_modulus, material.poisson,
@@ -200,9 +332,25 @@ class ContactModel:
 
 @dataclass(frozen=True)
 class FlatWall:
-    """A flat wall normal to z at height ``z`` (reduced length) below the particles, with the particles' contact law,
-    adhesive or not. Emits ``fix wall/gran ... granular <law> zplane z NULL`` (never a region wall: with jkr,
-    ``wall/gran/region`` loses all tension beyond contact)."""
+    """A flat wall normal to z at height ``z`` below the particles, with the particles' contact law, adhesive or not.
+
+    Emits ``fix wall/gran ... granular <law> zplane z NULL`` (never a region wall: with jkr, ``wall/gran/region``
+    loses all tension beyond contact).
+
+    Attributes
+    ----------
+    contact : ContactModel
+        The particles' contact law, used for the wall too.
+    z : float, default 0.0
+        Height of the wall plane, d (finite).
+    adhesive : bool, default True
+        Use the law as it is (True) or its Hertz version without adhesion (:meth:`ContactModel.without_adhesion`).
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        A non-finite ``z`` (checked on construction).
+    """
     contact: ContactModel
     z: float = 0.0
     adhesive: bool = True
@@ -211,7 +359,20 @@ class FlatWall:
         check_real("wall_z", self.z)
 
     def commands(self, fix_id: str = "wall", group: str = "all") -> list[str]:
-        """The ``fix wall/gran`` command for ``group`` (the law without adhesion on a non-adhesive wall)."""
+        """The ``fix wall/gran`` command for ``group`` (the law without adhesion on a non-adhesive wall).
+
+        Parameters
+        ----------
+        fix_id : str, optional
+            LAMMPS fix id (used as given).
+        group : str, optional
+            LAMMPS group the wall acts on (used as given).
+
+        Returns
+        -------
+        list of str
+            One command, ``fix <fix_id> <group> wall/gran granular <law words> zplane <z> NULL`` (z in d).
+        """
         law = self.contact if self.adhesive else self.contact.without_adhesion()
         return [f"fix {fix_id} {group} wall/gran granular {' '.join(law.words())} zplane {_num(self.z)} NULL"]
 
@@ -261,9 +422,24 @@ def contact_from(params: dict | str | Path | None = None) -> tuple[Material, Con
 
 
 def bond_overlap(material: Material, law: ContactModel) -> float:
-    """Overlap (reduced length) at which aggregates of ``material`` are built for ``law``: the JKR zero-load
-    overlap delta0 = a0^2 / (3 R*) for ``jkr`` (a bond built at zero overlap snaps in and releases energy), 0
-    otherwise (Johnson 1985, sec. 5.5; :func:`multiscale.contact.jkr_equilibrium`)."""
+    """Overlap at which aggregates of ``material`` are built for ``law``.
+
+    The JKR zero-load overlap delta0 = a0^2 / (3 R*) of the sphere-sphere contact for ``jkr`` (a bond built at zero
+    overlap snaps in and releases energy), 0 otherwise (Johnson 1985, sec. 5.5;
+    :func:`multiscale.contact.jkr_equilibrium`).
+
+    Parameters
+    ----------
+    material : Material
+        The spheres, DEM reduced units.
+    law : ContactModel
+        Their contact law; only its normal model matters.
+
+    Returns
+    -------
+    float
+        The overlap delta0 >= 0, d (0 for ``hertz`` and ``dmt``).
+    """
     return jkr_equilibrium(material.pair_contact()).overlap if law.normal.model == "jkr" else 0.0
 
 

@@ -19,7 +19,7 @@ from .dem import sphere_radii, start_dem
 from .fragments import link_pairs
 from .material import Material
 from .settle import REST_SPEED, WINDOW, SettleRule, kinetic_energy
-from .timestep import TimeStep, choose_timestep
+from .timestep import MAX_SPEED, TimeStep, choose_timestep
 
 #: Gap between the aggregate's lowest sphere and the wall at the start, d.
 START_GAP = 0.05
@@ -47,22 +47,111 @@ def check_direction(direction) -> list[float]:
 
 
 def impact_timestep(material: Material, velocity: float, dt: float | None = None) -> TimeStep:
-    """The smaller of the sphere-sphere and sphere-wall time steps of :func:`choose_timestep` at ``velocity``."""
+    """The smaller of the sphere-sphere and sphere-wall time steps of :func:`choose_timestep` at ``velocity``.
+
+    Parameters
+    ----------
+    material : Material
+        The spheres, DEM reduced units.
+    velocity : float
+        Impact speed v0, in (0, 1e6], d/sqrt(d/g).
+    dt : float, optional
+        A time step chosen by the user, sqrt(d/g), checked against the limits of both contacts; default the
+        automatic step.
+
+    Returns
+    -------
+    TimeStep
+        The one with the smaller ``dt`` (sqrt(d/g)), with its limit, contact and Rayleigh times (sqrt(d/g)) and skin
+        (d).
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        ``velocity`` out of range or too fast for the overlap rule, or ``dt`` not positive or above the stability
+        limit of either contact (see :func:`choose_timestep`).
+    """
     return min((choose_timestep(c, velocity, dt=dt) for c in (material.pair_contact(), material.wall_contact())),
                key=lambda t: t.dt)
 
 
 def default_max_time(material: Material, law: ContactModel, velocity: float, contact_time: float) -> float:
-    """:data:`MAX_TIME_DIAMETERS` d / min(v0, V_s) + :data:`MAX_TIME_CONTACT_TIMES` t_c (sqrt(d/g)); V_s is the
-    elastic pair sticking speed of a cohesive law (Thornton & Ning 1998), v0 alone otherwise."""
+    """Default time limit of a wall impact.
+
+    :data:`MAX_TIME_DIAMETERS` d / min(v0, V_s) + :data:`MAX_TIME_CONTACT_TIMES` t_c, in sqrt(d/g). V_s is the
+    elastic pair sticking speed of a cohesive law (:func:`multiscale.contact.sticking_velocity` of the sphere-sphere
+    contact, energy balance of Thornton & Ning 1998), v0 alone otherwise.
+
+    Parameters
+    ----------
+    material : Material
+        The spheres: diameter d and the pair contact, DEM reduced units.
+    law : ContactModel
+        Their contact law (cohesive or not).
+    velocity : float
+        Impact speed v0 > 0, d/sqrt(d/g) (not checked here).
+    contact_time : float
+        Hertz contact time t_c, sqrt(d/g).
+
+    Returns
+    -------
+    float
+        The time limit, sqrt(d/g).
+    """
     slow = min(velocity, sticking_velocity(material.pair_contact())) if law.normal.cohesive else velocity
     return MAX_TIME_DIAMETERS * material.diameter / slow + MAX_TIME_CONTACT_TIMES * contact_time
 
 
 @dataclass(frozen=True)
 class ImpactResult:
-    """Outcome of one wall impact (reduced units); energies in m g d. ``energy_dissipated`` is the kinetic energy
-    lost (translation and rotation), which includes the work spent breaking adhesive bonds."""
+    """Outcome of one wall impact, in DEM reduced units; energies in m g d.
+
+    Attributes
+    ----------
+    outcome : str
+        ``"break-up"`` (more than one fragment), ``"stick"`` (one fragment, touching the wall) or ``"bounce"`` (one
+        fragment, off the wall).
+    fragment_sizes : list of int
+        Spheres in each final fragment, largest first, count.
+    ejected_sizes : list of int
+        Spheres in each fragment leaving the wall at the stop, largest first, count.
+    largest_fragment : int
+        Spheres in the largest fragment, count.
+    monomers : int
+        Single-sphere fragments, count.
+    stop_time : float
+        Simulated time at the stop, sqrt(d/g).
+    stop_reason : str
+        Why the run ended, in words.
+    settled : bool
+        Whether the stop rule (:class:`SettleRule`) ended the run; with ``adaptive`` off, whether the final state
+        passes the settle test once.
+    velocity : float
+        Impact speed v0, d/sqrt(d/g).
+    n_spheres : int
+        Spheres of the aggregate, count.
+    dt : float
+        Time step, sqrt(d/g).
+    steps : int
+        Time steps run, count.
+    kinetic_before : float
+        Kinetic energy at the start, 1/2 N m v0^2, m g d.
+    kinetic_after : float
+        Translational plus rotational kinetic energy at the stop, m g d.
+    energy_dissipated : float
+        ``kinetic_before`` - ``kinetic_after``, the kinetic energy lost (translation and rotation), which includes
+        the work spent breaking adhesive bonds, m g d.
+    contacts_before : int
+        Bonded sphere pairs (within the link distance) at the start, count.
+    contacts_broken : int
+        Of those, the pairs no longer bonded at the stop, count.
+    atoms_lost : int
+        Spheres LAMMPS lost from the box, count.
+    wall_seconds : float
+        Wall-clock time of the throw, s.
+    atoms : ase.Atoms or None
+        Final state: positions (d), velocities (d/sqrt(d/g)) and ``arrays['fragment']`` (not in :meth:`to_dict`).
+    """
     outcome: str
     fragment_sizes: list
     ejected_sizes: list
@@ -134,7 +223,7 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
     """
     t0 = time.perf_counter()
     radii = sphere_radii(atoms)
-    v0 = check_real("velocity", velocity, 0.0, 1e6, lo_open=True)
+    v0 = check_real("velocity", velocity, 0.0, MAX_SPEED, lo_open=True)
     u = np.asarray(check_direction(direction))
     gap = check_real("gap", gap, 0.0, None, lo_open=True)
     ts = impact_timestep(material, v0, dt)

@@ -90,8 +90,19 @@ def on_collision_course(x: np.ndarray, v: np.ndarray, radii: np.ndarray, labels:
 
 @dataclass(frozen=True)
 class SettleState:
-    """One check of a DEM state: whether it passes the settle test, the ejected fragment sizes (ascending), the
-    number of spheres on the wall, and the fragments found."""
+    """One check of a DEM state, as :meth:`SettleRule.classify` returns it.
+
+    Attributes
+    ----------
+    settled : bool
+        Whether the state passes the settle test.
+    ejected : tuple of int
+        Sizes of the fragments leaving the wall, ascending, spheres.
+    on_wall : int
+        Spheres in fragments resting on the wall, count.
+    fragments : Fragments
+        The fragments found (link distance of the rule, d).
+    """
     settled: bool
     ejected: tuple
     on_wall: int
@@ -148,7 +159,21 @@ class SettleRule:
         self.history: list = []
 
     def touching(self, x: np.ndarray, members=slice(None)) -> bool:
-        """Whether any sphere ``members`` is within the wall's contact range."""
+        """Whether any sphere ``members`` is within the wall's contact range.
+
+        Parameters
+        ----------
+        x : ndarray, shape (N, 3)
+            Sphere positions, d (the wall is the plane z = 0).
+        members : index, optional
+            Which spheres (default all).
+
+        Returns
+        -------
+        bool
+            True if some sphere's lowest point z - r is at most the wall's link distance (the JKR detachment
+            distance on an adhesive wall with a cohesive law, else 0) + ``TOUCH_TOLERANCE`` (1e-6 d) above the wall.
+        """
         return bool(np.any(x[members, 2] - self.radii[members] <= self.wall_link + TOUCH_TOLERANCE))
 
     def _fragment_class(self, x, v, w, members, size) -> tuple[bool, bool, bool]:
@@ -167,8 +192,24 @@ class SettleRule:
         return (vz > 0 and not touching) or returning, resting, not touching
 
     def classify(self, x: np.ndarray, v: np.ndarray, w: np.ndarray, t: float) -> SettleState:
-        """The settle test on one state: positions ``x`` (d), velocities ``v`` and angular velocities ``w``
-        (reduced) at time ``t`` (sqrt(d/g))."""
+        """The settle test on one state.
+
+        Parameters
+        ----------
+        x : ndarray, shape (N, 3)
+            Sphere positions, d.
+        v : ndarray, shape (N, 3)
+            Velocities, d/sqrt(d/g).
+        w : ndarray, shape (N, 3)
+            Angular velocities, 1/sqrt(d/g).
+        t : float
+            Elapsed time, sqrt(d/g) (sets the collision-course horizon min(max_time - t, HORIZON_FACTOR t)).
+
+        Returns
+        -------
+        SettleState
+            The state's verdict, ejected sizes, spheres on the wall and fragments.
+        """
         frag = find_fragments(x, self.radii, self.link)
         classes = [self._fragment_class(x, v, w, frag.labels == k, int(frag.sizes[k]))
                    for k in range(frag.n_fragments)]
@@ -182,7 +223,24 @@ class SettleRule:
         return SettleState(settled, ejected, on_wall, frag)
 
     def update(self, x: np.ndarray, v: np.ndarray, w: np.ndarray, t: float) -> bool:
-        """Record one check; True once the last ``window`` checks are settled and equal."""
+        """Record one check in ``history``; True once the last ``window`` checks are settled and equal.
+
+        Parameters
+        ----------
+        x : ndarray, shape (N, 3)
+            Sphere positions, d.
+        v : ndarray, shape (N, 3)
+            Velocities, d/sqrt(d/g).
+        w : ndarray, shape (N, 3)
+            Angular velocities, 1/sqrt(d/g).
+        t : float
+            Elapsed time, sqrt(d/g).
+
+        Returns
+        -------
+        bool
+            True when the last ``window`` checks are all settled with the same (ejected sizes, spheres on the wall).
+        """
         state = self.classify(x, v, w, t)
         self.history.append((state.ejected, state.on_wall) if state.settled else None)
         last = self.history[-self.window:]

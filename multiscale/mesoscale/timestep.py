@@ -23,6 +23,8 @@ REBUILD_STEPS = 10
 #: Largest Hertz impact overlap accepted, as a fraction of the sphere radius: beyond it small-strain contact theory
 #: is meaningless and, on a LAMMPS flat wall, a sphere whose centre crosses the plane is pushed through it.
 MAX_OVERLAP_FRACTION = 0.5
+#: Sanity cap on DEM impact speeds, d/sqrt(d/g) (the overlap rule refuses far lower ones for real materials).
+MAX_SPEED = 1e6
 
 
 @dataclass(frozen=True)
@@ -89,7 +91,7 @@ def choose_timestep(contact: Contact, max_speed: float, dt: float | None = None,
     beyond min(t_c(v_max) / 10, 0.5 t_R) refused. The skin is 2 x 10 x max_speed x dt (a rebuild at most every
     :data:`REBUILD_STEPS` = 10 steps) and at least ``min_skin``. The rule and its tests: ``docs/dem.md``.
     """
-    v = check_real("max_speed", max_speed, 0.0, 1e6, lo_open=True)
+    v = check_real("max_speed", max_speed, 0.0, MAX_SPEED, lo_open=True)
     overlap = hertz_max_overlap(contact, v)
     if overlap > MAX_OVERLAP_FRACTION * contact.sphere_radius:
         raise ParameterError("max_speed", v, f"low enough that the Hertz overlap stays below "
@@ -112,5 +114,5 @@ def choose_timestep(contact: Contact, max_speed: float, dt: float | None = None,
     return TimeStep(dt, limit, t_c, t_r, governed, skin, v)
 
 
-__all__ = ["CONTACT_FRACTION", "RAYLEIGH_FRACTION", "CONTACT_LIMIT", "RAYLEIGH_LIMIT", "REBUILD_STEPS",
+__all__ = ["MAX_SPEED", "CONTACT_FRACTION", "RAYLEIGH_FRACTION", "CONTACT_LIMIT", "RAYLEIGH_LIMIT", "REBUILD_STEPS",
            "MAX_OVERLAP_FRACTION", "TimeStep", "choose_timestep"]

@@ -16,6 +16,7 @@ from ..errors import SimulationError, check_int, check_real
 from ..lammps import Engine, new_instance, number
 from .contact_model import ContactModel, FlatWall
 from .material import Material
+from .timestep import MAX_SPEED
 
 
 def _setup(material: Material, law: ContactModel, wall: bool, z_positions: list[float]) -> Engine:
@@ -229,7 +230,7 @@ def impact(material: Material, law: ContactModel, velocity: float, dt: float, ma
     -----
     Integrated with ``fix nve/sphere`` at ``dt`` for ``max_time`` or until the bodies separate and recede.
     """
-    v = check_real("velocity", velocity, 0.0, 1e6, lo_open=True)
+    v = check_real("velocity", velocity, 0.0, MAX_SPEED, lo_open=True)
     dt = check_real("dt", dt, 0.0, None, lo_open=True)
     d = material.diameter
     g = min(0.01 * d, 20 * v * dt) if gap is None else check_real("gap", gap, 0.0, None, lo_open=True)

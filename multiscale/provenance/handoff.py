@@ -70,7 +70,30 @@ def build(parameters: dict, store: str | Path, notes: dict | None = None) -> dic
 
 
 def write(doc: dict, path: str | Path) -> Path:
-    """Write ``doc`` to ``path`` atomically; a different existing file there is refused (:class:`HandoffError`)."""
+    """Write ``doc`` to ``path`` atomically, as indented JSON with sorted keys.
+
+    An existing file with the same ``id`` is rewritten; any other existing file there (different id, or not JSON)
+    is refused. ``doc`` itself is not verified here (:func:`build` made it valid).
+
+    Parameters
+    ----------
+    doc : dict
+        A hand-off document with its ``id`` (from :func:`build`), DEM reduced units.
+    path : path
+        Destination file (missing folders are created).
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    HandoffError
+        A file with other content already exists at ``path``.
+    ValueError
+        A NaN or infinity in ``doc``.
+    """
     path = Path(path)
     if path.exists():
         try:
@@ -105,8 +128,29 @@ def _check(body: dict) -> None:
 
 
 def verify(doc: dict, source: str = "hand-off document") -> dict:
-    """Check a hand-off document already in memory (schema, units, provenance and that its ``id`` matches its
-    content); return it. Raises :class:`HandoffError` naming the field or ``source``."""
+    """Check a hand-off document already in memory.
+
+    Checked: schema, units, provenance, and that its ``id`` matches its content.
+
+    Parameters
+    ----------
+    doc : dict
+        The document, DEM reduced units.
+    source : str, optional
+        What to call it in error messages (a file path, for :func:`load`).
+
+    Returns
+    -------
+    dict
+        ``doc`` itself.
+
+    Raises
+    ------
+    HandoffError
+        Naming the field or ``source``: not a JSON object, an unknown schema, no ``parameters``, a required field
+        missing, an unknown field, a wrong unit, a parameter without method or parents, a non-numeric or non-finite
+        value, or content that no longer matches the ``id``.
+    """
     if not isinstance(doc, dict):
         raise HandoffError(f"{source} is not a JSON object")
     body = {k: v for k, v in doc.items() if k != "id"}
@@ -128,7 +172,18 @@ def load(path: str | Path) -> dict:
 
 
 def values(doc: dict) -> dict:
-    """``{field: value}`` of a verified hand-off document (DEM reduced units, see :data:`FIELD_UNITS`)."""
+    """``{field: value}`` of a verified hand-off document.
+
+    Parameters
+    ----------
+    doc : dict
+        A document already verified (:func:`load` or :func:`verify`); not checked again here.
+
+    Returns
+    -------
+    dict
+        Each parameter's value in DEM reduced units, the unit of :data:`FIELD_UNITS` (``normal_model`` a string).
+    """
     return {k: v["value"] for k, v in doc["parameters"].items()}
 
 

@@ -56,7 +56,15 @@ def content_id(obj) -> str:
 
 @functools.cache
 def code_info() -> dict:
-    """Package version, and the git commit and dirty flag of the checkout the package runs from (None outside git)."""
+    """Package version, and the git commit and dirty flag of the checkout the package runs from (None outside git).
+
+    Computed once per process (cached). ``git_dirty`` ignores untracked files; each git call times out after 10 s.
+
+    Returns
+    -------
+    dict
+        ``package``, ``version``, ``git_commit`` (str or None) and ``git_dirty`` (bool or None).
+    """
     root = Path(__file__).resolve().parents[2]
     info = {"package": "multiscale", "version": __version__, "git_commit": None, "git_dirty": None}
     try:
@@ -113,12 +121,56 @@ class Store:
         return self.path / record_id / "record.json"
 
     def cache_key(self, kind: str, inputs: dict) -> str:
-        """The cache key of (``kind``, ``inputs``, package version, :data:`CACHE_VERSION`)."""
+        """The cache key of (``kind``, ``inputs``, package version, :data:`CACHE_VERSION`).
+
+        The git commit is not part of the key: a change of physics under the same package version reuses old
+        results unless :data:`CACHE_VERSION` is bumped.
+
+        Parameters
+        ----------
+        kind : str
+            What makes the record, e.g. ``"atomistic.collision"``.
+        inputs : dict
+            JSON-compatible inputs, in their own units (hashed as they are).
+
+        Returns
+        -------
+        str
+            :func:`content_id` of the four, 64 hex digits.
+
+        Raises
+        ------
+        ValueError
+            A NaN or infinity in ``inputs``.
+        TypeError
+            A value in ``inputs`` that JSON cannot hold.
+        """
         return content_id({"kind": kind, "inputs": inputs, "code_version": __version__,
                            "cache_version": CACHE_VERSION})
 
     def lookup(self, kind: str, inputs: dict) -> dict | None:
-        """The record made earlier from exactly these inputs by this code version, if any (and intact)."""
+        """The record made earlier from exactly these inputs by this code version, if any (and intact).
+
+        Parameters
+        ----------
+        kind : str
+            What makes the record, e.g. ``"atomistic.collision"``.
+        inputs : dict
+            JSON-compatible inputs, exactly as they were given to :meth:`write`.
+
+        Returns
+        -------
+        dict or None
+            The record (checked against its hash by :meth:`load`); None when the cache has no entry or the record
+            it names is missing or corrupted.
+
+        Raises
+        ------
+        ValueError
+            A NaN or infinity in ``inputs``.
+        TypeError
+            A value in ``inputs`` that JSON cannot hold.
+        """
         index = self.path / "cache" / self.cache_key(kind, inputs)
         if not index.is_file():
             return None
@@ -184,7 +236,20 @@ class Store:
 
 
 def atoms_hash(atoms) -> str:
-    """sha256 of an Atoms' symbols, positions, masses, cell, pbc and arrays (bitwise: float64 bytes)."""
+    """sha256 of an Atoms' symbols, positions, masses, cell, pbc and arrays (bitwise: float64 bytes).
+
+    Parameters
+    ----------
+    atoms : ase.Atoms
+        Any units (hashed as stored: LJ sigma for the atomistic stage, d for DEM). Every array other than
+        ``positions`` and ``numbers`` is hashed with its name (so velocities, stored as ``momenta``, count); ``info``
+        and the calculator do not.
+
+    Returns
+    -------
+    str
+        The hex digest, 64 characters.
+    """
     h = hashlib.sha256()
     h.update(",".join(atoms.get_chemical_symbols()).encode())
     for arr in (atoms.positions, atoms.get_masses(), atoms.cell.array, atoms.pbc.astype(np.int8)):

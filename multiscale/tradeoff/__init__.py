@@ -37,8 +37,43 @@ def _run_all(run_specs: list, workers: int | None, progress: bool, desc: str, do
 
 def run_tradeoff(out: str | Path, plan: StudyPlan | None = None, *, workers: int | None = None,
                  progress: bool = True, plots: bool = True, command: str = "multiscale tradeoff") -> dict:
-    """Run the study of ``plan`` (default: the full one, ~10-15 min on 2 cores) and write ``tradeoff.json``,
-    ``tradeoff.md`` and ``tradeoff.png`` into ``out``. Returns the result (plan, machine, rows, tables, files)."""
+    """Run the speed-accuracy study of ``plan`` and write its files into ``out``.
+
+    The default plan is the full one, ~10-15 min on 2 cores; the files are ``tradeoff.json``, ``tradeoff.md`` and
+    ``tradeoff.png``. Two phases, each run in fresh worker processes: every spec of
+    :func:`~multiscale.tradeoff.plan.specs`, then fixed-length runs (``plan.fixed_factor`` times each baseline run's
+    adaptive stop time, same aggregates).
+
+    Parameters
+    ----------
+    out : path
+        Output folder (created if needed).
+    plan : StudyPlan, optional
+        What to run (atomistic values in LJ units, mesoscale ones in DEM reduced units); default ``StudyPlan()``.
+    workers : int, optional
+        Worker processes (default: :func:`~multiscale.runner.default_workers` of each phase's runs).
+    progress : bool, optional
+        Show progress bars.
+    plots : bool, optional
+        Also write ``tradeoff.png``.
+    command : str, optional
+        The command line recorded in the result and named in ``tradeoff.md``.
+
+    Returns
+    -------
+    dict
+        ``command``, ``plan`` (as a dict), ``machine`` (:func:`machine_info`), ``wall_seconds`` (s), ``units``,
+        ``tables`` (:func:`analyze`), ``rows`` (the raw runs) and ``files`` (``{name: path}``: json, table, plot).
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        A plan that :func:`~multiscale.tradeoff.plan.validate_plan` refuses, before any run.
+    multiscale.errors.MultiscaleError
+        A run failed (its error text, LAMMPS's included, is in the message) or the study hit an OSError or
+        RuntimeError; the rows of the finished runs are written to ``tradeoff_partial.json`` in ``out`` first. A
+        mesoscale run refused up front (ParameterError) is not a failure but a row with ``refused``.
+    """
     plan = validate_plan(plan or StudyPlan())
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -10,7 +10,46 @@ from ..mesoscale.timestep import CONTACT_FRACTION, CONTACT_LIMIT
 
 @dataclass(frozen=True)
 class StudyPlan:
-    """What the study runs. Atomistic values in LJ units, mesoscale ones in DEM reduced units."""
+    """What the study runs. Atomistic values in LJ units, mesoscale ones in DEM reduced units.
+
+    Attributes
+    ----------
+    dt_radius : float, default 6.5
+        Particle radius of the atomistic time-step knob, sigma.
+    dt_values : tuple of float, default (0.002, 0.005, 0.01, 0.02)
+        Atomistic time steps, each in (0, MAX_DT], tau; the smallest is the reference.
+    dt_speeds : tuple of float, default (0.5, 2.0)
+        Collision speeds of the time-step knob, sigma/tau.
+    radii : tuple of float, default (3.0, 4.5, 6.5, 9.0, 11.4)
+        Particle radii of the radius knob, sigma; the largest is the reference.
+    radius_speed : float, default 1.0
+        Collision speed of the radius knob, sigma/tau.
+    seeds : int, default 3
+        Thermal seeds (1..seeds) per atomistic setting, in [1, 1000], count.
+    thermostat_steps : int, default 10000
+        Nose-Hoover steps of each thermalisation, steps.
+    n : int, default 200
+        Spheres per aggregate, count.
+    speeds : tuple of float, default (0.4, 3.0)
+        Mesoscale impact speeds (also those of the one-contact time-step runs), d/sqrt(d/g).
+    clusters : int, default 8
+        Aggregates (seeds 1..clusters) per mesoscale setting, in [2, 10000], count.
+    ensemble_sizes : tuple of int, default (1, 2, 4, 8, 16)
+        Ensemble sizes k compared, positive integers, count.
+    dt_fractions : tuple of float, default (0.01, 0.02, 0.05, 0.1)
+        Mesoscale time steps as fractions of the Hertz contact time, each in (0, CONTACT_LIMIT], including
+        :data:`DEFAULT_DT_FRACTION`, dimensionless; the smallest is the reference.
+    softening : tuple of float, default (1.0, 10.0, 100.0, 1000.0)
+        Stiffness softening factors at fixed impact speed, each >= 1 and including 1 (the reference),
+        dimensionless.
+    fixed_factor : float, default 3.0
+        Length of the fixed runs as a multiple of the adaptive stop time, dimensionless.
+
+    Notes
+    -----
+    :func:`validate_plan` checks the lists, ``dt_values``, ``dt_fractions``, ``softening``, ``clusters``, ``seeds``
+    and ``ensemble_sizes``; the other values are checked by the runs themselves.
+    """
     dt_radius: float = 6.5
     dt_values: tuple = (0.002, 0.005, 0.01, 0.02)
     dt_speeds: tuple = (0.5, 2.0)
@@ -58,8 +97,34 @@ def validate_plan(plan: StudyPlan) -> StudyPlan:
 
 
 def meso_spec(plan, knob, setting, seed, v, softening=1.0, dt_fraction=None, adaptive=True, max_time=None):
-    """The spec of one mesoscale run of ``plan``: aggregate ``seed`` at speed ``v`` (d/sqrt(d/g)) with the knob
-    ``knob`` at ``setting`` (softening factor, dt as a fraction of t_c, adaptive stop or ``max_time`` in sqrt(d/g))."""
+    """The spec of one mesoscale run of ``plan``: aggregate ``seed`` at speed ``v``, knob ``knob`` at ``setting``.
+
+    Parameters
+    ----------
+    plan : StudyPlan
+        The plan (its ``n``, spheres per aggregate, is used).
+    knob : str
+        The knob varied: ``"baseline"``, ``"dt_fraction"``, ``"softening"`` or ``"fixed_stop"``.
+    setting : str or float
+        The knob's setting as reported (``"default"``, a fraction, a factor, ``"fixed 3x"``).
+    seed : int
+        Aggregate seed.
+    v : float
+        Impact speed, d/sqrt(d/g).
+    softening : float, optional
+        Stiffness softening factor at fixed impact speed, dimensionless (1.0: none).
+    dt_fraction : float or None, optional
+        Time step as a fraction of the Hertz contact time t_c, dimensionless; None: the automatic step.
+    adaptive : bool, optional
+        Stop when the outcome settles (True) or run the whole ``max_time``.
+    max_time : float or None, optional
+        Time limit, sqrt(d/g); None: the default of :func:`~multiscale.mesoscale.impact.default_max_time`.
+
+    Returns
+    -------
+    dict
+        The spec for :func:`multiscale.tradeoff.workers.task`, ``kind`` = ``"meso"``; nothing is checked here.
+    """
     return dict(kind="meso", knob=knob, setting=setting, n=plan.n, seed=seed, velocity=v, softening=softening,
                 dt_fraction=dt_fraction, adaptive=adaptive, max_time=max_time)
 

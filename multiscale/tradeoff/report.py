@@ -19,7 +19,30 @@ def _f(x, fmt=".3g"):
 
 
 def write_tables(result: dict, out: Path, plots: bool = True) -> dict:
-    """tradeoff.md (and tradeoff.png) from a study result; returns the files."""
+    """Write tradeoff.md (and tradeoff.png) from a study result.
+
+    Parameters
+    ----------
+    result : dict
+        A result of :func:`multiscale.tradeoff.run_tradeoff` (``command``, ``plan``, ``machine``,
+        ``wall_seconds`` in s, ``tables``); atomistic values in LJ units, mesoscale ones in DEM reduced units.
+    out : pathlib.Path
+        Folder to write into.
+    plots : bool, optional
+        Also draw the four-panel cost-against-error figure tradeoff.png and link it from tradeoff.md.
+
+    Returns
+    -------
+    dict
+        ``{name: path}`` as strings: ``table`` (tradeoff.md) and, with ``plots``, ``plot`` (tradeoff.png).
+
+    Raises
+    ------
+    KeyError
+        ``result`` lacks a key or table the report needs.
+    OSError
+        A file cannot be written.
+    """
     t, plan, m = result["tables"], result["plan"], result["machine"]
     lines = ["# Speed-accuracy trade-off", "",
              f"Produced by `{result['command']}` on {m['date']} ({m['machine']}, {m['cores']} cores, {m['system']}; "
