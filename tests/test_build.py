@@ -46,8 +46,9 @@ def test_gap_must_exceed_the_interparticle_cutoff():
 
 def test_lattice_constant_literature_values():
     assert fcc_lattice_constant(2.5) == pytest.approx(1.5496, abs=1e-4)
-    # long cutoffs approach the untruncated value 1.5422 sigma (nearest neighbour 1.0905 sigma)
-    assert fcc_lattice_constant(12.0) == pytest.approx(1.5422, abs=5e-4)
+    # long cutoffs approach the untruncated lattice sum: nearest neighbour 1.0902 sigma, a = 1.5417 sigma
+    assert fcc_lattice_constant(12.0) == pytest.approx(1.54182, abs=2e-5)
+    assert fcc_lattice_constant(18.0) == pytest.approx(1.0902 * 2 ** 0.5, abs=1e-4)
 
 
 @pytest.mark.parametrize("strain,sign", [(0.0, 0), (0.01, -1), (-0.01, 1)])

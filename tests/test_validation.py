@@ -66,3 +66,23 @@ def test_cli_exit_code_2_with_message(no_engine, capsys, argv, name):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert f"{name}=" in err and "must be" in err
+
+
+def test_settings_and_their_fields_together_are_refused(no_engine):
+    from multiscale.atomistic import NVESettings
+    with pytest.raises(ParameterError, match="settings"):
+        run_collision(3.0, 0.5, settings=NVESettings(), sample_every=10)
+
+
+def test_negative_damping_is_refused_not_dropped():
+    from multiscale.mesoscale import REPORT_REGIME, ContactModel
+    with pytest.raises(ParameterError, match="damping=-5"):
+        ContactModel.from_material(REPORT_REGIME, damping=-5.0)
+    assert ContactModel.from_material(REPORT_REGIME, damping=0.0).damping is None  # zero: no damping sub-model
+
+
+def test_wall_command_words_are_checked():
+    from multiscale.mesoscale import REPORT_REGIME, ContactModel, FlatWall
+    wall = FlatWall(ContactModel.from_material(REPORT_REGIME))
+    with pytest.raises(ParameterError, match="group"):
+        wall.commands(group="all; delete_atoms")

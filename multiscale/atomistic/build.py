@@ -10,7 +10,7 @@ from ase import Atoms
 from ase.build import bulk
 
 from ..errors import check_real
-from .lattice import fcc_lattice_constant
+from .lattice import INTRA_CUTOFF, fcc_lattice_constant
 
 #: Element symbols used for the two particles (LAMMPS types 1 and 2). Only the symbol is borrowed: masses are set to
 #: 1 (LJ m = 1 amu) and the interaction is LJ; the symbols let ASE, OVITO and MDAnalysis tell the particles apart.
@@ -21,6 +21,8 @@ WCA_CUTOFF = 2.0 ** (1.0 / 6.0)
 MIN_RADIUS, MAX_RADIUS = 2.0, 60.0
 #: Default radius of sweeps and scenes, sigma: the report's smallest particle (1,253 atoms).
 DEFAULT_RADIUS = 6.5
+#: Vacuum around the pair in its (non-periodic) cell, sigma: LAMMPS shrink-wraps the box anyway.
+DEFAULT_VACUUM = 5.0
 #: Default facet-to-facet gap: just outside the inter-particle cutoff (sigma).
 DEFAULT_GAP = WCA_CUTOFF + 0.25
 
@@ -49,7 +51,7 @@ def lj_sphere(radius: float, lattice_constant: float | None = None, symbol: str 
         If ``radius`` or ``lattice_constant`` is out of range.
     """
     radius = check_real("radius", radius, MIN_RADIUS, MAX_RADIUS)
-    a = fcc_lattice_constant(2.5) if lattice_constant is None else check_real(
+    a = fcc_lattice_constant(INTRA_CUTOFF) if lattice_constant is None else check_real(
         "lattice_constant", lattice_constant, 1.0, 3.0)
     n = int(np.ceil(radius / a)) + 1
     crystal = bulk(symbol, "fcc", a=a, cubic=True).repeat((2 * n, 2 * n, 2 * n))
@@ -64,7 +66,7 @@ def lj_sphere(radius: float, lattice_constant: float | None = None, symbol: str 
 
 
 def colliding_pair(radius: float, gap: float = DEFAULT_GAP, lattice_constant: float | None = None,
-                   vacuum: float = 5.0) -> Atoms:
+                   vacuum: float = DEFAULT_VACUUM) -> Atoms:
     """Two identical :func:`lj_sphere` particles stacked along z with (100) facets facing, a gap apart.
 
     Parameters
@@ -117,5 +119,5 @@ def colliding_pair(radius: float, gap: float = DEFAULT_GAP, lattice_constant: fl
     return pair
 
 
-__all__ = ["PARTICLE_SYMBOLS", "WCA_CUTOFF", "MIN_RADIUS", "MAX_RADIUS", "DEFAULT_RADIUS", "DEFAULT_GAP", "lj_sphere",
+__all__ = ["DEFAULT_VACUUM", "PARTICLE_SYMBOLS", "WCA_CUTOFF", "MIN_RADIUS", "MAX_RADIUS", "DEFAULT_RADIUS", "DEFAULT_GAP", "lj_sphere",
            "colliding_pair"]

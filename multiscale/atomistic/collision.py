@@ -338,6 +338,14 @@ class NVESettings:
         check_int("trajectory_every", self.trajectory_every, 1, 10_000_000)
 
 
+def _settings(settings: NVESettings | None, fields: dict) -> NVESettings:
+    """``settings``, or one built from ``fields``; both at once is refused (a keyword would be ignored)."""
+    if settings is not None and fields:
+        raise ParameterError("settings", sorted(fields), "given alone: pass NVESettings or its fields as keywords, "
+                                                         "not both")
+    return settings or NVESettings(**fields)
+
+
 class StopRule:
     """Decides, from the budget samples, when the NVE stage of a collision is over (LJ units).
 
@@ -502,7 +510,7 @@ def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, sett
     _check_pair(thermalized)
     velocity = check_real("velocity", velocity, 0.0, MAX_VELOCITY, lo_open=True)
     dt = check_real("dt", dt, 0.0, MAX_DT, lo_open=True)
-    settings = settings or NVESettings(**settings_kwargs)
+    settings = _settings(settings, settings_kwargs)
     trajectory = _checked_trajectory(trajectory)
     sample_every, check_every = settings.sample_every, settings.check_every
     info = thermalized.info
@@ -627,7 +635,7 @@ def run_collision(radius: float, velocity: float, seed: int = 1, temperature: fl
     checked_protocol(temperature, thermostat_steps, dt, seed)
     trajectory = _checked_trajectory(collide_kwargs.pop("trajectory", None))
     log_file = collide_kwargs.pop("log_file", None)
-    settings = collide_kwargs.pop("settings", None) or NVESettings(**collide_kwargs)
+    settings = _settings(collide_kwargs.pop("settings", None), collide_kwargs)
     pair = colliding_pair(radius)
     hot = thermalize(pair, temperature, thermostat_steps, seed, dt)
     result = collide(hot, velocity, dt, settings=settings, trajectory=trajectory, log_file=log_file)

@@ -11,6 +11,9 @@ from scipy.optimize import minimize_scalar
 
 from ..errors import check_real
 
+#: The report's cutoff of the LJ interaction within a particle, sigma (section 2.4).
+INTRA_CUTOFF = 2.5
+
 #: Conventional fcc cell: four basis sites in units of the lattice constant.
 _FCC_BASIS = np.array([[0.0, 0.0, 0.0], [0.5, 0.5, 0.0], [0.5, 0.0, 0.5], [0.0, 0.5, 0.5]])
 
@@ -41,7 +44,7 @@ def lj_pair_energy(r, cutoff: float, shifted: bool = True):
     return np.where(r < cutoff, 4.0 * (r ** -12 - r ** -6) - shift, 0.0)
 
 
-def fcc_cohesive_energy(lattice_constant: float, cutoff: float = 2.5, shifted: bool = True) -> float:
+def fcc_cohesive_energy(lattice_constant: float, cutoff: float = INTRA_CUTOFF, shifted: bool = True) -> float:
     """Energy per atom of a perfect fcc LJ crystal: half the lattice sum of :func:`lj_pair_energy`.
 
     Parameters
@@ -69,7 +72,7 @@ def fcc_cohesive_energy(lattice_constant: float, cutoff: float = 2.5, shifted: b
 
 
 @functools.cache
-def fcc_lattice_constant(cutoff: float = 2.5) -> float:
+def fcc_lattice_constant(cutoff: float = INTRA_CUTOFF) -> float:
     """Zero-temperature, zero-pressure fcc lattice constant of LJ truncated at a cutoff (cached).
 
     Parameters
@@ -89,10 +92,12 @@ def fcc_lattice_constant(cutoff: float = 2.5) -> float:
 
     Notes
     -----
-    Minimises :func:`fcc_cohesive_energy` with scipy's bounded Brent method. The shift does not move the minimum (it
-    only adds a constant per pair inside the cutoff). Values: 1.549603 sigma for cutoff 2.5 (cohesive energy
-    -7.4633 epsilon/atom shifted); 1.5422 sigma for the untruncated potential (Kittel, *Introduction to Solid State
-    Physics*, ch. 3: nearest-neighbour distance 1.09 sigma), approached as the cutoff grows.
+    Minimises the unshifted :func:`fcc_cohesive_energy` with scipy's bounded Brent method (the shift adds a
+    constant per pair inside the cutoff, which would step whenever a neighbour shell crosses the cutoff as the
+    lattice constant changes; the forces, and so the zero-pressure point, do not see it). Values: 1.549603 sigma for
+    cutoff 2.5 (cohesive energy -7.4633 epsilon/atom shifted); 1.54182 sigma at cutoff 12, approaching the
+    untruncated 1.5417 sigma (nearest-neighbour distance 1.0902 sigma; Kittel, *Introduction to Solid State
+    Physics*, ch. 3, rounds it to 1.09 sigma).
     """
     cutoff = check_real("cutoff", cutoff, 1.5, 20.0)
     res = minimize_scalar(lambda a: fcc_cohesive_energy(a, cutoff, False), bounds=(1.45, 1.65), method="bounded",
@@ -100,4 +105,4 @@ def fcc_lattice_constant(cutoff: float = 2.5) -> float:
     return float(res.x)
 
 
-__all__ = ["lj_pair_energy", "fcc_cohesive_energy", "fcc_lattice_constant"]
+__all__ = ["INTRA_CUTOFF", "lj_pair_energy", "fcc_cohesive_energy", "fcc_lattice_constant"]

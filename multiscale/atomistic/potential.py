@@ -15,9 +15,9 @@ from ase.calculators.lammpslib import LAMMPSlib
 from ..errors import ParameterError, check_real
 from ..lammps import new_instance
 from .build import PARTICLE_SYMBOLS, WCA_CUTOFF
+from .lattice import INTRA_CUTOFF
 
 #: Cutoff of the LJ interaction within each particle (types 1-1 and 2-2), sigma.
-INTRA_CUTOFF = 2.5
 
 #: Seed of ``create_atoms ... random``: the random positions are overwritten by the Atoms' own right after, so it
 #: only has to be a valid LAMMPS seed.

@@ -277,7 +277,7 @@ def prov_json(doc_id: str, lineage: dict) -> dict:
         out["wasGeneratedBy"][f"_:g{r['id'][:16]}"] = {"prov:entity": f"ms:{r['id']}",
                                                       "prov:activity": f"ms:run-{r['id'][:16]}"}
         for p in r.get("parents", []):
-            out["wasDerivedFrom"][f"_:d{r['id'][:8]}{p[:8]}"] = {"prov:generatedEntity": f"ms:{r['id']}",
+            out["wasDerivedFrom"][f"_:d{r['id']}{p}"] = {"prov:generatedEntity": f"ms:{r['id']}",
                                                                 "prov:usedEntity": f"ms:{p}"}
     for r in lineage["records"]:
         if r["depth"] == 0:

@@ -26,6 +26,8 @@ METHODS = ("pca", "cca", "bcca")
 DEFAULT_FRACTAL_DIMENSION, DEFAULT_PREFACTOR, DEFAULT_METHOD = 2.05, 1.3, "pca"
 #: Merges making at most this many spheres may be untuned random contacts (a dimer has Rg = contact/2).
 UNTUNED_BELOW = 8
+#: Sphere radius of DEM aggregates (d = 1); cca's pca subclusters; placement attempts per merge.
+SPHERE_RADIUS, DEFAULT_SUBCLUSTER, DEFAULT_ATTEMPTS = 0.5, 16, 2000
 #: Overlap tolerance, relative: no pair of spheres closer than contact x (1 - OVERLAP_TOL).
 OVERLAP_TOL = 1e-9
 
@@ -285,8 +287,8 @@ def _merge_ballistic(c1: _Cluster, c2: _Cluster, a, contact, rng, attempts) -> _
 
 def generate(n: int, fractal_dimension: float = DEFAULT_FRACTAL_DIMENSION, prefactor: float = DEFAULT_PREFACTOR,
              method: str = DEFAULT_METHOD,
-             seed: int | None = None, overlap: float = 0.0, radius: float = 0.5, subcluster: int = 16,
-             attempts: int = 2000) -> Atoms:
+             seed: int | None = None, overlap: float = 0.0, radius: float = SPHERE_RADIUS,
+             subcluster: int = DEFAULT_SUBCLUSTER, attempts: int = DEFAULT_ATTEMPTS) -> Atoms:
     """An aggregate of ``n`` spheres of radius ``radius`` as :class:`ase.Atoms`, centred on its centre of mass.
 
     Parameters
@@ -423,5 +425,5 @@ def write_aggregate(atoms: Atoms, path) -> None:
     ase.io.write(path, out, format="extxyz")
 
 
-__all__ = ["METHODS", "DEFAULT_FRACTAL_DIMENSION", "DEFAULT_PREFACTOR", "DEFAULT_METHOD", "UNTUNED_BELOW",
+__all__ = ["SPHERE_RADIUS", "DEFAULT_SUBCLUSTER", "DEFAULT_ATTEMPTS", "METHODS", "DEFAULT_FRACTAL_DIMENSION", "DEFAULT_PREFACTOR", "DEFAULT_METHOD", "UNTUNED_BELOW",
            "OVERLAP_TOL", "AggregationError", "fractal_rg", "generate", "write_aggregate"]

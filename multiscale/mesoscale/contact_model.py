@@ -14,6 +14,7 @@ from pathlib import Path
 
 from ..contact import jkr_equilibrium
 from ..errors import ParameterError, check_real
+from ..lammps import lammps_word
 from ..lammps import number as _num
 from ..provenance import handoff
 from .material import REPORT_REGIME, Material
@@ -253,12 +254,13 @@ class ContactModel:
                                  f"one of viscoelastic, velocity, mass_velocity with the cohesive normal model "
                                  f"{self.normal.model} (LAMMPS refuses tsuji and coeff_restitution there; "
                                  f"calibrate viscoelastic damping instead)")
-        if self.twisting is not None and self.twisting.model == "marshall" and self.tangential is not None:
+        if self.twisting is not None and self.twisting.model == "marshall":
+            # marshall takes its coefficients from the tangential model, and the only one here is mindlin, with
+            # which LAMMPS mixes units: so marshall is refused in every combination, for the reason that applies
             raise ParameterError("twisting", "marshall",
                                  "sds when the tangential model is mindlin (marshall + mindlin has inconsistent "
-                                 "units in LAMMPS and goes unstable at dt = 0.1 Rayleigh time with high friction)")
-        if self.twisting is not None and self.twisting.model == "marshall" and self.tangential is None:
-            raise ParameterError("twisting", "marshall", "sds (marshall needs a tangential model)")
+                                 "units in LAMMPS and goes unstable at dt = 0.1 Rayleigh time with high friction)"
+                                 if self.tangential is not None else "sds (marshall needs a tangential model)")
         if (self.rolling is not None or self.twisting is not None) and self.tangential is None:
             raise ParameterError("tangential", None, "a Tangential model when rolling or twisting is used")
 
@@ -374,6 +376,7 @@ class FlatWall:
             One command, ``fix <fix_id> <group> wall/gran granular <law words> zplane <z> NULL`` (z in d).
         """
         law = self.contact if self.adhesive else self.contact.without_adhesion()
+        fix_id, group = lammps_word("fix_id", fix_id), lammps_word("group", group)
         return [f"fix {fix_id} {group} wall/gran granular {' '.join(law.words())} zplane {_num(self.z)} NULL"]
 
 

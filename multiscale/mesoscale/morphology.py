@@ -13,7 +13,11 @@ from scipy.spatial import cKDTree
 from scipy.stats import linregress
 
 from ..errors import ParameterError
+from .aggregate import OVERLAP_TOL
 from .fragments import find_fragments
+
+#: Logarithmic distance bins of the pair-correlation estimate of Df.
+CORRELATION_BINS = 30
 
 
 def radius_of_gyration(positions, radii=None, inertia: bool = False) -> float:
@@ -116,7 +120,7 @@ class Morphology:
 
 
 def describe(positions, radii, fractal_dimension: float, prefactor: float, contact_distance: float | None = None,
-             tolerance: float = 1e-9) -> Morphology:
+             tolerance: float = OVERLAP_TOL) -> Morphology:
     """Morphology of one aggregate: radii of gyration, fractal-law ratio, connectivity, overlap and coordination.
 
     Parameters
@@ -227,7 +231,7 @@ def fit_fractal_dimension(ns, rgs, a: float) -> FractalFit:
 
 
 def pair_correlation_dimension(positions, a: float, r_min: float | None = None, r_max: float | None = None,
-                               bins: int = 30) -> float:
+                               bins: int = CORRELATION_BINS) -> float:
     """Df of one aggregate from the pair-distance count C(r) ~ r^Df.
 
     Parameters
@@ -271,5 +275,5 @@ def pair_correlation_dimension(positions, a: float, r_min: float | None = None, 
     return float(fit.slope)
 
 
-__all__ = ["radius_of_gyration", "fractal_law_ratio", "Morphology", "describe", "FractalFit", "fit_fractal_dimension",
+__all__ = ["CORRELATION_BINS", "radius_of_gyration", "fractal_law_ratio", "Morphology", "describe", "FractalFit", "fit_fractal_dimension",
            "pair_correlation_dimension"]

@@ -25,6 +25,8 @@ REBUILD_STEPS = 10
 MAX_OVERLAP_FRACTION = 0.5
 #: Sanity cap on DEM impact speeds, d/sqrt(d/g) (the overlap rule refuses far lower ones for real materials).
 MAX_SPEED = 1e6
+#: Smallest neighbour skin, d.
+MIN_SKIN = 0.05
 
 
 @dataclass(frozen=True)
@@ -58,7 +60,7 @@ class TimeStep:
 
 
 def choose_timestep(contact: Contact, max_speed: float, dt: float | None = None,
-                    min_skin: float = 0.05) -> TimeStep:
+                    min_skin: float = MIN_SKIN) -> TimeStep:
     """Time step and neighbour skin for impacts up to relative speed ``max_speed`` on ``contact``.
 
     Parameters
@@ -114,5 +116,5 @@ def choose_timestep(contact: Contact, max_speed: float, dt: float | None = None,
     return TimeStep(dt, limit, t_c, t_r, governed, skin, v)
 
 
-__all__ = ["MAX_SPEED", "CONTACT_FRACTION", "RAYLEIGH_FRACTION", "CONTACT_LIMIT", "RAYLEIGH_LIMIT", "REBUILD_STEPS",
+__all__ = ["MIN_SKIN", "MAX_SPEED", "CONTACT_FRACTION", "RAYLEIGH_FRACTION", "CONTACT_LIMIT", "RAYLEIGH_LIMIT", "REBUILD_STEPS",
            "MAX_OVERLAP_FRACTION", "TimeStep", "choose_timestep"]

@@ -18,6 +18,9 @@ from .contact_model import ContactModel, FlatWall
 from .material import Material
 from .timestep import MAX_SPEED
 
+#: Steps of prescribed motion of a quasi-static pull-off (the force is then within 1 % of the analytic pull-off).
+PULL_OFF_STEPS = 4000
+
 
 def _setup(material: Material, law: ContactModel, wall: bool, z_positions: list[float]) -> Engine:
     """A box with spheres on the z axis at ``z_positions``; particle-particle law, plus a wall at z = 0 if asked."""
@@ -101,7 +104,7 @@ class PullOff:
 
 
 def pull_off(material: Material, law: ContactModel, start_overlap: float, end_overlap: float,
-             wall: bool = False, steps: int = 4000) -> PullOff:
+             wall: bool = False, steps: int = PULL_OFF_STEPS) -> PullOff:
     """Displacement-controlled pull-off: pull a contact from ``start_overlap`` to ``end_overlap``.
 
     Parameters
@@ -275,4 +278,4 @@ def impact(material: Material, law: ContactModel, velocity: float, dt: float, ma
                   atoms_left)
 
 
-__all__ = ["force_at_overlap", "PullOff", "pull_off", "BinaryImpact", "impact"]
+__all__ = ["PULL_OFF_STEPS", "force_at_overlap", "PullOff", "pull_off", "BinaryImpact", "impact"]

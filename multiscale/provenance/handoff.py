@@ -98,8 +98,9 @@ def write(doc: dict, path: str | Path) -> Path:
     if path.exists():
         try:
             old = json.loads(path.read_text())
-        except json.JSONDecodeError:
+        except (OSError, json.JSONDecodeError):
             old = {}
+        old = old if isinstance(old, dict) else {}
         if old.get("id") != doc["id"]:
             raise HandoffError(f"{path} exists with other content (id {old.get('id')}); choose another name")
     return write_atomic(path, json.dumps(doc, indent=2, sort_keys=True, allow_nan=False) + "\n")
