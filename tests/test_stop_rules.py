@@ -13,7 +13,7 @@ from multiscale.mesoscale.settle import REST_SPEED, WINDOW, SettleRule
 
 def _rule():
     # window 1 tau at dt 0.005 sampled every 20 steps: 10 samples
-    return StopRule(velocity=1.0, window=1.0, speed=0.02, dt=0.005, sample_every=20)
+    return StopRule(velocity=1.0, window=1.0, stick_speed=0.02, dt=0.005, sample_every=20)
 
 
 def _feed(rule, inter, v_rel, spread):

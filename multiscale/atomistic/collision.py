@@ -362,7 +362,7 @@ class StopRule:
         Relative collision speed v_coll, sigma/tau.
     window : float
         Length of the stick window, tau.
-    speed : float
+    stick_speed : float
         Stick threshold on the mean |v_rel| over the window, fraction of v_coll (dimensionless).
     dt : float
         Time step, tau.
@@ -373,7 +373,7 @@ class StopRule:
     ----------
     SHATTER_SPREAD : float
         Rg(t)/Rg(0) above which a particle that lost contact without receding has shattered, dimensionless (2.0).
-    velocity, window, speed : float
+    velocity, window, stick_speed : float
         As given: sigma/tau, tau, fraction of v_coll.
     n_window : int
         Samples in the stick window, ceil(window / (dt sample_every)) and at least 2, count.
@@ -384,8 +384,8 @@ class StopRule:
     """
     SHATTER_SPREAD = 2.0
 
-    def __init__(self, velocity: float, window: float, speed: float, dt: float, sample_every: int):
-        self.velocity, self.window, self.speed = velocity, window, speed
+    def __init__(self, velocity: float, window: float, stick_speed: float, dt: float, sample_every: int):
+        self.velocity, self.window, self.stick_speed = velocity, window, stick_speed
         self.n_window = max(2, int(math.ceil(window / (dt * sample_every))))
         self.touched, self.apart = False, 0
 
@@ -401,8 +401,8 @@ class StopRule:
             return "shatter", (f"no inter-particle pair within the cutoff and a particle spread to "
                                f"{spread[-1]:.1f} x its radius of gyration")
         w = slice(-self.n_window, None)
-        if len(contact) >= self.n_window and contact[w].all() and abs(v_rel[w].mean()) <= self.speed * self.velocity:
-            return "stick", (f"in contact for {self.window:g} tau with mean |v_rel| <= {self.speed:g} v_coll")
+        if len(contact) >= self.n_window and contact[w].all() and abs(v_rel[w].mean()) <= self.stick_speed * self.velocity:
+            return "stick", (f"in contact for {self.window:g} tau with mean |v_rel| <= {self.stick_speed:g} v_coll")
         return None
 
 

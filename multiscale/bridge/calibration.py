@@ -81,7 +81,7 @@ class Calibration:
         return asdict(self)
 
 
-def simulated_restitution(material: Material, eta: float, speed: float, friction: float | None = None) -> float:
+def simulated_restitution(material: Material, eta: float, velocity: float, friction: float | None = None) -> float:
     """Coefficient of restitution of a head-on two-sphere JKR impact in LAMMPS with viscoelastic damping.
 
     Parameters
@@ -90,8 +90,8 @@ def simulated_restitution(material: Material, eta: float, speed: float, friction
         The spheres' material, in DEM reduced units (Young's modulus in m g/d^2, surface energy in m g/d).
     eta : float
         Viscoelastic damping coefficient, in 1/(d sqrt(d/g)); 0: undamped.
-    speed : float
-        Relative impact speed > 0, in d/sqrt(d/g).
+    velocity : float
+        Relative impact velocity > 0, in d/sqrt(d/g).
     friction : float, optional
         Mindlin friction coefficient mu (dimensionless); None: no tangential model.
 
@@ -103,7 +103,7 @@ def simulated_restitution(material: Material, eta: float, speed: float, friction
     Raises
     ------
     ParameterError
-        ``speed`` is out of range.
+        ``velocity`` is out of range.
     multiscale.errors.SimulationError
         The spheres never touched.
     multiscale.errors.LammpsError
@@ -112,11 +112,11 @@ def simulated_restitution(material: Material, eta: float, speed: float, friction
     Notes
     -----
     Time step t_c / :data:`STEPS_PER_CONTACT`, run length :data:`RUN_CONTACT_TIMES` t_c, with t_c the Hertz contact
-    time at ``speed``.
+    time at ``velocity``.
     """
     law = ContactModel.from_material(material, damping=eta, friction=friction)
-    t_c = hertz_contact_time(material.pair_contact(), speed)
-    res = impact(material, law, speed, t_c / STEPS_PER_CONTACT, RUN_CONTACT_TIMES * t_c)
+    t_c = hertz_contact_time(material.pair_contact(), velocity)
+    res = impact(material, law, velocity, t_c / STEPS_PER_CONTACT, RUN_CONTACT_TIMES * t_c)
     return 0.0 if res.stuck else res.restitution
 
 
