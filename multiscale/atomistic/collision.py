@@ -1,14 +1,8 @@
-"""Head-on collision of two LJ nanoparticles: Nose-Hoover thermalisation, then NVE with opposite COM velocities.
-
-The protocol is that of the seed report's section 2.4 (``../shared/seed``): the pair is thermalised at T (default
-0.02 epsilon/kB) with a Nose-Hoover thermostat, each particle's centre-of-mass drift and rotation are removed, the
-particles get equal and opposite centre-of-mass velocities along z (relative speed ``velocity``), and NVE runs until
-they have separated (``bounce``), are judged stuck (``stick``), have splashed apart (``shatter``, only at the most
-extreme speeds), or ``max_time`` passes (``undecided``). LAMMPS
-integrates every step (``fix nvt`` / ``fix nve``); Python looks at the state once per ``check_every`` steps.
-
-All inputs and outputs are in LJ reduced units (epsilon, sigma, m, tau, epsilon/kB); the engine runs in ``metal``
-units through the mapping of :mod:`multiscale.units`.
+"""Head-on collision of two LJ nanoparticles with the seed report's protocol (section 2.4): Nose-Hoover
+thermalisation, then NVE with equal and opposite centre-of-mass velocities along z until the pair has separated
+(``bounce``), is judged stuck (``stick``), has splashed apart (``shatter``) or ``max_time`` passes (``undecided``).
+LAMMPS integrates every step; Python looks at the state once per ``check_every`` steps. LJ reduced units in and out
+(epsilon, sigma, m, tau, epsilon/kB), run as LAMMPS ``metal`` through :mod:`multiscale.units`.
 """
 from __future__ import annotations
 
