@@ -22,6 +22,7 @@ from .contact import recommended_model, sphere_sphere, tabor_parameter
 from .contact.tabor import DEFAULT_EQUILIBRIUM_SEPARATION
 from .errors import MultiscaleError, ParameterError
 from .io import to_json, write_json
+from .provenance import RecordError, Store
 from .lammps import engine_info, lammps_word
 from .mesoscale.aggregate import (DEFAULT_FRACTAL_DIMENSION, DEFAULT_METHOD, DEFAULT_PREFACTOR, METHODS, generate,
                                   write_aggregate)
@@ -99,7 +100,7 @@ def _cmd_sweep(args) -> dict:
 def _cmd_validate_contact(args) -> list[dict]:
     friction = args.friction
     if args.params:
-        material, law, _ = from_handoff(args.params)
+        material, law = from_handoff(args.params)
         friction = friction if friction is not None else (law.tangential.friction if law.tangential else None)
         header = f"material from the hand-off file {args.params} (reduced units)"
     else:
@@ -169,7 +170,29 @@ def _cmd_fit_dissipation(args) -> dict:
     return doc
 
 
+def _cmd_check_store(args) -> dict:
+    if args.handoff is not None:
+        raise ParameterError("HANDOFF", args.handoff, "left out with --check STORE (one or the other)")
+    try:
+        result = Store(args.check, create=False).check(repair=args.repair)
+    except RecordError as err:
+        raise ParameterError("--check", args.check, f"a record store folder ({err})") from None
+    result["ok"] = args.repair or not (result["bad_records"] or result["bad_cache"])
+    if not args.json:
+        print(f"store {result['store']}: {result['records']} records, {len(result['bad_records'])} bad, "
+              f"{len(result['bad_cache'])} bad cache entries" + (" (removed)" if args.repair else ""))
+        for bad in result["bad_records"] + result["bad_cache"]:
+            print(f"BAD: {bad['path']}: {bad['error']}", file=sys.stderr)
+    return result
+
+
 def _cmd_provenance(args) -> dict:
+    if args.check is not None:
+        return _cmd_check_store(args)
+    if args.repair:
+        raise ParameterError("--repair", True, "used with --check STORE")
+    if args.handoff is None:
+        raise ParameterError("HANDOFF", None, "a hand-off file (or --check STORE)")
     lineage = provenance(args.handoff, verify=args.verify)
     if args.prov_json and lineage["handoff"]:
         write_json(args.prov_json, prov_json(lineage["handoff"], lineage))
@@ -313,9 +336,13 @@ def _bridge_verbs(sub) -> None:
     fd.add_argument("--max-impact-speed", type=float, default=DEFAULT_MAX_IMPACT_SPEED,
                     help="top impact speed, d/sqrt(d/g), for the recommended dt")
     fd.add_argument("--friction", type=float, default=None, help="Mindlin friction coefficient handed over")
-    pv = _parser(sub, "provenance", "lineage of a hand-off file down to the raw runs")
-    pv.add_argument("handoff", help="HANDOFF.json")
-    pv.add_argument("--verify", action="store_true", help="check every hash; exit 1 on any mismatch")
+    pv = _parser(sub, "provenance", "lineage of a hand-off file down to the raw runs, or a check of a record store")
+    pv.add_argument("handoff", nargs="?", default=None, help="HANDOFF.json")
+    pv.add_argument("--verify", action="store_true",
+                    help="check every hash and re-derive every parameter from its parents; exit 1 on any mismatch")
+    pv.add_argument("--check", metavar="STORE", default=None,
+                    help="check every record and cache entry of a store instead; exit 1 if any is bad")
+    pv.add_argument("--repair", action="store_true", help="with --check: remove the bad ones (a rerun rebuilds them)")
     pv.add_argument("--prov-json", help="write W3C PROV-JSON here")
 
 

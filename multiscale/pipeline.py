@@ -15,6 +15,7 @@ from .atomistic.collision import DEFAULT_DT, STICK_WINDOW_MIN, STICK_WINDOW_RADI
 from .atomistic.sweep import run_sweep
 from .bridge.chain import fit_dissipation
 from .io import write_atomic, write_json
+from .lock import FolderLock
 from .mesoscale.campaign import run_campaign
 from .runner import default_workers
 from .scene import Scene, load_scene
@@ -112,6 +113,12 @@ def run_pipeline(scene: Scene | str | Path | None = None, out: str | Path = "res
     """
     scene = scene if isinstance(scene, Scene) else load_scene(scene)
     out = Path(out)
+    with FolderLock(out, "multiscale pipeline"):
+        return _run_in(scene, out, workers, progress)
+
+
+def _run_in(scene: Scene, out: Path, workers, progress) -> dict:
+    """The pipeline inside its locked folder (arguments as :func:`run_pipeline`)."""
     a, m, p, plots = scene.atomistic, scene.mesoscale, scene.physics, scene.outputs.plots
     t0 = time.perf_counter()
     sweep = run_sweep(a.radius, a.velocities, a.seeds, out / "atomistic", workers=workers,

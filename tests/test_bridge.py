@@ -12,6 +12,7 @@ from multiscale.provenance.records import Store, canonical_json, content_id
 from multiscale.cli import main
 from multiscale.mesoscale.contact_model import from_handoff
 from multiscale.mesoscale.material import REPORT_REGIME
+from multiscale.mesoscale.timestep import choose_timestep
 from multiscale.mesoscale.two_body import impact
 
 
@@ -86,9 +87,10 @@ def test_rerunning_the_sweep_reuses_every_record(chain, capsys):
 
 def test_handoff_feeds_the_dem_stage(chain):
     _, _, out = chain
-    material, law, dt = from_handoff(out)
+    material, law = from_handoff(out)
     assert law.normal.model == "jkr" and law.damping.coefficient == handoff.load(out)["parameters"]["damping"]["value"]
-    res = impact(material, law, 3.0, dt, 0.5)
+    ts = choose_timestep(material.pair_contact(), 3.0)
+    res = impact(material, law, 3.0, ts.dt, 0.5)
     assert 0.0 <= res.restitution < 1.0 and res.atoms_left == 2
 
 
@@ -146,7 +148,8 @@ def test_unreachable_calibration_targets_fail_clearly():
 
 
 def test_handoff_load_refusals(tmp_path):
-    params = {n: handoff.parameter(1.0 if n != "normal_model" else "jkr", u, "test", ["0" * 64])
+    values = {"normal_model": "jkr", "poisson": 0.3}
+    params = {n: handoff.parameter(values.get(n, 1.0), u, "test", ["0" * 64], source="0" * 64 + f":inputs.{n}")
               for n, u in handoff.FIELD_UNITS.items() if n in handoff.REQUIRED}
     doc = handoff.build(params, tmp_path)
     good = tmp_path / "h.json"
@@ -166,7 +169,12 @@ def test_handoff_load_refusals(tmp_path):
     variant(lambda b: b["parameters"]["poisson"].update(parents=[]), "poisson.*no provenance")
     variant(lambda b: b["parameters"]["poisson"].update(method=""), "poisson.*no provenance")
     variant(lambda b: b.update(schema="multiscale.handoff/0"), "schema")
-    variant(lambda b: b["parameters"].pop("timestep"), "timestep.*missing")
+    variant(lambda b: b["parameters"].pop("damping"), "damping.*missing")
+    variant(lambda b: b["parameters"]["damping"].update(value=-5.0), "damping.*-5.0.*physical range")
+    variant(lambda b: b["parameters"]["poisson"].update(value=0.5), "poisson.*physical range")
+    variant(lambda b: b["parameters"]["normal_model"].update(value="magic"), "normal_model.*one of")
+    variant(lambda b: b["parameters"]["mass"].update(source="1" * 64 + ":x"), "mass.*no source")
+    variant(lambda b: b["parameters"].update(timestep=b["parameters"]["mass"]), "timestep.*not a known field")
     with pytest.raises(handoff.HandoffError, match="exists with other content"):
         handoff.write(dict(doc, id="1" * 64), good)
 
@@ -194,7 +202,7 @@ def test_force_reruns_what_the_store_has(tmp_path):
     again = run_sweep(2.0, [0.5], 1, tmp_path, workers=1, thermostat_steps=50, progress=False)
     forced = run_sweep(2.0, [0.5], 1, tmp_path, workers=1, thermostat_steps=50, progress=False, force=True)
     assert (first.ran, again.ran, again.reused, forced.ran) == (1, 0, 1, 1)
-    assert forced.runs[0]["restitution"] == first.runs[0]["restitution"]  # deterministic engine, same record
-    # a rerun is a new record (its outputs include its own wall time), listed by the new sweep record
-    assert forced.runs[0]["record"] != first.runs[0]["record"]
+    assert forced.runs[0]["restitution"] == first.runs[0]["restitution"]  # deterministic engine
+    # identical runs give identical records: wall times live outside the hashed content
+    assert forced.runs[0]["record"] == first.runs[0]["record"] and forced.record["id"] == first.record["id"]
     assert forced.record["parents"] == [forced.runs[0]["record"]]

@@ -15,8 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import check_int, check_real, check_reals
-from ..io import write_json
+from ..errors import ParameterError, check_int, check_real, check_reals
+from ..io import read_json, write_json
+from ..lock import FolderLock
 from ..plots import plot_restitution
 from ..provenance import Store, atoms_hash, quantity
 from ..runner import Runner, default_workers
@@ -26,9 +27,11 @@ from .collision import (DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEP
 
 #: Default speeds (sigma/tau): the report's range 0.03-3.3, denser around the onset of plasticity near 0.4.
 DEFAULT_VELOCITIES = (0.03, 0.1, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0, 1.5, 2.0, 3.3)
+#: How many times a failed thermalisation or collision is tried again (as in campaigns).
+RETRIES = 1
 #: Default number of thermal seeds (1..3) and the largest count accepted.
 DEFAULT_SEEDS, MAX_SEEDS = 3, 10_000
-SUMMARY_FILE, RUNS_FILE, PLOT_FILE = "restitution.csv", "runs.csv", "restitution.png"
+SUMMARY_FILE, RUNS_FILE, PLOT_FILE, SWEEP_FILE = "restitution.csv", "runs.csv", "restitution.png", "sweep.json"
 
 
 @dataclass(frozen=True)
@@ -72,7 +75,7 @@ class SweepResult:
 _OUTPUT_UNITS = {"restitution": "1", "restitution_cm": "1", "energy_drift": "1", "energy_drift_abs": "epsilon",
                  "stop_time": "tau", "kinetic_cm_initial": "epsilon", "kinetic_cm_final": "epsilon",
                  "rotational_final": "epsilon", "dissipated_thermal": "epsilon", "dissipated_potential": "epsilon",
-                 "initial_temperature": "epsilon/kB", "final_temperature": "epsilon/kB", "wall_seconds": "s"}
+                 "initial_temperature": "epsilon/kB", "final_temperature": "epsilon/kB"}
 
 
 def _collision_outputs(summary: dict) -> dict:
@@ -107,6 +110,7 @@ def summary_from_record(record: dict) -> dict:
     """
     s = {k: v["value"] for k, v in record["outputs"].items() if isinstance(v, dict) and "value" in v}
     s.update({k: record["outputs"][k] for k in ("outcome", "reliable", "warnings", "n_atoms", "stop_reason")})
+    s["wall_seconds"] = (record.get("timings") or {}).get("wall_seconds")
     s.update({k: record["inputs"][k] for k in ("radius", "velocity", "seed", "temperature", "thermostat_steps",
                                                  "dt")})
     s["record"] = record["id"]
@@ -158,7 +162,8 @@ def _execute(todo: dict, store: Store, pair_id: str, protocol: dict, settings: N
     run as it finishes. Returns (summaries, record ids, failures)."""
     radius, temperature, steps, dt = (protocol[k] for k in ("radius", "temperature", "thermostat_steps", "dt"))
     runs, run_ids, failed, thermal_ids = [], [], [], {}
-    with Runner(workers, progress=progress and bool(todo), desc="sweep (thermalise + collide)") as runner:
+    with Runner(workers, retries=RETRIES, progress=progress and bool(todo), desc="sweep (thermalise + collide)") \
+            as runner:
         for seed in todo:
             runner.submit(("thermalize", seed), _thermalize_task, radius, temperature, steps, seed, dt)
         for outcome in runner:
@@ -183,9 +188,11 @@ def _execute(todo: dict, store: Store, pair_id: str, protocol: dict, settings: N
                 _fail(failed, v, seed, outcome.error, run_dir)
                 continue
             summary = outcome.value
-            rec = store.write("atomistic.collision", inputs, _collision_outputs(summary), [thermal_ids[seed]])
+            rec = store.write("atomistic.collision", inputs, _collision_outputs(summary), [thermal_ids[seed]],
+                              timings={"wall_seconds": summary["wall_seconds"]})
             summary["record"] = rec["id"]
             write_json(Path(run_dir) / "result.json", summary)
+            (Path(run_dir) / "error.json").unlink(missing_ok=True)  # an earlier failure of this run is over
             runs.append(summary)
             run_ids.append(rec["id"])
     return runs, run_ids, failed
@@ -240,23 +247,49 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
     n_jobs = len(velocities) * len(seed_list)
     workers = default_workers(n_jobs) if workers is None else check_int("workers", workers, 1, 1024)
     out = Path(out)
-    store = Store(out / "store" if store is None else store)
     pair_id = atoms_hash(colliding_pair(radius))
     params = dict(radius=radius, temperature=temperature, thermostat_steps=thermostat_steps, dt=dt,
                   nve=asdict(settings), pair_atoms_sha256=pair_id, units="lj")
-    todo, runs, run_ids = _plan(out, store, params, velocities, seed_list, force)
-    reused = len(runs)
-    new_runs, new_ids, failed = _execute(todo, store, pair_id, params, settings, workers, progress)
-    runs, run_ids = runs + new_runs, run_ids + new_ids
-    runs.sort(key=lambda r: (r["velocity"], r["seed"]))
-    table = summarize(runs)
-    record = None if failed else store.write("atomistic.sweep", dict(params, velocities=velocities,
-                                                                    seeds=seed_list), {"table": table}, run_ids)
-    files = write_tables(out, runs, table, plots)
-    write_json(out / "sweep.json", {"record": None if record is None else record["id"],
-                                    "store": str(store.path.resolve()), "files": files})
+    with FolderLock(out, "multiscale sweep"):
+        _check_settings(out, params)
+        store = Store(out / "store" if store is None else store)
+        todo, runs, run_ids = _plan(out, store, params, velocities, seed_list, force)
+        reused = len(runs)
+        new_runs, new_ids, failed = _execute(todo, store, pair_id, params, settings, workers, progress)
+        runs = sorted(runs + new_runs, key=lambda r: (r["velocity"], r["seed"]))
+        table = summarize(runs)
+        record = None if failed else store.write("atomistic.sweep", dict(params, velocities=velocities,
+                                                                        seeds=seed_list), {"table": table},
+                                                 run_ids + new_ids)
+        files = write_tables(out, runs, table, plots)
+        write_json(out / SWEEP_FILE, {"record": None if record is None else record["id"], "settings": params,
+                                      "store": str(store.path.resolve()), "files": files})
     return SweepResult(out=out, runs=runs, table=table, failed=failed, reused=reused, ran=len(new_runs),
                        files=files, record=record, store=store.path)
+
+
+def _check_settings(out: Path, params: dict) -> None:
+    """Refuse a folder whose sweep (``sweep.json``) or runs (``runs/*/result.json``) were made with other settings
+    (radius, temperature, thermostat, dt, NVE settings), naming them: speeds and seeds may be added."""
+    old = {}
+    if (out / SWEEP_FILE).is_file():
+        try:
+            old = read_json(out / SWEEP_FILE).get("settings") or {}
+        except (OSError, ValueError, AttributeError) as err:
+            raise ParameterError("--out", str(out), f"a sweep folder with a readable {SWEEP_FILE} ({err}); "
+                                 f"delete it or use another --out") from err
+    found = [old] if old else []
+    if not old:  # a folder from before sweep.json kept its settings: the runs' own results say them
+        for result in sorted((out / "runs").glob("*/result.json")):
+            try:
+                run = read_json(result)
+            except (OSError, ValueError):
+                continue  # an interrupted run: it is rerun
+            found.append({k: run.get(k) for k in ("radius", "temperature", "thermostat_steps", "dt")})
+    changed = sorted({k for f in found for k in f if k in params and f[k] != params[k]})
+    if changed:
+        raise ParameterError("--out", str(out), f"a folder whose sweep was made with the same settings (it differs "
+                             f"in {', '.join(changed)}); use another --out")
 
 
 def summarize(runs: list[dict]) -> list[dict]:
@@ -346,5 +379,5 @@ def write_tables(out: Path, runs: list[dict], table: list[dict], plots: bool = T
     return {k: str(v) for k, v in files.items()}
 
 
-__all__ = ["DEFAULT_VELOCITIES", "DEFAULT_SEEDS", "MAX_SEEDS", "RUN_COLUMNS", "SweepResult", "run_sweep",
+__all__ = ["RETRIES", "DEFAULT_VELOCITIES", "DEFAULT_SEEDS", "MAX_SEEDS", "RUN_COLUMNS", "SweepResult", "run_sweep",
            "summarize", "summary_from_record", "write_tables"]

@@ -95,32 +95,42 @@ def _calibration_record(store: Store, fit_rec: dict, chosen: DissipationFit, mat
                        [fit_rec["id"]])
 
 
-def _handoff_parameters(material: Material, cal_rec: dict, max_impact_speed: float, friction: float | None,
-                        rolling: dict | None, twisting: dict | None) -> dict:
-    damping = cal_rec["outputs"]["damping"]
-    ts = choose_timestep(material.wall_contact(), max_impact_speed)
-    parents = [cal_rec["id"]]
+def _inputs_record(store: Store, cal_rec: dict, friction: float | None, rolling: dict | None,
+                   twisting: dict | None) -> dict:
+    """The record of what the hand-off takes as given (normal model, friction, rolling, twisting): the source that
+    those parameters re-derive from."""
+    return store.write("bridge.handoff_inputs", {"calibration": cal_rec["id"], "normal_model": "jkr",
+                                                 "friction": friction, "rolling": rolling, "twisting": twisting},
+                       {}, [cal_rec["id"]])
+
+
+def _handoff_parameters(material: Material, cal_rec: dict, inputs_rec: dict) -> dict:
+    """Every hand-off parameter with the record field it comes from (``source``, re-derived on every load)."""
+    cal, given = cal_rec["id"], inputs_rec["id"]
     source = "from SI via DEMUnits" if material.si.get("units") else "input material (DEM reduced units)"
+
+    def from_material(name, unit, method=source):
+        return handoff.parameter(getattr(material, name), unit, method, [cal], source=f"{cal}:inputs.material.{name}")
+    damping = cal_rec["outputs"]["damping"]
     params = {
-        "normal_model": handoff.parameter("jkr", "-", "chosen: JKR adhesion (the report's model)", parents),
-        "youngs_modulus": handoff.parameter(material.youngs_modulus, "m g/d^2", source, parents),
-        "poisson": handoff.parameter(material.poisson, "1", source, parents),
-        "surface_energy": handoff.parameter(material.surface_energy, "m g/d", source, parents),
-        "diameter": handoff.parameter(material.diameter, "d", "unit of length", parents),
-        "mass": handoff.parameter(material.mass, "m", "unit of mass", parents),
+        "normal_model": handoff.parameter("jkr", "-", "chosen: JKR adhesion (the report's model)", [given],
+                                          source=f"{given}:inputs.normal_model"),
+        "youngs_modulus": from_material("youngs_modulus", "m g/d^2"), "poisson": from_material("poisson", "1"),
+        "surface_energy": from_material("surface_energy", "m g/d"),
+        "diameter": from_material("diameter", "d", "unit of length"), "mass": from_material("mass", "m", "unit of mass"),
         "damping": handoff.parameter(damping["value"], damping["unit"],
                                      "brentq on two-sphere LAMMPS JKR impacts to the fitted atomistic e at the "
-                                     "reference speed; uncertainty from the fit covariance", parents,
-                                     damping["uncertainty"]),
-        "timestep": handoff.parameter(ts.dt, "sqrt(d/g)", f"min(t_c/50, 0.2 t_R) at v_max = {max_impact_speed:g} "
-                                                         f"({ts.governed_by})", parents),
+                                     "reference speed; uncertainty from the fit covariance", [cal],
+                                     damping["uncertainty"], source=f"{cal}:outputs.damping"),
     }
-    if friction is not None:
-        params["friction"] = handoff.parameter(friction, "1", "input", parents)
-    for name, slot in (("rolling", rolling), ("twisting", twisting)):
-        for key, value in (slot or {}).items():
-            field_name = f"{name}_{key}"
-            params[field_name] = handoff.parameter(value, handoff.FIELD_UNITS[field_name], "input (scene)", parents)
+    taken = inputs_rec["inputs"]
+    if taken["friction"] is not None:
+        params["friction"] = handoff.parameter(taken["friction"], "1", "input", [given],
+                                               source=f"{given}:inputs.friction")
+    for name in ("rolling", "twisting"):
+        for key, value in (taken[name] or {}).items():
+            params[f"{name}_{key}"] = handoff.parameter(value, handoff.FIELD_UNITS[f"{name}_{key}"], "input (scene)",
+                                                        [given], source=f"{given}:inputs.{name}.{key}")
     return params
 
 
@@ -141,7 +151,8 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
     yield_speed_meso : float
         v_y,meso, d/sqrt(d/g), that the atomistic yield speed maps onto (the recorded bridge assumption).
     max_impact_speed : float
-        Top impact speed, d/sqrt(d/g), for the recommended time step.
+        Top impact speed, d/sqrt(d/g): refused if the contact cannot take it (the Hertz overlap rule); the time step
+        there goes into the notes, for information (the DEM stage chooses its step per impact speed).
     friction : float, optional
         Mindlin friction coefficient, handed over as given.
     rolling, twisting : dict, optional
@@ -173,18 +184,23 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
         plot_fit(chosen, fits, plot_path)
     fit_rec = _fit_record(store, sweep, chosen, fits)
     cal_rec = _calibration_record(store, fit_rec, chosen, material, yield_speed_meso, friction)
-    params = _handoff_parameters(material, cal_rec, max_impact_speed, friction, rolling, twisting)
+    inputs_rec = _inputs_record(store, cal_rec, friction, rolling, twisting)
+    params = _handoff_parameters(material, cal_rec, inputs_rec)
     cal = cal_rec["outputs"]["calibration"]
+    ts = choose_timestep(material.wall_contact(), max_impact_speed)  # refuses a top speed the contact cannot take
     doc = handoff.build(params, store.path, notes={
         "fit": {"form": chosen.form, "parameters": dict(zip(chosen.names, chosen.values, strict=True)),
                 "speed_range_sigma_tau": list(chosen.speed_range), "record": fit_rec["id"],
                 "plot": None if plot_path is None else str(plot_path)},
         "calibration": {"record": cal_rec["id"], "bridge": BRIDGE_ASSUMPTION, "yield_speed_meso": yield_speed_meso,
                         "residuals": cal["residuals"], "speeds": cal["speeds"]},
+        "timestep": {"note": "the DEM stage chooses its step per impact speed (choose_timestep); for information, "
+                             "at the top speed", "max_impact_speed": max_impact_speed, "dt": ts.dt,
+                     "unit": "sqrt(d/g)", "governed_by": ts.governed_by},
         "softening": material.softening})
     handoff.write(doc, out)
     store.write("bridge.handoff", {"handoff_id": doc["id"]},
-                {"path": str(Path(out).resolve()), "parameters": sorted(params)}, [cal_rec["id"]])
+                {"path": str(Path(out).resolve()), "parameters": sorted(params)}, [cal_rec["id"], inputs_rec["id"]])
     return doc
 
 
@@ -192,14 +208,15 @@ def provenance(path: str | Path, verify: bool = False) -> dict:
     """Lineage of a hand-off file down to the raw runs, walked depth first from the parents of its parameters.
 
     The hand-off file's id and every record's hash are checked whether or not ``verify`` is set (the file by
-    :func:`multiscale.provenance.handoff.load`, each record by :meth:`multiscale.provenance.Store.load`); a record
-    that is missing or changed is listed with ``ok`` False and its error, and the walk goes on. ``verify`` decides
-    what a hand-off file that does not verify gives: an error (False) or a result with ``ok`` False (True).
+    :func:`multiscale.provenance.handoff.load`, each record by :meth:`multiscale.provenance.Store.load`), and every
+    parameter is re-derived from the record field it names (:func:`multiscale.provenance.handoff.parent_errors`); a
+    record that is missing or changed is listed with ``ok`` False and its error, and the walk goes on. ``verify``
+    decides what a hand-off file that does not verify gives: an error (False) or a result with ``ok`` False (True).
 
     Parameters
     ----------
     path : path
-        The hand-off file; its ``store`` names the record store (opened, and created if missing).
+        The hand-off file; its ``store`` names the record store (opened, never created).
     verify : bool, optional
         Report a hand-off file that fails to load in the result instead of raising.
 
@@ -224,7 +241,11 @@ def provenance(path: str | Path, verify: bool = False) -> dict:
         if not verify:
             raise
         return {"ok": False, "handoff": None, "records": [], "errors": [str(err)]}
-    store = Store(doc["store"])
+    errors += handoff.parent_errors(doc)
+    try:
+        store = Store(doc["store"], create=False)
+    except RecordError as err:
+        return {"ok": False, "handoff": doc["id"], "records": [], "errors": errors or [str(err)]}
     roots = sorted({p for prm in doc["parameters"].values() for p in prm["parents"]})
     records, seen = [], set()
 

@@ -16,7 +16,8 @@ from pathlib import Path
 
 from ..errors import ParameterError, check_int, check_reals
 from ..io import read_json, write_json
-from ..provenance import Store, atoms_hash, handoff
+from ..lock import FolderLock, process_start
+from ..provenance import RecordError, Store, atoms_hash, canonical_json, handoff
 from ..runner import Runner, default_workers
 from .aggregate import (DEFAULT_FRACTAL_DIMENSION, DEFAULT_METHOD, DEFAULT_PREFACTOR, AggregationError,
                         generate)
@@ -41,7 +42,7 @@ def _run_file(out: Path, seed: int, v: float) -> Path:
 def _simulate(spec: dict) -> dict:
     """Worker: build aggregate ``spec['seed']`` and throw it at ``spec['velocity']``; return the run's summary and
     the inputs of its record (nothing written)."""
-    material, law = contact_from(spec["params_doc"])
+    material, law = contact_from(spec["params_doc"], parents=False)  # checked once, by the campaign
     atoms = generate(spec["n"], spec["fractal_dimension"], spec["prefactor"], spec["method"], spec["seed"],
                      overlap=bond_overlap(material, law))
     trajectory = Path(spec["file"]).with_suffix(".lammpstrj") if spec.get("trajectory") else None
@@ -57,7 +58,8 @@ def _commit(spec: dict, done: dict) -> dict:
     """Write the run's record into the store and its summary to ``spec['file']`` (atomically); return the summary."""
     summary = done["summary"]
     record = Store(spec["store"]).write("mesoscale.impact", done["inputs"],
-                                        {k: v for k, v in summary.items() if k != "spec"})
+                                        {k: v for k, v in summary.items() if k not in ("spec", "wall_seconds")},
+                                        timings={"wall_seconds": summary["wall_seconds"]})
     summary["record"] = record["id"]
     write_json(spec["file"], summary)
     return summary
@@ -66,6 +68,10 @@ def _commit(spec: dict, done: dict) -> dict:
 def _task(spec: dict) -> dict:
     """Local worker process: simulate and commit (a finished run is on disk even if the parent is killed)."""
     return _commit(spec, _simulate(spec))
+
+
+#: Record inputs that a run adds to its spec's identity.
+_RUN_EXTRAS = ("aggregate_atoms_sha256", "contact_law", "units")
 
 
 def _identity(spec: dict) -> dict:
@@ -111,10 +117,12 @@ class CampaignResult:
 
 
 def load_params(params: dict | str | Path | None) -> dict | None:
-    """The verified hand-off document of ``params`` (a document or a file; None stays None), read once."""
+    """The verified hand-off document of ``params`` (a document or a file; None stays None), read once, every
+    parameter re-derived from its parent records (:func:`multiscale.provenance.handoff.check_parents`)."""
     if params is None:
         return None
-    return handoff.load(params) if isinstance(params, (str, Path)) else handoff.verify(params)
+    doc = handoff.load(params) if isinstance(params, (str, Path)) else handoff.verify(params)
+    return handoff.check_parents(doc)
 
 
 def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: dict | str | Path | None = None,
@@ -166,6 +174,14 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
                                                   "machine's file system)")
     _check_feasible(n, max(velocities), doc, fractal_dimension, prefactor, method, seed_offset + 1)
     out = Path(out)
+    with FolderLock(out, "multiscale campaign"):
+        return _run_in(out, n, clusters, velocities, doc, direction, fractal_dimension, prefactor, method,
+                       wall_adhesion, trajectories, seed_offset, workers, dask_scheduler, progress, plots)
+
+
+def _run_in(out: Path, n, clusters, velocities, doc, direction, fractal_dimension, prefactor, method, wall_adhesion,
+            trajectories, seed_offset, workers, dask_scheduler, progress, plots) -> CampaignResult:
+    """The campaign inside its locked folder (arguments as :func:`run_campaign`, checked)."""
     (out / "runs").mkdir(parents=True, exist_ok=True)
     store = Store(out / "store")
     base = dict(n=n, direction=direction, handoff_id=None if doc is None else doc["id"],
@@ -173,11 +189,15 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
                 wall_adhesion=wall_adhesion, store=str(store.path), trajectory=bool(trajectories), params_doc=doc)
     specs = [base | dict(seed=seed, velocity=v, file=str(_run_file(out, seed, v)))
              for seed in range(seed_offset + 1, seed_offset + clusters + 1) for v in velocities]
-    runs = _finished_runs(specs, out)
+    runs = _finished_runs(specs, out, store)
     todo = [s for s in specs if not Path(s["file"]).is_file()]
-    for stale in (out / "runs").glob("*.running"):  # left by workers of a campaign that was killed
-        stale.unlink(missing_ok=True)
+    for stale in (out / "runs").glob("*.running"):  # left by workers of a killed campaign: only dead ones
+        pid = stale.read_text().strip()
+        if not pid.isdigit() or process_start(int(pid)) is None:
+            stale.unlink(missing_ok=True)
     done, failed, retried = _execute(todo, workers, dask_scheduler, progress)
+    for spec in done_specs(todo, done):  # a run that failed once and now succeeded leaves no error file
+        Path(spec["file"]).with_suffix(".error.json").unlink(missing_ok=True)
     all_runs = sorted(runs + done, key=lambda r: (r["velocity"], r["seed"]))
     stats = statistics(all_runs)
     alpha = fit_alpha(stats)
@@ -191,19 +211,48 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
     return replace(result, files=write_report(result, plots))
 
 
-def _finished_runs(specs: list[dict], out: Path) -> list[dict]:
-    """The run files already in ``out`` for ``specs``; a file made with other settings is refused, naming them."""
+def done_specs(specs: list[dict], done: list[dict]) -> list[dict]:
+    """The specs of ``specs`` whose run is among the summaries ``done`` (matched by seed and speed)."""
+    keys = {(r["seed"], r["velocity"]) for r in done}
+    return [s for s in specs if (s["seed"], s["velocity"]) in keys]
+
+
+def _finished_runs(specs: list[dict], out: Path, store: Store) -> list[dict]:
+    """The run files already in ``out`` for ``specs``, each verified against its record in ``store``.
+
+    Raises
+    ------
+    ParameterError
+        A run file made with other settings (naming the settings).
+    RecordError
+        A run file that is not valid JSON, whose record is missing or damaged, or whose content differs from its
+        record (it was edited): named, with the way out.
+    """
     runs = []
     for spec in specs:
         f = Path(spec["file"])
         if not f.is_file():
             continue
-        old = read_json(f).get("spec", {})
+        try:
+            run = read_json(f)
+        except (OSError, ValueError) as err:
+            raise RecordError(f"run file {f} is not valid JSON ({err}); delete it to rerun that run") from err
+        old = run.get("spec", {}) if isinstance(run, dict) else {}
         if _identity(old) != _identity(spec):
             changed = sorted(k for k in _identity(spec) if old.get(k) != spec[k])
             raise ParameterError("out", str(out), f"a folder whose finished runs were made with the same settings "
                                  f"({f.name} differs in {', '.join(changed)}); use another --out")
-        runs.append(read_json(f))
+        try:
+            record = store.load(str(run.get("record")))
+        except RecordError as err:
+            raise RecordError(f"run file {f} names a record that the store cannot give ({err}); delete the run "
+                              f"file to rerun it") from err
+        content = {k: v for k, v in run.items() if k not in ("spec", "record", "wall_seconds")}
+        if canonical_json(content) != canonical_json(record["outputs"]) or \
+                _identity(record["inputs"]) != _identity(spec) | {k: record["inputs"][k] for k in _RUN_EXTRAS}:
+            raise RecordError(f"run file {f} differs from its record {record['id']} (it was edited after the run); "
+                              f"delete the run file to rerun it")
+        runs.append(run)
     return runs
 
 
@@ -238,7 +287,7 @@ def _check_feasible(n: int, v_max: float, doc: dict | None, fractal_dimension: f
     """Refuse, before any run, a top speed the contact cannot take (the time-step rule) and a (Df, kf) that
     tuned aggregation cannot reach on a small probe (up to :data:`FEASIBILITY_PROBE_SPHERES` spheres; larger
     failures are run failures)."""
-    material, law = contact_from(doc)
+    material, law = contact_from(doc, parents=False)  # load_params checked it
     for c in (material.pair_contact(), material.wall_contact()):
         choose_timestep(c, v_max)
     try:
@@ -249,4 +298,4 @@ def _check_feasible(n: int, v_max: float, doc: dict | None, fractal_dimension: f
                                                      f"{method} aggregation reaches ({err})") from err
 
 
-__all__ = ["MAX_SPHERES", "MAX_CLUSTERS", "MAX_IMPACT_SPEED", "RETRIES", "FEASIBILITY_PROBE_SPHERES", "CampaignResult", "load_params", "run_campaign"]
+__all__ = ["MAX_SPHERES", "MAX_CLUSTERS", "MAX_IMPACT_SPEED", "RETRIES", "FEASIBILITY_PROBE_SPHERES", "CampaignResult", "done_specs", "load_params", "run_campaign"]

@@ -384,25 +384,32 @@ class FlatWall:
 REPORT_DAMPING, REPORT_FRICTION = 50.0, 0.5
 
 
-def from_handoff(doc_or_path: dict | str | Path) -> tuple[Material, ContactModel, float]:
-    """The material, contact law and recommended time step that a hand-off file describes (DEM stage entry point).
+def from_handoff(doc_or_path: dict | str | Path, parents: bool = True) -> tuple[Material, ContactModel]:
+    """The material and contact law that a hand-off file describes (DEM stage entry point).
 
     Parameters
     ----------
     doc_or_path : dict or path
-        A hand-off document (verified again here: its id must match its content) or the path of a hand-off file.
+        A hand-off document or the path of a hand-off file; its id is checked against its content either way.
+    parents : bool
+        Also re-derive every parameter from the parent record it names (the records must be in the hand-off's
+        store); False only where that was done already (a campaign checks once, its workers then take the document
+        as handed over).
 
     Returns
     -------
-    (Material, ContactModel, float)
-        DEM reduced units; the last item is the hand-off's recommended time step, sqrt(d/g).
+    (Material, ContactModel)
+        DEM reduced units. The time step is the DEM stage's own, per impact speed (:func:`choose_timestep`).
 
     Raises
     ------
     multiscale.provenance.HandoffError
-        The document was changed, is of an unknown schema or lacks a unit or provenance.
+        The document was changed, is of an unknown schema, lacks a unit or provenance, has a value outside its
+        physical range, or differs from what its parent records say.
     """
     doc = handoff.load(doc_or_path) if isinstance(doc_or_path, (str, Path)) else handoff.verify(doc_or_path)
+    if parents:
+        handoff.check_parents(doc)
     p = handoff.values(doc)
     material = Material(p["youngs_modulus"], p["poisson"], p["surface_energy"], p["diameter"], p["mass"])
     rolling = (Rolling(p["rolling_stiffness"], p["rolling_damping"], p["rolling_friction"])
@@ -411,15 +418,15 @@ def from_handoff(doc_or_path: dict | str | Path) -> tuple[Material, ContactModel
                 if "twisting_stiffness" in p else None)
     law = ContactModel.from_material(material, normal=p["normal_model"], damping=p["damping"],
                                      friction=p.get("friction"), rolling=rolling, twisting=twisting)
-    return material, law, p["timestep"]
+    return material, law
 
 
-def contact_from(params: dict | str | Path | None = None) -> tuple[Material, ContactModel]:
-    """(material, law) from a hand-off document or file (:func:`from_handoff`), or, for None, the report regime
-    with damping :data:`REPORT_DAMPING` and friction :data:`REPORT_FRICTION` (DEM reduced units)."""
+def contact_from(params: dict | str | Path | None = None, parents: bool = True) -> tuple[Material, ContactModel]:
+    """(material, law) from a hand-off document or file (:func:`from_handoff`, ``parents`` as there), or, for None,
+    the report regime with damping :data:`REPORT_DAMPING` and friction :data:`REPORT_FRICTION` (DEM reduced
+    units)."""
     if params is not None:
-        material, law, _ = from_handoff(params)
-        return material, law
+        return from_handoff(params, parents)
     return REPORT_REGIME, ContactModel.from_material(REPORT_REGIME, damping=REPORT_DAMPING,
                                                      friction=REPORT_FRICTION)
 

@@ -10,24 +10,32 @@ from pathlib import Path
 
 from ..errors import MultiscaleError
 from ..io import write_atomic
-from .records import content_id
+from .records import RecordError, Store, canonical_json, content_id
 
-SCHEMA = "multiscale.handoff/1"
+SCHEMA = "multiscale.handoff/2"
 
 #: The unit each field must carry.
 FIELD_UNITS = {"youngs_modulus": "m g/d^2", "poisson": "1", "surface_energy": "m g/d", "diameter": "d",
                "mass": "m", "damping": "1/(d sqrt(d/g))", "friction": "1", "rolling_stiffness": "m g/d",
                "rolling_damping": "m sqrt(g/d)", "rolling_friction": "1", "twisting_stiffness": "m g d",
-               "twisting_damping": "m d sqrt(g d)", "twisting_friction": "1", "timestep": "sqrt(d/g)",
-               "normal_model": "-"}
-REQUIRED = ("youngs_modulus", "poisson", "surface_energy", "diameter", "mass", "damping", "timestep", "normal_model")
+               "twisting_damping": "m d sqrt(g d)", "twisting_friction": "1", "normal_model": "-"}
+REQUIRED = ("youngs_modulus", "poisson", "surface_energy", "diameter", "mass", "damping", "normal_model")
+#: Physical range of each numeric field: (low, high, low open); a value outside is refused, never clipped.
+FIELD_RANGES = {"youngs_modulus": (0.0, None, True), "poisson": (-1.0, 0.5, True), "surface_energy": (0.0, None, False),
+                "diameter": (0.0, None, True), "mass": (0.0, None, True), "damping": (0.0, None, False),
+                "friction": (0.0, None, False), "rolling_stiffness": (0.0, None, False),
+                "rolling_damping": (0.0, None, False), "rolling_friction": (0.0, None, False),
+                "twisting_stiffness": (0.0, None, False), "twisting_damping": (0.0, None, False),
+                "twisting_friction": (0.0, None, False)}
+#: The normal models a hand-off may name.
+NORMAL_MODELS = ("hertz", "jkr", "dmt")
 
 
 class HandoffError(MultiscaleError, ValueError):
     """A hand-off file was changed, is of an unknown version, or has a parameter without unit or provenance."""
 
 
-def parameter(value, unit: str, method: str, parents: list[str], uncertainty=None) -> dict:
+def parameter(value, unit: str, method: str, parents: list[str], uncertainty=None, source: str | None = None) -> dict:
     """One hand-off parameter.
 
     Parameters
@@ -42,8 +50,13 @@ def parameter(value, unit: str, method: str, parents: list[str], uncertainty=Non
         Ids of the records it derives from (at least one).
     uncertainty : float, optional
         One standard deviation, in ``unit``.
+    source : str
+        Where a parent record holds this very value: ``"<record id>:<dotted path>"``, e.g.
+        ``"<id>:outputs.damping"`` (a quantity: value, unit and uncertainty must all agree) or
+        ``"<id>:inputs.material.poisson"``; :func:`check_parents` re-derives the value from it.
     """
-    return {"value": value, "unit": unit, "uncertainty": uncertainty, "method": method, "parents": sorted(parents)}
+    return {"value": value, "unit": unit, "uncertainty": uncertainty, "method": method, "parents": sorted(parents),
+            "source": source}
 
 
 def build(parameters: dict, store: str | Path, notes: dict | None = None) -> dict:
@@ -123,9 +136,19 @@ def _check(body: dict) -> None:
                                f"the field needs {FIELD_UNITS[name]!r}")
         if not p.get("method") or not p.get("parents"):
             raise HandoffError(f"parameter {name!r} has no provenance (method and parent record ids are required)")
+        if not isinstance(p.get("source"), str) or p["source"].split(":", 1)[0] not in p["parents"]:
+            raise HandoffError(f"parameter {name!r} names no source among its parents (\"<record id>:<path>\")")
         v = p.get("value")
-        if name != "normal_model" and not (isinstance(v, (int, float)) and math.isfinite(v)):
+        if name == "normal_model":
+            if v not in NORMAL_MODELS:
+                raise HandoffError(f"parameter 'normal_model' is {v!r}; it must be one of {', '.join(NORMAL_MODELS)}")
+            continue
+        if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v)):
             raise HandoffError(f"parameter {name!r} has a non-numeric or non-finite value {v!r}")
+        lo, hi, lo_open = FIELD_RANGES[name]
+        if v < lo or (lo_open and v == lo) or (hi is not None and v >= hi):
+            raise HandoffError(f"parameter {name!r} = {v!r} is outside its physical range "
+                               f"{'(' if lo_open else '['}{lo}, {'inf' if hi is None else hi})")
 
 
 def verify(doc: dict, source: str = "hand-off document") -> dict:
@@ -172,6 +195,71 @@ def load(path: str | Path) -> dict:
     return verify(doc, str(path))
 
 
+def _at(record: dict, path: str):
+    node = record
+    for key in path.split("."):
+        if not isinstance(node, dict) or key not in node:
+            raise KeyError(path)
+        node = node[key]
+    return node
+
+
+def parent_errors(doc: dict) -> list[str]:
+    """Every parameter re-derived from its parent records: what differs, one message each (none: all agree).
+
+    Parameters
+    ----------
+    doc : dict
+        A hand-off document that passed :func:`verify` (DEM reduced units).
+
+    Returns
+    -------
+    list of str
+        Missing or damaged parent records, a source path the record does not have, a value (or, for a quantity,
+        its unit or uncertainty) that differs from the record's: each naming the parameter.
+    """
+    try:
+        store = Store(doc["store"], create=False)
+    except RecordError as err:
+        return [f"the store of the hand-off: {err}"]
+    errors = []
+    for name, p in sorted(doc["parameters"].items()):
+        records = {}
+        for pid in p["parents"]:
+            try:
+                records[pid] = store.load(pid)
+            except RecordError as err:
+                errors.append(f"parameter {name!r}: parent {err}")
+        rid, path = p["source"].split(":", 1)
+        if rid not in records:
+            continue
+        try:
+            expected = _at(records[rid], path)
+        except KeyError:
+            errors.append(f"parameter {name!r}: its source record {rid} has no {path}")
+            continue
+        given = {k: p.get(k) for k in ("value", "unit", "uncertainty")} if isinstance(expected, dict) else p["value"]
+        if isinstance(expected, dict):
+            expected = {k: expected.get(k) for k in ("value", "unit", "uncertainty")}
+        if canonical_json(given) != canonical_json(expected):
+            errors.append(f"parameter {name!r} is {given!r} but its source {rid}:{path} says {expected!r}")
+    return errors
+
+
+def check_parents(doc: dict) -> dict:
+    """Refuse a document whose parameters do not re-derive from their parents (:func:`parent_errors`); return it.
+
+    Raises
+    ------
+    HandoffError
+        Naming every parameter that differs or lacks its parent.
+    """
+    errors = parent_errors(doc)
+    if errors:
+        raise HandoffError(f"hand-off {doc.get('id')}: " + "; ".join(errors))
+    return doc
+
+
 def values(doc: dict) -> dict:
     """``{field: value}`` of a verified hand-off document.
 
@@ -188,5 +276,5 @@ def values(doc: dict) -> dict:
     return {k: v["value"] for k, v in doc["parameters"].items()}
 
 
-__all__ = ["SCHEMA", "FIELD_UNITS", "REQUIRED", "HandoffError", "parameter", "build", "write", "load", "verify",
-           "values"]
+__all__ = ["SCHEMA", "FIELD_UNITS", "REQUIRED", "HandoffError", "FIELD_RANGES", "NORMAL_MODELS", "parameter", "build",
+           "write", "load", "verify", "values", "parent_errors", "check_parents"]

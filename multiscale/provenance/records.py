@@ -7,6 +7,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import json
+import shutil
 import subprocess
 from pathlib import Path
 
@@ -22,6 +23,17 @@ from ..lammps import engine_info
 SCHEMA = "multiscale.record/1"
 #: Bump to invalidate every cached result (e.g. after a physics fix that changes outputs for the same inputs).
 CACHE_VERSION = 1
+
+
+#: Keys of a record file outside its hashed content: its id, and wall-clock timings (so identical runs share ids).
+UNHASHED = ("id", "timings")
+
+
+def _key(kind: str, inputs: dict, code: dict, engines: dict) -> str:
+    """Cache key from a request and the code and engines that answer it (see :meth:`Store.cache_key`)."""
+    return content_id({"kind": kind, "inputs": inputs,
+                       "code": {k: code.get(k) for k in ("source_sha256", "cache_version")},
+                       "engines": {k: engines.get(k) for k in ("lammps_version", "lammps_wheel", "ase_version")}})
 
 
 class RecordError(MultiscaleError, ValueError):
@@ -55,6 +67,18 @@ def content_id(obj) -> str:
 
 
 @functools.cache
+def source_hash() -> str:
+    """sha256 of the package's own sources: every ``*.py`` and ``*.toml`` under ``multiscale/``, path and bytes,
+    in sorted order (computed once per process). Any edit, committed or not, changes it."""
+    root = Path(__file__).resolve().parents[1]
+    h = hashlib.sha256()
+    for path in sorted(p for p in root.rglob("*") if p.suffix in (".py", ".toml") and "__pycache__" not in p.parts):
+        h.update(path.relative_to(root).as_posix().encode() + b"\0")
+        h.update(path.read_bytes() + b"\0")
+    return h.hexdigest()
+
+
+@functools.cache
 def code_info() -> dict:
     """Package version, and the git commit and dirty flag of the checkout the package runs from (None outside git).
 
@@ -63,10 +87,12 @@ def code_info() -> dict:
     Returns
     -------
     dict
-        ``package``, ``version``, ``git_commit`` (str or None) and ``git_dirty`` (bool or None).
+        ``package``, ``version``, ``source_sha256`` (:func:`source_hash`), ``cache_version``, ``git_commit`` (str
+        or None) and ``git_dirty`` (bool or None).
     """
     root = Path(__file__).resolve().parents[2]
-    info = {"package": "multiscale", "version": __version__, "git_commit": None, "git_dirty": None}
+    info = {"package": "multiscale", "version": __version__, "source_sha256": source_hash(),
+            "cache_version": CACHE_VERSION, "git_commit": None, "git_dirty": None}
     try:
         commit = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True,
                                 timeout=10)
@@ -109,11 +135,16 @@ class Store:
     ----------
     path : path
         The store folder (created with its ``cache/`` index if needed).
+    create : bool
+        False: only open an existing store (:class:`RecordError` if there is none), never create one.
     """
 
-    def __init__(self, path: str | Path):
+    def __init__(self, path: str | Path, create: bool = True):
         self.path = Path(path)
-        (self.path / "cache").mkdir(parents=True, exist_ok=True)
+        if create:
+            (self.path / "cache").mkdir(parents=True, exist_ok=True)
+        elif not (self.path / "cache").is_dir():
+            raise RecordError(f"{self.path} is not a record store (no cache/ folder): it was moved or deleted")
 
     def _file(self, record_id: str) -> Path:
         if not (len(record_id) == 64 and all(c in "0123456789abcdef" for c in record_id)):
@@ -121,10 +152,10 @@ class Store:
         return self.path / record_id / "record.json"
 
     def cache_key(self, kind: str, inputs: dict) -> str:
-        """The cache key of (``kind``, ``inputs``, package version, :data:`CACHE_VERSION`).
+        """The cache key of (``kind``, ``inputs``) made by this code on these engines.
 
-        The git commit is not part of the key: a change of physics under the same package version reuses old
-        results unless :data:`CACHE_VERSION` is bumped.
+        The key covers the package sources (:func:`source_hash`, so any edit, committed or not, misses the cache),
+        :data:`CACHE_VERSION`, and the LAMMPS and ASE versions (starts LAMMPS once per process to ask it).
 
         Parameters
         ----------
@@ -136,20 +167,12 @@ class Store:
         Returns
         -------
         str
-            :func:`content_id` of the four, 64 hex digits.
-
-        Raises
-        ------
-        ValueError
-            A NaN or infinity in ``inputs``.
-        TypeError
-            A value in ``inputs`` that JSON cannot hold.
+            64 hex digits.
         """
-        return content_id({"kind": kind, "inputs": inputs, "code_version": __version__,
-                           "cache_version": CACHE_VERSION})
+        return _key(kind, inputs, code_info(), engine_versions())
 
     def lookup(self, kind: str, inputs: dict) -> dict | None:
-        """The record made earlier from exactly these inputs by this code version, if any (and intact).
+        """The record made earlier from exactly these inputs by this code on these engines, if any.
 
         Parameters
         ----------
@@ -161,26 +184,32 @@ class Store:
         Returns
         -------
         dict or None
-            The record (checked against its hash by :meth:`load`); None when the cache has no entry or the record
-            it names is missing or corrupted.
+            The record; None when the cache has no entry or the record it names is missing or corrupted (a rerun
+            then rewrites it).
 
         Raises
         ------
-        ValueError
-            A NaN or infinity in ``inputs``.
-        TypeError
-            A value in ``inputs`` that JSON cannot hold.
+        RecordError
+            The entry names an intact record of another kind, other inputs, or other code: the store was changed
+            by hand; ``multiscale provenance --check STORE --repair`` removes such entries.
         """
         index = self.path / "cache" / self.cache_key(kind, inputs)
         if not index.is_file():
             return None
+        rid = index.read_text().strip()
         try:
-            return self.load(index.read_text().strip())
+            record = self.load(rid)
         except RecordError:
             return None
+        if _key(record["kind"], record["inputs"], record.get("code") or {}, record.get("engines") or {}) != \
+                index.name:
+            raise RecordError(f"cache entry {index} names record {rid} ({record['kind']}), which was not made from "
+                              f"this request (kind, inputs, code or engines differ): the store was changed; run "
+                              f"'multiscale provenance --check {self.path} --repair'")
+        return record
 
     def write(self, kind: str, inputs: dict, outputs: dict, parents: list[str] = (), extra: dict | None = None,
-              engines: bool = True) -> dict:
+              engines: bool = True, timings: dict | None = None) -> dict:
         """Create a record, store it atomically (never overwriting) and index it in the cache.
 
         Parameters
@@ -195,23 +224,33 @@ class Store:
             More JSON-compatible content.
         engines : bool
             Record the LAMMPS and ASE versions (starts a LAMMPS instance once per process).
+        timings : dict, optional
+            Wall-clock times (s) of this run, kept in the file but outside the hashed content, so that two identical
+            runs give the same id (the first one's timings stay).
 
         Returns
         -------
         dict
-            The record, with its ``id``.
+            The record, with its ``id`` (and ``timings`` if given).
         """
         body = {"schema": SCHEMA, "kind": kind, "inputs": inputs, "outputs": outputs, "parents": sorted(parents),
                 "code": code_info(), "engines": engine_versions() if engines else None}
         if extra:
             body["extra"] = extra
         rid = content_id(body)
-        record = dict(body, id=rid)
+        record = dict(body, id=rid, **({"timings": timings} if timings else {}))
         path = self._file(rid)
-        if not path.is_file():
+        if not self._intact(rid):  # new, or a damaged copy of this very record: (re)write it
             write_atomic(path, canonical_json(record) + "\n")
-        write_atomic(self.path / "cache" / self.cache_key(kind, inputs), rid + "\n")
+        write_atomic(self.path / "cache" / _key(kind, inputs, body["code"], body["engines"] or {}), rid + "\n")
         return record
+
+    def _intact(self, record_id: str) -> bool:
+        try:
+            self.load(record_id)
+        except RecordError:
+            return False
+        return True
 
     def load(self, record_id: str) -> dict:
         """Read record ``record_id`` and check that its content still hashes to its id.
@@ -228,11 +267,46 @@ class Store:
             record = json.loads(path.read_text())
         except json.JSONDecodeError as err:
             raise RecordError(f"record {record_id} is not valid JSON: {err}") from err
-        body = {k: v for k, v in record.items() if k != "id"}
-        if record.get("id") != record_id or content_id(body) != record_id:
-            raise RecordError(f"record {record_id} ({record.get('kind', '?')}) does not match its hash: it was "
-                              f"changed after it was written ({path})")
+        body = {k: v for k, v in record.items() if k not in UNHASHED} if isinstance(record, dict) else None
+        if body is None or record.get("id") != record_id or content_id(body) != record_id:
+            kind = record.get("kind", "?") if isinstance(record, dict) else "?"
+            raise RecordError(f"record {record_id} ({kind}) does not match its hash: it was changed after it was "
+                              f"written ({path})")
         return record
+
+    def check(self, repair: bool = False) -> dict:
+        """Every record and cache entry of the store, checked (signac-style ``check`` / ``repair``).
+
+        Parameters
+        ----------
+        repair : bool
+            Remove the bad records and cache entries, so that a rerun rebuilds them.
+
+        Returns
+        -------
+        dict
+            ``records`` (count), ``bad_records`` and ``bad_cache`` (each ``{"path", "error"}``), ``repaired``.
+        """
+        bad_records, bad_cache, good = [], [], {}
+        for path in sorted(self.path.glob("*/record.json")):
+            try:
+                good[path.parent.name] = self.load(path.parent.name)
+            except RecordError as err:
+                bad_records.append({"path": str(path), "error": str(err)})
+        for entry in sorted((self.path / "cache").iterdir()):
+            rid = entry.read_text().strip() if entry.is_file() else ""
+            rec = good.get(rid)
+            if rec is None:
+                bad_cache.append({"path": str(entry), "error": f"names {rid!r}, not an intact record of the store"})
+            elif _key(rec["kind"], rec["inputs"], rec.get("code") or {}, rec.get("engines") or {}) != entry.name:
+                bad_cache.append({"path": str(entry), "error": f"names record {rid}, not made from this key"})
+        if repair:
+            for bad in bad_records:
+                shutil.rmtree(Path(bad["path"]).parent)
+            for bad in bad_cache:
+                Path(bad["path"]).unlink()
+        return {"store": str(self.path), "records": len(good) + len(bad_records), "bad_records": bad_records,
+                "bad_cache": bad_cache, "repaired": repair}
 
 
 def atoms_hash(atoms) -> str:
@@ -261,5 +335,5 @@ def atoms_hash(atoms) -> str:
     return h.hexdigest()
 
 
-__all__ = ["SCHEMA", "CACHE_VERSION", "RecordError", "Store", "atoms_hash", "canonical_json", "code_info",
+__all__ = ["SCHEMA", "CACHE_VERSION", "UNHASHED", "source_hash", "RecordError", "Store", "atoms_hash", "canonical_json", "code_info",
            "content_id", "engine_versions", "quantity"]

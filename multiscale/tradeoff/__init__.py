@@ -9,6 +9,7 @@ from pathlib import Path
 
 from ..errors import MultiscaleError
 from ..io import write_json
+from ..lock import FolderLock
 from ..runner import Runner, default_workers
 from .analysis import KS_CRITICAL_95, analyze
 from .plan import DEFAULT_DT_FRACTION, QUICK, StudyPlan, meso_spec, specs, validate_plan
@@ -76,7 +77,12 @@ def run_tradeoff(out: str | Path, plan: StudyPlan | None = None, *, workers: int
     """
     plan = validate_plan(plan or StudyPlan())
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    with FolderLock(out, command):
+        return _study(out, plan, workers, progress, plots, command)
+
+
+def _study(out: Path, plan: StudyPlan, workers, progress, plots, command) -> dict:
+    """The study inside its locked folder (arguments as :func:`run_tradeoff`)."""
     t0 = time.perf_counter()
     rows = []
     try:

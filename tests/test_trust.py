@@ -1,0 +1,239 @@
+"""Numbers you can trust: each way the store, the run files and the hand-off files could be fooled is refused, with
+real processes and real files (issue 12, items 1-5)."""
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from multiscale.cli import main
+from multiscale.errors import ParameterError
+from multiscale.lock import LOCK_NAME, FolderLock
+from multiscale.provenance import RecordError, Store, content_id, records
+
+TINY_SWEEP = ["sweep", "--radius", "2", "--velocities", "0.5,1.0", "--seeds", "1", "--thermostat-steps", "50",
+              "--workers", "2"]
+TINY_CAMPAIGN = ["campaign", "--n", "20", "--clusters", "1", "--velocities", "0.3,3", "--workers", "2"]
+
+
+def _run(args, capsys):
+    rc = main(args + ["--json"])
+    captured = capsys.readouterr()
+    return rc, (json.loads(captured.out) if rc == 0 else None), captured.err
+
+
+# ---------------------------------------------------------------- 1. the cache key holds the code and the engines
+
+
+def test_the_source_hash_covers_every_package_source():
+    root = Path(records.__file__).resolve().parents[1]
+    files = sorted(p for p in root.rglob("*") if p.suffix in (".py", ".toml") and "__pycache__" not in p.parts)
+    assert root / "atomistic" / "potential.py" in files and root / "scenes" / "default.toml" in files
+    assert records.code_info()["source_sha256"] == records.source_hash() and len(records.source_hash()) == 64
+
+
+def test_other_code_or_engines_miss_the_cache(tmp_path, monkeypatch):
+    store = Store(tmp_path)
+    rec = store.write("test.kind", {"x": 1}, {"y": 2})
+    assert store.lookup("test.kind", {"x": 1})["id"] == rec["id"]
+    edited = dict(records.code_info(), source_sha256="0" * 64)  # as after an edit of potential.py, committed or not
+    monkeypatch.setattr(records, "code_info", lambda: edited)
+    assert store.lookup("test.kind", {"x": 1}) is None
+    monkeypatch.undo()
+    other_lammps = dict(records.engine_versions(), lammps_version=20990101)
+    monkeypatch.setattr(records, "engine_versions", lambda: other_lammps)
+    assert store.lookup("test.kind", {"x": 1}) is None
+
+
+# ---------------------------------------------------------------- 2. a cache hit is checked against the request
+
+
+def test_a_cache_entry_pointing_at_another_record_is_refused_and_repaired(tmp_path, capsys):
+    out = tmp_path / "sw"
+    rc, first, _ = _run(TINY_SWEEP + ["--out", str(out)], capsys)
+    assert rc == 0 and first["ran"] == 2
+    store = Store(out / "store")
+    collisions = {e.name: e.read_text() for e in (store.path / "cache").iterdir()
+                  if store.load(e.read_text().strip())["kind"] == "atomistic.collision"}
+    (a, ra), (b, _) = sorted(collisions.items())
+    (store.path / "cache" / b).write_text(ra)  # both entries now name the same intact record
+    rc, _, err = _run(TINY_SWEEP + ["--out", str(out)], capsys)
+    assert rc == 1 and "was not made from this request" in err and "--repair" in err
+    rc, report, _ = _run(["provenance", "--check", str(store.path)], capsys)
+    assert rc == 1
+    assert main(["provenance", "--check", str(store.path), "--json"]) == 1
+    report = json.loads(capsys.readouterr().out)
+    assert [Path(x["path"]).name for x in report["bad_cache"]] == [b] and not report["bad_records"]
+    assert main(["provenance", "--check", str(store.path), "--repair", "--json"]) == 0
+    capsys.readouterr()
+    rc, again, _ = _run(TINY_SWEEP + ["--out", str(out)], capsys)
+    assert rc == 0 and (again["ran"], again["reused"]) == (1, 1)
+    assert again["table"] == first["table"]
+
+
+def test_a_damaged_record_is_rewritten_when_the_same_run_is_made_again(tmp_path):
+    store = Store(tmp_path)
+    rec = store.write("test.kind", {"x": 1}, {"y": 2})
+    path = tmp_path / rec["id"] / "record.json"
+    path.write_text(path.read_text().replace('"y":2', '"y":3'))
+    with pytest.raises(RecordError, match="does not match its hash"):
+        store.load(rec["id"])
+    assert store.lookup("test.kind", {"x": 1}) is None  # a miss: the run is made again ...
+    assert store.write("test.kind", {"x": 1}, {"y": 2})["id"] == rec["id"]
+    assert store.load(rec["id"])["outputs"] == {"y": 2}  # ... and its record rewritten
+
+
+def test_timings_stay_outside_the_hash(tmp_path):
+    store = Store(tmp_path)
+    a = store.write("test.kind", {"x": 1}, {"y": 2}, timings={"wall_seconds": 1.5})
+    b = store.write("test.kind", {"x": 1}, {"y": 2}, timings={"wall_seconds": 9.0})
+    assert a["id"] == b["id"] and store.load(a["id"])["timings"] == {"wall_seconds": 1.5}
+
+
+# ---------------------------------------------------------------- 3. a resumed campaign checks its run files
+
+
+@pytest.fixture
+def campaign(tmp_path, capsys):
+    out = tmp_path / "camp"
+    rc, summary, _ = _run(TINY_CAMPAIGN + ["--out", str(out)], capsys)
+    assert rc == 0 and summary["ran"] == 2
+    return out, summary
+
+
+def test_an_edited_run_file_is_refused_on_resume(campaign, capsys):
+    out, _ = campaign
+    run_file = sorted((out / "runs").glob("s*_v*.json"))[-1]
+    run = json.loads(run_file.read_text())
+    run["outcome"], run["ejected_sizes"] = "bounce", [1, 1, 1]
+    run_file.write_text(json.dumps(run))
+    rc, _, err = _run(TINY_CAMPAIGN + ["--out", str(out)], capsys)
+    assert rc == 1 and run_file.name in err and "differs from its record" in err
+
+
+def test_a_campaign_whose_store_was_deleted_is_refused(campaign, capsys):
+    out, _ = campaign
+    shutil.rmtree(out / "store")
+    rc, _, err = _run(TINY_CAMPAIGN + ["--out", str(out)], capsys)
+    assert rc == 1 and "names a record that the store cannot give" in err
+
+
+def test_an_intact_campaign_resumes_with_the_same_statistics(campaign, capsys):
+    out, summary = campaign
+    rc, again, _ = _run(TINY_CAMPAIGN + ["--out", str(out)], capsys)
+    assert rc == 0 and again["reused"] == 2 and again["stats"] == summary["stats"]
+
+
+# ---------------------------------------------------------------- 4. a hand-off is checked against its parents
+
+
+@pytest.fixture(scope="module")
+def handoff_file(tmp_path_factory):
+    root = tmp_path_factory.mktemp("handoff")
+    assert main(["sweep", "--radius", "3", "--velocities", "0.1,0.4,0.8,1.2,1.8,2.5", "--seeds", "2",
+                 "--thermostat-steps", "300", "--out", str(root / "sweep"), "--json"]) == 0
+    assert main(["fit-dissipation", str(root / "sweep"), "--out", str(root / "handoff.json"), "--json"]) == 0
+    return root / "handoff.json"
+
+
+def _forged(good: Path, tmp_path: Path, change) -> Path:
+    doc = json.loads(good.read_text())
+    change(doc["parameters"])
+    doc.pop("id")
+    doc["id"] = content_id(doc)  # a consistent id: only the parents can tell
+    path = tmp_path / "forged.json"
+    path.write_text(json.dumps(doc))
+    return path
+
+
+@pytest.mark.parametrize("change,field", [
+    (lambda p: p["damping"].update(value=0.0), "damping"),
+    (lambda p: p["surface_energy"].update(value=p["surface_energy"]["value"] * 10), "surface_energy"),
+    (lambda p: p["normal_model"].update(value="dmt"), "normal_model"),
+    (lambda p: p["damping"].update(uncertainty=0.0), "damping"),
+])
+def test_a_forged_handoff_is_refused_by_every_reader(handoff_file, tmp_path, capsys, change, field):
+    forged = _forged(handoff_file, tmp_path, change)
+    agg = tmp_path / "agg.extxyz"
+    assert main(["aggregate", "--n", "10", "--seed", "1", "--out", str(agg), "--json"]) == 0
+    capsys.readouterr()
+    for args in (["impact", "--aggregate", str(agg), "--velocity", "1", "--params", str(forged)],
+                 ["campaign", "--n", "10", "--clusters", "1", "--velocities", "1", "--params", str(forged),
+                  "--out", str(tmp_path / "c")],
+                 ["provenance", str(forged), "--verify"]):
+        rc = main(args + ["--json"])
+        captured = capsys.readouterr()
+        said = captured.err + captured.out  # provenance --json reports its errors in the JSON
+        assert rc == 1 and f"'{field}'" in said, (args[0], said)
+    assert not (tmp_path / "c").exists()  # refused before anything was made
+
+
+def test_the_genuine_handoff_verifies_and_names_its_sources(handoff_file, capsys):
+    assert main(["provenance", str(handoff_file), "--verify", "--json"]) == 0
+    doc = json.loads(handoff_file.read_text())
+    assert "timestep" not in doc["parameters"] and doc["notes"]["timestep"]["dt"] > 0
+    assert all(p["source"].split(":")[0] in p["parents"] for p in doc["parameters"].values())
+
+
+def test_a_handoff_whose_store_is_gone_is_refused(handoff_file, tmp_path, capsys):
+    doc = json.loads(handoff_file.read_text())
+    doc["store"] = str(tmp_path / "nowhere")
+    doc.pop("id")
+    doc["id"] = content_id(doc)
+    moved = tmp_path / "moved.json"
+    moved.write_text(json.dumps(doc))
+    assert main(["provenance", str(moved), "--verify", "--json"]) == 1
+    assert "nowhere" in capsys.readouterr().out and not (tmp_path / "nowhere").exists()
+
+
+# ---------------------------------------------------------------- 5. one process owns an output folder
+
+
+def test_a_second_campaign_into_the_same_folder_is_refused_at_once(tmp_path):
+    out = tmp_path / "c"
+    cmd = [sys.executable, "-m", "multiscale", "campaign", "--n", "60", "--clusters", "2", "--velocities",
+           "0.3,3,10", "--workers", "1", "--out", str(out), "--json"]
+    first = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    try:
+        deadline = time.time() + 60
+        while time.time() < deadline and not (out / LOCK_NAME).is_file():
+            time.sleep(0.05)
+        t0 = time.time()
+        second = subprocess.run(cmd[:-1] + ["--method", "cca", "--json"], capture_output=True, text=True)
+        assert second.returncode == 2 and time.time() - t0 < 20
+        assert f"pid {first.pid}" in second.stderr and "multiscale campaign" in second.stderr
+    finally:
+        os.killpg(first.pid, signal.SIGKILL)
+        first.wait()
+    # the killed holder's lock is stale now: the next campaign takes it over and says so
+    res = subprocess.run(cmd, capture_output=True, text=True)
+    assert res.returncode == 0 and "taking over the stale lock" in res.stderr
+    assert not (out / LOCK_NAME).exists()
+
+
+def test_a_stale_lock_of_a_dead_process_is_taken_over(tmp_path):
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    with FolderLock(tmp_path, "first"):
+        pass
+    (tmp_path / LOCK_NAME).write_text(json.dumps({"pid": int(dead.stdout), "start": "1", "host": os.uname().nodename,
+                                                  "command": "multiscale sweep", "since": "earlier"}))
+    lock = FolderLock(tmp_path, "second").acquire()
+    assert lock.took_over["command"] == "multiscale sweep"
+    with pytest.raises(ParameterError, match=f"held by pid {os.getpid()}"):
+        FolderLock(tmp_path, "third").acquire()
+    lock.release()
+    assert not (tmp_path / LOCK_NAME).exists()
+
+
+def test_a_sweep_refuses_a_folder_made_with_other_settings(tmp_path, capsys):
+    out = tmp_path / "sw"
+    assert main(TINY_SWEEP + ["--out", str(out), "--json"]) == 0
+    capsys.readouterr()
+    rc, _, err = _run(["sweep", "--radius", "2", "--velocities", "0.5", "--seeds", "1", "--thermostat-steps", "60",
+                       "--out", str(out)], capsys)
+    assert rc == 2 and "thermostat_steps" in err
