@@ -151,9 +151,13 @@ def check_int(name: str, value, lo: int | None = None, hi: int | None = None) ->
     return x
 
 
+#: Significant digits with which run folders and files are named by a speed (``v{speed:.6g}``).
+NAME_DIGITS = 6
+
+
 def check_reals(name: str, values, lo: float | None = None, hi: float | None = None, *,
                 lo_open: bool = False, hi_open: bool = False) -> list[float]:
-    """Check a number or a sequence of numbers with :func:`check_real`; return them sorted without repeats.
+    """Check a number or a sequence of distinct numbers with :func:`check_real`; return them sorted.
 
     Parameters
     ----------
@@ -173,19 +177,25 @@ def check_reals(name: str, values, lo: float | None = None, hi: float | None = N
     Returns
     -------
     list of float
-        The checked values, sorted, without repeats.
+        The checked values, sorted.
 
     Raises
     ------
     ParameterError
-        If a value fails :func:`check_real`, or if there is none (an empty list is refused).
+        If a value fails :func:`check_real`, if there is none (an empty list is refused), if a value repeats, or if
+        two values print alike at :data:`NAME_DIGITS` significant digits (``1`` and ``1.0000001``): runs are named
+        by their values, so such two would share a run folder.
     """
     values = [values] if isinstance(values, Real) else list(values)
-    out = sorted({check_real(name, v, lo, hi, lo_open=lo_open, hi_open=hi_open) for v in values})
+    out = sorted(check_real(name, v, lo, hi, lo_open=lo_open, hi_open=hi_open) for v in values)
+    for a, b in zip(out, out[1:], strict=False):
+        if f"{a:.{NAME_DIGITS}g}" == f"{b:.{NAME_DIGITS}g}":
+            what = "appears twice" if a == b else f"and {b!r} print alike ({a:.{NAME_DIGITS}g}) and would share a run"
+            raise ParameterError(name, values, f"distinct values ({a!r} {what})")
     if not out:
         raise ParameterError(name, values, f"a non-empty list of numbers in [{lo}, {hi}]")
     return out
 
 
-__all__ = ["MultiscaleError", "ParameterError", "LammpsError", "SimulationError", "check_real", "check_int",
+__all__ = ["NAME_DIGITS", "MultiscaleError", "ParameterError", "LammpsError", "SimulationError", "check_real", "check_int",
            "check_reals"]

@@ -1,12 +1,16 @@
 """Small file helpers: atomic writes (no half-written file survives a crash) and JSON of numpy values."""
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import tempfile
 from pathlib import Path
 
 import numpy as np
+
+#: Temporary files of atomic writes are ``.<name><TEMP_MARK><random><TEMP_SUFFIX>`` beside their target.
+TEMP_MARK, TEMP_SUFFIX = ".multiscale-", ".tmp"
 
 
 def _default(obj):
@@ -45,11 +49,52 @@ def to_json(obj, indent: int | None = 2) -> str:
     return json.dumps(obj, indent=indent, sort_keys=True, default=_default, allow_nan=False)
 
 
-def write_atomic(path: str | Path, text: str) -> Path:
-    """Write text to a file through a temporary file in the same folder and an atomic rename.
+def _fsync_folder(folder: Path) -> None:
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
 
-    No half-written file survives a crash; missing parent folders are created, and the file gets the usual
-    permissions (0666 less the umask).
+
+@contextlib.contextmanager
+def atomic_target(path: str | Path):
+    """A temporary path beside ``path`` to write to; on leaving the block it is fsynced and renamed onto ``path``
+    (then the folder is fsynced: the file is on disk when the block ends), on an error it is removed.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        Destination file (its folder is created if needed).
+
+    Yields
+    ------
+    pathlib.Path
+        The temporary file (``.<name>.multiscale-<random>.tmp`` in the same folder; :func:`remove_temporaries`
+        cleans up the ones a killed process left).
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}{TEMP_MARK}", suffix=TEMP_SUFFIX, dir=path.parent)
+    os.close(fd)
+    tmp = Path(tmp)
+    try:
+        yield tmp
+        with open(tmp, "rb+") as fh:  # noqa: SIM115 - opened only to fsync what the caller wrote
+            os.fsync(fh.fileno())
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600 files; give the usual permissions
+        os.replace(tmp, path)
+        _fsync_folder(path.parent)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+def write_atomic(path: str | Path, text: str) -> Path:
+    """Write text to a file atomically and durably (:func:`atomic_target`): no half-written file survives a crash,
+    and a file that this returned is on disk.
 
     Parameters
     ----------
@@ -68,20 +113,19 @@ def write_atomic(path: str | Path, text: str) -> Path:
     OSError
         If the folder or the file cannot be written (the temporary file is removed).
     """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600 files; give the usual permissions
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    with atomic_target(path) as tmp:
+        tmp.write_text(text)
+    return Path(path)
+
+
+def remove_temporaries(folder: str | Path) -> list[Path]:
+    """Remove the temporary files of atomic writes (``.*.multiscale-*.tmp``) that killed writers left anywhere under
+    ``folder``; call it only while holding the folder (:class:`multiscale.lock.FolderLock`). Returns what was
+    removed."""
+    gone = [p for p in Path(folder).rglob(f".*{TEMP_MARK}*{TEMP_SUFFIX}") if p.is_file()]
+    for p in gone:
+        p.unlink(missing_ok=True)
+    return gone
 
 
 def write_json(path: str | Path, obj) -> Path:
@@ -132,4 +176,4 @@ def read_json(path: str | Path):
     return json.loads(Path(path).read_text())
 
 
-__all__ = ["to_json", "write_atomic", "write_json", "read_json"]
+__all__ = ["TEMP_MARK", "TEMP_SUFFIX", "atomic_target", "remove_temporaries", "to_json", "write_atomic", "write_json", "read_json"]

@@ -7,6 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .io import atomic_target
+
 #: Resolution of saved figures (dots per inch).
 DPI = 120
 
@@ -52,7 +54,8 @@ def save(fig, path: str | Path | None, dpi: int = DPI) -> Path | None:
     if path is None:
         return None
     path = Path(path)
-    fig.savefig(path, dpi=dpi)
+    with atomic_target(path) as tmp:
+        fig.savefig(tmp, dpi=dpi, format=path.suffix.lstrip(".") or "png")
     return path
 
 

@@ -4,13 +4,14 @@ one policy, on local processes or Dask, with a progress bar.
 LAMMPS instances are never reused inside a pooled process (DESIGN.md: ``finalize()`` there kills the next task),
 so each task gets a fresh process (``max_tasks_per_child=1``, hence the ``spawn`` start method: scripts need the
 ``if __name__ == "__main__":`` guard). A local task writes a marker file holding its pid while it runs. A worker
-that dies (killed, out of memory, a crash) breaks the pool, which also ends the other workers: the pool is rebuilt,
-every task whose marker was left behind counts one attempt, and the tasks that had not started are resubmitted as
-they were. A task that raises is retried up to ``retries`` times, then reported as failed.
+that dies (killed, out of memory, a crash) breaks the pool, which also ends the other workers (SIGTERM: they unwind
+and remove their markers): the pool is rebuilt, the task whose marker was left behind counts one attempt, and every
+other task is resubmitted as it was. A task that raises is retried up to ``retries`` times, then reported as failed.
 """
 from __future__ import annotations
 
 import os
+import signal
 import tempfile
 from collections import deque
 from collections.abc import Callable, Hashable, Iterator
@@ -48,9 +49,17 @@ class _Task:
     tries: int = 0
 
 
+def _terminated(signum, frame):
+    """SIGTERM in a worker (the pool ends the others when one dies): unwind, so the marker is removed."""
+    raise SystemExit(128 + signum)
+
+
 def _marked_call(marker: str, fn: Callable, args: tuple):
-    """Worker side: hold ``marker`` (this process's pid) while ``fn(*args)`` runs; it stays behind if we die."""
+    """Worker side: hold ``marker`` (this process's pid) while ``fn(*args)`` runs. It stays behind only if the
+    process dies without unwinding (SIGKILL, out of memory, a crash): a worker that the broken pool terminates
+    (SIGTERM) removes it, so only the run that was in the dead worker counts an attempt."""
     write_atomic(marker, str(os.getpid()))
+    signal.signal(signal.SIGTERM, _terminated)
     try:
         return fn(*args)
     finally:
@@ -193,7 +202,7 @@ class Runner:
             else:
                 lost.append(task)
         self._pending.clear()
-        self._pool.shutdown(wait=False, cancel_futures=True)
+        self._pool.shutdown(wait=True, cancel_futures=True)  # the terminated workers have removed their markers
         self._pool = None
         for task in lost:
             if task.marker.is_file():

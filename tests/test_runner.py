@@ -95,3 +95,26 @@ def test_bad_settings_refused():
         Runner(0, progress=False)
     with pytest.raises(ParameterError, match="retries"):
         Runner(1, retries=-1, progress=False)
+
+
+def slow(seconds, value):
+    import time
+    time.sleep(seconds)
+    return value
+
+
+def die_after(seconds):
+    import time
+    time.sleep(seconds)
+    os.kill(os.getpid(), signal.SIGKILL)
+
+
+def test_only_the_run_in_the_dead_worker_pays_for_it():
+    """Two workers: one is SIGKILLed mid-run while the other is busy. The pool ends the busy one too (SIGTERM); it
+    unwinds, so its run is resubmitted without an attempt, and with no retries at all it still succeeds."""
+    with Runner(2, retries=0, progress=False) as runner:
+        runner.submit("busy", slow, 3.0, "done")
+        runner.submit("victim", die_after, 0.5)
+        outcomes = {o.key: o for o in runner}
+    assert not outcomes["victim"].ok and "worker process died" in outcomes["victim"].error
+    assert outcomes["busy"].ok and outcomes["busy"].value == "done" and outcomes["busy"].attempts == 1

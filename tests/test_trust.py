@@ -237,3 +237,38 @@ def test_a_sweep_refuses_a_folder_made_with_other_settings(tmp_path, capsys):
     rc, _, err = _run(["sweep", "--radius", "2", "--velocities", "0.5", "--seeds", "1", "--thermostat-steps", "60",
                        "--out", str(out)], capsys)
     assert rc == 2 and "thermostat_steps" in err
+
+
+# ---------------------------------------------------------------- durable and honest about faults
+
+
+@pytest.mark.parametrize("speeds,said", [("1,1", "appears twice"), ("1,1.0000001", "print alike")])
+def test_speeds_that_would_share_a_run_are_refused(tmp_path, capsys, speeds, said):
+    for verb in (["sweep", "--radius", "2", "--seeds", "1"], ["campaign", "--n", "10", "--clusters", "1"]):
+        out = tmp_path / verb[0]
+        assert main(verb + ["--velocities", speeds, "--out", str(out)]) == 2
+        assert said in capsys.readouterr().err and not out.exists()
+
+
+def test_leftovers_of_killed_writes_are_removed_when_the_folder_is_next_taken(campaign, capsys):
+    out, _ = campaign
+    leftover = out / "runs" / ".s1_v3.json.multiscale-abcd1234.tmp"
+    leftover.write_text("half a file")
+    foreign = out / ".notes.tmp"  # not ours: stays
+    foreign.write_text("mine")
+    rc, _, _ = _run(TINY_CAMPAIGN + ["--out", str(out)], capsys)
+    assert rc == 0 and not leftover.exists() and foreign.exists()
+
+
+def test_every_result_file_is_written_atomically(tmp_path, monkeypatch):
+    """A write that fails half-way leaves the old file as it was and no temporary file behind."""
+    from multiscale.io import write_atomic
+    target = tmp_path / "runs.csv"
+    write_atomic(target, "old\n")
+
+    def broken_fsync(fd):
+        raise OSError(28, "No space left on device")
+    monkeypatch.setattr(os, "fsync", broken_fsync)
+    with pytest.raises(OSError, match="No space"):
+        write_atomic(target, "new\n")
+    assert target.read_text() == "old\n" and [p.name for p in tmp_path.iterdir()] == ["runs.csv"]

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..io import atomic_target
 from ..units import metal_to_lj
 
 # Components of the symmetric inertia tensor, in LAMMPS ``inertia()`` order.
@@ -176,7 +177,7 @@ class EnergyBudget:
         cols = [getattr(self, k) for k in names] + [self.total]
         header = [f"{k} [{_column_unit(k)}]" for k in names] + ["total [epsilon]"]
         path = Path(path)
-        with path.open("w", newline="") as fh:
+        with atomic_target(path) as tmp, tmp.open("w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow(header)
             w.writerows(np.column_stack(cols).tolist())

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError, check_int, check_real, check_reals
-from ..io import read_json, write_json
+from ..io import atomic_target, read_json, remove_temporaries, write_json
 from ..lock import FolderLock
 from ..plots import plot_restitution
 from ..provenance import Store, atoms_hash, quantity
@@ -251,6 +251,7 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
     params = dict(radius=radius, temperature=temperature, thermostat_steps=thermostat_steps, dt=dt,
                   nve=asdict(settings), pair_atoms_sha256=pair_id, units="lj")
     with FolderLock(out, "multiscale sweep"):
+        remove_temporaries(out)
         _check_settings(out, params)
         store = Store(out / "store" if store is None else store)
         todo, runs, run_ids = _plan(out, store, params, velocities, seed_list, force)
@@ -327,7 +328,7 @@ def summarize(runs: list[dict]) -> list[dict]:
 
 
 def _write_csv(path: Path, rows: list[dict], columns: list[str]) -> Path:
-    with path.open("w", newline="") as fh:
+    with atomic_target(path) as tmp, tmp.open("w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=columns, extrasaction="ignore")
         w.writeheader()
         for r in rows:

@@ -15,7 +15,7 @@ from pathlib import Path
 
 
 from ..errors import ParameterError, check_int, check_reals
-from ..io import read_json, write_json
+from ..io import read_json, remove_temporaries, write_json
 from ..lock import FolderLock, process_start
 from ..provenance import RecordError, Store, atoms_hash, canonical_json, handoff
 from ..runner import Runner, default_workers
@@ -183,6 +183,7 @@ def _run_in(out: Path, n, clusters, velocities, doc, direction, fractal_dimensio
             trajectories, seed_offset, workers, dask_scheduler, progress, plots) -> CampaignResult:
     """The campaign inside its locked folder (arguments as :func:`run_campaign`, checked)."""
     (out / "runs").mkdir(parents=True, exist_ok=True)
+    remove_temporaries(out)
     store = Store(out / "store")
     base = dict(n=n, direction=direction, handoff_id=None if doc is None else doc["id"],
                 fractal_dimension=fractal_dimension, prefactor=prefactor, method=method,
