@@ -5,6 +5,7 @@ Atomistic verbs take and print LJ reduced units (sigma, sigma/tau, tau, epsilon/
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 import time
 from pathlib import Path
@@ -22,7 +23,8 @@ from .contact import recommended_model, sphere_sphere, tabor_parameter
 from .contact.tabor import DEFAULT_EQUILIBRIUM_SEPARATION
 from .errors import MultiscaleError, ParameterError
 from .io import to_json, write_json
-from .provenance import RecordError, Store
+from .provenance import HandoffError, RecordError, Store
+from .runner import DASK_TIMEOUT
 from .lammps import engine_info, lammps_word
 from .mesoscale.aggregate import (DEFAULT_FRACTAL_DIMENSION, DEFAULT_METHOD, DEFAULT_PREFACTOR, METHODS, generate,
                                   write_aggregate)
@@ -30,7 +32,7 @@ from .mesoscale.campaign import run_campaign
 from .mesoscale.contact_model import NORMAL_MODELS, contact_from, from_handoff
 from .mesoscale.dem import read_spheres
 from .mesoscale.fragments import TOUCH_TOLERANCE, find_fragments
-from .mesoscale.impact import DOWN, throw
+from .mesoscale.impact import DEFAULT_MAX_STEPS, DOWN, throw
 from .mesoscale.material import from_si
 from .mesoscale.morphology import describe
 from .mesoscale.validation import validate_contact
@@ -207,6 +209,8 @@ def _cmd_provenance(args) -> dict:
 
 
 def _cmd_impact(args) -> dict:
+    if args.trajectory and args.out is None:
+        raise ParameterError("--trajectory", True, "used together with --out DIR (the trajectory goes there)")
     atoms = read_spheres(args.aggregate, "--aggregate")
     material, law = contact_from(args.params)
     out = None if args.out is None else Path(args.out)
@@ -215,7 +219,7 @@ def _cmd_impact(args) -> dict:
         out.mkdir(parents=True, exist_ok=True)
         traj = out / "trajectory.lammpstrj" if args.trajectory else None
     res = throw(atoms, material, law, args.velocity, direction=args.direction, wall_adhesion=args.wall_adhesion,
-                trajectory=traj)
+                trajectory=traj, max_steps=args.max_steps)
     summary = res.to_dict()
     if out is not None:
         write_json(out / "result.json", summary)
@@ -225,6 +229,8 @@ def _cmd_impact(args) -> dict:
               f"{res.monomers} monomers; dissipated {res.energy_dissipated:.4g} of {res.kinetic_before:.4g} m g d; "
               f"{res.contacts_broken}/{res.contacts_before} bonds broken; stopped at t = {res.stop_time:.4g} "
               f"({res.stop_reason}); {res.wall_seconds:.1f} s")
+        for warning in res.warnings:
+            print(f"WARNING: {warning}", file=sys.stderr)
     return summary
 
 
@@ -234,7 +240,8 @@ def _cmd_campaign(args) -> dict:
     res = run_campaign(args.n, args.clusters, args.velocities, args.out, params=args.params, workers=args.workers,
                        dask_scheduler=args.dask_scheduler, fractal_dimension=args.fractal_dimension,
                        prefactor=args.prefactor, method=args.method, wall_adhesion=args.wall_adhesion,
-                       direction=args.direction, progress=not args.json)
+                       direction=args.direction, progress=not args.json, dask_timeout=args.dask_timeout,
+                       max_steps=args.max_steps)
     summary = {"out": str(res.out), "runs": len(res.runs), "ran": res.ran, "reused": res.reused,
                "retried": res.retried, "failed": res.failed, "alpha_fit": res.alpha_fit, "files": res.files,
                "stats": [{k: r[k] for k in ("velocity", "runs", "outcome_probability", "shattering_mean",
@@ -352,6 +359,8 @@ def _impact_options(sp) -> None:
                     help="X,Y,Z of the impact velocity, towards the wall (z < 0); oblique allowed")
     sp.add_argument("--wall-adhesion", action=argparse.BooleanOptionalAction, default=True,
                     help="JKR adhesion of the wall")
+    sp.add_argument("--max-steps", type=int, default=None,
+                    help=f"most steps a run may take (None: {DEFAULT_MAX_STEPS:.0e}); longer runs are refused up front")
 
 
 def _mesoscale_verbs(sub) -> None:
@@ -368,6 +377,7 @@ def _mesoscale_verbs(sub) -> None:
     _impact_options(cp)
     cp.add_argument("--workers", type=int, default=None, help="worker processes (None: one per core)")
     cp.add_argument("--dask-scheduler", default=None, help="address of a Dask scheduler (needs dask.distributed)")
+    cp.add_argument("--dask-timeout", type=float, default=DASK_TIMEOUT, help="seconds to wait for the scheduler")
     cp.add_argument("--fractal-dimension", type=float, default=DEFAULT_FRACTAL_DIMENSION, help="Df")
     cp.add_argument("--prefactor", type=float, default=DEFAULT_PREFACTOR, help="kf of N = kf (Rg/a)^Df")
     cp.add_argument("--method", choices=list(METHODS), default=DEFAULT_METHOD, help="aggregation algorithm")
@@ -412,13 +422,41 @@ _HANDLERS = {"info": _cmd_info, "collide": _cmd_collide, "sweep": _cmd_sweep,
              "campaign": _cmd_campaign, "pipeline": _cmd_pipeline, "tradeoff": _cmd_tradeoff}
 
 
+#: A negative number as an option's value (argparse takes ``-70e9`` for an option, not for a number).
+_NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
+
+def _joined_negatives(argv: list[str]) -> list[str]:
+    """``--flag -70e9`` as ``--flag=-70e9``, so that negative numbers in any notation parse (and are then checked)."""
+    out: list[str] = []
+    for word in argv:
+        if _NEGATIVE_NUMBER.match(word) and out and out[-1].startswith("--") and "=" not in out[-1]:
+            out[-1] = f"{out[-1]}={word}"
+        else:
+            out.append(word)
+    return out
+
+
+def _user_words(err: ParameterError, parser: argparse.ArgumentParser, verb: str) -> str:
+    """The error in the user's words: a parameter that is an option of ``verb`` is named by its flag."""
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices[verb]  # noqa: SLF001
+    flags = {o for a in sub._actions for o in a.option_strings}  # noqa: SLF001 - argparse keeps no public list
+    flag = "--" + err.name.replace("_", "-")
+    return str(err).replace(f"{err.name}=", f"{flag}=", 1).replace(f": {err.name} must", f": {flag} must", 1) \
+        if flag in flags and not err.name.startswith("-") else str(err)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``multiscale <verb>``; exit code 0 (done), 1 (a run or check failed), 2 (bad input, nothing run)."""
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(_joined_negatives(sys.argv[1:] if argv is None else list(argv)))
     try:
         result = _HANDLERS[args.verb](args)
     except ParameterError as err:
-        print(f"multiscale {args.verb}: error: {err}", file=sys.stderr)
+        print(f"multiscale {args.verb}: error: {_user_words(err, parser, args.verb)}", file=sys.stderr)
+        return 2
+    except HandoffError as err:  # a hand-off file given by the user that does not hold up
+        print(f"multiscale {args.verb}: error: --params / HANDOFF: {err}", file=sys.stderr)
         return 2
     except MultiscaleError as err:
         print(f"multiscale {args.verb}: failed: {err}", file=sys.stderr)

@@ -71,7 +71,11 @@ class FolderLock:
 
     def acquire(self) -> FolderLock:
         """Take the lock (see the class docstring); returns self."""
-        self.folder.mkdir(parents=True, exist_ok=True)
+        try:
+            self.folder.mkdir(parents=True, exist_ok=True)
+        except OSError as err:  # a file there or above it, no permission, a full disk
+            raise ParameterError(self.flag, str(self.folder), f"a folder this process can create ({err.strerror})") \
+                from None
         for _ in range(3):
             try:
                 fd = os.open(self.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
@@ -86,10 +90,18 @@ class FolderLock:
                       f"'{holder.get('command')}' since {holder.get('since')}, no longer running)", file=sys.stderr)
                 self.path.unlink(missing_ok=True)
                 continue
-            with os.fdopen(fd, "w") as fh:
-                json.dump(self._mine(), fh)
-                fh.flush()
-                os.fsync(fh.fileno())
+            except OSError as err:  # read-only folder, full disk
+                raise ParameterError(self.flag, str(self.folder), f"a folder this process can write in "
+                                     f"({err.strerror})") from None
+            try:
+                with os.fdopen(fd, "w") as fh:
+                    json.dump(self._mine(), fh)
+                    fh.flush()
+                    os.fsync(fh.fileno())
+            except OSError as err:
+                self.path.unlink(missing_ok=True)
+                raise ParameterError(self.flag, str(self.folder), f"a folder this process can write in "
+                                     f"({err.strerror})") from None
             return self
         raise ParameterError(self.flag, str(self.folder), "a folder whose lock can be taken (it was re-created "
                                                           "three times while this process tried)")

@@ -17,7 +17,8 @@ from .bridge.chain import fit_dissipation
 from .io import write_atomic, write_json
 from .lock import FolderLock
 from .mesoscale.campaign import run_campaign
-from .runner import default_workers
+from .errors import check_int
+from .runner import MAX_WORKERS, default_workers
 from .scene import Scene, load_scene
 
 #: Measured cost rates (this 2-core x86_64 VM, one core each, README "Benchmarks" and "The pipeline"):
@@ -112,6 +113,8 @@ def run_pipeline(scene: Scene | str | Path | None = None, out: str | Path = "res
         number of failed runs.
     """
     scene = scene if isinstance(scene, Scene) else load_scene(scene)
+    if workers is not None:
+        check_int("workers", workers, 1, MAX_WORKERS)
     out = Path(out)
     with FolderLock(out, "multiscale pipeline"):
         return _run_in(scene, out, workers, progress)

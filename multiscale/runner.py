@@ -22,7 +22,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from .errors import ParameterError, check_int
+from .errors import ParameterError, check_int, check_real
 from .io import write_atomic
 
 
@@ -66,6 +66,28 @@ def _marked_call(marker: str, fn: Callable, args: tuple):
         Path(marker).unlink(missing_ok=True)
 
 
+#: Most worker processes accepted.
+MAX_WORKERS = 1024
+
+
+#: Seconds to wait for a Dask scheduler to answer.
+DASK_TIMEOUT = 30.0
+
+
+def dask_client(address: str, timeout: float):
+    """A Dask client of the scheduler at ``address``; ParameterError if dask is missing or nobody answers."""
+    try:
+        from dask.distributed import Client  # optional heavy dependency, imported only when asked for
+    except ImportError as err:
+        raise ParameterError("--dask-scheduler", address, "usable only with dask.distributed installed (pip "
+                             "install 'dask[distributed]')") from err
+    try:
+        return Client(address, timeout=timeout)
+    except (OSError, TimeoutError, ValueError) as err:
+        raise ParameterError("--dask-scheduler", address, f"the address of a Dask scheduler that answers within "
+                             f"{timeout:g} s (--dask-timeout); {type(err).__name__}: {err}") from None
+
+
 def default_workers(n_tasks: int) -> int:
     """Worker processes for ``n_tasks`` tasks when none are asked for: one per core, no more than tasks.
 
@@ -105,23 +127,19 @@ class Runner:
     """
 
     def __init__(self, workers: int | None = None, *, retries: int = 0, dask_scheduler: str | None = None,
-                 progress: bool = True, desc: str = "runs"):
-        self.workers = None if workers is None else check_int("workers", workers, 1, 1024)
+                 progress: bool = True, desc: str = "runs", dask_timeout: float = DASK_TIMEOUT):
+        self.workers = None if workers is None else check_int("workers", workers, 1, MAX_WORKERS)
         self.retries = check_int("retries", retries, 0, 100)
         self.retried = 0
         self._pending: dict = {}
         self._ready: deque[Outcome] = deque()
         self._count = 0
-        self._marker_dir = Path(tempfile.mkdtemp(prefix="multiscale-runner-"))
-        self._bar = tqdm(total=0, desc=desc, unit="run", disable=not progress)
         self._client = self._pool = None
         if dask_scheduler:
-            try:
-                from dask.distributed import Client  # optional heavy dependency, imported only when asked for
-            except ImportError as err:
-                raise ParameterError("--dask-scheduler", dask_scheduler, "usable only with dask.distributed "
-                                     "installed (pip install 'dask[distributed]')") from err
-            self._client = Client(dask_scheduler)
+            self._client = dask_client(dask_scheduler, check_real("dask_timeout", dask_timeout, 0.0, None,
+                                                                   lo_open=True))
+        self._marker_dir = Path(tempfile.mkdtemp(prefix="multiscale-runner-"))
+        self._bar = tqdm(total=0, desc=desc, unit="run", disable=not progress)
 
     # ------------------------------------------------------------------------------------------------ submission
     def submit(self, key: Hashable, fn: Callable, *args, marker: str | Path | None = None) -> None:
@@ -230,4 +248,4 @@ class Runner:
         self.close()
 
 
-__all__ = ["Outcome", "Runner", "default_workers"]
+__all__ = ["DASK_TIMEOUT", "dask_client", "MAX_WORKERS", "Outcome", "Runner", "default_workers"]

@@ -51,7 +51,7 @@ def test_cli_refuses_bad_material(capsys, flag, value, name):
     args = {"--youngs-modulus": "70e9", "--poisson": "0.17", "--surface-energy": "0.025", "--diameter": "1e-6",
             "--density": "2200"} | {flag: value}
     rc = main(["validate-contact", *[x for kv in args.items() for x in kv]])
-    assert rc == 2 and f"{name}=" in capsys.readouterr().err
+    assert rc == 2 and f"{flag}=" in capsys.readouterr().err  # named by the user's flag, not by {name}
 
 
 @pytest.mark.parametrize("model", ["hertz", "jkr", "dmt"])

@@ -169,7 +169,7 @@ def test_a_forged_handoff_is_refused_by_every_reader(handoff_file, tmp_path, cap
         rc = main(args + ["--json"])
         captured = capsys.readouterr()
         said = captured.err + captured.out  # provenance --json reports its errors in the JSON
-        assert rc == 1 and f"'{field}'" in said, (args[0], said)
+        assert rc == (1 if args[0] == "provenance" else 2) and f"'{field}'" in said, (args[0], said)
     assert not (tmp_path / "c").exists()  # refused before anything was made
 
 
@@ -272,3 +272,61 @@ def test_every_result_file_is_written_atomically(tmp_path, monkeypatch):
     with pytest.raises(OSError, match="No space"):
         write_atomic(target, "new\n")
     assert target.read_text() == "old\n" and [p.name for p in tmp_path.iterdir()] == ["runs.csv"]
+
+
+# ---------------------------------------------------------------- no traceback for a user error
+
+
+@pytest.fixture(scope="module")
+def bad_files(tmp_path_factory):
+    d = tmp_path_factory.mktemp("bad")
+    (d / "afile").write_text("")
+    (d / "empty.extxyz").write_text("")
+    (d / "garbage.extxyz").write_text("garbage\nxx\n")
+    (d / "array.json").write_text("[1, 2]")
+    (d / "coincident.extxyz").write_text("2\nProperties=species:S:1:pos:R:3:radius:R:1\nX 0 0 0 0.5\nX 0 0 0 0.5\n")
+    assert main(["aggregate", "--n", "20", "--seed", "1", "--out", str(d / "agg.extxyz"), "--json"]) == 0
+    (d / "trunc.extxyz").write_text((d / "agg.extxyz").read_text()[:200])
+    return d
+
+
+@pytest.mark.parametrize("args,said", [
+    ("sweep --radius 2 --velocities 0.5 --seeds 1 --out {d}/afile", "--out="),
+    ("sweep --radius 2 --velocities 0.5 --seeds 1 --out {d}/afile/sub", "--out="),
+    ("fragments {d}/empty.extxyz", "FILE="),
+    ("fragments {d}/garbage.extxyz", "FILE="),
+    ("fragments {d}/trunc.extxyz", "FILE="),
+    ("fragments {d}/coincident.extxyz", "distinct centres"),
+    ("impact --aggregate {d}/garbage.extxyz --velocity 1", "--aggregate="),
+    ("impact --aggregate {d}/agg.extxyz --velocity 1 --params {d}/array.json", "--params"),
+    ("impact --aggregate {d}/agg.extxyz --velocity 1 --trajectory", "--trajectory"),
+    ("aggregate --n 10 --seed -1", "--seed=-1"),
+    ("campaign --n 10 --clusters 1 --velocities 1 --workers 0 --out {d}/c", "--workers=0"),
+    ("campaign --n 10 --clusters 1 --velocities 1 --workers -1 --out {d}/c", "--workers=-1"),
+    ("campaign --n 10 --clusters 1 --velocities 1 --dask-scheduler tcp://127.0.0.1:9 --dask-timeout 1 --out {d}/c",
+     "--dask-scheduler="),
+    ("fit-dissipation {d} --out {d}/h.json --yield-speed nan", "--yield-speed=nan"),
+    ("validate-contact --youngs-modulus -70e9 --poisson 0.2 --diameter 1e-6 --density 2000", "--youngs-modulus="),
+    ("pipeline --check --scene {d}/array.json", "--scene="),
+])
+def test_a_user_error_is_one_line_exit_2_and_makes_nothing(bad_files, capsys, args, said):
+    before = sorted(p.name for p in bad_files.iterdir())
+    assert main(args.format(d=bad_files).split()) == 2
+    err = capsys.readouterr().err
+    assert said in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert sorted(p.name for p in bad_files.iterdir()) == before
+
+
+def test_a_vaporised_pair_is_not_called_a_bounce(capsys):
+    assert main(["collide", "--radius", "3", "--velocity", "20", "--thermostat-steps", "10", "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res["outcome"] == "shatter" and res["final_temperature"] > 1.31 and "vaporising" in res["stop_reason"]
+
+
+def test_a_run_of_enormous_step_count_is_refused_with_its_estimate(tmp_path):
+    from multiscale.mesoscale import REPORT_REGIME, ContactModel, generate, throw
+    from multiscale.mesoscale.material import Material
+    stiff = Material(1e12, 0.3, REPORT_REGIME.surface_energy * 1e6)
+    law = ContactModel.from_material(stiff, damping=50.0)
+    with pytest.raises(ParameterError, match="max_steps.*steps this run may need"):
+        throw(generate(50, seed=1), stiff, law, 0.05)

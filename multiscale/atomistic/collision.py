@@ -40,6 +40,10 @@ MAX_VELOCITY = 20.0
 MAX_TEMPERATURE = 2.0
 #: Largest thermostat length and seed accepted (LAMMPS ``velocity create`` needs a seed below 2^31).
 MAX_THERMOSTAT_STEPS, MAX_SEED = 10_000_000, 900_000_000
+#: Above this internal temperature (epsilon/kB) a particle cannot stay condensed: the LJ critical temperature,
+#: 1.31 for the full potential and lower for truncated ones (Smit, J. Chem. Phys. 96 (1992) 8639). A pair that
+#: separates hotter than this has shattered (vaporised), whatever its centres of mass do.
+VAPOUR_TEMPERATURE = 1.31
 #: Nose-Hoover damping time in time steps when ``tdamp`` is not given (LAMMPS docs: ~100 steps).
 TDAMP_STEPS = 100
 #: Default NVE limits, in units of the radius R (sigma): max_time = 2 x approach time + NVE_TIME_RADII R, and the
@@ -568,6 +572,10 @@ def _assemble(budget: EnergyBudget, final: Atoms, thermalized: Atoms, radius: fl
         warnings.append(f"energy error {drift_abs:.3g} epsilon exceeds {settings.max_budget_error:g} x K_cm = "
                         f"{settings.max_budget_error * k0:.3g} epsilon: the budget restitution is dominated by "
                         "integration error (reduce dt)")
+    t_final = float(budget.temperature[-1])
+    if outcome == "bounce" and t_final > VAPOUR_TEMPERATURE:
+        outcome, stop_reason = "shatter", (f"separated, but at T = {t_final:.3g} epsilon/kB, above the LJ critical "
+                                           f"temperature ({VAPOUR_TEMPERATURE:g}): the particles are vaporising")
     if outcome == "undecided":
         warnings.append("run reached max_time without the particles separating or being judged stuck")
     if not touched:
@@ -638,5 +646,5 @@ def run_collision(radius: float, velocity: float, seed: int = 1, temperature: fl
 
 __all__ = ["DEFAULT_TEMPERATURE", "DEFAULT_THERMOSTAT_STEPS", "DEFAULT_DT", "DEFAULT_MAX_DRIFT",
            "DEFAULT_MAX_BUDGET_ERROR", "MAX_DT", "MAX_VELOCITY", "MAX_TEMPERATURE", "MAX_THERMOSTAT_STEPS", "MAX_SEED",
-           "TDAMP_STEPS", "NVE_TIME_RADII", "STICK_WINDOW_RADII", "STICK_WINDOW_MIN", "CollisionResult", "NVESettings",
+           "TDAMP_STEPS", "VAPOUR_TEMPERATURE", "NVE_TIME_RADII", "STICK_WINDOW_RADII", "STICK_WINDOW_MIN", "CollisionResult", "NVESettings",
            "StopRule", "checked_protocol", "thermalize", "collide", "run_collision"]

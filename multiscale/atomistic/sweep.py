@@ -20,7 +20,7 @@ from ..io import atomic_target, read_json, remove_temporaries, write_json
 from ..lock import FolderLock
 from ..plots import plot_restitution
 from ..provenance import Store, atoms_hash, quantity
-from ..runner import Runner, default_workers
+from ..runner import MAX_WORKERS, Runner, default_workers
 from .build import MAX_RADIUS, MIN_RADIUS, colliding_pair
 from .collision import (DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, MAX_SEED, MAX_VELOCITY,
                         NVESettings, checked_protocol, collide, thermalize)
@@ -245,7 +245,7 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
     temperature, thermostat_steps, dt, _ = checked_protocol(temperature, thermostat_steps, dt, seed_list[0])
     settings = NVESettings(**nve_kwargs)
     n_jobs = len(velocities) * len(seed_list)
-    workers = default_workers(n_jobs) if workers is None else check_int("workers", workers, 1, 1024)
+    workers = default_workers(n_jobs) if workers is None else check_int("workers", workers, 1, MAX_WORKERS)
     out = Path(out)
     pair_id = atoms_hash(colliding_pair(radius))
     params = dict(radius=radius, temperature=temperature, thermostat_steps=thermostat_steps, dt=dt,

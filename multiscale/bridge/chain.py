@@ -7,11 +7,11 @@ from pathlib import Path
 import numpy as np
 
 from ..atomistic.sweep import summary_from_record
-from ..errors import ParameterError
+from ..errors import ParameterError, check_real
 from ..io import read_json
 from ..mesoscale.contact_model import Rolling, Twisting
 from ..mesoscale.material import REPORT_REGIME, Material
-from ..mesoscale.timestep import choose_timestep
+from ..mesoscale.timestep import MAX_SPEED, choose_timestep
 from ..provenance import RecordError, Store, handoff, quantity
 from .calibration import calibrate, simulated_restitution
 from .dissipation import MAX_BUDGET_ERROR, DissipationFit, fit_restitution, plot_fit
@@ -46,8 +46,12 @@ def _sweep_runs(sweep_dir: Path) -> tuple[Store, dict, list[dict]]:
     meta_path = sweep_dir / "sweep.json"
     if not meta_path.is_file():
         raise ParameterError("SWEEP_DIR", str(sweep_dir), "a folder written by 'multiscale sweep' (with sweep.json)")
-    meta = read_json(meta_path)
-    if not meta.get("record"):
+    try:
+        meta = read_json(meta_path)
+    except (OSError, ValueError) as err:
+        raise ParameterError("SWEEP_DIR", str(sweep_dir), f"a sweep folder with a readable sweep.json ({err})") \
+            from None
+    if not isinstance(meta, dict) or not meta.get("record"):
         raise ParameterError("SWEEP_DIR", str(sweep_dir), "a sweep that finished without failed runs")
     store = Store(meta["store"])
     sweep = store.load(meta["record"])
@@ -172,6 +176,10 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
     multiscale.bridge.calibration.CalibrationError
         No damping reproduces the target.
     """
+    check_real("yield_speed", yield_speed_meso, 0.0, None, lo_open=True)
+    check_real("max_impact_speed", max_impact_speed, 0.0, MAX_SPEED, lo_open=True)
+    if friction is not None:
+        check_real("friction", friction, 0.0, None)
     store, sweep, runs = _sweep_runs(Path(sweep_dir))
     if rolling is not None:
         Rolling(**rolling)  # checked before any run

@@ -28,6 +28,8 @@ DEFAULT_FRACTAL_DIMENSION, DEFAULT_PREFACTOR, DEFAULT_METHOD = 2.05, 1.3, "pca"
 UNTUNED_BELOW = 8
 #: Sphere radius of DEM aggregates (d = 1); cca's pca subclusters; placement attempts per merge.
 SPHERE_RADIUS, DEFAULT_SUBCLUSTER, DEFAULT_ATTEMPTS = 0.5, 16, 2000
+#: Largest random seed accepted (numpy's generators take any non-negative integer; this keeps seeds 64-bit).
+MAX_SEED = 2 ** 63 - 1
 #: Overlap tolerance, relative: no pair of spheres closer than contact x (1 - OVERLAP_TOL).
 OVERLAP_TOL = 1e-9
 
@@ -285,6 +287,21 @@ def _merge_ballistic(c1: _Cluster, c2: _Cluster, a, contact, rng, attempts) -> _
     raise AggregationError(f"ballistic join of clusters of {c1.n} and {c2.n} missed {attempts} times")
 
 
+def _grow_bcca(n: int, a: float, contact: float, rng, attempts: int, growth: list) -> _Cluster:
+    """Untuned ballistic cluster-cluster aggregation of ``n`` monomers, pairwise (shuffled, smallest first)."""
+    clusters = [_Cluster(np.zeros((1, 3))) for _ in range(n)]
+    while len(clusters) > 1:
+        rng.shuffle(clusters)
+        clusters.sort(key=lambda c: c.n)
+        merged = [_merge_ballistic(clusters[k + 1], clusters[k], a, contact, rng, attempts)
+                  for k in range(0, len(clusters) - 1, 2)]
+        growth.extend((c.n, math.sqrt(c.rg2)) for c in merged)
+        if len(clusters) % 2:
+            merged.append(clusters[-1])
+        clusters = merged
+    return clusters[0]
+
+
 def generate(n: int, fractal_dimension: float = DEFAULT_FRACTAL_DIMENSION, prefactor: float = DEFAULT_PREFACTOR,
              method: str = DEFAULT_METHOD,
              seed: int | None = None, overlap: float = 0.0, radius: float = SPHERE_RADIUS,
@@ -351,6 +368,7 @@ def generate(n: int, fractal_dimension: float = DEFAULT_FRACTAL_DIMENSION, prefa
     overlap = check_real("overlap", overlap, 0.0, 2 * a, hi_open=True)
     subcluster = check_int("subcluster", subcluster, 2, 10_000)
     attempts = check_int("attempts", attempts, 1, 10_000_000)
+    seed = None if seed is None else check_int("seed", seed, 0, MAX_SEED)
     rng = np.random.default_rng(seed)
     contact = 2.0 * a - overlap
     untuned = 0
@@ -381,17 +399,7 @@ def generate(n: int, fractal_dimension: float = DEFAULT_FRACTAL_DIMENSION, prefa
             clusters = merged
         cluster = clusters[0]
     else:
-        clusters = [_Cluster(np.zeros((1, 3))) for _ in range(n)]
-        while len(clusters) > 1:
-            rng.shuffle(clusters)
-            clusters.sort(key=lambda c: c.n)
-            merged = [_merge_ballistic(clusters[k + 1], clusters[k], a, contact, rng, attempts)
-                      for k in range(0, len(clusters) - 1, 2)]
-            growth.extend((c.n, math.sqrt(c.rg2)) for c in merged)
-            if len(clusters) % 2:
-                merged.append(clusters[-1])
-            clusters = merged
-        cluster = clusters[0]
+        cluster = _grow_bcca(n, a, contact, rng, attempts, growth)
     atoms = Atoms(f"X{n}", positions=cluster.x)
     atoms.set_array("radius", np.full(n, a))
     atoms.info.update(method=method, fractal_dimension=df, prefactor=kf, seed=-1 if seed is None else seed,
@@ -425,5 +433,5 @@ def write_aggregate(atoms: Atoms, path) -> None:
     ase.io.write(path, out, format="extxyz")
 
 
-__all__ = ["SPHERE_RADIUS", "DEFAULT_SUBCLUSTER", "DEFAULT_ATTEMPTS", "METHODS", "DEFAULT_FRACTAL_DIMENSION", "DEFAULT_PREFACTOR", "DEFAULT_METHOD", "UNTUNED_BELOW",
+__all__ = ["MAX_SEED", "SPHERE_RADIUS", "DEFAULT_SUBCLUSTER", "DEFAULT_ATTEMPTS", "METHODS", "DEFAULT_FRACTAL_DIMENSION", "DEFAULT_PREFACTOR", "DEFAULT_METHOD", "UNTUNED_BELOW",
            "OVERLAP_TOL", "AggregationError", "fractal_rg", "generate", "write_aggregate"]

@@ -18,13 +18,13 @@ from ..errors import ParameterError, check_int, check_reals
 from ..io import read_json, remove_temporaries, write_json
 from ..lock import FolderLock, process_start
 from ..provenance import RecordError, Store, atoms_hash, canonical_json, handoff
-from ..runner import Runner, default_workers
+from ..runner import DASK_TIMEOUT, MAX_WORKERS, Runner, dask_client, default_workers
 from .aggregate import (DEFAULT_FRACTAL_DIMENSION, DEFAULT_METHOD, DEFAULT_PREFACTOR, AggregationError,
                         generate)
 from .campaign_report import write_report
 from .contact_model import bond_overlap, contact_from
 from .ensemble import fit_alpha, statistics
-from .impact import DOWN, check_direction, throw
+from .impact import DOWN, check_direction, check_steps, default_max_time, impact_timestep, throw
 from .timestep import choose_timestep
 
 #: Largest aggregate, ensemble and impact speed (d/sqrt(d/g)) accepted.
@@ -47,7 +47,7 @@ def _simulate(spec: dict) -> dict:
                      overlap=bond_overlap(material, law))
     trajectory = Path(spec["file"]).with_suffix(".lammpstrj") if spec.get("trajectory") else None
     res = throw(atoms, material, law, spec["velocity"], direction=spec["direction"],
-                wall_adhesion=spec["wall_adhesion"], trajectory=trajectory)
+                wall_adhesion=spec["wall_adhesion"], trajectory=trajectory, max_steps=spec.get("max_steps"))
     summary = res.to_dict() | {"seed": spec["seed"], "spec": _identity(spec) | {"file": spec["file"]}}
     inputs = _identity(spec) | {"aggregate_atoms_sha256": atoms_hash(atoms), "contact_law": law.words(),
                                 "units": "dem_reduced"}
@@ -76,7 +76,7 @@ _RUN_EXTRAS = ("aggregate_atoms_sha256", "contact_law", "units")
 
 def _identity(spec: dict) -> dict:
     """What makes a run the run it is: its spec without the file locations and the hand-off document."""
-    return {k: v for k, v in spec.items() if k not in ("file", "store", "params_doc")}
+    return {k: v for k, v in spec.items() if k not in ("file", "store", "params_doc", "max_steps")}
 
 
 @dataclass(frozen=True)
@@ -130,7 +130,7 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
                  fractal_dimension: float = DEFAULT_FRACTAL_DIMENSION, prefactor: float = DEFAULT_PREFACTOR,
                  method: str = DEFAULT_METHOD, wall_adhesion: bool = True, progress: bool = True,
                  seed_offset: int = 0, plots: bool = True, trajectories: bool = False,
-                 direction=DOWN) -> CampaignResult:
+                 direction=DOWN, dask_timeout: float = DASK_TIMEOUT, max_steps: int | None = None) -> CampaignResult:
     """Throw ``clusters`` random aggregates of ``n`` spheres at each speed along ``direction``.
 
     Parameters
@@ -153,6 +153,11 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
         Impact direction, towards the wall (z < 0); normalised.
     progress, plots, trajectories : bool
         Progress bar; figures; a LAMMPS dump per run (not with Dask).
+    dask_timeout : float
+        Seconds to wait for the Dask scheduler to answer.
+    max_steps : int, optional
+        Most steps a run may take (default :data:`~multiscale.mesoscale.impact.DEFAULT_MAX_STEPS`); the slowest
+        speed's estimate is checked before any run.
 
     Returns
     -------
@@ -167,27 +172,34 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
     n = check_int("n", n, 1, MAX_SPHERES)
     clusters = check_int("clusters", clusters, 1, MAX_CLUSTERS)
     velocities = check_reals("velocities", velocities, 0.0, MAX_IMPACT_SPEED, lo_open=True)
+    if workers is not None:
+        check_int("workers", workers, 1, MAX_WORKERS)
     doc = load_params(params)
     direction = check_direction(direction)
     if trajectories and dask_scheduler:
         raise ParameterError("trajectories", True, "off with a Dask scheduler (its workers may not share this "
                                                   "machine's file system)")
-    _check_feasible(n, max(velocities), doc, fractal_dimension, prefactor, method, seed_offset + 1)
+    if dask_scheduler:  # refuse an unreachable scheduler before anything is made
+        dask_client(dask_scheduler, dask_timeout).close()
+    _check_feasible(n, velocities, doc, fractal_dimension, prefactor, method, seed_offset + 1, max_steps)
     out = Path(out)
     with FolderLock(out, "multiscale campaign"):
         return _run_in(out, n, clusters, velocities, doc, direction, fractal_dimension, prefactor, method,
-                       wall_adhesion, trajectories, seed_offset, workers, dask_scheduler, progress, plots)
+                       wall_adhesion, trajectories, seed_offset, max_steps,
+                       dict(workers=workers, dask_scheduler=dask_scheduler, dask_timeout=dask_timeout,
+                            progress=progress, plots=plots))
 
 
 def _run_in(out: Path, n, clusters, velocities, doc, direction, fractal_dimension, prefactor, method, wall_adhesion,
-            trajectories, seed_offset, workers, dask_scheduler, progress, plots) -> CampaignResult:
+            trajectories, seed_offset, max_steps, run) -> CampaignResult:
     """The campaign inside its locked folder (arguments as :func:`run_campaign`, checked)."""
     (out / "runs").mkdir(parents=True, exist_ok=True)
     remove_temporaries(out)
     store = Store(out / "store")
     base = dict(n=n, direction=direction, handoff_id=None if doc is None else doc["id"],
                 fractal_dimension=fractal_dimension, prefactor=prefactor, method=method,
-                wall_adhesion=wall_adhesion, store=str(store.path), trajectory=bool(trajectories), params_doc=doc)
+                wall_adhesion=wall_adhesion, store=str(store.path), trajectory=bool(trajectories), params_doc=doc,
+                max_steps=max_steps)
     specs = [base | dict(seed=seed, velocity=v, file=str(_run_file(out, seed, v)))
              for seed in range(seed_offset + 1, seed_offset + clusters + 1) for v in velocities]
     runs = _finished_runs(specs, out, store)
@@ -196,7 +208,8 @@ def _run_in(out: Path, n, clusters, velocities, doc, direction, fractal_dimensio
         pid = stale.read_text().strip()
         if not pid.isdigit() or process_start(int(pid)) is None:
             stale.unlink(missing_ok=True)
-    done, failed, retried = _execute(todo, workers, dask_scheduler, progress)
+    done, failed, retried = _execute(todo, run["workers"], run["dask_scheduler"], run["dask_timeout"],
+                                     run["progress"])
     for spec in done_specs(todo, done):  # a run that failed once and now succeeded leaves no error file
         Path(spec["file"]).with_suffix(".error.json").unlink(missing_ok=True)
     all_runs = sorted(runs + done, key=lambda r: (r["velocity"], r["seed"]))
@@ -204,12 +217,12 @@ def _run_in(out: Path, n, clusters, velocities, doc, direction, fractal_dimensio
     alpha = fit_alpha(stats)
     record = None
     if not failed:
-        inputs = {k: v for k, v in base.items() if k not in ("store", "trajectory", "params_doc")}
+        inputs = {k: v for k, v in base.items() if k not in ("store", "trajectory", "params_doc", "max_steps")}
         record = store.write("mesoscale.campaign", inputs | dict(clusters=clusters, velocities=velocities,
                                                                   units="dem_reduced"),
                              {"stats": stats, "alpha_fit": alpha}, [r["record"] for r in all_runs if "record" in r])
     result = CampaignResult(out, all_runs, stats, len(done), len(runs), failed, retried, alpha, record=record)
-    return replace(result, files=write_report(result, plots))
+    return replace(result, files=write_report(result, run["plots"]))
 
 
 def done_specs(specs: list[dict], done: list[dict]) -> list[dict]:
@@ -257,12 +270,13 @@ def _finished_runs(specs: list[dict], out: Path, store: Store) -> list[dict]:
     return runs
 
 
-def _execute(specs: list[dict], workers, dask_scheduler, progress) -> tuple[list, list, int]:
+def _execute(specs: list[dict], workers, dask_scheduler, dask_timeout, progress) -> tuple[list, list, int]:
     """Run ``specs`` through one :class:`Runner`; returns (summaries, failures, retried attempts)."""
     done, failed = [], []
     if not specs:
         return done, failed, 0
     with Runner(workers or default_workers(len(specs)), retries=RETRIES, dask_scheduler=dask_scheduler,
+                dask_timeout=dask_timeout,
                 progress=progress, desc="campaign") as runner:
         by_key = {}
         for spec in specs:
@@ -283,14 +297,17 @@ def _execute(specs: list[dict], workers, dask_scheduler, progress) -> tuple[list
         return done, failed, runner.retried
 
 
-def _check_feasible(n: int, v_max: float, doc: dict | None, fractal_dimension: float, prefactor: float,
-                    method: str, seed: int) -> None:
-    """Refuse, before any run, a top speed the contact cannot take (the time-step rule) and a (Df, kf) that
-    tuned aggregation cannot reach on a small probe (up to :data:`FEASIBILITY_PROBE_SPHERES` spheres; larger
-    failures are run failures)."""
+def _check_feasible(n: int, velocities: list, doc: dict | None, fractal_dimension: float, prefactor: float,
+                    method: str, seed: int, max_steps: int | None) -> None:
+    """Refuse, before any run, a top speed the contact cannot take (the time-step rule), a speed whose run may
+    need more than ``max_steps`` steps, and a (Df, kf) that tuned aggregation cannot reach on a small probe (up to
+    :data:`FEASIBILITY_PROBE_SPHERES` spheres; larger failures are run failures)."""
     material, law = contact_from(doc, parents=False)  # load_params checked it
     for c in (material.pair_contact(), material.wall_contact()):
-        choose_timestep(c, v_max)
+        choose_timestep(c, max(velocities))
+    for v in velocities:
+        ts = impact_timestep(material, v)
+        check_steps(default_max_time(material, law, v, ts.contact_time), ts, max_steps)
     try:
         generate(min(n, FEASIBILITY_PROBE_SPHERES), fractal_dimension, prefactor, method, seed,
                  overlap=bond_overlap(material, law))

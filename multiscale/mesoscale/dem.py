@@ -13,12 +13,18 @@ from pathlib import Path
 import ase.io
 import numpy as np
 from ase import Atoms
+from ase.io.formats import UnknownFileTypeError
+from scipy.spatial import cKDTree
 
 from ..errors import ParameterError
 from ..lammps import Engine, lammps_errors, new_instance, number
 from .contact_model import ContactModel, FlatWall
 from .material import Material
 from .timestep import TimeStep
+
+
+#: Sphere centres closer than this (d) are one sphere read twice, not a configuration.
+COINCIDENT = 1e-9
 
 
 def sphere_radii(atoms: Atoms) -> np.ndarray:
@@ -70,9 +76,16 @@ def read_spheres(path, name: str = "FILE") -> Atoms:
     path = Path(path)
     if not path.is_file():
         raise ParameterError(name, str(path), "an existing extxyz file with per-sphere radii")
-    atoms = ase.io.read(path)
+    try:
+        atoms = ase.io.read(path)
+    except (OSError, ValueError, IndexError, KeyError, StopIteration, UnknownFileTypeError) as err:
+        raise ParameterError(name, str(path), f"a readable extxyz file with per-sphere radii (ase.io says: "
+                             f"{str(err).strip()[:200]})") from None
     if "radius" not in atoms.arrays:
         raise ParameterError(name, str(path), "a file with per-sphere radii (extxyz column 'radius')")
+    if len(atoms) > 1 and cKDTree(atoms.positions).query_pairs(COINCIDENT, output_type="ndarray").size:
+        raise ParameterError(name, str(path), f"spheres with distinct centres (two lie within {COINCIDENT:g} d of each "
+                                              f"other)")
     return atoms
 
 
@@ -145,4 +158,4 @@ def _scatter(eng: Engine, name: str, values: np.ndarray) -> None:
         eng.lmp.scatter_atoms(name, 1, 1, (ctypes.c_double * v.size)(*v))
 
 
-__all__ = ["sphere_radii", "read_spheres", "start_dem"]
+__all__ = ["COINCIDENT", "sphere_radii", "read_spheres", "start_dem"]

@@ -12,7 +12,7 @@ import numpy as np
 from ase import Atoms
 
 from ..contact import sticking_velocity
-from ..errors import ParameterError, check_real
+from ..errors import ParameterError, check_int, check_real
 from ..lammps import lammps_word
 from .contact_model import ContactModel, FlatWall
 from .dem import sphere_radii, start_dem
@@ -43,7 +43,11 @@ def check_direction(direction) -> list[float]:
     u = np.asarray(direction, dtype=float)
     if u.shape != (3,) or not np.all(np.isfinite(u)) or u[2] >= 0:
         raise ParameterError("direction", direction, "a finite 3-vector pointing towards the wall (z < 0)")
-    return [round(float(c), 12) + 0.0 for c in u / np.linalg.norm(u)]
+    scaled = u / np.max(np.abs(u))  # no overflow of the length for huge components
+    unit = scaled / np.linalg.norm(scaled)
+    if not np.all(np.isfinite(unit)) or unit[2] >= 0:
+        raise ParameterError("direction", direction, "a finite 3-vector pointing towards the wall (z < 0)")
+    return [round(float(c), 12) + 0.0 for c in unit]
 
 
 def impact_timestep(material: Material, velocity: float, dt: float | None = None) -> TimeStep:
@@ -73,6 +77,23 @@ def impact_timestep(material: Material, velocity: float, dt: float | None = None
     """
     return min((choose_timestep(c, velocity, dt=dt) for c in (material.pair_contact(), material.wall_contact())),
                key=lambda t: t.dt)
+
+
+#: Runs estimated to need more steps than this are refused unless ``max_steps`` allows them (E = 1e12 would ask
+#: for 3.6e10 steps for 50 spheres; the report's 4,096-sphere impacts need 0.2-1 million).
+DEFAULT_MAX_STEPS = 100_000_000
+
+
+def check_steps(max_time: float, ts: TimeStep, max_steps: int | None = None) -> int:
+    """The step count ``max_time / dt`` of a run, refused (ParameterError naming ``--max-steps``) above
+    ``max_steps`` (default :data:`DEFAULT_MAX_STEPS`); times in sqrt(d/g)."""
+    limit = DEFAULT_MAX_STEPS if max_steps is None else check_int("max_steps", max_steps, 1, None)
+    steps = int(math.ceil(max_time / ts.dt))
+    if steps > limit:
+        raise ParameterError("max_steps", limit, f"at least the {steps:.3g} steps this run may need (max_time "
+                             f"{max_time:.4g} / dt {ts.dt:.3g}, {ts.governed_by}): raise --max-steps to allow it, or "
+                             f"soften the material")
+    return steps
 
 
 def default_max_time(material: Material, law: ContactModel, velocity: float, contact_time: float) -> float:
@@ -151,6 +172,8 @@ class ImpactResult:
         Wall-clock time of the throw, s.
     atoms : ase.Atoms or None
         Final state: positions (d), velocities (d/sqrt(d/g)) and ``arrays['fragment']`` (not in :meth:`to_dict`).
+    warnings : list of str
+        What a reader of the numbers must know (e.g. a negative ``energy_dissipated``).
     """
     outcome: str
     fragment_sizes: list
@@ -172,6 +195,7 @@ class ImpactResult:
     atoms_lost: int
     wall_seconds: float
     atoms: Atoms | None = field(default=None, repr=False)
+    warnings: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
         """JSON-ready dict of the results (no atoms), with ``units`` = ``"dem_reduced"``."""
@@ -184,7 +208,7 @@ class ImpactResult:
 def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, direction=DOWN,
           wall_adhesion: bool = True, gap: float = START_GAP, max_time: float | None = None, window: int = WINDOW,
           check_interval: float = CHECK_INTERVAL, rest_speed: float = REST_SPEED, trajectory: str | None = None,
-          adaptive: bool = True, dt: float | None = None) -> ImpactResult:
+          adaptive: bool = True, dt: float | None = None, max_steps: int | None = None) -> ImpactResult:
     """Throw an aggregate at the wall and run LAMMPS until its outcome settles.
 
     Parameters
@@ -211,6 +235,8 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
         False runs the whole ``max_time`` (``settled`` then says whether the final state passes the test once).
     dt : float, optional
         Time step, sqrt(d/g), instead of the automatic one; refused above the stability limit.
+    max_steps : int, optional
+        Most steps allowed (default :data:`DEFAULT_MAX_STEPS`): a run that may need more is refused up front.
 
     Returns
     -------
@@ -230,6 +256,7 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
     max_time = check_real("max_time", default_max_time(material, law, v0, ts.contact_time)
                           if max_time is None else max_time, 0.0, None, lo_open=True)
     interval = check_real("check_interval", check_interval, 0.0, None, lo_open=True)
+    check_steps(max_time, ts, max_steps)
     rule = SettleRule(material, law, radii, v0, wall_adhesion, max_time, rest_speed, window)
     start = atoms.copy()
     start.positions = atoms.positions - [0.0, 0.0, (atoms.positions[:, 2] - radii).min() - gap]
@@ -260,13 +287,17 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
     kinetic_before = 0.5 * len(atoms) * material.mass * v0 * v0
     kinetic_after = kinetic_energy(material.mass, radii, v, w)
     outcome = "break-up" if frag.n_fragments > 1 else "stick" if rule.touching(x) else "bounce"
+    warnings = [] if kinetic_after <= kinetic_before else [
+        f"kinetic energy rose by {kinetic_after - kinetic_before:.3g} m g d ({(kinetic_after / kinetic_before - 1):.1%}): "
+        "energy_dissipated counts kinetic energy only, and the elastic and adhesive energy stored in the bonds "
+        "(released when they relax or break) is not in it"]
     return ImpactResult(outcome=outcome, fragment_sizes=frag.sizes.tolist(),
                         ejected_sizes=sorted(state.ejected, reverse=True), largest_fragment=frag.largest,
                         monomers=frag.monomers, stop_time=steps * ts.dt, stop_reason=reason, settled=settled,
                         velocity=v0, n_spheres=len(atoms), dt=ts.dt, steps=steps, kinetic_before=kinetic_before,
                         kinetic_after=kinetic_after, energy_dissipated=kinetic_before - kinetic_after,
                         contacts_before=len(bonds_before), contacts_broken=len(bonds_before - bonds_after),
-                        atoms_lost=lost, wall_seconds=time.perf_counter() - t0, atoms=final)
+                        atoms_lost=lost, wall_seconds=time.perf_counter() - t0, atoms=final, warnings=warnings)
 
 
 def _run(eng, rule: SettleRule, n: int, radii: np.ndarray, ts: TimeStep, chunk: int, max_time: float,
@@ -296,5 +327,5 @@ def _follow_box(eng, n: int, default_bin: float, current: float | None) -> tuple
     return target, current is not None
 
 
-__all__ = ["START_GAP", "CHECK_INTERVAL", "MAX_TIME_DIAMETERS", "MAX_TIME_CONTACT_TIMES", "DOWN", "ImpactResult",
+__all__ = ["DEFAULT_MAX_STEPS", "check_steps", "START_GAP", "CHECK_INTERVAL", "MAX_TIME_DIAMETERS", "MAX_TIME_CONTACT_TIMES", "DOWN", "ImpactResult",
            "check_direction", "default_max_time", "impact_timestep", "throw"]

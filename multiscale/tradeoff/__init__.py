@@ -7,10 +7,10 @@ import time
 from dataclasses import asdict
 from pathlib import Path
 
-from ..errors import MultiscaleError
+from ..errors import MultiscaleError, check_int
 from ..io import write_json
 from ..lock import FolderLock
-from ..runner import Runner, default_workers
+from ..runner import MAX_WORKERS, Runner, default_workers
 from .analysis import KS_CRITICAL_95, analyze
 from .plan import DEFAULT_DT_FRACTION, QUICK, StudyPlan, meso_spec, specs, validate_plan
 from .report import machine_info, write_tables
@@ -76,6 +76,8 @@ def run_tradeoff(out: str | Path, plan: StudyPlan | None = None, *, workers: int
         mesoscale run refused up front (ParameterError) is not a failure but a row with ``refused``.
     """
     plan = validate_plan(plan or StudyPlan())
+    if workers is not None:
+        check_int("workers", workers, 1, MAX_WORKERS)
     out = Path(out)
     with FolderLock(out, command):
         return _study(out, plan, workers, progress, plots, command)
