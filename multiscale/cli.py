@@ -25,7 +25,7 @@ from .errors import MultiscaleError, ParameterError
 from .io import to_json, write_json
 from .provenance import HandoffError, RecordError, Store
 from .runner import DASK_TIMEOUT
-from .lammps import engine_info, lammps_word
+from .lammps import engine_info, lammps_path
 from .mesoscale.aggregate import (DEFAULT_FRACTAL_DIMENSION, DEFAULT_METHOD, DEFAULT_PREFACTOR, METHODS, generate,
                                   write_aggregate)
 from .mesoscale.campaign import run_campaign
@@ -59,6 +59,7 @@ def _cmd_collide(args) -> dict:
         raise ParameterError("--trajectory", True, "used together with --out DIR (the trajectory goes there)")
     kwargs = {}
     if out is not None:
+        lammps_path("--out", out)  # the log and trajectory paths go to LAMMPS: checked before anything is made
         out.mkdir(parents=True, exist_ok=True)
         kwargs["log_file"] = out / "log.lammps"
         if args.trajectory:
@@ -124,7 +125,7 @@ def _cmd_validate_contact(args) -> list[dict]:
 
 
 def _cmd_aggregate(args) -> dict:
-    out = Path(lammps_word("--out", args.out)) if args.out else None
+    out = Path(args.out) if args.out else None
     t0 = time.perf_counter()
     atoms = generate(args.n, args.fractal_dimension, args.prefactor, args.method, args.seed, args.overlap)
     seconds = time.perf_counter() - t0
@@ -216,6 +217,7 @@ def _cmd_impact(args) -> dict:
     out = None if args.out is None else Path(args.out)
     traj = None
     if out is not None:
+        lammps_path("--out", out)  # the trajectory path goes to LAMMPS: checked before anything is made
         out.mkdir(parents=True, exist_ok=True)
         traj = out / "trajectory.lammpstrj" if args.trajectory else None
     res = throw(atoms, material, law, args.velocity, direction=args.direction, wall_adhesion=args.wall_adhesion,
@@ -460,6 +462,10 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except MultiscaleError as err:
         print(f"multiscale {args.verb}: failed: {err}", file=sys.stderr)
+        return 1
+    except OSError as err:  # the disk, not the input: a late write failed (full disk, a folder made read-only)
+        print(f"multiscale {args.verb}: failed: could not write {err.filename or ''}: {err.strerror or err}; the "
+              f"runs that finished before are kept in their record store and run files", file=sys.stderr)
         return 1
     if args.json:
         print(to_json(result, indent=None))

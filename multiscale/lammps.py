@@ -115,7 +115,7 @@ def new_instance(log_file: str | os.PathLike | None = None):
         If LAMMPS cannot be imported or started.
     """
     mod = load()
-    log = "none" if log_file is None else lammps_word("log_file", str(log_file))
+    log = "none" if log_file is None else lammps_path("log_file", log_file, quoted=False)
     with lammps_errors("start-up"):
         return mod.lammps(cmdargs=["-log", log, "-screen", "none", "-nocite"])
 
@@ -189,6 +189,39 @@ def lammps_word(name: str, text: str) -> str:
         raise ParameterError(name, text, "one word of letters, digits and _ . / + - = : , @ (no spaces, quotes, "
                                          "$, # or &), because it is passed to LAMMPS")
     return text
+
+
+#: Characters a path may not hold where it goes into a LAMMPS command (quotes, variables, comments, continuation).
+_PATH_REFUSED = set("\"'$#&\n\r\0")
+
+
+def lammps_path(name: str, path, quoted: bool = True) -> str:
+    """A file path as LAMMPS input: double-quoted (spaces allowed) for a command, or as it is for the command line.
+
+    Parameters
+    ----------
+    name : str
+        The user's name for the path, for the error message (e.g. ``--out``).
+    path : str or os.PathLike
+        The path.
+    quoted : bool
+        Quote it for a LAMMPS command (``dump ... "my dir/t.lammpstrj"``); False for the ``-log`` command-line
+        argument, which is passed as it is.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    ParameterError
+        A quote, ``$``, ``#``, ``&`` or a line break in the path (LAMMPS would read them as syntax).
+    """
+    text = os.fspath(path)
+    if not isinstance(text, str) or not text or set(text) & _PATH_REFUSED:
+        raise ParameterError(name, text, "a path without quotes, $, #, & or line breaks (it is passed to LAMMPS; "
+                                         "spaces are fine)")
+    return f'"{text}"' if quoted and " " in text else text
 
 
 class Engine:
@@ -322,4 +355,4 @@ class Engine:
         self.command(f"run {int(n_steps)}" + ("" if first else " pre no post no"))
 
 
-__all__ = ["load", "lammps_errors", "new_instance", "engine_info", "number", "lammps_word", "Engine"]
+__all__ = ["lammps_path", "load", "lammps_errors", "new_instance", "engine_info", "number", "lammps_word", "Engine"]

@@ -16,8 +16,8 @@ from .atomistic.sweep import run_sweep
 from .bridge.chain import fit_dissipation
 from .io import write_atomic, write_json
 from .lock import FolderLock
-from .mesoscale.campaign import run_campaign
-from .errors import check_int
+from .mesoscale.campaign import check_feasible, run_campaign
+from .errors import ParameterError, check_int
 from .runner import MAX_WORKERS, default_workers
 from .scene import Scene, load_scene
 
@@ -30,6 +30,25 @@ BRIDGE_SECONDS = 5.0
 #: scaled as (N / MESO_REFERENCE_SPHERES)^MESO_EXPONENT through the measured 683 s per 4,096-sphere run (mean of
 #: v = 0.1, 1, 100): two points, a rough rule.
 MESO_REFERENCE_SPHERES, MESO_REFERENCE_SECONDS, MESO_EXPONENT = 200, 5.8, 1.58
+
+
+def check_scene(scene: Scene, workers: int | None = None) -> None:
+    """What loading cannot check: the worker count, and that the campaign's speeds (time-step and step-count
+    rules) and aggregates (a small probe) are feasible, so a bad scene is refused before the first stage.
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        Naming the scene key (``mesoscale.prefactor``, ``mesoscale.velocities``) or ``workers``.
+    """
+    if workers is not None:
+        check_int("workers", workers, 1, MAX_WORKERS)
+    m = scene.mesoscale  # the campaign's speeds and aggregates are refused now, not after the sweep and the bridge
+    try:
+        check_feasible(m.spheres, list(m.velocities), None, m.fractal_dimension, m.prefactor, m.method, 1, None)
+    except ParameterError as err:  # named as the scene names it
+        key = "velocities" if err.name in ("max_speed", "max_steps") else err.name
+        raise ParameterError(f"mesoscale.{key}", err.value, err.allowed) from None
 
 
 def plan_pipeline(scene: Scene, workers: int | None = None) -> dict:
@@ -48,6 +67,7 @@ def plan_pipeline(scene: Scene, workers: int | None = None) -> dict:
         ``stages``: per stage its runs, sizes, estimated core-seconds and wall seconds on the workers; ``total``;
         ``rule``: how the estimates are made. Estimates, not measurements.
     """
+    check_scene(scene, workers)
     a, m = scene.atomistic, scene.mesoscale
     atoms = 2 * len(lj_sphere(a.radius))
     approach = DEFAULT_GAP - WCA_CUTOFF  # sigma travelled before the particles interact
@@ -113,8 +133,7 @@ def run_pipeline(scene: Scene | str | Path | None = None, out: str | Path = "res
         number of failed runs.
     """
     scene = scene if isinstance(scene, Scene) else load_scene(scene)
-    if workers is not None:
-        check_int("workers", workers, 1, MAX_WORKERS)
+    check_scene(scene, workers)
     out = Path(out)
     with FolderLock(out, "multiscale pipeline"):
         return _run_in(scene, out, workers, progress)
@@ -185,5 +204,6 @@ def _report(out: Path, scene: Scene, sweep, doc, camp, summary: dict, plots: boo
     write_atomic(out / "report.md", "\n".join(lines) + "\n")
 
 
-__all__ = ["ATOM_STEPS_PER_SECOND", "BRIDGE_SECONDS", "MESO_REFERENCE_SPHERES", "MESO_REFERENCE_SECONDS",
+__all__ = ["check_scene", "ATOM_STEPS_PER_SECOND", "BRIDGE_SECONDS", "MESO_REFERENCE_SPHERES",
+           "MESO_REFERENCE_SECONDS",
            "MESO_EXPONENT", "plan_pipeline", "format_plan", "run_pipeline"]

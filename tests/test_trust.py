@@ -330,3 +330,21 @@ def test_a_run_of_enormous_step_count_is_refused_with_its_estimate(tmp_path):
     law = ContactModel.from_material(stiff, damping=50.0)
     with pytest.raises(ParameterError, match="max_steps.*steps this run may need"):
         throw(generate(50, seed=1), stiff, law, 0.05)
+
+
+def test_paths_with_spaces_work_and_lammps_syntax_in_a_path_is_refused_before_anything(tmp_path, capsys):
+    out = tmp_path / "my dir" / "run"
+    assert main(["collide", "--radius", "3", "--velocity", "0.8", "--thermostat-steps", "50", "--out", str(out),
+                 "--trajectory", "--json"]) == 0
+    assert (out / "trajectory.lammpstrj").stat().st_size > 0 and (out / "log.lammps").is_file()
+    capsys.readouterr()
+    assert main(["collide", "--radius", "3", "--velocity", "0.8", "--out", str(tmp_path / "a$b")]) == 2
+    assert "--out=" in capsys.readouterr().err and not (tmp_path / "a$b").exists()
+
+
+def test_the_pipeline_refuses_an_infeasible_campaign_before_the_sweep(tmp_path, capsys):
+    scene = tmp_path / "bad.toml"
+    scene.write_text("[mesoscale]\nspheres = 40\nprefactor = 5.0\n")
+    assert main(["pipeline", "--scene", str(scene), "--out", str(tmp_path / "p")]) == 2
+    assert "mesoscale.prefactor=5.0" in capsys.readouterr().err
+    assert not (tmp_path / "p").exists()

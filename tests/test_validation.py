@@ -32,7 +32,7 @@ def no_engine(monkeypatch):
     (dict(radius=6.5, velocity=0.1, thermostat_steps=-5), "thermostat_steps", "[0,"),
     (dict(radius=6.5, velocity=0.1, seed=0), "seed", "[1,"),
     (dict(radius=6.5, velocity=0.1, check_every=30, sample_every=20), "check_every", "multiple"),
-    (dict(radius=6.5, velocity=0.1, trajectory="my traj.dump"), "trajectory", "no spaces"),
+    (dict(radius=6.5, velocity=0.1, trajectory="traj$x.dump"), "trajectory", "without quotes, $"),
 ])
 def test_run_collision_refuses_bad_input_before_lammps(no_engine, kwargs, name, allowed):
     with pytest.raises(ParameterError) as err:

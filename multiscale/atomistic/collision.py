@@ -16,7 +16,7 @@ import numpy as np
 from ase import Atoms
 
 from ..errors import LammpsError, ParameterError, check_int, check_real
-from ..lammps import Engine, lammps_errors, lammps_word
+from ..lammps import Engine, lammps_errors, lammps_path
 from ..units import lj_to_metal, metal_to_lj
 from .budget import BUDGET_COLUMNS, EnergyBudget
 from .build import MAX_RADIUS, MIN_RADIUS, WCA_CUTOFF, colliding_pair
@@ -414,7 +414,9 @@ def _spread(rows: np.ndarray) -> np.ndarray:
 
 
 def _checked_trajectory(trajectory) -> Path | None:
-    return None if trajectory is None else Path(lammps_word("trajectory", str(trajectory)))
+    if trajectory is not None:
+        lammps_path("trajectory", trajectory)  # refused here if LAMMPS could not take it
+    return None if trajectory is None else Path(trajectory)
 
 
 def _set_up_nve(eng: Engine, velocity: float, dt: float, sample_every: int) -> None:
@@ -529,7 +531,8 @@ def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, sett
         _scatter_velocities(eng, thermalized.get_velocities())
         _set_up_nve(eng, velocity, dt, sample_every)
         if trajectory is not None:
-            eng.command(f"dump traj all custom {settings.trajectory_every} {trajectory} id type x y z vx vy vz",
+            eng.command(f"dump traj all custom {settings.trajectory_every} {lammps_path('trajectory', trajectory)} "
+                        "id type x y z vx vy vz",
                         "dump_modify traj sort id")
         outcome, stop_reason, steps_done = _run_until_settled(eng, stop_rule, samples, max_time, dt,
                                                               sample_every, check_every)

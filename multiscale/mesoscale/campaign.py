@@ -181,7 +181,7 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
                                                   "machine's file system)")
     if dask_scheduler:  # refuse an unreachable scheduler before anything is made
         dask_client(dask_scheduler, dask_timeout).close()
-    _check_feasible(n, velocities, doc, fractal_dimension, prefactor, method, seed_offset + 1, max_steps)
+    check_feasible(n, velocities, doc, fractal_dimension, prefactor, method, seed_offset + 1, max_steps)
     out = Path(out)
     with FolderLock(out, "multiscale campaign"):
         return _run_in(out, n, clusters, velocities, doc, direction, fractal_dimension, prefactor, method,
@@ -297,7 +297,7 @@ def _execute(specs: list[dict], workers, dask_scheduler, dask_timeout, progress)
         return done, failed, runner.retried
 
 
-def _check_feasible(n: int, velocities: list, doc: dict | None, fractal_dimension: float, prefactor: float,
+def check_feasible(n: int, velocities: list, doc: dict | None, fractal_dimension: float, prefactor: float,
                     method: str, seed: int, max_steps: int | None) -> None:
     """Refuse, before any run, a top speed the contact cannot take (the time-step rule), a speed whose run may
     need more than ``max_steps`` steps, and a (Df, kf) that tuned aggregation cannot reach on a small probe (up to
@@ -316,4 +316,4 @@ def _check_feasible(n: int, velocities: list, doc: dict | None, fractal_dimensio
                                                      f"{method} aggregation reaches ({err})") from err
 
 
-__all__ = ["MAX_SPHERES", "MAX_CLUSTERS", "MAX_IMPACT_SPEED", "RETRIES", "FEASIBILITY_PROBE_SPHERES", "CampaignResult", "done_specs", "load_params", "run_campaign"]
+__all__ = ["MAX_SPHERES", "MAX_CLUSTERS", "MAX_IMPACT_SPEED", "RETRIES", "FEASIBILITY_PROBE_SPHERES", "CampaignResult", "check_feasible", "done_specs", "load_params", "run_campaign"]

@@ -13,7 +13,7 @@ from ase import Atoms
 
 from ..contact import sticking_velocity
 from ..errors import ParameterError, check_int, check_real
-from ..lammps import lammps_word
+from ..lammps import lammps_path
 from .contact_model import ContactModel, FlatWall
 from .dem import sphere_radii, start_dem
 from .fragments import link_pairs
@@ -266,7 +266,7 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
     try:
         if trajectory is not None:
             eng.command(f"dump traj all custom {max(1, int(round(ts.contact_time / ts.dt)))} "
-                        f"{lammps_word('trajectory', str(trajectory))} id radius x y z vx vy vz")
+                        f"{lammps_path('trajectory', trajectory)} id radius x y z vx vy vz")
         chunk = max(1, int(round(interval * ts.contact_time / ts.dt)))
         steps, settled = _run(eng, rule, len(atoms), radii, ts, chunk, max_time, adaptive)
         x, v, w = eng.gather("x"), eng.gather("v"), eng.gather("omega")
