@@ -439,13 +439,20 @@ def _joined_negatives(argv: list[str]) -> list[str]:
     return out
 
 
+#: Internal parameter names that reach the user under another flag (the first one the verb has is used).
+_FLAG_OF = {"max_speed": ("--velocity", "--velocities", "--max-impact-speed"), "log_file": ("--out",),
+            "trajectory": ("--out",), "yield_speed_meso": ("--yield-speed",), "velocities": ("--velocities",)}
+
+
 def _user_words(err: ParameterError, parser: argparse.ArgumentParser, verb: str) -> str:
     """The error in the user's words: a parameter that is an option of ``verb`` is named by its flag."""
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices[verb]  # noqa: SLF001
     flags = {o for a in sub._actions for o in a.option_strings}  # noqa: SLF001 - argparse keeps no public list
-    flag = "--" + err.name.replace("_", "-")
-    return str(err).replace(f"{err.name}=", f"{flag}=", 1).replace(f": {err.name} must", f": {flag} must", 1) \
-        if flag in flags and not err.name.startswith("-") else str(err)
+    candidates = (*_FLAG_OF.get(err.name, ()), "--" + err.name.replace("_", "-"))
+    flag = next((f for f in candidates if f in flags), None)
+    if flag is None or err.name.startswith("-"):
+        return str(err)
+    return str(err).replace(f"{err.name}=", f"{flag}=", 1).replace(f": {err.name} must", f": {flag} must", 1)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -14,7 +14,7 @@ from .atomistic.build import DEFAULT_GAP, WCA_CUTOFF, lj_sphere
 from .atomistic.collision import DEFAULT_DT, STICK_WINDOW_MIN, STICK_WINDOW_RADII
 from .atomistic.sweep import run_sweep
 from .bridge.chain import fit_dissipation
-from .io import write_atomic, write_json
+from .io import remove_temporaries, write_atomic, write_json
 from .lock import FolderLock
 from .mesoscale.campaign import check_feasible, run_campaign
 from .errors import ParameterError, check_int
@@ -136,6 +136,7 @@ def run_pipeline(scene: Scene | str | Path | None = None, out: str | Path = "res
     check_scene(scene, workers)
     out = Path(out)
     with FolderLock(out, "multiscale pipeline"):
+        remove_temporaries(out)
         return _run_in(scene, out, workers, progress)
 
 

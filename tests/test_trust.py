@@ -348,3 +348,36 @@ def test_the_pipeline_refuses_an_infeasible_campaign_before_the_sweep(tmp_path, 
     assert main(["pipeline", "--scene", str(scene), "--out", str(tmp_path / "p")]) == 2
     assert "mesoscale.prefactor=5.0" in capsys.readouterr().err
     assert not (tmp_path / "p").exists()
+
+
+WRITER = """
+import sys
+from multiscale.io import write_atomic
+path, size = sys.argv[1], int(sys.argv[2])
+print("ready", flush=True)
+i = 0
+while True:
+    write_atomic(path, ("ab"[i % 2]) * size)
+    i += 1
+"""
+
+
+def test_a_kill_in_the_middle_of_a_write_leaves_a_whole_file(tmp_path):
+    """SIGKILL a process that rewrites a 20 MB file in a loop, at several moments: the file is always one whole
+    version, and the only other thing left is a temporary file that the next writer of the folder removes."""
+    from multiscale.io import remove_temporaries
+    target = tmp_path / "runs.csv"
+    size = 20_000_000
+    for delay in (0.05, 0.2, 0.45):
+        proc = subprocess.Popen([sys.executable, "-c", WRITER, str(target), str(size)], stdout=subprocess.PIPE,
+                                text=True)
+        assert proc.stdout.readline().strip() == "ready"
+        time.sleep(delay)
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+        proc.stdout.close()
+        if target.exists():
+            text = target.read_text()
+            assert len(text) == size and text in ("a" * size, "b" * size)
+        remove_temporaries(tmp_path)
+        assert [p.name for p in tmp_path.iterdir()] in ([], ["runs.csv"])

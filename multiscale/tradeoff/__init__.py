@@ -8,7 +8,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 from ..errors import MultiscaleError, check_int
-from ..io import write_json
+from ..io import remove_temporaries, write_json
 from ..lock import FolderLock
 from ..runner import MAX_WORKERS, Runner, default_workers
 from .analysis import KS_CRITICAL_95, analyze
@@ -80,6 +80,7 @@ def run_tradeoff(out: str | Path, plan: StudyPlan | None = None, *, workers: int
         check_int("workers", workers, 1, MAX_WORKERS)
     out = Path(out)
     with FolderLock(out, command):
+        remove_temporaries(out)
         return _study(out, plan, workers, progress, plots, command)
 
 
