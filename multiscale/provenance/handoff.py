@@ -1,4 +1,4 @@
-"""Parameter hand-off files (schema ``multiscale.handoff/1``): the mesoscale contact parameters, each with value,
+"""Parameter hand-off files (schema ``multiscale.handoff/2``): the mesoscale contact parameters, each with value,
 unit, uncertainty, method and parent record ids, plus the content id of the whole file. Units are DEM reduced units
 (:class:`multiscale.units.DEMUnits`: d, m, sqrt(d/g)). Background: ``docs/provenance.md``.
 """
