@@ -76,6 +76,16 @@ class SimulationError(MultiscaleError, RuntimeError):
     """A simulation ran but did not produce what it must (e.g. two bodies that never touched)."""
 
 
+class WriteError(MultiscaleError, OSError):
+    """Results were computed but a file could not be written (a full disk, a folder made read-only); ``rescue``
+    names where the results were kept instead (None if even that failed)."""
+
+    def __init__(self, failed: str, reason: str, rescue: str | None):
+        self.failed, self.rescue = failed, rescue
+        kept = f"the results are kept in {rescue}" if rescue else "the results could not be kept anywhere else"
+        super().__init__(f"could not write {failed} ({reason}); {kept}")
+
+
 def check_real(name: str, value, lo: float | None = None, hi: float | None = None, *,
                lo_open: bool = False, hi_open: bool = False) -> float:
     """Return a value as a finite float inside [lo, hi] (open ends as flagged) or raise ParameterError.
@@ -197,5 +207,5 @@ def check_reals(name: str, values, lo: float | None = None, hi: float | None = N
     return out
 
 
-__all__ = ["NAME_DIGITS", "MultiscaleError", "ParameterError", "LammpsError", "SimulationError", "check_real", "check_int",
+__all__ = ["NAME_DIGITS", "MultiscaleError", "ParameterError", "LammpsError", "SimulationError", "WriteError", "check_real", "check_int",
            "check_reals"]

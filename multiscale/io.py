@@ -9,6 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .errors import WriteError
+
 #: Temporary files of atomic writes are ``.<name><TEMP_MARK><random><TEMP_SUFFIX>`` beside their target.
 TEMP_MARK, TEMP_SUFFIX = ".multiscale-", ".tmp"
 
@@ -118,6 +120,32 @@ def write_atomic(path: str | Path, text: str) -> Path:
     return Path(path)
 
 
+@contextlib.contextmanager
+def rescued(what: str, results):
+    """Write results inside the block; if a write fails (OSError), keep ``results`` as JSON in the system's
+    temporary folder and raise :class:`multiscale.errors.WriteError` naming both files.
+
+    Parameters
+    ----------
+    what : str
+        A word for the rescue file's name (``sweep``, ``campaign``, ``pipeline``).
+    results : JSON-compatible object, or a callable returning one
+        What to keep.
+    """
+    try:
+        yield
+    except OSError as err:
+        if isinstance(err, WriteError):
+            raise
+        try:
+            fd, rescue = tempfile.mkstemp(prefix=f"multiscale-rescue-{what}-", suffix=".json")
+            with os.fdopen(fd, "w") as fh:
+                fh.write(to_json(results() if callable(results) else results))
+        except (OSError, TypeError, ValueError):
+            rescue = None
+        raise WriteError(str(err.filename or what), err.strerror or str(err), rescue) from err
+
+
 def remove_temporaries(folder: str | Path) -> list[Path]:
     """Remove the temporary files of atomic writes (``.*.multiscale-*.tmp``) that killed writers left anywhere under
     ``folder``; call it only while holding the folder (:class:`multiscale.lock.FolderLock`). Returns what was
@@ -176,4 +204,4 @@ def read_json(path: str | Path):
     return json.loads(Path(path).read_text())
 
 
-__all__ = ["TEMP_MARK", "TEMP_SUFFIX", "atomic_target", "remove_temporaries", "to_json", "write_atomic", "write_json", "read_json"]
+__all__ = ["rescued", "TEMP_MARK", "TEMP_SUFFIX", "atomic_target", "remove_temporaries", "to_json", "write_atomic", "write_json", "read_json"]

@@ -14,7 +14,7 @@ from .atomistic.build import DEFAULT_GAP, WCA_CUTOFF, lj_sphere
 from .atomistic.collision import DEFAULT_DT, STICK_WINDOW_MIN, STICK_WINDOW_RADII
 from .atomistic.sweep import run_sweep
 from .bridge.chain import fit_dissipation
-from .io import remove_temporaries, write_atomic, write_json
+from .io import remove_temporaries, rescued, write_atomic, write_json
 from .lock import FolderLock
 from .mesoscale.campaign import check_feasible, run_campaign
 from .errors import ParameterError, check_int
@@ -163,8 +163,9 @@ def _run_in(scene: Scene, out: Path, workers, progress) -> dict:
                "outcomes": {r["velocity"]: r["outcome_probability"] for r in camp.stats},
                "shattering": {r["velocity"]: r["shattering_mean"] for r in camp.stats},
                "alpha_fit": camp.alpha_fit, "failed": len(sweep.failed) + len(camp.failed)}
-    write_json(out / "pipeline.json", summary)
-    _report(out, scene, sweep, doc, camp, summary, plots)
+    with rescued("pipeline", summary):
+        write_json(out / "pipeline.json", summary)
+        _report(out, scene, sweep, doc, camp, summary, plots)
     return summary
 
 

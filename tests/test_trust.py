@@ -381,3 +381,17 @@ def test_a_kill_in_the_middle_of_a_write_leaves_a_whole_file(tmp_path):
             assert len(text) == size and text in ("a" * size, "b" * size)
         remove_temporaries(tmp_path)
         assert [p.name for p in tmp_path.iterdir()] in ([], ["runs.csv"])
+
+
+def test_results_of_a_sweep_whose_tables_cannot_be_written_are_kept_and_named(tmp_path, monkeypatch, capsys):
+    import multiscale.atomistic.sweep as sweep_module
+
+    def full_disk(out, runs, table, plots):
+        raise OSError(28, "No space left on device", str(out / "runs.csv"))
+    monkeypatch.setattr(sweep_module, "write_tables", full_disk)
+    rc, _, err = _run(TINY_SWEEP[:-2] + ["--workers", "1", "--out", str(tmp_path / "sw")], capsys)
+    assert rc == 1 and "could not write" in err and "runs.csv" in err and "No space left" in err
+    rescue = Path(err.split("the results are kept in ")[1].split()[0])
+    kept = json.loads(rescue.read_text())
+    assert len(kept["runs"]) == 2 and kept["table"] and kept["record"]
+    rescue.unlink()

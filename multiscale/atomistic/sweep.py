@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError, check_int, check_real, check_reals
-from ..io import atomic_target, read_json, remove_temporaries, write_json
+from ..io import atomic_target, read_json, remove_temporaries, rescued, write_json
 from ..lock import FolderLock
 from ..plots import plot_restitution
 from ..provenance import Store, atoms_hash, quantity
@@ -262,9 +262,10 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
         record = None if failed else store.write("atomistic.sweep", dict(params, velocities=velocities,
                                                                         seeds=seed_list), {"table": table},
                                                  run_ids + new_ids)
-        files = write_tables(out, runs, table, plots)
-        write_json(out / SWEEP_FILE, {"record": None if record is None else record["id"], "settings": params,
-                                      "store": str(store.path.resolve()), "files": files})
+        with rescued("sweep", {"runs": runs, "table": table, "record": record and record["id"]}):
+            files = write_tables(out, runs, table, plots)
+            write_json(out / SWEEP_FILE, {"record": None if record is None else record["id"], "settings": params,
+                                          "store": str(store.path.resolve()), "files": files})
     return SweepResult(out=out, runs=runs, table=table, failed=failed, reused=reused, ran=len(new_runs),
                        files=files, record=record, store=store.path)
 

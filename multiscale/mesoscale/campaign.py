@@ -15,7 +15,7 @@ from pathlib import Path
 
 
 from ..errors import ParameterError, check_int, check_reals
-from ..io import read_json, remove_temporaries, write_json
+from ..io import read_json, remove_temporaries, rescued, write_json
 from ..lock import FolderLock, process_start
 from ..provenance import RecordError, Store, atoms_hash, canonical_json, handoff
 from ..runner import DASK_TIMEOUT, MAX_WORKERS, Runner, dask_client, default_workers
@@ -222,7 +222,8 @@ def _run_in(out: Path, n, clusters, velocities, doc, direction, fractal_dimensio
                                                                   units="dem_reduced"),
                              {"stats": stats, "alpha_fit": alpha}, [r["record"] for r in all_runs if "record" in r])
     result = CampaignResult(out, all_runs, stats, len(done), len(runs), failed, retried, alpha, record=record)
-    return replace(result, files=write_report(result, run["plots"]))
+    with rescued("campaign", {"runs": all_runs, "stats": stats, "alpha_fit": alpha}):
+        return replace(result, files=write_report(result, run["plots"]))
 
 
 def done_specs(specs: list[dict], done: list[dict]) -> list[dict]:
