@@ -471,8 +471,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"multiscale {args.verb}: failed: {err}", file=sys.stderr)
         return 1
     except OSError as err:  # the disk, not the input: a late write failed (full disk, a folder made read-only)
-        print(f"multiscale {args.verb}: failed: could not write {err.filename or ''}: {err.strerror or err}; the "
-              f"runs that finished before are kept in their record store and run files", file=sys.stderr)
+        print(f"multiscale {args.verb}: failed: could not write {err.filename or ''}: {err.strerror or err}",
+              file=sys.stderr)
         return 1
     if args.json:
         print(to_json(result, indent=None))
