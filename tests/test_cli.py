@@ -38,6 +38,9 @@ def test_sweep_cli_writes_table_plot_and_runs(capsys, tmp_path):
     summary = json.loads(capsys.readouterr().out)
     assert summary["n_runs"] == 4 and not summary["failed"]
     assert [r["velocity"] for r in summary["table"]] == [0.5, 1.0]
+    for row in summary["table"]:  # where K_cm went, averaged over seeds; the normal channel is about e_cm^2
+        assert abs(row["channel_total_mean"] - 1.0) < 1e-3 and 0 < row["channel_normal_mean"] < 1
+    assert "channel_vibration_mean" in (out / "restitution.csv").read_text().splitlines()[0]
     assert all((out / f).is_file() for f in ("runs.csv", "restitution.csv", "restitution.png"))
     assert len(list((out / "runs").glob("*/result.json"))) == 4
 

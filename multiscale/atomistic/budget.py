@@ -150,6 +150,25 @@ class EnergyBudget:
         w1, w2 = 3 * self.n1 - 6, 3 * self.n2 - 6
         return (w1 * self.temperature1 + w2 * self.temperature2) / (w1 + w2)
 
+    def channels(self) -> dict:
+        """Where the initial centre-of-mass kinetic energy K_cm went, as fractions of it (dimensionless).
+
+        Returns
+        -------
+        dict
+            ``normal`` (1/2 M v_z^2 of both centres of mass at the end), ``sideways`` (1/2 M (v_x^2 + v_y^2)),
+            ``spin`` (rigid rotation), ``vibration`` (the change of the thermal kinetic energy), ``configurational``
+            (the change of the potential energy) and ``total``, their sum: 1 within the energy drift (and the
+            rotation left at the start, which the protocol removes).
+        """
+        k0 = float(self.kinetic_cm[0])
+        normal = 0.5 * (self.n1 * self.vz1[-1] ** 2 + self.n2 * self.vz2[-1] ** 2)  # m = 1
+        out = {"normal": normal, "sideways": float(self.kinetic_cm[-1]) - normal,
+               "spin": float(self.rotational[-1]), "vibration": float(self.thermal[-1] - self.thermal[0]),
+               "configurational": float(self.potential[-1] - self.potential[0])}
+        out = {k: float(v) / k0 for k, v in out.items()}
+        return out | {"total": sum(out.values())}
+
     def energy_drift_abs(self) -> float:
         """Largest drift of the total energy, max_t |E(t) - E(0)|.
 

@@ -108,6 +108,9 @@ class CollisionResult:
         energy went.
     rotational_final : float
         Rigid-rotation kinetic energy of both particles at the end, epsilon.
+    channels : dict
+        Where K_cm went, as fractions of it (:meth:`EnergyBudget.channels`): normal, sideways, spin, vibration,
+        configurational, and their total (1 within the drift).
     dissipated_thermal : float
         dE_thermal, the change of the vibrational kinetic energy over the NVE stage, epsilon.
     dissipated_potential : float
@@ -148,6 +151,7 @@ class CollisionResult:
     dissipated_potential: float
     wall_seconds: float
     trajectory: str | None = None
+    channels: dict = field(default_factory=dict)
     budget: EnergyBudget | None = field(default=None, repr=False)
     atoms: Atoms | None = field(default=None, repr=False)
 
@@ -591,7 +595,8 @@ def _assemble(budget: EnergyBudget, final: Atoms, thermalized: Atoms, radius: fl
         max_drift=max_drift, reliable=not warnings, warnings=warnings,
         initial_temperature=float(budget.temperature[0]), final_temperature=float(budget.temperature[-1]),
         kinetic_cm_initial=float(k0), kinetic_cm_final=float(budget.kinetic_cm[-1]),
-        rotational_final=float(budget.rotational[-1]), dissipated_thermal=float(d_thermal), dissipated_potential=float(d_pot),
+        rotational_final=float(budget.rotational[-1]), dissipated_thermal=float(d_thermal),
+        dissipated_potential=float(d_pot), channels=budget.channels(),
         wall_seconds=0.0, budget=budget, atoms=final)
 
 

@@ -27,6 +27,8 @@ from .collision import (DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEP
 
 #: Default speeds (sigma/tau): the report's range 0.03-3.3, denser around the onset of plasticity near 0.4.
 DEFAULT_VELOCITIES = (0.03, 0.1, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0, 1.5, 2.0, 3.3)
+#: Energy channels of a collision, fractions of the initial centre-of-mass kinetic energy (EnergyBudget.channels).
+CHANNELS = ("normal", "sideways", "spin", "vibration", "configurational", "total")
 #: How many times a failed thermalisation or collision is tried again (as in campaigns).
 RETRIES = 1
 #: Default number of thermal seeds (1..3) and the largest count accepted.
@@ -81,7 +83,7 @@ _OUTPUT_UNITS = {"restitution": "1", "restitution_cm": "1", "energy_drift": "1",
 def _collision_outputs(summary: dict) -> dict:
     out = {k: quantity(summary[k], u) for k, u in _OUTPUT_UNITS.items()}
     out.update(outcome=summary["outcome"], reliable=summary["reliable"], warnings=summary["warnings"],
-               n_atoms=summary["n_atoms"], stop_reason=summary["stop_reason"])
+               n_atoms=summary["n_atoms"], stop_reason=summary["stop_reason"], channels=summary["channels"])
     return out
 
 
@@ -110,6 +112,7 @@ def summary_from_record(record: dict) -> dict:
     """
     s = {k: v["value"] for k, v in record["outputs"].items() if isinstance(v, dict) and "value" in v}
     s.update({k: record["outputs"][k] for k in ("outcome", "reliable", "warnings", "n_atoms", "stop_reason")})
+    s["channels"] = record["outputs"].get("channels", {})
     s["wall_seconds"] = (record.get("timings") or {}).get("wall_seconds")
     s.update({k: record["inputs"][k] for k in ("radius", "velocity", "seed", "temperature", "thermostat_steps",
                                                  "dt")})
@@ -311,7 +314,8 @@ def summarize(runs: list[dict]) -> list[dict]:
         One row per speed, in increasing speed: ``velocity`` (sigma/tau), ``n_runs``, ``n_reliable``,
         ``outcomes`` (the distinct outcomes, sorted, joined by ``;``), ``energy_drift_max`` (dimensionless) and,
         for ``restitution`` and ``restitution_cm``, ``<key>_mean``, ``<key>_std`` (ddof=1) and ``<key>_sem``
-        (std / sqrt(n)), dimensionless; std and sem are None where one run gives no spread.
+        (std / sqrt(n)), dimensionless; std and sem are None where one run gives no spread; and
+        ``channel_<name>_mean`` for each of :data:`CHANNELS`, the mean fraction of K_cm (dimensionless).
     """
     table = []
     for v in sorted({r["velocity"] for r in runs}):
@@ -324,6 +328,9 @@ def summarize(runs: list[dict]) -> list[dict]:
             std = float(np.std(x, ddof=1)) if len(x) > 1 else None  # no spread from a single seed
             row.update({f"{key}_mean": float(x.mean()), f"{key}_std": std,
                         f"{key}_sem": None if std is None else std / math.sqrt(len(x))})
+        for name in CHANNELS:  # where K_cm went, mean over the runs that report it (records made before lack it)
+            x = [r["channels"][name] for r in group if r.get("channels")]
+            row[f"channel_{name}_mean"] = float(np.mean(sorted(x))) if x else None
         table.append(row)
     return table
 
@@ -381,5 +388,5 @@ def write_tables(out: Path, runs: list[dict], table: list[dict], plots: bool = T
     return {k: str(v) for k, v in files.items()}
 
 
-__all__ = ["RETRIES", "DEFAULT_VELOCITIES", "DEFAULT_SEEDS", "MAX_SEEDS", "RUN_COLUMNS", "SweepResult", "run_sweep",
+__all__ = ["CHANNELS", "RETRIES", "DEFAULT_VELOCITIES", "DEFAULT_SEEDS", "MAX_SEEDS", "RUN_COLUMNS", "SweepResult", "run_sweep",
            "summarize", "summary_from_record", "write_tables"]
