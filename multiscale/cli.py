@@ -17,24 +17,26 @@ from . import __version__
 from .atomistic.build import DEFAULT_RADIUS
 from .atomistic.collision import DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, run_collision
 from .atomistic.sweep import DEFAULT_SEEDS, DEFAULT_VELOCITIES, run_sweep
-from .bridge.chain import (DEFAULT_MAX_IMPACT_SPEED, DEFAULT_YIELD_SPEED_MESO, fit_dissipation, prov_json,
-                           provenance)
+from .bridge.calibration import law_restitution
+from .bridge.chain import (DEFAULT_MAX_IMPACT_SPEED, DEFAULT_TARGET, DEFAULT_YIELD_SPEED_MESO, TARGETS,
+                           dem_speed_ratio, fit_dissipation, prov_json, provenance)
 from .contact import recommended_model, sphere_sphere, tabor_parameter
 from .contact.tabor import DEFAULT_EQUILIBRIUM_SEPARATION
-from .errors import MultiscaleError, ParameterError
+from .errors import MultiscaleError, ParameterError, check_reals
 from .io import to_json, write_json
 from .provenance import HandoffError, RecordError, Store
 from .runner import DASK_TIMEOUT
 from .lammps import engine_info, lammps_path
 from .mesoscale.aggregate import (DEFAULT_FRACTAL_DIMENSION, DEFAULT_METHOD, DEFAULT_PREFACTOR, METHODS, generate,
                                   write_aggregate)
-from .mesoscale.campaign import run_campaign
+from .mesoscale.campaign import MAX_IMPACT_SPEED, load_params, run_campaign
 from .mesoscale.contact_model import NORMAL_MODELS, contact_from, from_handoff
 from .mesoscale.dem import read_spheres
 from .mesoscale.fragments import TOUCH_TOLERANCE, find_fragments
 from .mesoscale.impact import DEFAULT_MAX_STEPS, DOWN, throw
 from .mesoscale.material import from_si
 from .mesoscale.morphology import describe
+from .mesoscale.timestep import choose_timestep
 from .mesoscale.validation import validate_contact
 from .pipeline import format_plan, plan_pipeline, run_pipeline
 from .scene import load_scene, shipped_scenes
@@ -160,7 +162,7 @@ def _cmd_fragments(args) -> dict:
 
 def _cmd_fit_dissipation(args) -> dict:
     doc = fit_dissipation(args.sweep_dir, args.out, yield_speed_meso=args.yield_speed,
-                          max_impact_speed=args.max_impact_speed, friction=args.friction)
+                          max_impact_speed=args.max_impact_speed, friction=args.friction, target=args.target)
     if not args.json:
         f, c = doc["notes"]["fit"], doc["notes"]["calibration"]
         d = doc["parameters"]["damping"]
@@ -187,6 +189,25 @@ def _cmd_check_store(args) -> dict:
         for bad in result["bad_records"] + result["bad_cache"]:
             print(f"BAD: {bad['path']}: {bad['error']}", file=sys.stderr)
     return result
+
+
+def _cmd_restitution(args) -> list[dict]:
+    doc = load_params(args.params)
+    material, law = from_handoff(doc, parents=False)  # load_params checked the parents
+    velocities = check_reals("--velocities", args.velocities, 0.0, MAX_IMPACT_SPEED, lo_open=True)
+    ratio = dem_speed_ratio(doc) if args.units == "atomistic" else 1.0
+    for v in velocities:
+        choose_timestep(material.wall_contact() if args.wall else material.pair_contact(), v * ratio)
+    rows = []
+    for v in velocities:
+        e, outcome = law_restitution(material, law, v * ratio, wall=args.wall)
+        rows.append({"velocity": v, "units": "sigma/tau" if args.units == "atomistic" else "d/sqrt(d/g)",
+                     "velocity_dem": v * ratio, "restitution": e, "outcome": outcome})
+    if not args.json:
+        for r in rows:
+            print(f"v = {r['velocity']:g} {r['units']} (DEM {r['velocity_dem']:.4g}): e = {r['restitution']:.4f} "
+                  f"({r['outcome']})")
+    return rows
 
 
 def _cmd_provenance(args) -> dict:
@@ -345,6 +366,14 @@ def _bridge_verbs(sub) -> None:
     fd.add_argument("--max-impact-speed", type=float, default=DEFAULT_MAX_IMPACT_SPEED,
                     help="top impact speed, d/sqrt(d/g), for the recommended dt")
     fd.add_argument("--friction", type=float, default=None, help="Mindlin friction coefficient handed over")
+    fd.add_argument("--target", choices=list(TARGETS), default=DEFAULT_TARGET,
+                    help="atomistic e calibrated to: normal (centre-of-mass normal e) or budget (energy budget)")
+    rs = _parser(sub, "restitution", "e(v) of the handed-off DEM contact from real two-sphere (or sphere-wall) impacts")
+    rs.add_argument("--params", required=True, help="HANDOFF.json")
+    rs.add_argument("--velocities", type=_floats, required=True, help="comma-separated speeds, in --units")
+    rs.add_argument("--units", choices=["atomistic", "dem"], default="dem",
+                    help="speeds in sigma/tau (mapped to the DEM by the hand-off's scale bridge) or d/sqrt(d/g)")
+    rs.add_argument("--wall", action="store_true", help="one sphere onto the flat wall instead of two spheres")
     pv = _parser(sub, "provenance", "lineage of a hand-off file down to the raw runs, or a check of a record store")
     pv.add_argument("handoff", nargs="?", default=None, help="HANDOFF.json")
     pv.add_argument("--verify", action="store_true",
@@ -421,7 +450,8 @@ def _failed(verb: str, result) -> bool:
 _HANDLERS = {"info": _cmd_info, "collide": _cmd_collide, "sweep": _cmd_sweep,
              "validate-contact": _cmd_validate_contact, "aggregate": _cmd_aggregate, "fragments": _cmd_fragments,
              "fit-dissipation": _cmd_fit_dissipation, "provenance": _cmd_provenance, "impact": _cmd_impact,
-             "campaign": _cmd_campaign, "pipeline": _cmd_pipeline, "tradeoff": _cmd_tradeoff}
+             "campaign": _cmd_campaign, "pipeline": _cmd_pipeline, "tradeoff": _cmd_tradeoff,
+             "restitution": _cmd_restitution}
 
 
 #: A negative number as an option's value (argparse takes ``-70e9`` for an option, not for a number).

@@ -149,7 +149,7 @@ def _run_in(scene: Scene, out: Path, workers, progress) -> dict:
     t_sweep = time.perf_counter() - t0
     doc = fit_dissipation(out / "atomistic", out / "handoff.json", yield_speed_meso=scene.bridge.yield_speed_meso,
                           max_impact_speed=max(m.velocities), friction=p.friction, rolling=p.rolling,
-                          twisting=p.twisting, plots=plots)
+                          twisting=p.twisting, plots=plots, target=scene.bridge.target)
     t_bridge = time.perf_counter() - t0 - t_sweep
     camp = run_campaign(m.spheres, m.clusters, m.velocities, out / "campaign", params=doc, workers=workers,
                         fractal_dimension=m.fractal_dimension, prefactor=m.prefactor, method=m.method,
@@ -167,6 +167,20 @@ def _run_in(scene: Scene, out: Path, workers, progress) -> dict:
         write_json(out / "pipeline.json", summary)
         _report(out, scene, sweep, doc, camp, summary, plots)
     return summary
+
+
+def _check_lines(doc: dict) -> list[str]:
+    """Report lines: the DEM contact's e against the atomistic e at every fitted speed, and the worst residual."""
+    check = doc.get("restitution_check") or []
+    if not check:
+        return []
+    worst = max(check, key=lambda r: abs(r["e_dem"] - r["e_atomistic"]))
+    lines = ["", f"DEM contact against the atomistic e ({doc['notes']['fit'].get('target', 'restitution')}) at every "
+             f"fitted speed: worst residual {worst['e_dem'] - worst['e_atomistic']:+.3f} at v = "
+             f"{worst['velocity_atomistic']:g} sigma/tau (DEM {worst['velocity_dem']:.3g} d/tau).", "",
+             "| v (sigma/tau) | v (d/tau) | e atomistic | e DEM |", "|---|---|---|---|"]
+    return lines + [f"| {r['velocity_atomistic']:g} | {r['velocity_dem']:.3g} | {r['e_atomistic']:.3f} | "
+                    f"{r['e_dem']:.3f} |" for r in check]
 
 
 def _report(out: Path, scene: Scene, sweep, doc, camp, summary: dict, plots: bool) -> None:
@@ -189,6 +203,7 @@ def _report(out: Path, scene: Scene, sweep, doc, camp, summary: dict, plots: boo
               f"{damping['unit']} (record `{cal['record']}`); residuals "
               + ", ".join(f"{r:+.3f}" for r in cal["residuals"]) + f". Bridge: {cal['bridge']}.",
               f"Hand-off file `handoff.json`, id `{doc['id']}`."]
+    lines += _check_lines(doc)
     if plots and fit.get("plot"):
         lines += ["", "![fit](handoff.fit.png)"]
     lines += ["", "## Impacts", "", f"Campaign record `{summary['campaign_record']}`; full table in "

@@ -1,4 +1,5 @@
 """sweep -> fit -> calibration -> hand-off from the command line, provenance and its verification, refusals."""
+import csv
 import json
 import math
 
@@ -206,3 +207,44 @@ def test_force_reruns_what_the_store_has(tmp_path):
     # identical runs give identical records: wall times live outside the hashed content
     assert forced.runs[0]["record"] == first.runs[0]["record"] and forced.record["id"] == first.record["id"]
     assert forced.record["parents"] == [forced.runs[0]["record"]]
+
+
+def test_the_handoff_checks_its_contact_at_every_fitted_speed_against_the_normal_e(chain):
+    _, sweep, out = chain
+    doc = json.loads(out.read_text())
+    assert doc["notes"]["fit"]["target"] == "restitution_cm"  # the default target: the normal COM e
+    check = doc["restitution_check"]
+    runs = list(csv.DictReader((sweep / "restitution.csv").read_text().splitlines()))
+    assert [r["velocity_atomistic"] for r in check] == [float(r["velocity"]) for r in runs]
+    for r, row in zip(check, runs, strict=True):
+        assert r["e_atomistic"] == pytest.approx(float(row["restitution_cm_mean"]), rel=1e-12)
+        assert 0.0 <= r["e_dem"] < 1.0
+    ratio = doc["notes"]["calibration"]["yield_speed_meso"] / doc["notes"]["fit"]["parameters"]["v_y"]
+    assert all(r["velocity_dem"] == pytest.approx(r["velocity_atomistic"] * ratio, rel=1e-12) for r in check)
+
+
+def test_restitution_verb_reproduces_the_check_and_takes_both_unit_systems(chain, capsys):
+    _, _, out = chain
+    check = json.loads(out.read_text())["restitution_check"]
+    speeds = [r["velocity_atomistic"] for r in check[-2:]]
+    assert main(["restitution", "--params", str(out), "--velocities", ",".join(map(str, speeds)),
+                 "--units", "atomistic", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert {"velocity", "velocity_dem", "restitution", "outcome"} <= set(rows[0])
+    for row, ref in zip(rows, check[-2:], strict=True):  # the same real LAMMPS impact, to the last bit
+        assert row["velocity"] == ref["velocity_atomistic"] and row["restitution"] == ref["e_dem"]
+    assert main(["restitution", "--params", str(out), "--velocities", "0.2,3", "--wall", "--json"]) == 0
+    wall = json.loads(capsys.readouterr().out)
+    assert [r["velocity_dem"] for r in wall] == [0.2, 3.0] and wall[0]["outcome"] == "stick"  # below V_s(wall)
+    assert all((r["outcome"] == "stick") == (r["restitution"] == 0.0) and 0 <= r["restitution"] < 1 for r in wall)
+
+
+def test_the_budget_target_stays_available(chain, tmp_path, capsys):
+    _, sweep, _ = chain
+    out = tmp_path / "budget.json"
+    assert main(["fit-dissipation", str(sweep), "--out", str(out), "--target", "budget", "--json"]) == 0
+    doc = json.loads(out.read_text())
+    assert doc["notes"]["fit"]["target"] == "restitution"
+    runs = list(csv.DictReader((sweep / "restitution.csv").read_text().splitlines()))
+    assert [r["e_atomistic"] for r in doc["restitution_check"]] == pytest.approx(
+        [float(r["restitution_mean"]) for r in runs], rel=1e-12)

@@ -120,6 +120,17 @@ def simulated_restitution(material: Material, eta: float, velocity: float, frict
     return 0.0 if res.stuck else res.restitution
 
 
+def law_restitution(material: Material, law: ContactModel, velocity: float, wall: bool = False) -> tuple[float, str]:
+    """Normal restitution and outcome of one real LAMMPS head-on impact with ``law``: two spheres at relative speed
+    ``velocity`` (d/sqrt(d/g)), or one sphere onto the flat wall (``wall``). Time step t_c /
+    :data:`STEPS_PER_CONTACT`, :data:`RUN_CONTACT_TIMES` t_c. Returns (e, ``"stick"`` or ``"bounce"``); e is 0 for a
+    stick."""
+    contact = material.wall_contact() if wall else material.pair_contact()
+    t_c = hertz_contact_time(contact, velocity)
+    res = impact(material, law, velocity, t_c / STEPS_PER_CONTACT, RUN_CONTACT_TIMES * t_c, wall=wall)
+    return (0.0, "stick") if res.stuck else (res.restitution, "bounce")
+
+
 def calibrate(fit: DissipationFit, material: Material, yield_speed_meso: float = 1.0, speeds=None,
               friction: float | None = None) -> Calibration:
     """Find eta so that the LAMMPS e at the reference speed equals e_fit(v x v_y,atom / v_y,meso).
@@ -205,4 +216,5 @@ def calibrate(fit: DissipationFit, material: Material, yield_speed_meso: float =
 
 
 __all__ = ["STEPS_PER_CONTACT", "RUN_CONTACT_TIMES", "BRACKET_GROWTH", "MAX_DAMPING_SCALE", "BRENTQ_XTOL",
-           "BRENTQ_RTOL", "BRENTQ_MAXITER", "CalibrationError", "Calibration", "calibrate", "simulated_restitution"]
+           "BRENTQ_RTOL", "BRENTQ_MAXITER", "CalibrationError", "Calibration", "calibrate", "law_restitution",
+           "simulated_restitution"]

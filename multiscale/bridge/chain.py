@@ -9,12 +9,16 @@ import numpy as np
 from ..atomistic.sweep import summary_from_record
 from ..errors import ParameterError, check_real
 from ..io import read_json
-from ..mesoscale.contact_model import Rolling, Twisting
+from ..mesoscale.contact_model import ContactModel, Rolling, Twisting
 from ..mesoscale.material import REPORT_REGIME, Material
 from ..mesoscale.timestep import MAX_SPEED, choose_timestep
 from ..provenance import RecordError, Store, handoff, quantity
-from .calibration import calibrate, simulated_restitution
+from .calibration import calibrate, law_restitution, simulated_restitution
 from .dissipation import MAX_BUDGET_ERROR, DissipationFit, fit_restitution, plot_fit
+
+#: The atomistic restitution a calibration targets, by its option name.
+TARGETS = {"normal": "restitution_cm", "budget": "restitution"}
+DEFAULT_TARGET = "normal"
 
 BRIDGE_ASSUMPTION = ("a mesoscale impact at v (d/tau) corresponds to an atomistic collision at v * v_y,atom / "
                      "v_y,meso: both scales compared at the same ratio to their yield speed")
@@ -58,13 +62,14 @@ def _sweep_runs(sweep_dir: Path) -> tuple[Store, dict, list[dict]]:
     return store, sweep, [summary_from_record(store.load(pid)) for pid in sweep["parents"]]
 
 
-def _fit_record(store: Store, sweep: dict, chosen: DissipationFit, fits: list[DissipationFit]) -> dict:
+def _fit_record(store: Store, sweep: dict, chosen: DissipationFit, fits: list[DissipationFit], target: str) -> dict:
     def params(f):
         return {n: quantity(v, "sigma/tau" if n == "v_y" else "1", u)
                 for n, v, u in zip(f.names, f.values, f.uncertainties, strict=True)}
     return store.write("bridge.dissipation_fit",
                        {"sweep": sweep["id"], "forms": sorted(f.form for f in fits), "criterion": "AIC",
-                        "max_budget_error": MAX_BUDGET_ERROR, "units": "lj"},
+                        "max_budget_error": MAX_BUDGET_ERROR, "units": "lj"}
+                       | ({} if target == "budget" else {"target": TARGETS[target]}),
                        {"chosen": chosen.form,
                         "fits": {f.form: {"parameters": params(f), "covariance": f.covariance, "aic": f.aic,
                                           "chi2": f.chi2, "residuals": f.residuals} for f in fits},
@@ -97,6 +102,32 @@ def _calibration_record(store: Store, fit_rec: dict, chosen: DissipationFit, mat
                         "calibration": cal.to_dict(), "target_uncertainty": sigma_e,
                         "lammps_runs": cal.lammps_runs + 2},
                        [fit_rec["id"]])
+
+
+def dem_speed_ratio(doc: dict) -> float:
+    """v_dem / v_atom of a hand-off's scale bridge (BRIDGE_ASSUMPTION): v_y,meso / v_y,atom, from its notes
+    (d/sqrt(d/g) per sigma/tau)."""
+    return doc["notes"]["calibration"]["yield_speed_meso"] / doc["notes"]["fit"]["parameters"]["v_y"]
+
+
+def restitution_check(fit: DissipationFit, material: Material, damping: float, friction: float | None,
+                      scale: float) -> list[dict]:
+    """The DEM contact against the atomistic data, speed by speed: a real two-sphere LAMMPS impact with the
+    calibrated ``damping`` at each fitted atomistic speed times ``scale`` (:func:`dem_speed_ratio`).
+
+    Returns
+    -------
+    list of dict
+        ``velocity_atomistic`` (sigma/tau), ``velocity_dem`` (d/sqrt(d/g)), ``e_atomistic`` and ``e_atomistic_sem``
+        (the mean and standard error over seeds; None for one seed), ``e_dem`` (dimensionless).
+    """
+    law = ContactModel.from_material(material, damping=damping, friction=friction)
+    rows = []
+    for v, e, sem in zip(fit.speeds, fit.means, fit.stderrs, strict=True):
+        e_dem, _ = law_restitution(material, law, v * scale)
+        rows.append({"velocity_atomistic": v, "velocity_dem": v * scale, "e_atomistic": e,
+                     "e_atomistic_sem": None if sem != sem else sem, "e_dem": e_dem})
+    return rows
 
 
 def _inputs_record(store: Store, cal_rec: dict, friction: float | None, rolling: dict | None,
@@ -141,7 +172,8 @@ def _handoff_parameters(material: Material, cal_rec: dict, inputs_rec: dict) -> 
 def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material = REPORT_REGIME,
                     yield_speed_meso: float = DEFAULT_YIELD_SPEED_MESO,
                     max_impact_speed: float = DEFAULT_MAX_IMPACT_SPEED, friction: float | None = None,
-                    rolling: dict | None = None, twisting: dict | None = None, plots: bool = True) -> dict:
+                    rolling: dict | None = None, twisting: dict | None = None, plots: bool = True,
+                    target: str = DEFAULT_TARGET) -> dict:
     """Fit a sweep's e(v), calibrate the mesoscale viscoelastic damping and write the hand-off file.
 
     Parameters
@@ -163,6 +195,10 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
         ``stiffness``, ``damping``, ``friction`` of the sds rolling / twisting sub-models, handed over as given.
     plots : bool
         Write ``<out>.fit.png``.
+    target : {"normal", "budget"}
+        The atomistic e the DEM contact is calibrated to: ``normal``, the centre-of-mass normal restitution (a DEM
+        sphere cannot spin from a head-on impact, so energy a faceted particle puts into spin or sliding is lost to
+        the normal motion), or ``budget``, the report's energy-budget e.
 
     Returns
     -------
@@ -185,19 +221,23 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
         Rolling(**rolling)  # checked before any run
     if twisting is not None:
         Twisting("sds", **twisting)
-    chosen, fits = fit_restitution(runs)
+    if target not in TARGETS:
+        raise ParameterError("target", target, f"one of {', '.join(TARGETS)}")
+    chosen, fits = fit_restitution(runs, key=TARGETS[target])
     plot_path = Path(out).with_suffix(".fit.png") if plots else None
     Path(out).parent.mkdir(parents=True, exist_ok=True)
-    if plots:
-        plot_fit(chosen, fits, plot_path)
-    fit_rec = _fit_record(store, sweep, chosen, fits)
+    fit_rec = _fit_record(store, sweep, chosen, fits, target)
     cal_rec = _calibration_record(store, fit_rec, chosen, material, yield_speed_meso, friction)
     inputs_rec = _inputs_record(store, cal_rec, friction, rolling, twisting)
     params = _handoff_parameters(material, cal_rec, inputs_rec)
     cal = cal_rec["outputs"]["calibration"]
     ts = choose_timestep(material.wall_contact(), max_impact_speed)  # refuses a top speed the contact cannot take
-    doc = handoff.build(params, store.path, notes={
-        "fit": {"form": chosen.form, "parameters": dict(zip(chosen.names, chosen.values, strict=True)),
+    check = restitution_check(chosen, material, cal_rec["outputs"]["damping"]["value"], friction,
+                              yield_speed_meso / cal["yield_speed_atom"])
+    if plots:  # the atomistic points, the fit and what the DEM contact does at the same speeds
+        plot_fit(chosen, fits, plot_path, dem=check)
+    doc = handoff.build(params, store.path, restitution_check=check, notes={
+        "fit": {"form": chosen.form, "target": TARGETS[target], "parameters": dict(zip(chosen.names, chosen.values, strict=True)),
                 "speed_range_sigma_tau": list(chosen.speed_range), "record": fit_rec["id"],
                 "plot": None if plot_path is None else str(plot_path)},
         "calibration": {"record": cal_rec["id"], "bridge": BRIDGE_ASSUMPTION, "yield_speed_meso": yield_speed_meso,
@@ -315,5 +355,5 @@ def prov_json(doc_id: str, lineage: dict) -> dict:
     return out
 
 
-__all__ = ["BRIDGE_ASSUMPTION", "DEFAULT_YIELD_SPEED_MESO", "DEFAULT_MAX_IMPACT_SPEED", "fit_dissipation",
+__all__ = ["TARGETS", "DEFAULT_TARGET", "restitution_check", "dem_speed_ratio", "BRIDGE_ASSUMPTION", "DEFAULT_YIELD_SPEED_MESO", "DEFAULT_MAX_IMPACT_SPEED", "fit_dissipation",
            "provenance", "prov_json"]

@@ -157,7 +157,7 @@ class DissipationFit:
         return asdict(self)
 
 
-def speed_table(runs: list[dict]):
+def speed_table(runs: list[dict], key: str = "restitution"):
     """Per-speed statistics of the usable runs: speeds, mean e, standard error, count.
 
     Parameters
@@ -165,6 +165,8 @@ def speed_table(runs: list[dict]):
     runs : list of dict
         Collision records with ``restitution`` (dimensionless), ``velocity`` (sigma/tau), ``energy_drift_abs`` and
         ``kinetic_cm_initial`` (both in epsilon) and optionally ``record`` (named in error messages).
+    key : str
+        Which restitution: ``"restitution"`` (energy budget) or ``"restitution_cm"`` (normal centre of mass).
 
     Returns
     -------
@@ -189,7 +191,7 @@ def speed_table(runs: list[dict]):
     """
     by_v: dict[float, list[float]] = {}
     for r in runs:
-        e, v = r.get("restitution"), r.get("velocity")
+        e, v = r.get(key), r.get("velocity")
         if e is None or v is None or not (math.isfinite(e) and math.isfinite(v)):
             raise FitError(f"run {r.get('record', '?')} has a missing or NaN restitution/velocity: refusing to fit")
         if r["energy_drift_abs"] <= MAX_BUDGET_ERROR * r["kinetic_cm_initial"]:
@@ -203,7 +205,8 @@ def speed_table(runs: list[dict]):
     return speeds, means, stderr, counts
 
 
-def fit_restitution(runs: list[dict], form: str | None = None) -> tuple[DissipationFit, list[DissipationFit]]:
+def fit_restitution(runs: list[dict], form: str | None = None,
+                    key: str = "restitution") -> tuple[DissipationFit, list[DissipationFit]]:
     """Fit every form (or only ``form``) of e(v) to the per-speed means and choose one by AIC.
 
     Parameters
@@ -212,6 +215,8 @@ def fit_restitution(runs: list[dict], form: str | None = None) -> tuple[Dissipat
         Collision records, as :func:`speed_table` reads them (``velocity`` in sigma/tau).
     form : {"thornton", "plateau_power"}, optional
         Fit only this form; None: every form with fewer parameters than there are speeds.
+    key : str
+        The restitution fitted (:func:`speed_table`).
 
     Returns
     -------
@@ -236,7 +241,7 @@ def fit_restitution(runs: list[dict], form: str | None = None) -> tuple[Dissipat
     """
     if form is not None and form not in FORMS:
         raise ParameterError("form", form, f"one of {', '.join(FORMS)}")
-    speeds, means, stderr, counts = speed_table(runs)
+    speeds, means, stderr, counts = speed_table(runs, key)
     if len(speeds) < 2:
         raise FitError(f"{len(speeds)} usable speed(s): a dissipation fit needs several speeds spanning the plateau "
                        "and the decay")
@@ -268,7 +273,7 @@ def fit_restitution(runs: list[dict], form: str | None = None) -> tuple[Dissipat
     return min(fits, key=lambda f: f.aic), fits
 
 
-def plot_fit(chosen: DissipationFit, fits: list[DissipationFit], path=None):
+def plot_fit(chosen: DissipationFit, fits: list[DissipationFit], path=None, dem: list[dict] | None = None):
     """Plot the data (mean +- standard error) and every fitted form, the chosen one solid, against v_coll.
 
     Parameters
@@ -279,6 +284,9 @@ def plot_fit(chosen: DissipationFit, fits: list[DissipationFit], path=None):
         Every fit (the others drawn dashed).
     path : str or os.PathLike, optional
         Where to save a PNG; None: not saved.
+    dem : list of dict, optional
+        The DEM contact's e at the same atomistic speeds (``restitution_check`` rows: ``velocity_atomistic``,
+        ``e_dem``), drawn as red squares.
 
     Returns
     -------
@@ -291,6 +299,9 @@ def plot_fit(chosen: DissipationFit, fits: list[DissipationFit], path=None):
                 label="LJ collisions (mean +- s.e.)")
     for f in fits:
         ax.plot(v, f(v), "-" if f is chosen else "--", label=f"{f.form} (AIC {f.aic:.1f})")
+    if dem:
+        ax.plot([r["velocity_atomistic"] for r in dem], [r["e_dem"] for r in dem], "rs", mfc="none",
+                label="DEM contact (LAMMPS two-sphere impacts)")
     ax.set_xscale("log")
     ax.set_xlabel(r"$v_{coll}$ [$\sigma/\tau$]")
     ax.set_ylabel("e")

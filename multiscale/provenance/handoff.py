@@ -59,7 +59,8 @@ def parameter(value, unit: str, method: str, parents: list[str], uncertainty=Non
             "source": source}
 
 
-def build(parameters: dict, store: str | Path, notes: dict | None = None) -> dict:
+def build(parameters: dict, store: str | Path, notes: dict | None = None,
+          restitution_check: list | None = None) -> dict:
     """The hand-off document with its ``id`` (sha256 of the canonical JSON of everything else).
 
     Parameters
@@ -70,6 +71,8 @@ def build(parameters: dict, store: str | Path, notes: dict | None = None) -> dic
         The record store its parents live in.
     notes : dict, optional
         Summaries for readers (fit, calibration); hashed with the rest.
+    restitution_check : list of dict, optional
+        The DEM contact's e against the atomistic e at each fitted speed (hashed with the rest).
 
     Raises
     ------
@@ -78,6 +81,8 @@ def build(parameters: dict, store: str | Path, notes: dict | None = None) -> dic
     """
     body = {"schema": SCHEMA, "unit_system": "dem_reduced (d = 1, m = 1, time sqrt(d/g))",
             "store": str(Path(store).resolve()), "parameters": parameters, "notes": notes or {}}
+    if restitution_check is not None:
+        body["restitution_check"] = restitution_check
     _check(body)
     return dict(body, id=content_id(body))
 
