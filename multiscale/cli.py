@@ -19,7 +19,7 @@ from .atomistic.collision import DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMO
 from .atomistic.sweep import DEFAULT_SEEDS, DEFAULT_VELOCITIES, run_sweep
 from .bridge.calibration import law_restitution
 from .bridge.chain import (DEFAULT_MAX_IMPACT_SPEED, DEFAULT_TARGET, DEFAULT_YIELD_SPEED_MESO, TARGETS,
-                           dem_speed_ratio, fit_dissipation, prov_json, provenance)
+                           fit_dissipation, handoff_dem_velocity, prov_json, provenance)
 from .contact import recommended_model, sphere_sphere, tabor_parameter
 from .contact.tabor import DEFAULT_EQUILIBRIUM_SEPARATION
 from .errors import MultiscaleError, ParameterError, check_reals
@@ -75,7 +75,8 @@ def _cmd_collide(args) -> dict:
         summary["files"] = sorted(str(p) for p in out.iterdir())
     if not args.json:
         print(f"{result.outcome}: e = {result.restitution:.4f} (budget), {result.restitution_cm:.4f} (COM); "
-              f"drift {result.energy_drift:.2e}; {'reliable' if result.reliable else 'UNRELIABLE: ' + '; '.join(result.warnings)}"
+              f"drift {result.energy_drift:.2e}; "
+              f"{'reliable' if result.reliable else 'UNRELIABLE: ' + '; '.join(result.warnings)}"
               f"; {result.wall_seconds:.1f} s")
     return summary
 
@@ -116,7 +117,8 @@ def _cmd_validate_contact(args) -> list[dict]:
         si = sphere_sphere(args.youngs_modulus, args.poisson, args.diameter / 2, 1.0, args.surface_energy)
         mu = tabor_parameter(si, args.z0) if args.surface_energy > 0 else 0.0
         header = (f"Tabor parameter {mu:.3g} (z0 = {args.z0:g} m): recommends {recommended_model(mu)}; simulating "
-                  f"{args.model} in reduced units d = {args.diameter:g} m, m = {material.si['units']['mass_kg']:.4g} kg")
+                  f"{args.model} in reduced units d = {args.diameter:g} m, "
+                  f"m = {material.si['units']['mass_kg']:.4g} kg")
     checks = [c.to_dict() for c in validate_contact(material, args.model, friction=friction)]
     if not args.json:
         print(header)
@@ -195,14 +197,14 @@ def _cmd_restitution(args) -> list[dict]:
     doc = load_params(args.params)
     material, law = from_handoff(doc, parents=False)  # load_params checked the parents
     velocities = check_reals("--velocities", args.velocities, 0.0, MAX_IMPACT_SPEED, lo_open=True)
-    ratio = dem_speed_ratio(doc) if args.units == "atomistic" else 1.0
+    dem = {v: handoff_dem_velocity(doc, v) if args.units == "atomistic" else v for v in velocities}
     for v in velocities:
-        choose_timestep(material.wall_contact() if args.wall else material.pair_contact(), v * ratio)
+        choose_timestep(material.wall_contact() if args.wall else material.pair_contact(), dem[v])
     rows = []
     for v in velocities:
-        e, outcome = law_restitution(material, law, v * ratio, wall=args.wall)
+        e, outcome = law_restitution(material, law, dem[v], wall=args.wall)
         rows.append({"velocity": v, "units": "sigma/tau" if args.units == "atomistic" else "d/sqrt(d/g)",
-                     "velocity_dem": v * ratio, "restitution": e, "outcome": outcome})
+                     "velocity_dem": dem[v], "restitution": e, "outcome": outcome})
     if not args.json:
         for r in rows:
             print(f"v = {r['velocity']:g} {r['units']} (DEM {r['velocity_dem']:.4g}): e = {r['restitution']:.4f} "

@@ -207,5 +207,5 @@ def check_reals(name: str, values, lo: float | None = None, hi: float | None = N
     return out
 
 
-__all__ = ["NAME_DIGITS", "MultiscaleError", "ParameterError", "LammpsError", "SimulationError", "WriteError", "check_real", "check_int",
-           "check_reals"]
+__all__ = ["NAME_DIGITS", "MultiscaleError", "ParameterError", "LammpsError", "SimulationError", "WriteError",
+           "check_real", "check_int", "check_reals"]

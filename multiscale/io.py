@@ -204,4 +204,5 @@ def read_json(path: str | Path):
     return json.loads(Path(path).read_text())
 
 
-__all__ = ["rescued", "TEMP_MARK", "TEMP_SUFFIX", "atomic_target", "remove_temporaries", "to_json", "write_atomic", "write_json", "read_json"]
+__all__ = ["rescued", "TEMP_MARK", "TEMP_SUFFIX", "atomic_target", "remove_temporaries", "to_json", "write_atomic",
+           "write_json", "read_json"]

@@ -16,8 +16,8 @@ from .atomistic.collision import DEFAULT_THERMOSTAT_STEPS, MAX_THERMOSTAT_STEPS,
 from .atomistic.sweep import DEFAULT_SEEDS, DEFAULT_VELOCITIES, MAX_SEEDS
 from .bridge.chain import DEFAULT_TARGET, DEFAULT_YIELD_SPEED_MESO, TARGETS
 from .errors import ParameterError, check_int, check_real, check_reals
-from .mesoscale.aggregate import DEFAULT_FRACTAL_DIMENSION, DEFAULT_METHOD, DEFAULT_PREFACTOR, METHODS
-from .mesoscale.campaign import MAX_CLUSTERS, MAX_IMPACT_SPEED, MAX_SPHERES
+from .mesoscale.aggregate import DEFAULT_FRACTAL_DIMENSION, DEFAULT_METHOD, DEFAULT_PREFACTOR, MAX_SPHERES, METHODS
+from .mesoscale.campaign import MAX_CLUSTERS, MAX_IMPACT_SPEED
 from .mesoscale.contact_model import Rolling, Twisting
 
 #: The shipped scenes, by name.

@@ -30,17 +30,10 @@ def test_the_rules_see_the_whole_package():
     assert len(MODULES) > 40 and PACKAGE / "runner.py" in MODULES
 
 
-def _code_lines(f) -> int:
-    """Lines of a function from its signature to its end, without its docstring (documentation is not length)."""
-    body = f.body
-    doc = body[0] if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant) else None
-    skipped = 0 if doc is None or len(body) == 1 else body[1].lineno - doc.lineno
-    return f.end_lineno - f.lineno + 1 - skipped
-
-
 @pytest.mark.parametrize("path", MODULES, ids=lambda p: str(p.relative_to(PACKAGE)))
 def test_no_function_over_80_lines(path):
-    long = [(f.name, _code_lines(f)) for f in _functions(_tree(path)) if _code_lines(f) > MAX_FUNCTION_LINES]
+    long = [(f.name, f.end_lineno - f.lineno + 1) for f in _functions(_tree(path))
+            if f.end_lineno - f.lineno + 1 > MAX_FUNCTION_LINES]  # signature to end, docstring included
     assert not long, f"functions over {MAX_FUNCTION_LINES} lines: {long}"
 
 

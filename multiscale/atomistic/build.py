@@ -119,5 +119,5 @@ def colliding_pair(radius: float, gap: float = DEFAULT_GAP, lattice_constant: fl
     return pair
 
 
-__all__ = ["DEFAULT_VACUUM", "PARTICLE_SYMBOLS", "WCA_CUTOFF", "MIN_RADIUS", "MAX_RADIUS", "DEFAULT_RADIUS", "DEFAULT_GAP", "lj_sphere",
-           "colliding_pair"]
+__all__ = ["DEFAULT_VACUUM", "PARTICLE_SYMBOLS", "WCA_CUTOFF", "MIN_RADIUS", "MAX_RADIUS", "DEFAULT_RADIUS",
+           "DEFAULT_GAP", "lj_sphere", "colliding_pair"]

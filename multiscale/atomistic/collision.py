@@ -403,7 +403,8 @@ class StopRule:
             return "shatter", (f"no inter-particle pair within the cutoff and a particle spread to "
                                f"{spread[-1]:.1f} x its radius of gyration")
         w = slice(-self.n_window, None)
-        if len(contact) >= self.n_window and contact[w].all() and abs(v_rel[w].mean()) <= self.stick_speed * self.velocity:
+        slow = abs(v_rel[w].mean()) <= self.stick_speed * self.velocity
+        if len(contact) >= self.n_window and contact[w].all() and slow:
             return "stick", (f"in contact for {self.window:g} tau with mean |v_rel| <= {self.stick_speed:g} v_coll")
         return None
 
@@ -464,6 +465,28 @@ def _run_until_settled(eng: Engine, stop_rule: "StopRule", samples: list, max_ti
     return "undecided", f"max_time {max_time:g} tau reached", steps_done
 
 
+def _nve_limits(thermalized: Atoms, velocity: float, dt: float, settings: NVESettings):
+    """(radius sigma, max_time tau, StopRule) of an NVE stage: the radius from the builder (else from the atoms),
+    max_time = 2 x approach time + NVE_TIME_RADII R and the stick window max(STICK_WINDOW_MIN, STICK_WINDOW_RADII R)
+    unless ``settings`` give them."""
+    info = thermalized.info
+    lower = thermalized.positions[thermalized.arrays["particle"] == 0]
+    radius = float(info.get("radius_sigma", np.ptp(lower[:, 2]) / 2))
+    approach_time = max(float(info.get("gap_sigma", 0.0)) - WCA_CUTOFF, 0.0) / velocity
+    max_time = settings.max_time or 2.0 * approach_time + NVE_TIME_RADII * radius
+    window = settings.stick_window or max(STICK_WINDOW_MIN, STICK_WINDOW_RADII * radius)
+    return radius, max_time, StopRule(velocity, window, settings.stick_speed, dt, settings.sample_every)
+
+
+def _dump(eng: Engine, trajectory: Path | None, every: int) -> None:
+    """A sorted text dump (id type x y z in sigma, vx vy vz in Angstrom/ps) every ``every`` steps, if asked."""
+    if trajectory is None:
+        return
+    trajectory.parent.mkdir(parents=True, exist_ok=True)
+    eng.command(f"dump traj all custom {every} {lammps_path('trajectory', trajectory)} id type x y z vx vy vz",
+                "dump_modify traj sort id")
+
+
 def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, settings: NVESettings | None = None,
             trajectory: str | Path | None = None, log_file: str | Path | None = None,
             **settings_kwargs) -> CollisionResult:
@@ -517,16 +540,7 @@ def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, sett
     settings = _settings(settings, settings_kwargs)
     trajectory = _checked_trajectory(trajectory)
     sample_every, check_every = settings.sample_every, settings.check_every
-    info = thermalized.info
-    lower = thermalized.positions[thermalized.arrays["particle"] == 0]
-    radius = float(info.get("radius_sigma", np.ptp(lower[:, 2]) / 2))  # from the builder, else from the atoms
-    approach_time = max(float(info.get("gap_sigma", 0.0)) - WCA_CUTOFF, 0.0) / velocity
-    max_time = settings.max_time or 2.0 * approach_time + NVE_TIME_RADII * radius
-    window = settings.stick_window or max(STICK_WINDOW_MIN, STICK_WINDOW_RADII * radius)
-    stop_rule = StopRule(velocity, window, settings.stick_speed, dt, sample_every)
-    if trajectory is not None:
-        trajectory.parent.mkdir(parents=True, exist_ok=True)
-
+    radius, max_time, stop_rule = _nve_limits(thermalized, velocity, dt, settings)
     output_dir = next((Path(p).parent for p in (trajectory, log_file) if p is not None), None)
     atoms, eng = _start(thermalized, log_file, "NVE collision")
     n1 = int(np.sum(atoms.arrays["particle"] == 0))
@@ -534,10 +548,7 @@ def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, sett
     try:
         _scatter_velocities(eng, thermalized.get_velocities())
         _set_up_nve(eng, velocity, dt, sample_every)
-        if trajectory is not None:
-            eng.command(f"dump traj all custom {settings.trajectory_every} {lammps_path('trajectory', trajectory)} "
-                        "id type x y z vx vy vz",
-                        "dump_modify traj sort id")
+        _dump(eng, trajectory, settings.trajectory_every)
         outcome, stop_reason, steps_done = _run_until_settled(eng, stop_rule, samples, max_time, dt,
                                                               sample_every, check_every)
         final = _finish(atoms, eng)
@@ -654,5 +665,5 @@ def run_collision(radius: float, velocity: float, seed: int = 1, temperature: fl
 
 __all__ = ["DEFAULT_TEMPERATURE", "DEFAULT_THERMOSTAT_STEPS", "DEFAULT_DT", "DEFAULT_MAX_DRIFT",
            "DEFAULT_MAX_BUDGET_ERROR", "MAX_DT", "MAX_VELOCITY", "MAX_TEMPERATURE", "MAX_THERMOSTAT_STEPS", "MAX_SEED",
-           "TDAMP_STEPS", "VAPOUR_TEMPERATURE", "NVE_TIME_RADII", "STICK_WINDOW_RADII", "STICK_WINDOW_MIN", "CollisionResult", "NVESettings",
-           "StopRule", "checked_protocol", "thermalize", "collide", "run_collision"]
+           "TDAMP_STEPS", "VAPOUR_TEMPERATURE", "NVE_TIME_RADII", "STICK_WINDOW_RADII", "STICK_WINDOW_MIN",
+           "CollisionResult", "NVESettings", "StopRule", "checked_protocol", "thermalize", "collide", "run_collision"]

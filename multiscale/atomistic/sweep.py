@@ -388,5 +388,5 @@ def write_tables(out: Path, runs: list[dict], table: list[dict], plots: bool = T
     return {k: str(v) for k, v in files.items()}
 
 
-__all__ = ["CHANNELS", "RETRIES", "DEFAULT_VELOCITIES", "DEFAULT_SEEDS", "MAX_SEEDS", "RUN_COLUMNS", "SweepResult", "run_sweep",
-           "summarize", "summary_from_record", "write_tables"]
+__all__ = ["CHANNELS", "RETRIES", "DEFAULT_VELOCITIES", "DEFAULT_SEEDS", "MAX_SEEDS", "RUN_COLUMNS", "SweepResult",
+           "run_sweep", "summarize", "summary_from_record", "write_tables"]

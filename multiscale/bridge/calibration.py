@@ -120,6 +120,12 @@ def simulated_restitution(material: Material, eta: float, velocity: float, frict
     return 0.0 if res.stuck else res.restitution
 
 
+def dem_velocity(v_atom, v_y_atom: float, v_y_meso: float):
+    """The scale bridge (the recorded assumption): the DEM speed (d/sqrt(d/g)) of an atomistic one (sigma/tau),
+    at the same ratio to the yield speed, v_atom / (v_y,atom / v_y,meso)."""
+    return v_atom / (v_y_atom / v_y_meso)
+
+
 def law_restitution(material: Material, law: ContactModel, velocity: float, wall: bool = False) -> tuple[float, str]:
     """Normal restitution and outcome of one real LAMMPS head-on impact with ``law``: two spheres at relative speed
     ``velocity`` (d/sqrt(d/g)), or one sphere onto the flat wall (``wall``). Time step t_c /
@@ -129,6 +135,22 @@ def law_restitution(material: Material, law: ContactModel, velocity: float, wall
     t_c = hertz_contact_time(contact, velocity)
     res = impact(material, law, velocity, t_c / STEPS_PER_CONTACT, RUN_CONTACT_TIMES * t_c, wall=wall)
     return (0.0, "stick") if res.stuck else (res.restitution, "bounce")
+
+
+def _damping_bracket(material: Material, target: float, v_ref: float, friction: float | None) -> tuple[float, int]:
+    """The smallest eta = 1/(t_c R*) x BRACKET_GROWTH^k whose e at ``v_ref`` is below ``target`` (the upper end
+    of the brentq bracket), and the LAMMPS runs it took; CalibrationError beyond MAX_DAMPING_SCALE x 1/(t_c R*)."""
+    scale = 1.0 / (hertz_contact_time(material.pair_contact(), v_ref) * material.pair_contact().radius)
+    hi, runs = scale, 0
+    while True:
+        e_hi = simulated_restitution(material, hi, v_ref, friction)
+        runs += 1
+        if e_hi < target:
+            return hi, runs
+        if hi > MAX_DAMPING_SCALE * scale:
+            raise CalibrationError(f"target e = {target:.4g} at v = {v_ref:g} d/tau is below what viscoelastic "
+                                   f"damping up to {hi:.4g} gives ({e_hi:.4g})")
+        hi *= BRACKET_GROWTH
 
 
 def calibrate(fit: DissipationFit, material: Material, yield_speed_meso: float = 1.0, speeds=None,
@@ -176,7 +198,8 @@ def calibrate(fit: DissipationFit, material: Material, yield_speed_meso: float =
     v_y_atom = fit.values[fit.names.index("v_y")]
     ratio = v_y_atom / v_y_meso
     if speeds is None:
-        speeds = [v / ratio for v in fit.speeds if v >= v_y_atom] or [fit.speeds[-1] / ratio]
+        speeds = [dem_velocity(v, v_y_atom, v_y_meso) for v in fit.speeds if v >= v_y_atom] or \
+            [dem_velocity(fit.speeds[-1], v_y_atom, v_y_meso)]
     speeds = sorted(check_real("speeds", s, 0.0, None, lo_open=True) for s in speeds)
     targets = [float(fit(s * ratio)) for s in speeds]
     ref_index = len(speeds) // 2
@@ -191,17 +214,8 @@ def calibrate(fit: DissipationFit, material: Material, yield_speed_meso: float =
         raise CalibrationError(f"target e = {target:.4g} at v = {v_ref:g} d/tau is above the undamped JKR value "
                                f"{e_undamped:.4g} (adhesion alone, V_s = {v_s:.4g}): no damping can reach it; "
                                f"raise yield_speed_meso or soften the adhesion")
-    scale = 1.0 / (hertz_contact_time(material.pair_contact(), v_ref) * material.pair_contact().radius)
-    hi = scale
-    while True:
-        e_hi = simulated_restitution(material, hi, v_ref, friction)
-        runs += 1
-        if e_hi < target:
-            break
-        if hi > MAX_DAMPING_SCALE * scale:
-            raise CalibrationError(f"target e = {target:.4g} at v = {v_ref:g} d/tau is below what viscoelastic "
-                                   f"damping up to {hi:.4g} gives ({e_hi:.4g})")
-        hi *= BRACKET_GROWTH
+    hi, tries = _damping_bracket(material, target, v_ref, friction)
+    runs += tries
 
     def f(eta):
         nonlocal runs
@@ -216,5 +230,5 @@ def calibrate(fit: DissipationFit, material: Material, yield_speed_meso: float =
 
 
 __all__ = ["STEPS_PER_CONTACT", "RUN_CONTACT_TIMES", "BRACKET_GROWTH", "MAX_DAMPING_SCALE", "BRENTQ_XTOL",
-           "BRENTQ_RTOL", "BRENTQ_MAXITER", "CalibrationError", "Calibration", "calibrate", "law_restitution",
-           "simulated_restitution"]
+           "BRENTQ_RTOL", "BRENTQ_MAXITER", "CalibrationError", "Calibration", "calibrate", "dem_velocity",
+           "law_restitution", "simulated_restitution"]

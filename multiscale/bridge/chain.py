@@ -13,7 +13,7 @@ from ..mesoscale.contact_model import ContactModel, Rolling, Twisting
 from ..mesoscale.material import REPORT_REGIME, Material
 from ..mesoscale.timestep import MAX_SPEED, choose_timestep
 from ..provenance import RecordError, Store, handoff, quantity
-from .calibration import calibrate, law_restitution, simulated_restitution
+from .calibration import calibrate, dem_velocity, law_restitution, simulated_restitution
 from .dissipation import MAX_BUDGET_ERROR, DissipationFit, fit_restitution, plot_fit
 
 #: The atomistic restitution a calibration targets, by its option name.
@@ -104,16 +104,17 @@ def _calibration_record(store: Store, fit_rec: dict, chosen: DissipationFit, mat
                        [fit_rec["id"]])
 
 
-def dem_speed_ratio(doc: dict) -> float:
-    """v_dem / v_atom of a hand-off's scale bridge (BRIDGE_ASSUMPTION): v_y,meso / v_y,atom, from its notes
-    (d/sqrt(d/g) per sigma/tau)."""
-    return doc["notes"]["calibration"]["yield_speed_meso"] / doc["notes"]["fit"]["parameters"]["v_y"]
+def handoff_dem_velocity(doc: dict, v_atom: float) -> float:
+    """The DEM speed (d/sqrt(d/g)) that a hand-off's scale bridge gives an atomistic speed (sigma/tau)
+    (:func:`~multiscale.bridge.calibration.dem_velocity` with the yield speeds in its notes)."""
+    notes = doc["notes"]
+    return dem_velocity(v_atom, notes["fit"]["parameters"]["v_y"], notes["calibration"]["yield_speed_meso"])
 
 
 def restitution_check(fit: DissipationFit, material: Material, damping: float, friction: float | None,
-                      scale: float) -> list[dict]:
+                      v_y_atom: float, v_y_meso: float) -> list[dict]:
     """The DEM contact against the atomistic data, speed by speed: a real two-sphere LAMMPS impact with the
-    calibrated ``damping`` at each fitted atomistic speed times ``scale`` (:func:`dem_speed_ratio`).
+    calibrated ``damping`` at each fitted atomistic speed, mapped by the scale bridge (:func:`dem_velocity`).
 
     Returns
     -------
@@ -124,8 +125,9 @@ def restitution_check(fit: DissipationFit, material: Material, damping: float, f
     law = ContactModel.from_material(material, damping=damping, friction=friction)
     rows = []
     for v, e, sem in zip(fit.speeds, fit.means, fit.stderrs, strict=True):
-        e_dem, _ = law_restitution(material, law, v * scale)
-        rows.append({"velocity_atomistic": v, "velocity_dem": v * scale, "e_atomistic": e,
+        v_dem = dem_velocity(v, v_y_atom, v_y_meso)
+        e_dem, _ = law_restitution(material, law, v_dem)
+        rows.append({"velocity_atomistic": v, "velocity_dem": v_dem, "e_atomistic": e,
                      "e_atomistic_sem": None if sem != sem else sem, "e_dem": e_dem})
     return rows
 
@@ -152,7 +154,8 @@ def _handoff_parameters(material: Material, cal_rec: dict, inputs_rec: dict) -> 
                                           source=f"{given}:inputs.normal_model"),
         "youngs_modulus": from_material("youngs_modulus", "m g/d^2"), "poisson": from_material("poisson", "1"),
         "surface_energy": from_material("surface_energy", "m g/d"),
-        "diameter": from_material("diameter", "d", "unit of length"), "mass": from_material("mass", "m", "unit of mass"),
+        "diameter": from_material("diameter", "d", "unit of length"),
+        "mass": from_material("mass", "m", "unit of mass"),
         "damping": handoff.parameter(damping["value"], damping["unit"],
                                      "brentq on two-sphere LAMMPS JKR impacts to the fitted atomistic e at the "
                                      "reference speed; uncertainty from the fit covariance", [cal],
@@ -167,6 +170,28 @@ def _handoff_parameters(material: Material, cal_rec: dict, inputs_rec: dict) -> 
             params[f"{name}_{key}"] = handoff.parameter(value, handoff.FIELD_UNITS[f"{name}_{key}"], "input (scene)",
                                                         [given], source=f"{given}:inputs.{name}.{key}")
     return params
+
+
+def _check_inputs(yield_speed_meso, max_impact_speed, friction, rolling, twisting, target) -> None:
+    """Every input of :func:`fit_dissipation` that is not the sweep, checked before anything is read or run."""
+    check_real("yield_speed", yield_speed_meso, 0.0, None, lo_open=True)
+    check_real("max_impact_speed", max_impact_speed, 0.0, MAX_SPEED, lo_open=True)
+    if friction is not None:
+        check_real("friction", friction, 0.0, None)
+    if rolling is not None:
+        Rolling(**rolling)
+    if twisting is not None:
+        Twisting("sds", **twisting)
+    if target not in TARGETS:
+        raise ParameterError("target", target, f"one of {', '.join(TARGETS)}")
+
+
+def _timestep_note(material: Material, max_impact_speed: float) -> dict:
+    """The DEM step at the top impact speed, for information (refuses a top speed the contact cannot take)."""
+    ts = choose_timestep(material.wall_contact(), max_impact_speed)
+    return {"note": "the DEM stage chooses its step per impact speed (choose_timestep); for information, at the top "
+                    "speed", "max_impact_speed": max_impact_speed, "dt": ts.dt, "unit": "sqrt(d/g)",
+            "governed_by": ts.governed_by}
 
 
 def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material = REPORT_REGIME,
@@ -212,17 +237,9 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
     multiscale.bridge.calibration.CalibrationError
         No damping reproduces the target.
     """
-    check_real("yield_speed", yield_speed_meso, 0.0, None, lo_open=True)
-    check_real("max_impact_speed", max_impact_speed, 0.0, MAX_SPEED, lo_open=True)
-    if friction is not None:
-        check_real("friction", friction, 0.0, None)
+    _check_inputs(yield_speed_meso, max_impact_speed, friction, rolling, twisting, target)
+    timestep = _timestep_note(material, max_impact_speed)  # a top speed the contact cannot take: refused now
     store, sweep, runs = _sweep_runs(Path(sweep_dir))
-    if rolling is not None:
-        Rolling(**rolling)  # checked before any run
-    if twisting is not None:
-        Twisting("sds", **twisting)
-    if target not in TARGETS:
-        raise ParameterError("target", target, f"one of {', '.join(TARGETS)}")
     chosen, fits = fit_restitution(runs, key=TARGETS[target])
     plot_path = Path(out).with_suffix(".fit.png") if plots else None
     Path(out).parent.mkdir(parents=True, exist_ok=True)
@@ -231,21 +248,18 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
     inputs_rec = _inputs_record(store, cal_rec, friction, rolling, twisting)
     params = _handoff_parameters(material, cal_rec, inputs_rec)
     cal = cal_rec["outputs"]["calibration"]
-    ts = choose_timestep(material.wall_contact(), max_impact_speed)  # refuses a top speed the contact cannot take
     check = restitution_check(chosen, material, cal_rec["outputs"]["damping"]["value"], friction,
-                              yield_speed_meso / cal["yield_speed_atom"])
+                              cal["yield_speed_atom"], yield_speed_meso)
     if plots:  # the atomistic points, the fit and what the DEM contact does at the same speeds
         plot_fit(chosen, fits, plot_path, dem=check)
     doc = handoff.build(params, store.path, restitution_check=check, notes={
-        "fit": {"form": chosen.form, "target": TARGETS[target], "parameters": dict(zip(chosen.names, chosen.values, strict=True)),
+        "fit": {"form": chosen.form, "target": TARGETS[target],
+                "parameters": dict(zip(chosen.names, chosen.values, strict=True)),
                 "speed_range_sigma_tau": list(chosen.speed_range), "record": fit_rec["id"],
                 "plot": None if plot_path is None else str(plot_path)},
         "calibration": {"record": cal_rec["id"], "bridge": BRIDGE_ASSUMPTION, "yield_speed_meso": yield_speed_meso,
                         "residuals": cal["residuals"], "speeds": cal["speeds"]},
-        "timestep": {"note": "the DEM stage chooses its step per impact speed (choose_timestep); for information, "
-                             "at the top speed", "max_impact_speed": max_impact_speed, "dt": ts.dt,
-                     "unit": "sqrt(d/g)", "governed_by": ts.governed_by},
-        "softening": material.softening})
+        "timestep": timestep, "softening": material.softening})
     handoff.write(doc, out)
     store.write("bridge.handoff", {"handoff_id": doc["id"]},
                 {"path": str(Path(out).resolve()), "parameters": sorted(params)}, [cal_rec["id"], inputs_rec["id"]])
@@ -355,5 +369,5 @@ def prov_json(doc_id: str, lineage: dict) -> dict:
     return out
 
 
-__all__ = ["TARGETS", "DEFAULT_TARGET", "restitution_check", "dem_speed_ratio", "BRIDGE_ASSUMPTION", "DEFAULT_YIELD_SPEED_MESO", "DEFAULT_MAX_IMPACT_SPEED", "fit_dissipation",
-           "provenance", "prov_json"]
+__all__ = ["TARGETS", "DEFAULT_TARGET", "restitution_check", "handoff_dem_velocity", "BRIDGE_ASSUMPTION",
+           "DEFAULT_YIELD_SPEED_MESO", "DEFAULT_MAX_IMPACT_SPEED", "fit_dissipation", "provenance", "prov_json"]

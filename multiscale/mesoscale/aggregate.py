@@ -28,6 +28,8 @@ DEFAULT_FRACTAL_DIMENSION, DEFAULT_PREFACTOR, DEFAULT_METHOD = 2.05, 1.3, "pca"
 UNTUNED_BELOW = 8
 #: Sphere radius of DEM aggregates (d = 1); cca's pca subclusters; placement attempts per merge.
 SPHERE_RADIUS, DEFAULT_SUBCLUSTER, DEFAULT_ATTEMPTS = 0.5, 16, 2000
+#: Most spheres in one aggregate.
+MAX_SPHERES = 10_000_000
 #: Largest random seed accepted (numpy's generators take any non-negative integer; this keeps seeds 64-bit).
 MAX_SEED = 2 ** 63 - 1
 #: Overlap tolerance, relative: no pair of spheres closer than contact x (1 - OVERLAP_TOL).
@@ -287,6 +289,29 @@ def _merge_ballistic(c1: _Cluster, c2: _Cluster, a, contact, rng, attempts) -> _
     raise AggregationError(f"ballistic join of clusters of {c1.n} and {c2.n} missed {attempts} times")
 
 
+def _grow_cca(n: int, subcluster: int, df, kf, a, contact, rng, attempts: int, growth: list) -> tuple[_Cluster, int]:
+    """Tuned cluster-cluster aggregation: tuned pca subclusters of ``subcluster`` spheres joined pairwise,
+    smallest first, hierarchically; returns the cluster and its number of untuned merges."""
+    sizes = [subcluster] * (n // subcluster) + ([n % subcluster] if n % subcluster else [])
+    untuned, clusters = 0, []
+    for size in sizes:
+        c, k = _grow_pca(size, df, kf, a, contact, rng, attempts, UNTUNED_BELOW, growth)
+        clusters.append(c)
+        untuned += k
+    while len(clusters) > 1:
+        clusters.sort(key=lambda c: c.n)
+        merged = []
+        for k in range(0, len(clusters) - 1, 2):
+            c, ok = _merge_tuned(clusters[k + 1], clusters[k], df, kf, a, contact, rng, attempts, UNTUNED_BELOW)
+            untuned += not ok
+            growth.append((c.n, math.sqrt(c.rg2)))
+            merged.append(c)
+        if len(clusters) % 2:
+            merged.append(clusters[-1])
+        clusters = merged
+    return clusters[0], untuned
+
+
 def _grow_bcca(n: int, a: float, contact: float, rng, attempts: int, growth: list) -> _Cluster:
     """Untuned ballistic cluster-cluster aggregation of ``n`` monomers, pairwise (shuffled, smallest first)."""
     clusters = [_Cluster(np.zeros((1, 3))) for _ in range(n)]
@@ -300,6 +325,16 @@ def _grow_bcca(n: int, a: float, contact: float, rng, attempts: int, growth: lis
             merged.append(clusters[-1])
         clusters = merged
     return clusters[0]
+
+
+def _as_atoms(cluster: _Cluster, a: float, growth: list, **info) -> Atoms:
+    """The cluster as Atoms: spheres of radius ``a`` in ``arrays['radius']``, the request in ``info``, and the
+    growth history (size, Rg) in ``info['growth']`` (kept in memory only: see :func:`write_aggregate`)."""
+    atoms = Atoms(f"X{cluster.n}", positions=cluster.x)
+    atoms.set_array("radius", np.full(cluster.n, a))
+    atoms.info.update(info)
+    atoms.info["growth"] = np.array(growth).reshape(-1, 2)
+    return atoms
 
 
 def generate(n: int, fractal_dimension: float = DEFAULT_FRACTAL_DIMENSION, prefactor: float = DEFAULT_PREFACTOR,
@@ -359,7 +394,7 @@ def generate(n: int, fractal_dimension: float = DEFAULT_FRACTAL_DIMENSION, prefa
     arbitrary Rg); their count is ``info['untuned_merges']``. Ballistic joins follow Meakin (1984) and Jullien &
     Botet (1987). Derivation and placement: ``docs/aggregates.md``.
     """
-    n = check_int("n", n, 1, 10_000_000)
+    n = check_int("n", n, 1, MAX_SPHERES)
     df = check_real("fractal_dimension", fractal_dimension, 1.0, 3.0, lo_open=True, hi_open=True)
     kf = check_real("prefactor", prefactor, 0.0, None, lo_open=True)
     if method not in METHODS:
@@ -371,42 +406,17 @@ def generate(n: int, fractal_dimension: float = DEFAULT_FRACTAL_DIMENSION, prefa
     seed = None if seed is None else check_int("seed", seed, 0, MAX_SEED)
     rng = np.random.default_rng(seed)
     contact = 2.0 * a - overlap
-    untuned = 0
     growth: list[tuple[int, float]] = []  # (size, Rg) of every cluster made on the way
-    untuned_below = UNTUNED_BELOW
-
-    def pca(count: int) -> _Cluster:
-        nonlocal untuned
-        c, k = _grow_pca(count, df, kf, a, contact, rng, attempts, untuned_below, growth)
-        untuned += k
-        return c
 
     if method == "pca":
-        cluster = pca(n)
+        cluster, untuned = _grow_pca(n, df, kf, a, contact, rng, attempts, UNTUNED_BELOW, growth)
     elif method == "cca":
-        sizes = [subcluster] * (n // subcluster) + ([n % subcluster] if n % subcluster else [])
-        clusters = [pca(s) for s in sizes]
-        while len(clusters) > 1:
-            clusters.sort(key=lambda c: c.n)
-            merged = []
-            for k in range(0, len(clusters) - 1, 2):
-                c, ok = _merge_tuned(clusters[k + 1], clusters[k], df, kf, a, contact, rng, attempts, untuned_below)
-                untuned += not ok
-                growth.append((c.n, math.sqrt(c.rg2)))
-                merged.append(c)
-            if len(clusters) % 2:
-                merged.append(clusters[-1])
-            clusters = merged
-        cluster = clusters[0]
+        cluster, untuned = _grow_cca(n, subcluster, df, kf, a, contact, rng, attempts, growth)
     else:
-        cluster = _grow_bcca(n, a, contact, rng, attempts, growth)
-    atoms = Atoms(f"X{n}", positions=cluster.x)
-    atoms.set_array("radius", np.full(n, a))
-    atoms.info.update(method=method, fractal_dimension=df, prefactor=kf, seed=-1 if seed is None else seed,
-                      overlap=overlap, contact_distance=contact, untuned_merges=untuned,
-                      subcluster=subcluster if method == "cca" else 0)
-    atoms.info["growth"] = np.array(growth).reshape(-1, 2)  # not written to files: see write_aggregate
-    return atoms
+        cluster, untuned = _grow_bcca(n, a, contact, rng, attempts, growth), 0
+    return _as_atoms(cluster, a, growth, method=method, fractal_dimension=df, prefactor=kf,
+                     seed=-1 if seed is None else seed, overlap=overlap, contact_distance=contact,
+                     untuned_merges=untuned, subcluster=subcluster if method == "cca" else 0)
 
 
 def write_aggregate(atoms: Atoms, path) -> None:
@@ -433,5 +443,6 @@ def write_aggregate(atoms: Atoms, path) -> None:
     ase.io.write(path, out, format="extxyz")
 
 
-__all__ = ["MAX_SEED", "SPHERE_RADIUS", "DEFAULT_SUBCLUSTER", "DEFAULT_ATTEMPTS", "METHODS", "DEFAULT_FRACTAL_DIMENSION", "DEFAULT_PREFACTOR", "DEFAULT_METHOD", "UNTUNED_BELOW",
-           "OVERLAP_TOL", "AggregationError", "fractal_rg", "generate", "write_aggregate"]
+__all__ = ["MAX_SPHERES", "MAX_SEED", "SPHERE_RADIUS", "DEFAULT_SUBCLUSTER", "DEFAULT_ATTEMPTS", "METHODS",
+           "DEFAULT_FRACTAL_DIMENSION", "DEFAULT_PREFACTOR", "DEFAULT_METHOD", "UNTUNED_BELOW", "OVERLAP_TOL",
+           "AggregationError", "fractal_rg", "generate", "write_aggregate"]

@@ -19,16 +19,16 @@ from ..io import read_json, remove_temporaries, rescued, write_json
 from ..lock import FolderLock, process_start
 from ..provenance import RecordError, Store, atoms_hash, canonical_json, handoff
 from ..runner import DASK_TIMEOUT, MAX_WORKERS, Runner, dask_client, default_workers
-from .aggregate import (DEFAULT_FRACTAL_DIMENSION, DEFAULT_METHOD, DEFAULT_PREFACTOR, AggregationError,
-                        generate)
+from .aggregate import (DEFAULT_FRACTAL_DIMENSION, DEFAULT_METHOD, DEFAULT_PREFACTOR, MAX_SPHERES,
+                        AggregationError, generate)
 from .campaign_report import write_report
 from .contact_model import bond_overlap, contact_from
 from .ensemble import fit_alpha, statistics
 from .impact import DOWN, check_direction, check_steps, default_max_time, impact_timestep, throw
 from .timestep import choose_timestep
 
-#: Largest aggregate, ensemble and impact speed (d/sqrt(d/g)) accepted.
-MAX_SPHERES, MAX_CLUSTERS, MAX_IMPACT_SPEED = 10_000_000, 1_000_000, 1e4
+#: Largest ensemble and impact speed (d/sqrt(d/g)) accepted (the largest aggregate: aggregate.MAX_SPHERES).
+MAX_CLUSTERS, MAX_IMPACT_SPEED = 1_000_000, 1e4
 #: How many times a failed run is tried again.
 RETRIES = 1
 #: Spheres of the aggregate built up front to check that (Df, kf) is reachable.
@@ -317,4 +317,5 @@ def check_feasible(n: int, velocities: list, doc: dict | None, fractal_dimension
                                                      f"{method} aggregation reaches ({err})") from err
 
 
-__all__ = ["MAX_SPHERES", "MAX_CLUSTERS", "MAX_IMPACT_SPEED", "RETRIES", "FEASIBILITY_PROBE_SPHERES", "CampaignResult", "check_feasible", "done_specs", "load_params", "run_campaign"]
+__all__ = ["MAX_CLUSTERS", "MAX_IMPACT_SPEED", "RETRIES", "FEASIBILITY_PROBE_SPHERES", "CampaignResult",
+           "check_feasible", "done_specs", "load_params", "run_campaign"]

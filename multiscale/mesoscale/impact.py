@@ -258,52 +258,80 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
     interval = check_real("check_interval", check_interval, 0.0, None, lo_open=True)
     check_steps(max_time, ts, max_steps)
     rule = SettleRule(material, law, radii, v0, wall_adhesion, max_time, rest_speed, window)
-    start = atoms.copy()
-    start.positions = atoms.positions - [0.0, 0.0, (atoms.positions[:, 2] - radii).min() - gap]
-    start.set_velocities(np.tile(v0 * u, (len(atoms), 1)))
+    start = _at_start(atoms, radii, gap, v0 * u)
     bonds_before = {tuple(p) for p in link_pairs(start.positions, radii, rule.link).tolist()}
     eng = start_dem(start, material, law, ts, FlatWall(law, z=0.0, adhesive=wall_adhesion))
     try:
-        if trajectory is not None:
-            eng.command(f"dump traj all custom {max(1, int(round(ts.contact_time / ts.dt)))} "
-                        f"{lammps_path('trajectory', trajectory)} id radius x y z vx vy vz")
-        chunk = max(1, int(round(interval * ts.contact_time / ts.dt)))
-        steps, settled = _run(eng, rule, len(atoms), radii, ts, chunk, max_time, adaptive)
+        _dump(eng, trajectory, ts)
+        steps, settled = _run(eng, rule, len(atoms), radii, ts, interval, max_time, adaptive)
         x, v, w = eng.gather("x"), eng.gather("v"), eng.gather("omega")
         state = rule.classify(x, v, w, steps * ts.dt)
         lost = len(atoms) - int(eng.lmp.get_natoms())
     finally:
         eng.lmp.close()
-    if not adaptive:
-        reason, settled = f"fixed duration max_time {max_time:g} (adaptive stop off)", state.settled
-    else:
-        reason = rule.reason(interval) if settled else f"max_time {max_time:g} reached before the outcome settled"
+    settled = settled if adaptive else state.settled  # no rule ran: whether the last state would pass it
+    reason = _stop_reason(rule, adaptive, settled, max_time, interval)
     frag = state.fragments
     bonds_after = {tuple(p) for p in link_pairs(x, radii, rule.link).tolist()}
-    final = start.copy()
-    final.positions = x
-    final.set_velocities(v)
-    final.arrays["fragment"] = frag.labels
+    final = _at_end(start, x, v, frag.labels)
     kinetic_before = 0.5 * len(atoms) * material.mass * v0 * v0
     kinetic_after = kinetic_energy(material.mass, radii, v, w)
     outcome = "break-up" if frag.n_fragments > 1 else "stick" if rule.touching(x) else "bounce"
-    warnings = [] if kinetic_after <= kinetic_before else [
-        f"kinetic energy rose by {kinetic_after - kinetic_before:.3g} m g d ({(kinetic_after / kinetic_before - 1):.1%}): "
-        "energy_dissipated counts kinetic energy only, and the elastic and adhesive energy stored in the bonds "
-        "(released when they relax or break) is not in it"]
     return ImpactResult(outcome=outcome, fragment_sizes=frag.sizes.tolist(),
                         ejected_sizes=sorted(state.ejected, reverse=True), largest_fragment=frag.largest,
                         monomers=frag.monomers, stop_time=steps * ts.dt, stop_reason=reason, settled=settled,
                         velocity=v0, n_spheres=len(atoms), dt=ts.dt, steps=steps, kinetic_before=kinetic_before,
                         kinetic_after=kinetic_after, energy_dissipated=kinetic_before - kinetic_after,
                         contacts_before=len(bonds_before), contacts_broken=len(bonds_before - bonds_after),
-                        atoms_lost=lost, wall_seconds=time.perf_counter() - t0, atoms=final, warnings=warnings)
+                        atoms_lost=lost, wall_seconds=time.perf_counter() - t0, atoms=final,
+                        warnings=_energy_warnings(kinetic_before, kinetic_after))
 
 
-def _run(eng, rule: SettleRule, n: int, radii: np.ndarray, ts: TimeStep, chunk: int, max_time: float,
+def _at_start(atoms: Atoms, radii: np.ndarray, gap: float, velocity: np.ndarray) -> Atoms:
+    """A copy of ``atoms`` with its lowest sphere ``gap`` (d) above the wall, every sphere at ``velocity``."""
+    out = atoms.copy()
+    out.positions = atoms.positions - [0.0, 0.0, (atoms.positions[:, 2] - radii).min() - gap]
+    out.set_velocities(np.tile(velocity, (len(atoms), 1)))
+    return out
+
+
+def _at_end(start: Atoms, x: np.ndarray, v: np.ndarray, labels: np.ndarray) -> Atoms:
+    """A copy of ``start`` at the final positions (d) and velocities, each sphere's fragment in ``arrays``."""
+    out = start.copy()
+    out.positions = x
+    out.set_velocities(v)
+    out.arrays["fragment"] = labels
+    return out
+
+
+def _energy_warnings(kinetic_before: float, kinetic_after: float) -> list[str]:
+    """What to say when the kinetic energy (m g d) rose: the bonds' stored energy is not counted."""
+    if kinetic_after <= kinetic_before:
+        return []
+    return [f"kinetic energy rose by {kinetic_after - kinetic_before:.3g} m g d "
+            f"({(kinetic_after / kinetic_before - 1):.1%}): energy_dissipated counts kinetic energy only, and the "
+            "elastic and adhesive energy stored in the bonds (released when they relax or break) is not in it"]
+
+
+def _dump(eng, trajectory, ts: TimeStep) -> None:
+    """A text dump (id radius x y z vx vy vz, reduced units) once per contact time, if ``trajectory`` is a path."""
+    if trajectory is not None:
+        eng.command(f"dump traj all custom {max(1, int(round(ts.contact_time / ts.dt)))} "
+                    f"{lammps_path('trajectory', trajectory)} id radius x y z vx vy vz")
+
+
+def _stop_reason(rule: SettleRule, adaptive: bool, settled: bool, max_time: float, interval: float) -> str:
+    """Why a throw ended: the settle rule, ``max_time`` (sqrt(d/g)) before it, or a fixed-duration run."""
+    if not adaptive:
+        return f"fixed duration max_time {max_time:g} (adaptive stop off)"
+    return rule.reason(interval) if settled else f"max_time {max_time:g} reached before the outcome settled"
+
+
+def _run(eng, rule: SettleRule, n: int, radii: np.ndarray, ts: TimeStep, interval: float, max_time: float,
          adaptive: bool) -> tuple[int, bool]:
-    """Integrate in chunks of ``chunk`` steps up to ``max_time``, asking ``rule`` after each chunk (if
-    ``adaptive``); returns (steps run, whether the rule ended the run)."""
+    """Integrate in chunks of ``interval`` contact times up to ``max_time``, asking ``rule`` after each chunk
+    (if ``adaptive``); returns (steps run, whether the rule ended the run)."""
+    chunk = max(1, int(round(interval * ts.contact_time / ts.dt)))
     total = max(1, int(math.ceil(max_time / ts.dt)))
     steps, binsize = 0, None
     eng.command("atom_modify sort 0 0.0")
@@ -327,5 +355,6 @@ def _follow_box(eng, n: int, default_bin: float, current: float | None) -> tuple
     return target, current is not None
 
 
-__all__ = ["DEFAULT_MAX_STEPS", "check_steps", "START_GAP", "CHECK_INTERVAL", "MAX_TIME_DIAMETERS", "MAX_TIME_CONTACT_TIMES", "DOWN", "ImpactResult",
-           "check_direction", "default_max_time", "impact_timestep", "throw"]
+__all__ = ["DEFAULT_MAX_STEPS", "check_steps", "START_GAP", "CHECK_INTERVAL", "MAX_TIME_DIAMETERS",
+           "MAX_TIME_CONTACT_TIMES", "DOWN", "ImpactResult", "check_direction", "default_max_time", "impact_timestep",
+           "throw"]

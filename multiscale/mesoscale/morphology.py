@@ -275,5 +275,5 @@ def pair_correlation_dimension(positions, a: float, r_min: float | None = None, 
     return float(fit.slope)
 
 
-__all__ = ["CORRELATION_BINS", "radius_of_gyration", "fractal_law_ratio", "Morphology", "describe", "FractalFit", "fit_fractal_dimension",
-           "pair_correlation_dimension"]
+__all__ = ["CORRELATION_BINS", "radius_of_gyration", "fractal_law_ratio", "Morphology", "describe", "FractalFit",
+           "fit_fractal_dimension", "pair_correlation_dimension"]

@@ -116,5 +116,5 @@ def choose_timestep(contact: Contact, max_speed: float, dt: float | None = None,
     return TimeStep(dt, limit, t_c, t_r, governed, skin, v)
 
 
-__all__ = ["MIN_SKIN", "MAX_SPEED", "CONTACT_FRACTION", "RAYLEIGH_FRACTION", "CONTACT_LIMIT", "RAYLEIGH_LIMIT", "REBUILD_STEPS",
-           "MAX_OVERLAP_FRACTION", "TimeStep", "choose_timestep"]
+__all__ = ["MIN_SKIN", "MAX_SPEED", "CONTACT_FRACTION", "RAYLEIGH_FRACTION", "CONTACT_LIMIT", "RAYLEIGH_LIMIT",
+           "REBUILD_STEPS", "MAX_OVERLAP_FRACTION", "TimeStep", "choose_timestep"]

@@ -194,6 +194,23 @@ class BinaryImpact:
     atoms_left: int
 
 
+def _record_until_apart(eng: Engine, n: int, chunk: int) -> np.ndarray:
+    """Run up to ``n`` steps in chunks, reading the ``rec`` rows (relative normal speed, contact force) of each,
+    until the bodies have touched, separated and recede; returns every row."""
+    done, rows, started = 0, [], False
+    while done < n:
+        m = min(chunk, n - done)
+        eng.run(m, first=done == 0)
+        block = eng.fix_rows("rec", 0 if done == 0 else 1, m + (0 if done == 0 else 1), 2)
+        rows.append(block)
+        done += m
+        contact = block[:, 1] != 0.0
+        started |= bool(contact.any())
+        if started and not contact[-1] and block[-1, 0] < 0:  # separated and receding
+            break
+    return np.concatenate(rows)
+
+
 def impact(material: Material, law: ContactModel, velocity: float, dt: float, max_time: float,
            wall: bool = False, gap: float | None = None) -> BinaryImpact:
     """Free head-on impact: two spheres at +-v/2, or one sphere at -v onto the wall z = 0.
@@ -243,39 +260,24 @@ def impact(material: Material, law: ContactModel, velocity: float, dt: float, ma
         if wall:
             eng.command(f"velocity all set 0 0 {number(-v)} units box")
             rel = "-v_vz1"
-            force = "v_fz1"
         else:
             eng.command(f"velocity all set 0 0 {number(0.5 * v)} units box", "group b id 2",
                         f"velocity b set 0 0 {number(-0.5 * v)} units box")
             rel = "v_vz1-v_vz2"
-            force = "v_fz1"
-        n = int(math.ceil(max_time / dt))
         eng.command("fix integrate all nve/sphere", f"timestep {number(dt)}", f"variable vrel equal {rel}",
-                    f"variable f equal {force}", "fix rec all vector 1 v_vrel v_f")
-        chunk = max(1000, int(math.ceil(g / v / dt)) * 2)
-        done, rows, started = 0, [], False
-        while done < n:
-            m = min(chunk, n - done)
-            eng.run(m, first=done == 0)
-            block = eng.fix_rows("rec", 0 if done == 0 else 1, m + (0 if done == 0 else 1), 2)
-            rows.append(block)
-            done += m
-            contact = block[:, 1] != 0.0
-            started |= bool(contact.any())
-            if started and not contact[-1] and block[-1, 0] < 0:  # separated and receding
-                break
+                    "variable f equal v_fz1", "fix rec all vector 1 v_vrel v_f")
+        rows = _record_until_apart(eng, int(math.ceil(max_time / dt)), max(1000, int(math.ceil(g / v / dt)) * 2))
         atoms_left = int(eng.lmp.get_natoms())
     finally:
         eng.lmp.close()
-    data = np.concatenate(rows)
-    vrel, f = data[:, 0], data[:, 1]
+    vrel, f = rows[:, 0], rows[:, 1]
     touching = np.nonzero(f != 0.0)[0]
     if not touching.size:
         raise SimulationError(f"impact at v = {v:g} never made contact in {max_time:g} time units (gap {g:g})")
     duration = (touching[-1] - touching[0] + 1) * dt
     stuck = bool(touching[-1] == len(f) - 1)
     return BinaryImpact(v, float(-vrel[-1] / vrel[0]) if not stuck else 0.0, stuck, float(duration), dt, len(f),
-                  atoms_left)
+                        atoms_left)
 
 
 __all__ = ["PULL_OFF_STEPS", "force_at_overlap", "PullOff", "pull_off", "BinaryImpact", "impact"]

@@ -335,5 +335,5 @@ def atoms_hash(atoms) -> str:
     return h.hexdigest()
 
 
-__all__ = ["SCHEMA", "CACHE_VERSION", "UNHASHED", "source_hash", "RecordError", "Store", "atoms_hash", "canonical_json", "code_info",
-           "content_id", "engine_versions", "quantity"]
+__all__ = ["SCHEMA", "CACHE_VERSION", "UNHASHED", "source_hash", "RecordError", "Store", "atoms_hash", "canonical_json",
+           "code_info", "content_id", "engine_versions", "quantity"]

@@ -84,8 +84,8 @@ def validate_plan(plan: StudyPlan) -> StudyPlan:
     if not all(0 < d <= MAX_DT for d in plan.dt_values):
         raise ParameterError("dt_values", plan.dt_values, f"time steps in (0, {MAX_DT}] tau")
     if not all(0 < f <= CONTACT_LIMIT for f in plan.dt_fractions) or DEFAULT_DT_FRACTION not in plan.dt_fractions:
-        raise ParameterError("dt_fractions", plan.dt_fractions, f"fractions of t_c in (0, {CONTACT_LIMIT:g}] (the stability limit), "
-                                                                f"including the default {DEFAULT_DT_FRACTION}")
+        raise ParameterError("dt_fractions", plan.dt_fractions, f"fractions of t_c in (0, {CONTACT_LIMIT:g}] (the "
+                             f"stability limit), including the default {DEFAULT_DT_FRACTION}")
     if 1.0 not in plan.softening or min(plan.softening) < 1.0:
         raise ParameterError("softening", plan.softening, "factors >= 1 including 1 (the reference)")
     check_int("clusters", plan.clusters, 2, 10_000)

@@ -18,41 +18,9 @@ def _f(x, fmt=".3g"):
     return "-" if x is None else format(x, fmt)
 
 
-def write_tables(result: dict, out: Path, plots: bool = True) -> dict:
-    """Write tradeoff.md (and tradeoff.png) from a study result.
-
-    Parameters
-    ----------
-    result : dict
-        A result of :func:`multiscale.tradeoff.run_tradeoff` (``command``, ``plan``, ``machine``,
-        ``wall_seconds`` in s, ``tables``); atomistic values in LJ units, mesoscale ones in DEM reduced units.
-    out : pathlib.Path
-        Folder to write into.
-    plots : bool, optional
-        Also draw the four-panel cost-against-error figure tradeoff.png and link it from tradeoff.md.
-
-    Returns
-    -------
-    dict
-        ``{name: path}`` as strings: ``table`` (tradeoff.md) and, with ``plots``, ``plot`` (tradeoff.png).
-
-    Raises
-    ------
-    KeyError
-        ``result`` lacks a key or table the report needs.
-    OSError
-        A file cannot be written.
-    """
-    t, plan, m = result["tables"], result["plan"], result["machine"]
-    lines = ["# Speed-accuracy trade-off", "",
-             f"Produced by `{result['command']}` on {m['date']} ({m['machine']}, {m['cores']} cores, {m['system']}; "
-             f"Python {m['python']}, LAMMPS {m['lammps']}, multiscale {m['multiscale']}); study wall time "
-             f"{result['wall_seconds']:.0f} s. Errors are against the most accurate setting of the same study "
-             f"(marked ref). Raw runs: tradeoff.json.", "",
-             f"## Atomistic time step (R = {plan['dt_radius']:g} sigma, {plan['seeds']} seeds; each seed thermalised "
-             f"once at dt = 0.005, then the same pair collided at every dt)", "",
-             "| v_coll | dt (tau) | particle-steps | wall s | max drift | reliable | e | abs(e - e_ref) mean / max | "
-             "seed std of e |", "|---|---|---|---|---|---|---|---|---|"]
+def _atomistic_lines(t: dict, plan: dict) -> list[str]:
+    """The atomistic time-step and radius tables (LJ units)."""
+    lines = []
     dt_ref = min(plan["dt_values"])
     for r in t["atomistic_dt"]:
         lines.append(f"| {r['velocity']:g} | {r['dt']:g}{' (ref)' if r['dt'] == dt_ref else ''} | "
@@ -69,6 +37,12 @@ def write_tables(result: dict, out: Path, plots: bool = True) -> dict:
                      f"{r['particle_steps']:.3g} | {r['wall_seconds']:.1f} | {r['max_drift']:.2g} | "
                      f"{r['restitution']:.3f} +- {_f(r['sem'], '.3f')} | {r['d_restitution']:.3f} | "
                      f"{_f(r['d_sigma'], '.3f')} |")
+    return lines
+
+
+def _mesoscale_lines(t: dict, plan: dict) -> list[str]:
+    """The mesoscale tables: one contact's time step, the knobs, the ensemble size (DEM reduced units)."""
+    lines = []
     lines += ["", "## Mesoscale time step on one contact (report regime, damping 50; a sphere on the wall and two "
                   "spheres head-on, the contact starting at 5 phases of the step grid)", "",
               "| v | contact | dt / t_c | steps per t_c | e (mean of 5) | spread of e | abs(e - e_ref) |",
@@ -107,6 +81,45 @@ def write_tables(result: dict, out: Path, plots: bool = True) -> dict:
         lines.append(f"| {r['velocity']:g} | {r['clusters']} | {r['groups']} | {r['wall_seconds']:.1f} | "
                      f"{_f(r['ks'], '.3f')} | {_f(r['ks_critical'], '.3f')} | {_f(r['d_probability'], '.2f')} | "
                      f"{_f(r['d_shattering'], '.3f')} | {_f(r['d_alpha'], '.2f')} |")
+    return lines
+
+
+def write_tables(result: dict, out: Path, plots: bool = True) -> dict:
+    """Write tradeoff.md (and tradeoff.png) from a study result.
+
+    Parameters
+    ----------
+    result : dict
+        A result of :func:`multiscale.tradeoff.run_tradeoff` (``command``, ``plan``, ``machine``,
+        ``wall_seconds`` in s, ``tables``); atomistic values in LJ units, mesoscale ones in DEM reduced units.
+    out : pathlib.Path
+        Folder to write into.
+    plots : bool, optional
+        Also draw the four-panel cost-against-error figure tradeoff.png and link it from tradeoff.md.
+
+    Returns
+    -------
+    dict
+        ``{name: path}`` as strings: ``table`` (tradeoff.md) and, with ``plots``, ``plot`` (tradeoff.png).
+
+    Raises
+    ------
+    KeyError
+        ``result`` lacks a key or table the report needs.
+    OSError
+        A file cannot be written.
+    """
+    t, plan, m = result["tables"], result["plan"], result["machine"]
+    lines = ["# Speed-accuracy trade-off", "",
+             f"Produced by `{result['command']}` on {m['date']} ({m['machine']}, {m['cores']} cores, {m['system']}; "
+             f"Python {m['python']}, LAMMPS {m['lammps']}, multiscale {m['multiscale']}); study wall time "
+             f"{result['wall_seconds']:.0f} s. Errors are against the most accurate setting of the same study "
+             f"(marked ref). Raw runs: tradeoff.json.", "",
+             f"## Atomistic time step (R = {plan['dt_radius']:g} sigma, {plan['seeds']} seeds; each seed thermalised "
+             f"once at dt = 0.005, then the same pair collided at every dt)", "",
+             "| v_coll | dt (tau) | particle-steps | wall s | max drift | reliable | e | abs(e - e_ref) mean / max | "
+             "seed std of e |", "|---|---|---|---|---|---|---|---|---|"]
+    lines += _atomistic_lines(t, plan) + _mesoscale_lines(t, plan)
     files = {}
     if plots:
         files["plot"] = str(_plot(t, out / "tradeoff.png"))

@@ -87,7 +87,8 @@ def binary_dt(spec: dict) -> list:
             e = [impact(m, law, v, f * t_c, BINARY_CONTACT_TIMES * t_c, wall=wall,
                         gap=(GAP_STEPS + k / PHASES) * v * f * t_c).restitution for k in range(PHASES)]
             rows.append(dict(knob="binary_dt", velocity=v, wall=wall, dt_fraction=f, restitution=e,
-                             steps=int(round(BINARY_CONTACT_TIMES / f)), wall_seconds=(time.perf_counter() - t0) / PHASES))
+                             steps=int(round(BINARY_CONTACT_TIMES / f)),
+                             wall_seconds=(time.perf_counter() - t0) / PHASES))
     return rows
 
 
