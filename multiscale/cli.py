@@ -18,9 +18,9 @@ from .atomistic.build import DEFAULT_RADIUS
 from .atomistic.collision import DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, run_collision
 from .atomistic.sweep import DEFAULT_SEEDS, DEFAULT_VELOCITIES, run_sweep
 from .bridge.calibration import law_restitution
-from .bridge.chain import (DEFAULT_MAX_IMPACT_SPEED, DEFAULT_TARGET, DEFAULT_YIELD_SPEED_MESO, TARGETS,
+from .bridge.chain import (DEFAULT_MAX_IMPACT_SPEED, DEFAULT_TARGET, TARGETS,
                            fit_dissipation, handoff_dem_velocity, prov_json, provenance)
-from .contact import recommended_model, sphere_sphere, tabor_parameter
+from .contact import hertz_max_overlap, recommended_model, sphere_sphere, tabor_parameter
 from .contact.tabor import DEFAULT_EQUILIBRIUM_SEPARATION
 from .errors import MultiscaleError, ParameterError, check_reals
 from .io import to_json, write_json
@@ -30,7 +30,7 @@ from .lammps import engine_info, lammps_path
 from .mesoscale.aggregate import (DEFAULT_FRACTAL_DIMENSION, DEFAULT_METHOD, DEFAULT_PREFACTOR, METHODS, generate,
                                   write_aggregate)
 from .mesoscale.campaign import MAX_IMPACT_SPEED, load_params, run_campaign
-from .mesoscale.contact_model import NORMAL_MODELS, contact_from, from_handoff
+from .mesoscale.contact_model import NORMAL_MODELS, contact_from, damping_table, from_handoff
 from .mesoscale.dem import read_spheres
 from .mesoscale.fragments import TOUCH_TOLERANCE, find_fragments
 from .mesoscale.impact import DEFAULT_MAX_STEPS, DOWN, throw
@@ -163,16 +163,17 @@ def _cmd_fragments(args) -> dict:
 
 
 def _cmd_fit_dissipation(args) -> dict:
-    doc = fit_dissipation(args.sweep_dir, args.out, yield_speed_meso=args.yield_speed,
-                          max_impact_speed=args.max_impact_speed, friction=args.friction, target=args.target)
+    doc = fit_dissipation(args.sweep_dir, args.out, max_impact_speed=args.max_impact_speed, friction=args.friction,
+                          target=args.target)
     if not args.json:
-        f, c = doc["notes"]["fit"], doc["notes"]["calibration"]
-        d = doc["parameters"]["damping"]
+        f, sc = doc["notes"]["fit"], doc["scale"]
         print(f"fit {f['form']}: " + ", ".join(f"{k} = {v:.4g}" for k, v in f["parameters"].items())
               + f" over v = {f['speed_range_sigma_tau'][0]:g}-{f['speed_range_sigma_tau'][1]:g} sigma/tau")
-        print(f"calibrated viscoelastic damping {d['value']:.6g} +- {d['uncertainty'] or float('nan'):.3g} "
-              f"{d['unit']}; residuals at v = {', '.join(f'{v:.3g}' for v in c['speeds'])}: "
-              + ", ".join(f"{r:+.3f}" for r in c["residuals"]))
+        print(f"scale: E*_atom = {sc['modulus_atomistic']['value']:.4g} epsilon/sigma^3, 1 sigma/tau = "
+              f"{sc['speed']['value']:.4g} d/sqrt(d/g), 1 sigma = {sc['length']['value']:.4g} d")
+        print("DEM contact vs atomistic e (normal): " + ", ".join(
+            f"v {r['velocity_atomistic']:g}: {r['e_dem']:.3f}/{r['e_atomistic']:.3f}"
+            for r in doc["restitution_check"]))
         print(f"hand-off {args.out} (id {doc['id']}); fit plot {f['plot']}")
     return doc
 
@@ -195,20 +196,29 @@ def _cmd_check_store(args) -> dict:
 
 def _cmd_restitution(args) -> list[dict]:
     doc = load_params(args.params)
-    material, law = from_handoff(doc, parents=False)  # load_params checked the parents
+    material, _ = from_handoff(doc, parents=False)  # load_params checked the parents
     velocities = check_reals("--velocities", args.velocities, 0.0, MAX_IMPACT_SPEED, lo_open=True)
     dem = {v: handoff_dem_velocity(doc, v) if args.units == "atomistic" else v for v in velocities}
-    for v in velocities:
-        choose_timestep(material.wall_contact() if args.wall else material.pair_contact(), dem[v])
+    contact = material.wall_contact() if args.wall else material.pair_contact()
+    if args.wall:  # past the overlap rule a sphere is pushed through a LAMMPS flat wall: refused before any run
+        for v in velocities:
+            choose_timestep(contact, dem[v])
+    table = damping_table(doc)
     rows = []
-    for v in velocities:
+    for v in velocities:  # each impact with the law at its own speed (the hand-off's damping table)
+        _, law = from_handoff(doc, parents=False, velocity=dem[v])
         e, outcome = law_restitution(material, law, dem[v], wall=args.wall)
         rows.append({"velocity": v, "units": "sigma/tau" if args.units == "atomistic" else "d/sqrt(d/g)",
-                     "velocity_dem": dem[v], "restitution": e, "outcome": outcome})
+                     "velocity_dem": dem[v], "restitution": e, "outcome": outcome,
+                     "damping": law.damping.coefficient if law.damping is not None else 0.0,
+                     "in_fitted_range": None if table is None else table.covers(dem[v]),
+                     "hertz_overlap": hertz_max_overlap(contact, dem[v]) / contact.sphere_radius})
     if not args.json:
         for r in rows:
+            past = "; Hertz overlap past 0.5 R: a calibration, not a prediction" if r["hertz_overlap"] > 0.5 else ""
             print(f"v = {r['velocity']:g} {r['units']} (DEM {r['velocity_dem']:.4g}): e = {r['restitution']:.4f} "
-                  f"({r['outcome']})")
+                  f"({r['outcome']}{'' if r['in_fitted_range'] in (None, True) else ', outside the fitted speeds'}"
+                  f"{past})")
     return rows
 
 
@@ -236,7 +246,7 @@ def _cmd_impact(args) -> dict:
     if args.trajectory and args.out is None:
         raise ParameterError("--trajectory", True, "used together with --out DIR (the trajectory goes there)")
     atoms = read_spheres(args.aggregate, "--aggregate")
-    material, law = contact_from(args.params)
+    material, law = contact_from(args.params, velocity=args.velocity)
     out = None if args.out is None else Path(args.out)
     traj = None
     if out is not None:
@@ -363,8 +373,6 @@ def _bridge_verbs(sub) -> None:
     fd = _parser(sub, "fit-dissipation", "fit a sweep's e(v), calibrate DEM damping, write a hand-off file")
     fd.add_argument("sweep_dir", help="a folder written by 'multiscale sweep'")
     fd.add_argument("--out", required=True, help="HANDOFF.json")
-    fd.add_argument("--yield-speed", type=float, default=DEFAULT_YIELD_SPEED_MESO,
-                    help="mesoscale yield speed v_y,meso in d/sqrt(d/g) that the atomistic v_y maps onto")
     fd.add_argument("--max-impact-speed", type=float, default=DEFAULT_MAX_IMPACT_SPEED,
                     help="top impact speed, d/sqrt(d/g), for the recommended dt")
     fd.add_argument("--friction", type=float, default=None, help="Mindlin friction coefficient handed over")
@@ -374,7 +382,7 @@ def _bridge_verbs(sub) -> None:
     rs.add_argument("--params", required=True, help="HANDOFF.json")
     rs.add_argument("--velocities", type=_floats, required=True, help="comma-separated speeds, in --units")
     rs.add_argument("--units", choices=["atomistic", "dem"], default="dem",
-                    help="speeds in sigma/tau (mapped to the DEM by the hand-off's scale bridge) or d/sqrt(d/g)")
+                    help="speeds in sigma/tau (mapped to the DEM by the hand-off's measured scale) or d/sqrt(d/g)")
     rs.add_argument("--wall", action="store_true", help="one sphere onto the flat wall instead of two spheres")
     pv = _parser(sub, "provenance", "lineage of a hand-off file down to the raw runs, or a check of a record store")
     pv.add_argument("handoff", nargs="?", default=None, help="HANDOFF.json")
@@ -473,7 +481,7 @@ def _joined_negatives(argv: list[str]) -> list[str]:
 
 #: Internal parameter names that reach the user under another flag (the first one the verb has is used).
 _FLAG_OF = {"max_speed": ("--velocity", "--velocities", "--max-impact-speed"), "log_file": ("--out",),
-            "trajectory": ("--out",), "yield_speed_meso": ("--yield-speed",), "velocities": ("--velocities",)}
+            "trajectory": ("--out",), "velocities": ("--velocities",)}
 
 
 def _user_words(err: ParameterError, parser: argparse.ArgumentParser, verb: str) -> str:

@@ -24,8 +24,9 @@ from .scene import Scene, load_scene
 #: Measured cost rates (this 2-core x86_64 VM, one core each, README "Benchmarks" and "The pipeline"):
 #: LJ atom-steps per core-second (4.95 M at R = 6.5, 3.95 M at R = 11.4, collision benchmark);
 ATOM_STEPS_PER_SECOND = 4.5e6
-#: core-seconds of the bridge (fit + ~25 two-sphere LAMMPS calibration runs; 4-5 s measured);
-BRIDGE_SECONDS = 5.0
+#: core-seconds of the bridge per swept speed (~15 two-sphere LAMMPS calibration runs each, plus the check; 10 s
+#: measured for the default scene's 9 speeds);
+BRIDGE_SECONDS = 1.1
 #: core-seconds of one impact of MESO_REFERENCE_SPHERES spheres (default scene: 20 runs in 58 s on 2 workers),
 #: scaled as (N / MESO_REFERENCE_SPHERES)^MESO_EXPONENT through the measured 683 s per 4,096-sphere run (mean of
 #: v = 0.1, 1, 100): two points, a rough rule.
@@ -85,8 +86,9 @@ def plan_pipeline(scene: Scene, workers: int | None = None) -> dict:
                     f"{a.thermostat_steps} NVT steps", core_seconds=thermal_s + collide_s,
              wall_seconds=(thermal_s + collide_s) / min(w_atom, max(n_collisions, 1))),
         dict(stage="bridge (fit, calibration, hand-off)", runs=1, atoms=2,
-             detail=f"v_y,meso = {scene.bridge.yield_speed_meso:g}", core_seconds=BRIDGE_SECONDS,
-             wall_seconds=BRIDGE_SECONDS),
+             detail=f"target {scene.bridge.target}; scale measured, damping table at {len(a.velocities)} speeds",
+             core_seconds=BRIDGE_SECONDS * len(a.velocities),
+             wall_seconds=BRIDGE_SECONDS * len(a.velocities)),
         dict(stage="impact campaign", runs=n_impacts, atoms=m.spheres,
              detail=f"{m.clusters} aggregates of {m.spheres} ({m.method}, Df {m.fractal_dimension:g}, kf "
                     f"{m.prefactor:g}) x {len(m.velocities)} speeds", core_seconds=n_impacts * per_impact,
@@ -94,8 +96,9 @@ def plan_pipeline(scene: Scene, workers: int | None = None) -> dict:
     ]
     total = {k: sum(s[k] for s in stages) for k in ("runs", "core_seconds", "wall_seconds")}
     rule = (f"atomistic: {ATOM_STEPS_PER_SECOND:.3g} atom-steps per core-second, NVE ~ approach + stick window; "
-            f"bridge: {BRIDGE_SECONDS:g} s; impacts: {MESO_REFERENCE_SECONDS:g} s x (N/{MESO_REFERENCE_SPHERES})^"
-            f"{MESO_EXPONENT:g} per run (two measured points); wall time assumes the runs spread evenly")
+            f"bridge: {BRIDGE_SECONDS:g} s per swept speed; impacts: {MESO_REFERENCE_SECONDS:g} s x "
+            f"(N/{MESO_REFERENCE_SPHERES})^{MESO_EXPONENT:g} per run (two measured points); wall time assumes the runs "
+            "spread evenly")
     return dict(scene=scene.source, workers=workers, stages=stages, total=total, rule=rule)
 
 
@@ -147,9 +150,9 @@ def _run_in(scene: Scene, out: Path, workers, progress) -> dict:
     sweep = run_sweep(a.radius, a.velocities, a.seeds, out / "atomistic", workers=workers,
                       thermostat_steps=a.thermostat_steps, progress=progress, plots=plots)
     t_sweep = time.perf_counter() - t0
-    doc = fit_dissipation(out / "atomistic", out / "handoff.json", yield_speed_meso=scene.bridge.yield_speed_meso,
-                          max_impact_speed=max(m.velocities), friction=p.friction, rolling=p.rolling,
-                          twisting=p.twisting, plots=plots, target=scene.bridge.target)
+    doc = fit_dissipation(out / "atomistic", out / "handoff.json", max_impact_speed=max(m.velocities),
+                          friction=p.friction, rolling=p.rolling, twisting=p.twisting, plots=plots,
+                          target=scene.bridge.target, report_speeds=m.velocities)
     t_bridge = time.perf_counter() - t0 - t_sweep
     camp = run_campaign(m.spheres, m.clusters, m.velocities, out / "campaign", params=doc, workers=workers,
                         fractal_dimension=m.fractal_dimension, prefactor=m.prefactor, method=m.method,
@@ -176,11 +179,24 @@ def _check_lines(doc: dict) -> list[str]:
         return []
     worst = max(check, key=lambda r: abs(r["e_dem"] - r["e_atomistic"]))
     lines = ["", f"DEM contact against the atomistic e ({doc['notes']['fit'].get('target', 'restitution')}) at every "
-             f"fitted speed: worst residual {worst['e_dem'] - worst['e_atomistic']:+.3f} at v = "
+             f"fitted speed: worst residual {worst['e_dem'] - worst['e_atomistic']:+.2g} at v = "
              f"{worst['velocity_atomistic']:g} sigma/tau (DEM {worst['velocity_dem']:.3g} d/tau).", "",
              "| v (sigma/tau) | v (d/tau) | e atomistic | e DEM |", "|---|---|---|---|"]
     return lines + [f"| {r['velocity_atomistic']:g} | {r['velocity_dem']:.3g} | {r['e_atomistic']:.3f} | "
                     f"{r['e_dem']:.3f} |" for r in check]
+
+
+def _beyond_lines(doc: dict) -> list[str]:
+    """Report lines: the handed-off law's pair and wall e at the campaign speeds (eta held outside the table)."""
+    rows = doc["notes"].get("beyond_fitted_range") or []
+    if not rows:
+        return []
+    lines = ["", "The law at the campaign speeds (real two-sphere and sphere-wall impacts; outside the fitted speeds "
+             "eta is held at the end value):", "",
+             "| v (d/tau) | v (sigma/tau) | fitted range | eta | e pair | e wall |", "|---|---|---|---|---|---|"]
+    return lines + [f"| {r['velocity_dem']:g} | {r['velocity_atomistic']:.3g} | "
+                    f"{'yes' if r['in_fitted_range'] else 'no'} | {r['damping']:.4g} | {r['e_pair']:.3f} | "
+                    f"{r['e_wall']:.3f} |" for r in rows]
 
 
 def _report(out: Path, scene: Scene, sweep, doc, camp, summary: dict, plots: bool) -> None:
@@ -197,13 +213,20 @@ def _report(out: Path, scene: Scene, sweep, doc, camp, summary: dict, plots: boo
                      f"| {r['n_reliable']}/{r['n_runs']} |")
     if plots:
         lines += ["", "![e(v)](atomistic/restitution.png)"]
+    sc = doc["scale"]
     lines += ["", "## Bridge", "", f"Fit `{fit['form']}` (record `{fit['record']}`): "
               + ", ".join(f"{k} = {v:.4g}" for k, v in fit["parameters"].items()) + ".",
-              f"Calibrated viscoelastic damping {damping['value']:.5g} +- {damping['uncertainty'] or 0:.3g} "
-              f"{damping['unit']} (record `{cal['record']}`); residuals "
-              + ", ".join(f"{r:+.3f}" for r in cal["residuals"]) + f". Bridge: {cal['bridge']}.",
+              f"Scale measured from the atoms (record `{cal['scale_record']}`): E*_atom = "
+              f"{sc['modulus_atomistic']['value']:.4g} +- {sc['modulus_atomistic']['uncertainty'] or 0:.2g} "
+              f"epsilon/sigma^3 (loading curves), 1 sigma/tau = {sc['speed']['value']:.4g} +- "
+              f"{sc['speed']['uncertainty'] or 0:.2g} d/tau (elastic similarity).",
+              f"Contact: {cal['law']}; damping table at {len(cal['speeds'])} speeds, "
+              f"{min(doc['parameters']['damping_coefficients']['value']):.4g}-"
+              f"{max(doc['parameters']['damping_coefficients']['value']):.4g} {damping['unit']} (record "
+              f"`{cal['record']}`, {cal['lammps_runs']} two-sphere LAMMPS impacts).",
               f"Hand-off file `handoff.json`, id `{doc['id']}`."]
     lines += _check_lines(doc)
+    lines += _beyond_lines(doc)
     if plots and fit.get("plot"):
         lines += ["", "![fit](handoff.fit.png)"]
     lines += ["", "## Impacts", "", f"Campaign record `{summary['campaign_record']}`; full table in "

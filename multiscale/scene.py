@@ -14,7 +14,7 @@ from pathlib import Path
 from .atomistic.build import DEFAULT_RADIUS, MAX_RADIUS, MIN_RADIUS
 from .atomistic.collision import DEFAULT_THERMOSTAT_STEPS, MAX_THERMOSTAT_STEPS, MAX_VELOCITY
 from .atomistic.sweep import DEFAULT_SEEDS, DEFAULT_VELOCITIES, MAX_SEEDS
-from .bridge.chain import DEFAULT_TARGET, DEFAULT_YIELD_SPEED_MESO, TARGETS
+from .bridge.chain import DEFAULT_TARGET, TARGETS
 from .errors import ParameterError, check_int, check_real, check_reals
 from .mesoscale.aggregate import DEFAULT_FRACTAL_DIMENSION, DEFAULT_METHOD, DEFAULT_PREFACTOR, MAX_SPHERES, METHODS
 from .mesoscale.campaign import MAX_CLUSTERS, MAX_IMPACT_SPEED
@@ -69,25 +69,22 @@ class AtomisticScene:
 
 @dataclass(frozen=True)
 class BridgeScene:
-    """The scale mapping between the atomistic and the mesoscale stage.
+    """How the bridge calibrates the DEM contact (the scale mapping is measured from the atoms, not chosen here:
+    :mod:`multiscale.bridge.scale`).
 
     Attributes
     ----------
-    yield_speed_meso : float, default DEFAULT_YIELD_SPEED_MESO (1.0)
-        Mesoscale yield speed v_y,meso that the atomistic yield speed maps onto, > 0, d/sqrt(d/g).
     target : {"normal", "budget"}, default DEFAULT_TARGET ("normal")
         The atomistic e the DEM contact is calibrated to: the normal centre-of-mass e, or the energy-budget e.
 
     Raises
     ------
     multiscale.errors.ParameterError
-        A value that is not a finite number > 0, named ``bridge.yield_speed_meso`` (checked on construction).
+        An unknown target, named ``bridge.target`` (checked on construction).
     """
-    yield_speed_meso: float = DEFAULT_YIELD_SPEED_MESO
     target: str = DEFAULT_TARGET
 
     def __post_init__(self):
-        check_real("bridge.yield_speed_meso", self.yield_speed_meso, 0.0, None, lo_open=True)
         if self.target not in TARGETS:
             raise ParameterError("bridge.target", self.target, f"one of {', '.join(TARGETS)}")
 

@@ -6,7 +6,8 @@ import math
 import pytest
 
 from multiscale.provenance import handoff
-from multiscale.bridge.calibration import CalibrationError, calibrate
+from multiscale.bridge.calibration import CalibrationError, calibrate, simulated_restitution
+from multiscale.errors import ParameterError
 from multiscale.bridge.chain import provenance
 from multiscale.bridge.dissipation import FitError, fit_restitution, plateau_power, thornton
 from multiscale.provenance.records import Store, canonical_json, content_id
@@ -36,13 +37,15 @@ def test_chain_verifies_and_writes_prov_json(chain, capsys):
     lineage = json.loads(capsys.readouterr().out)
     kinds = [r["kind"] for r in lineage["records"]]
     assert kinds.count("atomistic.collision") == 12 and kinds.count("atomistic.thermalization") == 2
-    assert {"bridge.calibration", "bridge.dissipation_fit", "atomistic.sweep"} <= set(kinds)
+    assert {"bridge.calibration", "bridge.dissipation_fit", "bridge.scale", "atomistic.sweep"} <= set(kinds)
     prov = json.loads((root / "prov.json").read_text())
     assert len(prov["entity"]) == len(lineage["records"]) + 1 and prov["wasDerivedFrom"]
     doc = handoff.load(out)
     for name, p in doc["parameters"].items():
         assert p["unit"] == handoff.FIELD_UNITS[name] and p["method"] and p["parents"]
-    assert doc["parameters"]["damping"]["value"] > 0 and doc["parameters"]["damping"]["uncertainty"] > 0
+    table = doc["parameters"]["damping_coefficients"]
+    assert min(table["value"]) >= 0 and max(table["value"]) > 0 and table["method"] and table["parents"]
+    assert doc["parameters"]["damping"]["value"] == table["value"][0]
 
 
 def test_changing_one_digit_in_the_file_is_caught(chain, tmp_path, capsys):
@@ -89,7 +92,12 @@ def test_rerunning_the_sweep_reuses_every_record(chain, capsys):
 def test_handoff_feeds_the_dem_stage(chain):
     _, _, out = chain
     material, law = from_handoff(out)
-    assert law.normal.model == "jkr" and law.damping.coefficient == handoff.load(out)["parameters"]["damping"]["value"]
+    p = handoff.load(out)["parameters"]
+    def eta(law):
+        return law.damping.coefficient if law.damping is not None else 0.0  # no damping keyword for eta = 0
+    assert law.normal.model == "jkr" and eta(law) == p["damping"]["value"]
+    for v, coefficient in zip(p["damping_speeds"]["value"], p["damping_coefficients"]["value"], strict=True):
+        assert eta(from_handoff(out, velocity=v)[1]) == pytest.approx(coefficient, rel=1e-12)
     ts = choose_timestep(material.pair_contact(), 3.0)
     res = impact(material, law, 3.0, ts.dt, 0.5)
     assert 0.0 <= res.restitution < 1.0 and res.atoms_left == 2
@@ -138,14 +146,32 @@ def test_fit_does_not_depend_on_the_order_of_the_runs():
 
 
 def test_unreachable_calibration_targets_fail_clearly():
-    import numpy as np
-    v = np.geomspace(0.05, 5, 12)
-    fit, _ = fit_restitution(_runs(v, plateau_power(v, 0.98, 0.6, 1.5)))
-    with pytest.raises(CalibrationError, match="above the undamped JKR value"):
-        calibrate(fit, REPORT_REGIME, yield_speed_meso=0.05)  # maps onto speeds where JKR alone sticks
-    fit.values = [1.3, fit.values[1], fit.values[2]]
-    with pytest.raises(CalibrationError, match=r"outside \(0, 1\]"):
-        calibrate(fit, REPORT_REGIME, speeds=[0.2])
+    with pytest.raises(CalibrationError, match="already sticks"):
+        calibrate([0.01], [0.95], [None], 40.0, REPORT_REGIME)  # 0.4 d/tau: below V_s = 0.65, JKR alone sticks
+    with pytest.raises(CalibrationError, match="not positive"):
+        calibrate([0.1, 0.2], [0.9, 0.0], [None, None], 40.0, REPORT_REGIME)
+    with pytest.raises(ParameterError, match="increasing"):
+        calibrate([0.2, 0.1], [0.9, 0.8], [None, None], 40.0, REPORT_REGIME)
+
+
+def test_each_calibrated_coefficient_reproduces_its_target_in_lammps():
+    """Targets of a falling e(v): every speed's eta gives its e back (brentq on real impacts) and eta grows with the
+    dissipation it must supply."""
+    cal = calibrate([0.2, 1.0, 2.0], [0.95, 0.5, 0.2], [0.01, None, 0.02], 60.0, REPORT_REGIME)
+    assert cal.speeds == pytest.approx([12.0, 60.0, 120.0])
+    assert max(abs(r) for r in cal.residuals) < 1e-4
+    assert cal.damping[0] < cal.damping[1] < cal.damping[2]
+    assert cal.damping_uncertainty[0] > 0 and cal.damping_uncertainty[1] is None
+    assert simulated_restitution(REPORT_REGIME, cal.damping[1], 60.0) == pytest.approx(0.5, abs=1e-4)
+    assert cal.undamped == [False, False, False]
+
+
+def test_a_target_above_the_undamped_contact_gets_no_damping_and_says_so():
+    """A small MD particle can leave with a normal e above 1 (thermal kicks): no DEM damping can add energy, so
+    eta = 0 there, flagged, and the residual shows the shortfall."""
+    cal = calibrate([0.1, 1.0], [1.03, 0.5], [0.01, 0.02], 60.0, REPORT_REGIME)
+    assert cal.undamped == [True, False] and cal.damping[0] == 0.0 and cal.damping_uncertainty[0] is None
+    assert -0.05 < cal.residuals[0] < 0.0 and abs(cal.residuals[1]) < 1e-4
 
 
 def test_handoff_load_refusals(tmp_path):
@@ -216,11 +242,11 @@ def test_the_handoff_checks_its_contact_at_every_fitted_speed_against_the_normal
     check = doc["restitution_check"]
     runs = list(csv.DictReader((sweep / "restitution.csv").read_text().splitlines()))
     assert [r["velocity_atomistic"] for r in check] == [float(r["velocity"]) for r in runs]
-    for r, row in zip(check, runs, strict=True):
+    for r, row in zip(check, runs, strict=True):  # the issue's bar: within 0.05, or 2 standard errors
         assert r["e_atomistic"] == pytest.approx(float(row["restitution_cm_mean"]), rel=1e-12)
-        assert 0.0 <= r["e_dem"] < 1.0
-    ratio = doc["notes"]["calibration"]["yield_speed_meso"] / doc["notes"]["fit"]["parameters"]["v_y"]
-    assert all(r["velocity_dem"] == pytest.approx(r["velocity_atomistic"] * ratio, rel=1e-12) for r in check)
+        assert abs(r["e_dem"] - r["e_atomistic"]) <= max(0.05, 2 * (r["e_atomistic_sem"] or 0.0))
+    speed = doc["scale"]["speed"]["value"]
+    assert all(r["velocity_dem"] == pytest.approx(r["velocity_atomistic"] * speed, rel=1e-12) for r in check)
 
 
 def test_restitution_verb_reproduces_the_check_and_takes_both_unit_systems(chain, capsys):
@@ -248,3 +274,39 @@ def test_the_budget_target_stays_available(chain, tmp_path, capsys):
     runs = list(csv.DictReader((sweep / "restitution.csv").read_text().splitlines()))
     assert [r["e_atomistic"] for r in doc["restitution_check"]] == pytest.approx(
         [float(r["restitution_mean"]) for r in runs], rel=1e-12)
+
+
+def test_the_scale_section_is_measured_consistent_and_rederived(chain, tmp_path):
+    """Each factor says where it came from; the factors agree with each other (elastic similarity) and with the
+    particle; a forged factor with a consistent id is refused by its parent record."""
+    _, sweep, out = chain
+    doc = handoff.load(out)
+    sc = {k: v["value"] for k, v in doc["scale"].items()}
+    runs = list(csv.DictReader((sweep / "runs.csv").read_text().splitlines()))
+    n = int(runs[0]["n_atoms"]) // 2
+    assert sc["length"] == pytest.approx(1 / (2 * 3.0)) and sc["mass"] == pytest.approx(1 / n)
+    assert sc["time"] == pytest.approx(sc["length"] / sc["speed"], rel=1e-12)
+    c_dem, c_atom = sc["modulus_dem"] / sc["density_dem"], sc["modulus_atomistic"] / sc["density_atomistic"]
+    similarity = math.sqrt(c_dem / c_atom)
+    assert sc["speed"] == pytest.approx(similarity, rel=1e-12)
+    assert 10.0 < sc["modulus_atomistic"] < 500.0  # an LJ solid: E* of order 10-100 epsilon/sigma^3
+    m = doc["scale"]["modulus_atomistic"]
+    assert m["uncertainty"] > 0 and len(m["parents"]) > 2 and "loading curve" in m["method"]
+    forged = json.loads(out.read_text())
+    forged["scale"]["speed"]["value"] *= 2
+    forged.pop("id")
+    forged["id"] = content_id(forged)
+    with pytest.raises(handoff.HandoffError, match="scale.speed"):
+        handoff.check_parents(handoff.verify(forged))
+
+
+def test_the_handoff_reports_the_law_outside_the_fitted_speeds(chain):
+    _, _, out = chain
+    doc = handoff.load(out)
+    rows = doc["notes"]["beyond_fitted_range"]
+    lo, hi = doc["parameters"]["damping_speeds"]["value"][0], doc["parameters"]["damping_speeds"]["value"][-1]
+    assert [r["velocity_dem"] for r in rows] == [0.1, 1.0, 3.0, 10.0, 100.0]
+    for r in rows:
+        assert r["in_fitted_range"] == (lo <= r["velocity_dem"] <= hi)
+        assert (r["outcome_pair"] == "stick") == (r["e_pair"] == 0.0) and 0 <= r["e_wall"] < 1
+    assert rows[0]["outcome_pair"] == "stick"  # 0.1 d/tau: below the JKR sticking speed 0.65

@@ -152,10 +152,10 @@ def _forged(good: Path, tmp_path: Path, change) -> Path:
 
 
 @pytest.mark.parametrize("change,field", [
-    (lambda p: p["damping"].update(value=0.0), "damping"),
+    (lambda p: p["damping"].update(value=p["damping"]["value"] + 1.0), "damping"),
     (lambda p: p["surface_energy"].update(value=p["surface_energy"]["value"] * 10), "surface_energy"),
     (lambda p: p["normal_model"].update(value="dmt"), "normal_model"),
-    (lambda p: p["damping"].update(uncertainty=0.0), "damping"),
+    (lambda p: p["damping_coefficients"]["value"].__setitem__(-1, 0.5), "damping_coefficients"),
 ])
 def test_a_forged_handoff_is_refused_by_every_reader(handoff_file, tmp_path, capsys, change, field):
     forged = _forged(handoff_file, tmp_path, change)
@@ -305,7 +305,7 @@ def bad_files(tmp_path_factory):
     ("campaign --n 10 --clusters 1 --velocities 1 --workers -1 --out {d}/c", "--workers=-1"),
     ("campaign --n 10 --clusters 1 --velocities 1 --dask-scheduler tcp://127.0.0.1:9 --dask-timeout 1 --out {d}/c",
      "--dask-scheduler="),
-    ("fit-dissipation {d} --out {d}/h.json --yield-speed nan", "--yield-speed=nan"),
+    ("fit-dissipation {d} --out {d}/h.json --max-impact-speed nan", "--max-impact-speed=nan"),
     ("validate-contact --youngs-modulus -70e9 --poisson 0.2 --diameter 1e-6 --density 2000", "--youngs-modulus="),
     ("pipeline --check --scene {d}/array.json", "--scene="),
 ])

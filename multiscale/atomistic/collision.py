@@ -19,8 +19,10 @@ from ..errors import LammpsError, ParameterError, check_int, check_real
 from ..lammps import Engine, lammps_errors, lammps_path
 from ..units import lj_to_metal, metal_to_lj
 from .budget import BUDGET_COLUMNS, EnergyBudget
+from .loading import loading_fit
 from .build import MAX_RADIUS, MIN_RADIUS, WCA_CUTOFF, colliding_pair
 from .potential import lj_calculator
+from .registry import registry
 
 DEFAULT_TEMPERATURE = 0.02
 DEFAULT_THERMOSTAT_STEPS = 10_000
@@ -46,6 +48,12 @@ MAX_THERMOSTAT_STEPS, MAX_SEED = 10_000_000, 900_000_000
 VAPOUR_TEMPERATURE = 1.31
 #: Nose-Hoover damping time in time steps when ``tdamp`` is not given (LAMMPS docs: ~100 steps).
 TDAMP_STEPS = 100
+#: During the thermostat each particle's linear and angular momentum are zeroed every HOLD_EVERY steps (LAMMPS
+#: ``fix momentum``, one per particle): without the hold the particles wander ~0.3 sigma and turn over 50 tau.
+HOLD_EVERY = 1
+#: How the thermostat holds the pair in registry, as recorded.
+HOLD = (f"fix momentum {HOLD_EVERY} linear 1 1 1 angular, one per particle: each particle's total momentum and "
+        "angular momentum held at zero")
 #: Default NVE limits, in units of the radius R (sigma): max_time = 2 x approach time + NVE_TIME_RADII R, and the
 #: stick window max(STICK_WINDOW_MIN, STICK_WINDOW_RADII R) tau (several contact times).
 NVE_TIME_RADII, STICK_WINDOW_RADII, STICK_WINDOW_MIN = 30.0, 3.0, 10.0
@@ -111,6 +119,13 @@ class CollisionResult:
     channels : dict
         Where K_cm went, as fractions of it (:meth:`EnergyBudget.channels`): normal, sideways, spin, vibration,
         configurational, and their total (1 within the drift).
+    registry : dict
+        The pair's registry at the start of NVE against the pair as built (``info['registry']`` of the thermalised
+        pair, :func:`~multiscale.atomistic.registry.registry`): ``offset``, ``gap_change``, ``com_shift`` (sigma)
+        and ``tilt`` (degrees); empty for a pair that was not thermalised by :func:`thermalize`.
+    loading : dict or None
+        Hertz fit of the loading curve (:func:`~multiscale.atomistic.loading.loading_fit`): ``modulus`` E*
+        (epsilon/sigma^3), ``exponent``, ``max_approach`` (sigma), ``samples``; None when there is no loading branch.
     dissipated_thermal : float
         dE_thermal, the change of the vibrational kinetic energy over the NVE stage, epsilon.
     dissipated_potential : float
@@ -152,6 +167,8 @@ class CollisionResult:
     wall_seconds: float
     trajectory: str | None = None
     channels: dict = field(default_factory=dict)
+    registry: dict = field(default_factory=dict)
+    loading: dict | None = None
     budget: EnergyBudget | None = field(default=None, repr=False)
     atoms: Atoms | None = field(default=None, repr=False)
 
@@ -231,8 +248,9 @@ def thermalize(pair: Atoms, temperature: float = DEFAULT_TEMPERATURE, steps: int
     """Nose-Hoover NVT of the pair at ``temperature`` for ``steps`` steps of ``dt``.
 
     Velocities are drawn inside LAMMPS (``velocity create``, Gaussian, ``mom yes rot yes``, ``loop geom``, seed
-    ``seed``), then ``fix nvt`` (a Nose-Hoover chain of 3 thermostats) runs. With ``temperature`` = 0 no velocities
-    are drawn and nothing runs; with ``steps`` = 0 the velocities are drawn but no thermostat runs.
+    ``seed``), then ``fix nvt`` (a Nose-Hoover chain of 3 thermostats) runs while each particle's total momentum
+    and angular momentum are held at zero (:data:`HOLD`), so the facets stay facing. With ``temperature`` = 0 no
+    velocities are drawn and nothing runs; with ``steps`` = 0 the velocities are drawn but no thermostat runs.
 
     Parameters
     ----------
@@ -256,8 +274,9 @@ def thermalize(pair: Atoms, temperature: float = DEFAULT_TEMPERATURE, steps: int
     -------
     ase.Atoms
         A calculator-free copy with positions (sigma) and velocities (sigma/tau) from LAMMPS and
-        ``info['thermalization']``: ``temperature`` (epsilon/kB), ``steps``, ``seed``, ``dt`` (tau), ``tdamp`` (tau)
-        and ``thermostat``.
+        ``info['thermalization']``: ``temperature`` (epsilon/kB), ``steps``, ``seed``, ``dt`` (tau), ``tdamp`` (tau),
+        ``thermostat`` and ``hold``; and ``info['registry']``, the pair's offset, gap change and tilt against the
+        pair as built (:func:`~multiscale.atomistic.registry.registry`: sigma and degrees).
 
     Raises
     ------
@@ -275,16 +294,20 @@ def thermalize(pair: Atoms, temperature: float = DEFAULT_TEMPERATURE, steps: int
         eng.command(f"timestep {lj_to_metal(dt, 'time'):.17g}")
         if temperature > 0:
             eng.command(f"velocity all create {t_metal:.17g} {seed} dist gaussian mom yes rot yes loop geom")
+            eng.command(*(f"velocity {g} zero {m}" for g in ("p1", "p2") for m in ("linear", "angular")))
         if steps > 0 and temperature > 0:
             eng.command(f"fix thermostat all nvt temp {t_metal:.17g} {t_metal:.17g} "
-                        f"{lj_to_metal(tdamp, 'time'):.17g}")
+                        f"{lj_to_metal(tdamp, 'time'):.17g}",
+                        f"fix hold1 p1 momentum {HOLD_EVERY} linear 1 1 1 angular",
+                        f"fix hold2 p2 momentum {HOLD_EVERY} linear 1 1 1 angular")
             eng.run(steps)
-            eng.command("unfix thermostat")
+            eng.command("unfix hold2", "unfix hold1", "unfix thermostat")
         out = _finish(atoms, eng)
     finally:
         atoms.calc.clean()
     out.info["thermalization"] = dict(temperature=temperature, steps=steps, seed=seed, dt=dt, tdamp=tdamp,
-                                      thermostat="Nose-Hoover chain (LAMMPS fix nvt, 3 thermostats)")
+                                      thermostat="Nose-Hoover chain (LAMMPS fix nvt, 3 thermostats)", hold=HOLD)
+    out.info["registry"] = registry(pair, out)
     return out
 
 
@@ -608,7 +631,8 @@ def _assemble(budget: EnergyBudget, final: Atoms, thermalized: Atoms, radius: fl
         kinetic_cm_initial=float(k0), kinetic_cm_final=float(budget.kinetic_cm[-1]),
         rotational_final=float(budget.rotational[-1]), dissipated_thermal=float(d_thermal),
         dissipated_potential=float(d_pot), channels=budget.channels(),
-        wall_seconds=0.0, budget=budget, atoms=final)
+        registry=dict(thermalized.info.get("registry", {})), loading=loading_fit(budget, radius), wall_seconds=0.0,
+        budget=budget, atoms=final)
 
 
 def run_collision(radius: float, velocity: float, seed: int = 1, temperature: float = DEFAULT_TEMPERATURE,
@@ -665,5 +689,6 @@ def run_collision(radius: float, velocity: float, seed: int = 1, temperature: fl
 
 __all__ = ["DEFAULT_TEMPERATURE", "DEFAULT_THERMOSTAT_STEPS", "DEFAULT_DT", "DEFAULT_MAX_DRIFT",
            "DEFAULT_MAX_BUDGET_ERROR", "MAX_DT", "MAX_VELOCITY", "MAX_TEMPERATURE", "MAX_THERMOSTAT_STEPS", "MAX_SEED",
-           "TDAMP_STEPS", "VAPOUR_TEMPERATURE", "NVE_TIME_RADII", "STICK_WINDOW_RADII", "STICK_WINDOW_MIN",
-           "CollisionResult", "NVESettings", "StopRule", "checked_protocol", "thermalize", "collide", "run_collision"]
+           "TDAMP_STEPS", "HOLD_EVERY", "HOLD", "VAPOUR_TEMPERATURE", "NVE_TIME_RADII", "STICK_WINDOW_RADII",
+           "STICK_WINDOW_MIN", "CollisionResult", "NVESettings", "StopRule", "checked_protocol", "thermalize",
+           "collide", "run_collision"]

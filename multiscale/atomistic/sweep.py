@@ -83,7 +83,8 @@ _OUTPUT_UNITS = {"restitution": "1", "restitution_cm": "1", "energy_drift": "1",
 def _collision_outputs(summary: dict) -> dict:
     out = {k: quantity(summary[k], u) for k, u in _OUTPUT_UNITS.items()}
     out.update(outcome=summary["outcome"], reliable=summary["reliable"], warnings=summary["warnings"],
-               n_atoms=summary["n_atoms"], stop_reason=summary["stop_reason"], channels=summary["channels"])
+               n_atoms=summary["n_atoms"], stop_reason=summary["stop_reason"], channels=summary["channels"],
+               registry=summary.get("registry", {}), loading=summary.get("loading"))
     return out
 
 
@@ -113,6 +114,8 @@ def summary_from_record(record: dict) -> dict:
     s = {k: v["value"] for k, v in record["outputs"].items() if isinstance(v, dict) and "value" in v}
     s.update({k: record["outputs"][k] for k in ("outcome", "reliable", "warnings", "n_atoms", "stop_reason")})
     s["channels"] = record["outputs"].get("channels", {})
+    s["registry"] = record["outputs"].get("registry", {})
+    s["loading"] = record["outputs"].get("loading")
     s["wall_seconds"] = (record.get("timings") or {}).get("wall_seconds")
     s.update({k: record["inputs"][k] for k in ("radius", "velocity", "seed", "temperature", "thermostat_steps",
                                                  "dt")})
@@ -180,7 +183,8 @@ def _execute(todo: dict, store: Store, pair_id: str, protocol: dict, settings: N
                 th = outcome.value.info["thermalization"]
                 rec = store.write("atomistic.thermalization",
                                   dict(radius=radius, pair_atoms_sha256=pair_id, **th, units="lj"),
-                                  {"state_atoms_sha256": atoms_hash(outcome.value)})
+                                  {"state_atoms_sha256": atoms_hash(outcome.value),
+                                   "registry": outcome.value.info["registry"]})
                 thermal_ids[seed] = rec["id"]
                 for v, run_dir, inputs in todo[seed]:
                     runner.submit(("collide", v, seed, run_dir, inputs), _collide_task, outcome.value, v, dt,
@@ -315,7 +319,9 @@ def summarize(runs: list[dict]) -> list[dict]:
         ``outcomes`` (the distinct outcomes, sorted, joined by ``;``), ``energy_drift_max`` (dimensionless) and,
         for ``restitution`` and ``restitution_cm``, ``<key>_mean``, ``<key>_std`` (ddof=1) and ``<key>_sem``
         (std / sqrt(n)), dimensionless; std and sem are None where one run gives no spread; and
-        ``channel_<name>_mean`` for each of :data:`CHANNELS`, the mean fraction of K_cm (dimensionless).
+        ``channel_<name>_mean`` for each of :data:`CHANNELS`, the mean fraction of K_cm (dimensionless); and
+        ``offset_max`` (sigma) and ``tilt_max`` (degrees), the worst registry at the start of NVE
+        (:func:`registry_columns`; None where no run reports it).
     """
     table = []
     for v in sorted({r["velocity"] for r in runs}):
@@ -331,8 +337,17 @@ def summarize(runs: list[dict]) -> list[dict]:
         for name in CHANNELS:  # where K_cm went, mean over the runs that report it (records made before lack it)
             x = [r["channels"][name] for r in group if r.get("channels")]
             row[f"channel_{name}_mean"] = float(np.mean(sorted(x))) if x else None
+        for name, x in registry_columns(group).items():
+            row[f"{name}_max"] = max(x) if x else None
         table.append(row)
     return table
+
+
+def registry_columns(runs: list[dict]) -> dict:
+    """The registry of each run at the start of NVE, flat: ``offset`` (sigma) and ``tilt`` (degrees, the larger of
+    the two particles'), over the runs that report it (records made before the hold lack it)."""
+    reg = [r["registry"] for r in runs if r.get("registry")]
+    return {"offset": [g["offset"] for g in reg], "tilt": [max(g["tilt"]) for g in reg]}
 
 
 def _write_csv(path: Path, rows: list[dict], columns: list[str]) -> Path:
@@ -346,7 +361,7 @@ def _write_csv(path: Path, rows: list[dict], columns: list[str]) -> Path:
 
 RUN_COLUMNS = ["velocity", "seed", "radius", "n_atoms", "outcome", "restitution", "restitution_cm", "energy_drift",
                "reliable", "stop_time", "kinetic_cm_initial", "kinetic_cm_final", "rotational_final",
-               "dissipated_thermal", "dissipated_potential", "final_temperature", "wall_seconds"]
+               "dissipated_thermal", "dissipated_potential", "final_temperature", "offset", "tilt", "wall_seconds"]
 
 
 def write_tables(out: Path, runs: list[dict], table: list[dict], plots: bool = True) -> dict:
@@ -378,7 +393,8 @@ def write_tables(out: Path, runs: list[dict], table: list[dict], plots: bool = T
         A file cannot be written.
     """
     out.mkdir(parents=True, exist_ok=True)
-    files = {"runs": _write_csv(out / RUNS_FILE, runs, RUN_COLUMNS)}
+    flat = [dict(r, **{k: (x[0] if x else None) for k, x in registry_columns([r]).items()}) for r in runs]
+    files = {"runs": _write_csv(out / RUNS_FILE, flat, RUN_COLUMNS)}
     if table:
         files["table"] = _write_csv(out / SUMMARY_FILE, table, list(table[0]))
     if table and plots:
@@ -388,5 +404,5 @@ def write_tables(out: Path, runs: list[dict], table: list[dict], plots: bool = T
     return {k: str(v) for k, v in files.items()}
 
 
-__all__ = ["CHANNELS", "RETRIES", "DEFAULT_VELOCITIES", "DEFAULT_SEEDS", "MAX_SEEDS", "RUN_COLUMNS", "SweepResult",
-           "run_sweep", "summarize", "summary_from_record", "write_tables"]
+__all__ = ["CHANNELS", "RETRIES", "DEFAULT_VELOCITIES", "DEFAULT_SEEDS", "MAX_SEEDS", "RUN_COLUMNS", "registry_columns",
+           "SweepResult", "run_sweep", "summarize", "summary_from_record", "write_tables"]

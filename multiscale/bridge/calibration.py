@@ -1,7 +1,11 @@
-"""Calibration of the mesoscale JKR contact's viscoelastic damping eta (LAMMPS ``damping viscoelastic``,
-F = -eta m* a v_n, eta in 1/(d sqrt(d/g))) against the atomistic e(v) fit, by root-finding (scipy ``brentq``) on real
-two-sphere LAMMPS impacts: LAMMPS refuses ``damping coeff_restitution`` with ``jkr``. Mesoscale speeds (d/sqrt(d/g))
-are matched to atomistic ones (sigma/tau) through the ratio of the two yield speeds, an assumption.
+"""Calibration of the mesoscale JKR contact's viscoelastic damping (LAMMPS ``damping viscoelastic``,
+F = -eta m* a v_n, eta in 1/(d sqrt(d/g))) against the atomistic e(v), speed by speed: at each swept atomistic speed
+v_i, mapped onto the DEM by the measured scale (:mod:`multiscale.bridge.scale`), scipy ``brentq`` finds the eta_i
+whose real two-sphere LAMMPS impact gives the atomistic mean e_i. One constant eta cannot follow the atomistic e(v)
+(viscoelastic Hertz damping makes 1 - e grow only as v^(1/5), Brilliantov et al., Phys. Rev. E 53 (1996) 5382,
+while the LJ particles go from e ~ 0.96 to 0.5 between 0.7 and 1 sigma/tau), so the contact carries the table
+eta(v) (:class:`multiscale.mesoscale.contact_model.DampingTable`). LAMMPS refuses ``damping coeff_restitution`` with
+``jkr``.
 
 Background: ``docs/bridge.md``.
 """
@@ -12,11 +16,10 @@ from dataclasses import asdict, dataclass
 from scipy.optimize import brentq
 
 from ..contact import hertz_contact_time, sticking_velocity
-from ..errors import MultiscaleError, check_real
+from ..errors import MultiscaleError, ParameterError, check_real
 from ..mesoscale.contact_model import ContactModel
 from ..mesoscale.material import Material
 from ..mesoscale.two_body import impact
-from .dissipation import DissipationFit
 
 
 #: Two-sphere impacts of the calibration: time step t_c / STEPS_PER_CONTACT, run length RUN_CONTACT_TIMES t_c.
@@ -25,49 +28,53 @@ STEPS_PER_CONTACT, RUN_CONTACT_TIMES = 1000, 60
 BRACKET_GROWTH, MAX_DAMPING_SCALE = 4.0, 1e6
 #: brentq tolerances: absolute (times the bracket end) and relative; iteration limit.
 BRENTQ_XTOL, BRENTQ_RTOL, BRENTQ_MAXITER = 1e-6, 1e-10, 60
+#: Relative step of the central difference de/deta that gives eta's uncertainty.
+_DAMPING_STEP = 0.01
 
 
 class CalibrationError(MultiscaleError, ValueError):
-    """No damping coefficient can reproduce the target restitution.
+    """No damping coefficient can reproduce the target restitution at some speed.
 
-    Raised by :func:`calibrate` when the target e is outside (0, 1], above the undamped JKR value, or below what
-    damping up to :data:`MAX_DAMPING_SCALE` times the natural scale gives.
+    Raised by :func:`calibrate` when a target e is not positive, when the undamped JKR contact already sticks at its
+    speed, or when it lies below what damping up to :data:`MAX_DAMPING_SCALE` times the natural scale gives.
     """
 
 
 @dataclass
 class Calibration:
-    """The calibrated coefficient, the bridge used, and target vs simulated e at each calibration speed.
+    """The calibrated damping table, the targets and what LAMMPS gives with it.
 
     Attributes
     ----------
-    damping : float
-        Calibrated viscoelastic coefficient eta, in 1/(d sqrt(d/g)).
-    reference_speed : float
-        Mesoscale speed at which e is matched exactly, in d/sqrt(d/g).
-    yield_speed_meso : float
-        Mesoscale yield speed v_y,meso of the bridge, in d/sqrt(d/g).
-    yield_speed_atom : float
-        Atomistic yield speed v_y,atom from the fit, in sigma/tau.
+    speeds_atomistic : list of float
+        The atomistic speeds v_i, ascending, sigma/tau.
     speeds : list of float
-        Mesoscale calibration speeds, ascending, in d/sqrt(d/g).
-    targets : list of float
-        e_fit(v x v_y,atom / v_y,meso) at each speed (dimensionless).
+        The same speeds on the DEM, scale.speed x v_i, d/sqrt(d/g).
+    targets, target_sems : list of float, list of float or None
+        The atomistic mean e_i and its standard error (None for one seed), dimensionless.
+    damping : list of float
+        eta_i, 1/(d sqrt(d/g)).
+    damping_uncertainty : list of float or None
+        sigma_e / |de/deta| at each speed (finite difference in LAMMPS), 1/(d sqrt(d/g)); None without a sigma_e.
     simulated : list of float
-        LAMMPS e at each speed with the calibrated eta, 0 where the spheres stuck (dimensionless).
+        LAMMPS e at v_i with eta_i (dimensionless).
     residuals : list of float
-        simulated - target at each speed (dimensionless).
+        simulated - target (dimensionless).
+    undamped : list of bool
+        True where the target lies at or above the undamped contact's e (eta = 0 there and the residual says by how
+        much the contact falls short: thermal kicks can give a small MD particle a normal e above 1).
     lammps_runs : int
-        Number of LAMMPS impacts run.
+        Two-sphere impacts run.
     """
-    damping: float
-    reference_speed: float
-    yield_speed_meso: float
-    yield_speed_atom: float
+    speeds_atomistic: list
     speeds: list
     targets: list
+    target_sems: list
+    damping: list
+    damping_uncertainty: list
     simulated: list
     residuals: list
+    undamped: list
     lammps_runs: int
 
     def to_dict(self) -> dict:
@@ -120,12 +127,6 @@ def simulated_restitution(material: Material, eta: float, velocity: float, frict
     return 0.0 if res.stuck else res.restitution
 
 
-def dem_velocity(v_atom, v_y_atom: float, v_y_meso: float):
-    """The scale bridge (the recorded assumption): the DEM speed (d/sqrt(d/g)) of an atomistic one (sigma/tau),
-    at the same ratio to the yield speed, v_atom / (v_y,atom / v_y,meso)."""
-    return v_atom / (v_y_atom / v_y_meso)
-
-
 def law_restitution(material: Material, law: ContactModel, velocity: float, wall: bool = False) -> tuple[float, str]:
     """Normal restitution and outcome of one real LAMMPS head-on impact with ``law``: two spheres at relative speed
     ``velocity`` (d/sqrt(d/g)), or one sphere onto the flat wall (``wall``). Time step t_c /
@@ -153,82 +154,93 @@ def _damping_bracket(material: Material, target: float, v_ref: float, friction: 
         hi *= BRACKET_GROWTH
 
 
-def calibrate(fit: DissipationFit, material: Material, yield_speed_meso: float = 1.0, speeds=None,
+def _calibrate_one(material: Material, v: float, target: float, friction: float | None) -> tuple[float, bool, int]:
+    """eta whose two-sphere impact at ``v`` (d/sqrt(d/g)) gives ``target``, whether the target lies above the
+    undamped e (eta = 0 then), and the LAMMPS runs it took."""
+    if not target > 0.0:
+        raise CalibrationError(f"target e = {target:.4g} at v = {v:g} d/tau is not positive: a contact that sticks "
+                               f"cannot be calibrated by damping")
+    e_undamped = simulated_restitution(material, 0.0, v, friction)
+    if e_undamped == 0.0:
+        v_s = sticking_velocity(material.pair_contact())
+        raise CalibrationError(f"target e = {target:.4g} at v = {v:g} d/tau: the undamped JKR contact already sticks "
+                               f"there (adhesion alone, V_s = {v_s:.4g} d/tau): no damping can reach it")
+    if target >= e_undamped:  # thermal kicks can give a small MD particle e > 1: the best a DEM contact does is eta=0
+        return 0.0, True, 1
+    hi, runs = _damping_bracket(material, target, v, friction)
+    calls = [0]
+
+    def f(eta):
+        calls[0] += 1
+        return simulated_restitution(material, eta, v, friction) - target
+
+    eta = brentq(f, 0.0, hi, xtol=BRENTQ_XTOL * hi, rtol=BRENTQ_RTOL, maxiter=BRENTQ_MAXITER)
+    return float(eta), False, 1 + runs + calls[0]
+
+
+def calibrate(speeds_atomistic, targets, target_sems, speed_factor: float, material: Material,
               friction: float | None = None) -> Calibration:
-    """Find eta so that the LAMMPS e at the reference speed equals e_fit(v x v_y,atom / v_y,meso).
+    """The damping table: at each atomistic speed, the eta whose LAMMPS e equals the atomistic mean.
 
     Parameters
     ----------
-    fit : DissipationFit
-        The atomistic e(v) fit (speeds in sigma/tau); its ``v_y`` is v_y,atom.
+    speeds_atomistic : sequence of float
+        Atomistic speeds v_i > 0, strictly increasing, sigma/tau.
+    targets : sequence of float
+        The atomistic mean normal restitution at each, in (0, 1] (dimensionless).
+    target_sems : sequence of float or None
+        Their standard errors (None or NaN: one seed), dimensionless.
+    speed_factor : float
+        (d/sqrt(d/g)) per (sigma/tau), > 0: the measured scale (:class:`multiscale.bridge.scale.ScaleMap`).
     material : Material
         The spheres' material, in DEM reduced units (Young's modulus in m g/d^2, surface energy in m g/d).
-    yield_speed_meso : float, default 1.0
-        Mesoscale yield speed v_y,meso > 0, in d/sqrt(d/g) (default: the report's speed of first break-up).
-    speeds : iterable of float, optional
-        Mesoscale calibration speeds > 0, in d/sqrt(d/g). Default: the fit's atomistic speeds at or above v_y,atom
-        mapped onto the mesoscale (the fastest one if none is). The reference speed is the median (the upper one of
-        an even count).
     friction : float, optional
         Mindlin friction coefficient mu (dimensionless); None: no tangential model.
 
     Returns
     -------
     Calibration
-        eta (1/(d sqrt(d/g))), the bridge, and target vs simulated e at every speed.
 
     Raises
     ------
     ParameterError
-        ``yield_speed_meso`` or a speed is not positive.
+        Speeds not positive and increasing, lengths that differ, a speed factor that is not positive.
     CalibrationError
-        The target at the reference speed is outside (0, 1] or above the undamped e, or lies below what damping up
-        to :data:`MAX_DAMPING_SCALE` (1e6) times the natural scale 1/(t_c R*) gives.
+        A target that is not positive, a speed where the undamped JKR contact already sticks, or a target below what
+        damping up to :data:`MAX_DAMPING_SCALE` (1e6) times 1/(t_c R*) gives. A target at or above the undamped e
+        is no error: eta = 0 there, flagged in ``undamped``.
     multiscale.errors.LammpsError
         LAMMPS failed.
 
     Notes
     -----
-    Scale bridge (an assumption, recorded): a mesoscale impact at speed v corresponds to an atomistic collision at
-    v x v_y,atom / v_y,meso. The bracket on eta grows by :data:`BRACKET_GROWTH` from 1/(t_c R*) until the simulated
-    e falls below the target; then brentq. One coefficient cannot follow an arbitrary e(v): the residuals at the
-    other speeds are reported. Background: ``docs/bridge.md``.
+    Per speed: the bracket on eta grows by :data:`BRACKET_GROWTH` from 1/(t_c R*) until the simulated e falls below
+    the target, then brentq; the uncertainty sigma_e / |de/deta| from a central difference of +-1 % in eta.
     """
-    v_y_meso = check_real("yield_speed_meso", yield_speed_meso, 0.0, None, lo_open=True)
-    v_y_atom = fit.values[fit.names.index("v_y")]
-    ratio = v_y_atom / v_y_meso
-    if speeds is None:
-        speeds = [dem_velocity(v, v_y_atom, v_y_meso) for v in fit.speeds if v >= v_y_atom] or \
-            [dem_velocity(fit.speeds[-1], v_y_atom, v_y_meso)]
-    speeds = sorted(check_real("speeds", s, 0.0, None, lo_open=True) for s in speeds)
-    targets = [float(fit(s * ratio)) for s in speeds]
-    ref_index = len(speeds) // 2
-    v_ref, target = speeds[ref_index], targets[ref_index]
-    runs = 0
-    if not 0.0 < target <= 1.0:
-        raise CalibrationError(f"target e = {target:.4g} at v = {v_ref:g} d/tau is outside (0, 1]")
-    e_undamped = simulated_restitution(material, 0.0, v_ref, friction)
-    runs += 1
-    v_s = sticking_velocity(material.pair_contact())
-    if target > e_undamped:
-        raise CalibrationError(f"target e = {target:.4g} at v = {v_ref:g} d/tau is above the undamped JKR value "
-                               f"{e_undamped:.4g} (adhesion alone, V_s = {v_s:.4g}): no damping can reach it; "
-                               f"raise yield_speed_meso or soften the adhesion")
-    hi, tries = _damping_bracket(material, target, v_ref, friction)
-    runs += tries
-
-    def f(eta):
-        nonlocal runs
-        runs += 1
-        return simulated_restitution(material, eta, v_ref, friction) - target
-
-    eta = brentq(f, 0.0, hi, xtol=BRENTQ_XTOL * hi, rtol=BRENTQ_RTOL, maxiter=BRENTQ_MAXITER)
-    simulated = [simulated_restitution(material, eta, s, friction) for s in speeds]
-    runs += len(speeds)
-    return Calibration(float(eta), v_ref, v_y_meso, v_y_atom, speeds, targets, simulated,
-                       [s - t for s, t in zip(simulated, targets, strict=True)], runs)
+    factor = check_real("speed_factor", speed_factor, 0.0, None, lo_open=True)
+    v_atom = [check_real("speeds", v, 0.0, None, lo_open=True) for v in speeds_atomistic]
+    if len(targets) != len(v_atom) or len(target_sems) != len(v_atom) or not v_atom:
+        raise ParameterError("targets", len(targets), f"one target and one standard error per speed ({len(v_atom)})")
+    if any(b <= a for a, b in zip(v_atom[:-1], v_atom[1:], strict=True)):
+        raise ParameterError("speeds", v_atom, "strictly increasing speeds")
+    sems = [None if s is None or s != s else float(s) for s in target_sems]
+    speeds, damping, sigma, simulated, undamped, runs = [], [], [], [], [], 0
+    for v, target, sem in zip(v_atom, targets, sems, strict=True):
+        v_dem = factor * v
+        eta, above, n = _calibrate_one(material, v_dem, float(target), friction)
+        undamped.append(above)
+        h = _DAMPING_STEP * eta if eta > 0 else 1.0
+        slope = (simulated_restitution(material, eta + h, v_dem, friction)
+                 - simulated_restitution(material, max(eta - h, 0.0), v_dem, friction)) / (2 * h)
+        speeds.append(v_dem)
+        damping.append(eta)
+        sigma.append(abs(sem / slope) if sem is not None and slope and not above else None)
+        simulated.append(simulated_restitution(material, eta, v_dem, friction))
+        runs += n + 3
+    return Calibration(v_atom, speeds, [float(t) for t in targets], sems, damping, sigma, simulated,
+                       [s - float(t) for s, t in zip(simulated, targets, strict=True)], undamped, runs)
 
 
 __all__ = ["STEPS_PER_CONTACT", "RUN_CONTACT_TIMES", "BRACKET_GROWTH", "MAX_DAMPING_SCALE", "BRENTQ_XTOL",
-           "BRENTQ_RTOL", "BRENTQ_MAXITER", "CalibrationError", "Calibration", "calibrate", "dem_velocity",
+           "BRENTQ_RTOL", "BRENTQ_MAXITER", "CalibrationError", "Calibration", "calibrate",
            "law_restitution", "simulated_restitution"]

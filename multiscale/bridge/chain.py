@@ -1,48 +1,35 @@
 """sweep -> dissipation fit -> calibration -> hand-off file, every step a record in the sweep's store."""
 from __future__ import annotations
 
-from dataclasses import asdict, replace
+from dataclasses import asdict
 from pathlib import Path
 
-import numpy as np
 
 from ..atomistic.sweep import summary_from_record
 from ..errors import ParameterError, check_real
 from ..io import read_json
-from ..mesoscale.contact_model import ContactModel, Rolling, Twisting
+from ..contact import hertz_max_overlap
+from ..mesoscale.contact_model import ContactModel, DampingTable, Rolling, Twisting
 from ..mesoscale.material import REPORT_REGIME, Material
 from ..mesoscale.timestep import MAX_SPEED, choose_timestep
 from ..provenance import RecordError, Store, handoff, quantity
-from .calibration import calibrate, dem_velocity, law_restitution, simulated_restitution
+from .calibration import calibrate, law_restitution
 from .dissipation import MAX_BUDGET_ERROR, DissipationFit, fit_restitution, plot_fit
+from .scale import ELASTIC_FRACTION, SCALE_METHODS, SCALE_UNITS, ScaleMap, measure_scale
 
 #: The atomistic restitution a calibration targets, by its option name.
 TARGETS = {"normal": "restitution_cm", "budget": "restitution"}
 DEFAULT_TARGET = "normal"
 
-BRIDGE_ASSUMPTION = ("a mesoscale impact at v (d/tau) corresponds to an atomistic collision at v * v_y,atom / "
-                     "v_y,meso: both scales compared at the same ratio to their yield speed")
-#: Default mesoscale yield speed v_y,meso (d/sqrt(d/g)) and top impact speed (for the recommended dt).
-DEFAULT_YIELD_SPEED_MESO, DEFAULT_MAX_IMPACT_SPEED = 1.0, 100.0
-#: Relative step of the central differences (fit gradient, damping slope).
-_GRADIENT_STEP, _DAMPING_STEP = 1e-6, 0.01
-
-
-def _with(fit: DissipationFit, values) -> DissipationFit:
-    return replace(fit, values=list(values))
-
-
-def _fit_std(fit: DissipationFit, v: float) -> float:
-    """Standard deviation of the fitted e at v from the parameter covariance (delta method, numerical gradient)."""
-    p = np.array(fit.values)
-    grad = np.zeros(len(p))
-    for i in range(len(p)):
-        h = _GRADIENT_STEP * max(abs(p[i]), 1e-12)
-        up, dn = p.copy(), p.copy()
-        up[i] += h
-        dn[i] -= h
-        grad[i] = (float(_with(fit, up)(v)) - float(_with(fit, dn)(v))) / (2 * h)
-    return float(np.sqrt(max(grad @ np.array(fit.covariance) @ grad, 0.0)))
+#: The contact law handed over, in words.
+CONTACT_LAW = ("JKR (LAMMPS pair granular jkr) with viscoelastic damping whose coefficient follows the impact speed: "
+               "eta(v) calibrated at each swept speed; LAMMPS applies one eta per run, a cluster run the eta of its "
+               "impact speed")
+#: Default top impact speed (for the recommended dt), d/sqrt(d/g), and the speeds the notes report the law at.
+DEFAULT_MAX_IMPACT_SPEED = 100.0
+DEFAULT_REPORT_SPEEDS = (0.1, 1.0, 3.0, 10.0, 100.0)
+#: Relative step of the central difference of the fit gradient.
+_GRADIENT_STEP = 1e-6
 
 
 def _sweep_runs(sweep_dir: Path) -> tuple[Store, dict, list[dict]]:
@@ -80,55 +67,92 @@ def _fit_record(store: Store, sweep: dict, chosen: DissipationFit, fits: list[Di
                        [sweep["id"]])
 
 
-def _calibration_record(store: Store, fit_rec: dict, chosen: DissipationFit, material: Material,
-                        yield_speed_meso: float, friction: float | None) -> dict:
-    """The calibration record for these inputs: reused from the store, or calibrated in LAMMPS now."""
-    inputs = {"fit": fit_rec["id"], "material": asdict(material), "yield_speed_meso": yield_speed_meso,
-              "friction": friction, "bridge": BRIDGE_ASSUMPTION,
-              "units": "atomistic lj (sigma/tau) -> DEM reduced (d/sqrt(d/g)) through the yield-speed ratio"}
+def _scale_record(store: Store, sweep: dict, scale: ScaleMap, material: Material) -> dict:
+    """The measured scale mapping as a record, its parents the collisions whose loading curves gave E*_atom."""
+    inputs = {"sweep": sweep["id"], "collisions": scale.records, "material": asdict(material),
+              "elastic_fraction": ELASTIC_FRACTION, "method": SCALE_METHODS, "units": SCALE_UNITS}
+    old = store.lookup("bridge.scale", inputs)
+    if old is not None:
+        return old
+    unc = {"speed": scale.speed_uncertainty, "modulus_atomistic": scale.modulus_atomistic_sem,
+           "time": None if scale.speed_uncertainty is None else scale.time * scale.speed_uncertainty / scale.speed}
+    outputs = {k: quantity(getattr(scale, k), u, unc.get(k)) for k, u in SCALE_UNITS.items()}
+    outputs["details"] = scale.to_dict()
+    return store.write("bridge.scale", inputs, outputs, scale.records)
+
+
+def _calibration_record(store: Store, fit_rec: dict, scale_rec: dict, chosen: DissipationFit, material: Material,
+                        friction: float | None) -> dict:
+    """The damping-table record for these inputs: reused from the store, or calibrated in LAMMPS now."""
+    speed = scale_rec["outputs"]["speed"]["value"]
+    inputs = {"fit": fit_rec["id"], "scale": scale_rec["id"], "material": asdict(material), "friction": friction,
+              "speeds_atomistic": chosen.speeds, "targets": chosen.means,
+              "target_sems": [None if s != s else s for s in chosen.stderrs],
+              "units": "atomistic lj (sigma/tau) -> DEM reduced (d/sqrt(d/g)) by the measured speed factor"}
     old = store.lookup("bridge.calibration", inputs)
     if old is not None:
         return old
-    cal = calibrate(chosen, material, yield_speed_meso, friction=friction)
-    # uncertainty of eta from that of the target: sigma_eta = sigma_e / |de/deta| (finite difference in LAMMPS)
-    v_ref = cal.reference_speed
-    sigma_e = _fit_std(chosen, v_ref * cal.yield_speed_atom / yield_speed_meso)
-    h = _DAMPING_STEP * cal.damping if cal.damping > 0 else 1.0
-    slope = (simulated_restitution(material, cal.damping + h, v_ref, friction)
-             - simulated_restitution(material, max(cal.damping - h, 0.0), v_ref, friction)) / (2 * h)
-    sigma_eta = abs(sigma_e / slope) if slope else None
+    cal = calibrate(chosen.speeds, chosen.means, inputs["target_sems"], speed, material, friction=friction)
     return store.write("bridge.calibration", inputs,
-                       {"damping": quantity(cal.damping, handoff.FIELD_UNITS["damping"], sigma_eta),
-                        "calibration": cal.to_dict(), "target_uncertainty": sigma_e,
-                        "lammps_runs": cal.lammps_runs + 2},
-                       [fit_rec["id"]])
+                       {"damping": quantity(cal.damping[0], handoff.FIELD_UNITS["damping"],
+                                            cal.damping_uncertainty[0]),
+                        "damping_speeds": quantity(cal.speeds, handoff.FIELD_UNITS["damping_speeds"]),
+                        "damping_coefficients": quantity(cal.damping, handoff.FIELD_UNITS["damping_coefficients"]),
+                        "calibration": cal.to_dict(), "lammps_runs": cal.lammps_runs},
+                       [fit_rec["id"], scale_rec["id"]])
 
 
 def handoff_dem_velocity(doc: dict, v_atom: float) -> float:
-    """The DEM speed (d/sqrt(d/g)) that a hand-off's scale bridge gives an atomistic speed (sigma/tau)
-    (:func:`~multiscale.bridge.calibration.dem_velocity` with the yield speeds in its notes)."""
-    notes = doc["notes"]
-    return dem_velocity(v_atom, notes["fit"]["parameters"]["v_y"], notes["calibration"]["yield_speed_meso"])
+    """The DEM speed (d/sqrt(d/g)) that a hand-off's measured scale gives an atomistic speed (sigma/tau):
+    ``scale.speed`` x v_atom."""
+    return doc["scale"]["speed"]["value"] * v_atom
 
 
-def restitution_check(fit: DissipationFit, material: Material, damping: float, friction: float | None,
-                      v_y_atom: float, v_y_meso: float) -> list[dict]:
+def restitution_check(fit: DissipationFit, material: Material, table: DampingTable, friction: float | None,
+                      speed_factor: float) -> list[dict]:
     """The DEM contact against the atomistic data, speed by speed: a real two-sphere LAMMPS impact with the
-    calibrated ``damping`` at each fitted atomistic speed, mapped by the scale bridge (:func:`dem_velocity`).
+    handed-off law (its damping at that speed, :meth:`DampingTable.at`) at each fitted atomistic speed, mapped by
+    the measured ``speed_factor`` ((d/sqrt(d/g)) per (sigma/tau)).
 
     Returns
     -------
     list of dict
         ``velocity_atomistic`` (sigma/tau), ``velocity_dem`` (d/sqrt(d/g)), ``e_atomistic`` and ``e_atomistic_sem``
-        (the mean and standard error over seeds; None for one seed), ``e_dem`` (dimensionless).
+        (the mean and standard error over seeds; None for one seed), ``e_dem`` (dimensionless) and
+        ``hertz_overlap``, the undamped Hertz overlap at that speed as a fraction of the radius (above 0.5 the contact
+        is past small-strain theory: the e there is a calibration, not a prediction).
     """
-    law = ContactModel.from_material(material, damping=damping, friction=friction)
     rows = []
     for v, e, sem in zip(fit.speeds, fit.means, fit.stderrs, strict=True):
-        v_dem = dem_velocity(v, v_y_atom, v_y_meso)
+        v_dem = speed_factor * v
+        law = ContactModel.from_material(material, damping=table.at(v_dem), friction=friction)
         e_dem, _ = law_restitution(material, law, v_dem)
+        contact = material.pair_contact()
         rows.append({"velocity_atomistic": v, "velocity_dem": v_dem, "e_atomistic": e,
-                     "e_atomistic_sem": None if sem != sem else sem, "e_dem": e_dem})
+                     "e_atomistic_sem": None if sem != sem else sem, "e_dem": e_dem,
+                     "hertz_overlap": hertz_max_overlap(contact, v_dem) / contact.sphere_radius})
+    return rows
+
+
+def beyond_range(material: Material, table: DampingTable, friction: float | None, speed_factor: float,
+                 speeds) -> list[dict]:
+    """What the handed-off law gives at DEM speeds outside the calibrated ones (eta held at the end value there):
+    a real two-sphere and a real sphere-wall LAMMPS impact at each of ``speeds`` (d/sqrt(d/g)).
+
+    Returns
+    -------
+    list of dict
+        ``velocity_dem`` (d/sqrt(d/g)), ``velocity_atomistic`` (sigma/tau), ``in_fitted_range``, ``damping``
+        (1/(d sqrt(d/g))), ``e_pair``, ``outcome_pair``, ``e_wall``, ``outcome_wall`` (e dimensionless, 0 stuck).
+    """
+    rows = []
+    for v in sorted(speeds):
+        law = ContactModel.from_material(material, damping=table.at(v), friction=friction)
+        e_pair, out_pair = law_restitution(material, law, v)
+        e_wall, out_wall = law_restitution(material, law, v, wall=True)
+        rows.append({"velocity_dem": v, "velocity_atomistic": v / speed_factor, "in_fitted_range": table.covers(v),
+                     "damping": table.at(v), "e_pair": e_pair, "outcome_pair": out_pair, "e_wall": e_wall,
+                     "outcome_wall": out_wall})
     return rows
 
 
@@ -148,7 +172,10 @@ def _handoff_parameters(material: Material, cal_rec: dict, inputs_rec: dict) -> 
 
     def from_material(name, unit, method=source):
         return handoff.parameter(getattr(material, name), unit, method, [cal], source=f"{cal}:inputs.material.{name}")
-    damping = cal_rec["outputs"]["damping"]
+
+    def from_table(name, method):
+        q = cal_rec["outputs"][name]
+        return handoff.parameter(q["value"], q["unit"], method, [cal], q["uncertainty"], source=f"{cal}:outputs.{name}")
     params = {
         "normal_model": handoff.parameter("jkr", "-", "chosen: JKR adhesion (the report's model)", [given],
                                           source=f"{given}:inputs.normal_model"),
@@ -156,10 +183,12 @@ def _handoff_parameters(material: Material, cal_rec: dict, inputs_rec: dict) -> 
         "surface_energy": from_material("surface_energy", "m g/d"),
         "diameter": from_material("diameter", "d", "unit of length"),
         "mass": from_material("mass", "m", "unit of mass"),
-        "damping": handoff.parameter(damping["value"], damping["unit"],
-                                     "brentq on two-sphere LAMMPS JKR impacts to the fitted atomistic e at the "
-                                     "reference speed; uncertainty from the fit covariance", [cal],
-                                     damping["uncertainty"], source=f"{cal}:outputs.damping"),
+        "damping": from_table("damping", "the damping table's entry at its lowest speed (the elastic plateau), for "
+                                         "runs that name no impact speed; uncertainty sigma_e / |de/deta|"),
+        "damping_speeds": from_table("damping_speeds", "the fitted atomistic speeds x the measured speed factor"),
+        "damping_coefficients": from_table(
+            "damping_coefficients", "brentq at each speed on two-sphere LAMMPS JKR impacts to the atomistic mean "
+                                    "normal e; eta(v) log-linear between speeds, held at the end values outside"),
     }
     taken = inputs_rec["inputs"]
     if taken["friction"] is not None:
@@ -172,10 +201,22 @@ def _handoff_parameters(material: Material, cal_rec: dict, inputs_rec: dict) -> 
     return params
 
 
-def _check_inputs(yield_speed_meso, max_impact_speed, friction, rolling, twisting, target) -> None:
+def _scale_section(scale_rec: dict) -> dict:
+    """The hand-off's ``scale`` section: each factor of the scale record with its method and source."""
+    out = {}
+    for name, unit in SCALE_UNITS.items():
+        q = scale_rec["outputs"][name]
+        parents = [scale_rec["id"]] + (scale_rec["parents"] if name == "modulus_atomistic" else [])
+        out[name] = handoff.parameter(q["value"], unit, SCALE_METHODS[name], parents, q["uncertainty"],
+                                      source=f"{scale_rec['id']}:outputs.{name}")
+    return out
+
+
+def _check_inputs(max_impact_speed, friction, rolling, twisting, target, report_speeds) -> None:
     """Every input of :func:`fit_dissipation` that is not the sweep, checked before anything is read or run."""
-    check_real("yield_speed", yield_speed_meso, 0.0, None, lo_open=True)
     check_real("max_impact_speed", max_impact_speed, 0.0, MAX_SPEED, lo_open=True)
+    for v in report_speeds:
+        check_real("report_speeds", v, 0.0, max_impact_speed, lo_open=True)
     if friction is not None:
         check_real("friction", friction, 0.0, None)
     if rolling is not None:
@@ -194,12 +235,23 @@ def _timestep_note(material: Material, max_impact_speed: float) -> dict:
             "governed_by": ts.governed_by}
 
 
+def _notes(chosen, fit_rec, cal_rec, scale_rec, target, plot_path, timestep, material, beyond) -> dict:
+    cal = cal_rec["outputs"]["calibration"]
+    return {"fit": {"form": chosen.form, "target": TARGETS[target],
+                    "parameters": dict(zip(chosen.names, chosen.values, strict=True)),
+                    "speed_range_sigma_tau": list(chosen.speed_range), "record": fit_rec["id"],
+                    "plot": None if plot_path is None else str(plot_path)},
+            "calibration": {"record": cal_rec["id"], "scale_record": scale_rec["id"], "law": CONTACT_LAW,
+                            "residuals": cal["residuals"], "speeds": cal["speeds"],
+                            "lammps_runs": cal_rec["outputs"]["lammps_runs"]},
+            "beyond_fitted_range": beyond, "timestep": timestep, "softening": material.softening}
+
+
 def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material = REPORT_REGIME,
-                    yield_speed_meso: float = DEFAULT_YIELD_SPEED_MESO,
                     max_impact_speed: float = DEFAULT_MAX_IMPACT_SPEED, friction: float | None = None,
                     rolling: dict | None = None, twisting: dict | None = None, plots: bool = True,
-                    target: str = DEFAULT_TARGET) -> dict:
-    """Fit a sweep's e(v), calibrate the mesoscale viscoelastic damping and write the hand-off file.
+                    target: str = DEFAULT_TARGET, report_speeds=DEFAULT_REPORT_SPEEDS) -> dict:
+    """Fit a sweep's e(v), measure the scale mapping, calibrate the damping table and write the hand-off file.
 
     Parameters
     ----------
@@ -209,8 +261,6 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
         The hand-off file to write (refused if a different one exists there); the fit plot goes beside it.
     material : Material
         Mesoscale spheres, DEM reduced units (default the report regime).
-    yield_speed_meso : float
-        v_y,meso, d/sqrt(d/g), that the atomistic yield speed maps onto (the recorded bridge assumption).
     max_impact_speed : float
         Top impact speed, d/sqrt(d/g): refused if the contact cannot take it (the Hertz overlap rule); the time step
         there goes into the notes, for information (the DEM stage chooses its step per impact speed).
@@ -224,42 +274,43 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
         The atomistic e the DEM contact is calibrated to: ``normal``, the centre-of-mass normal restitution (a DEM
         sphere cannot spin from a head-on impact, so energy a faceted particle puts into spin or sliding is lost to
         the normal motion), or ``budget``, the report's energy-budget e.
+    report_speeds : sequence of float
+        DEM speeds, d/sqrt(d/g), in (0, max_impact_speed], at which the notes report the law's pair and wall e
+        (:func:`beyond_range`; default the default scene's campaign speeds).
 
     Returns
     -------
     dict
-        The verified hand-off document, with ``fit`` and ``calibration`` summaries under ``notes``.
+        The verified hand-off document: parameters, ``scale``, ``restitution_check``, and ``fit``, ``calibration``
+        and ``beyond_fitted_range`` under ``notes``.
 
     Raises
     ------
     multiscale.errors.ParameterError
-        Not a finished sweep folder, or bad rolling/twisting values (before any LAMMPS run).
+        Not a finished sweep folder, a sweep without loading curves, or bad values (before any LAMMPS run).
     multiscale.bridge.calibration.CalibrationError
-        No damping reproduces the target.
+        No damping reproduces the target at some speed.
     """
-    _check_inputs(yield_speed_meso, max_impact_speed, friction, rolling, twisting, target)
+    report_speeds = list(report_speeds)
+    _check_inputs(max_impact_speed, friction, rolling, twisting, target, report_speeds)
     timestep = _timestep_note(material, max_impact_speed)  # a top speed the contact cannot take: refused now
     store, sweep, runs = _sweep_runs(Path(sweep_dir))
     chosen, fits = fit_restitution(runs, key=TARGETS[target])
+    scale = measure_scale(runs, chosen.values[chosen.names.index("v_y")], material)
     plot_path = Path(out).with_suffix(".fit.png") if plots else None
     Path(out).parent.mkdir(parents=True, exist_ok=True)
     fit_rec = _fit_record(store, sweep, chosen, fits, target)
-    cal_rec = _calibration_record(store, fit_rec, chosen, material, yield_speed_meso, friction)
+    scale_rec = _scale_record(store, sweep, scale, material)
+    cal_rec = _calibration_record(store, fit_rec, scale_rec, chosen, material, friction)
     inputs_rec = _inputs_record(store, cal_rec, friction, rolling, twisting)
     params = _handoff_parameters(material, cal_rec, inputs_rec)
-    cal = cal_rec["outputs"]["calibration"]
-    check = restitution_check(chosen, material, cal_rec["outputs"]["damping"]["value"], friction,
-                              cal["yield_speed_atom"], yield_speed_meso)
+    table = DampingTable(tuple(params["damping_speeds"]["value"]), tuple(params["damping_coefficients"]["value"]))
+    check = restitution_check(chosen, material, table, friction, scale.speed)
+    beyond = beyond_range(material, table, friction, scale.speed, report_speeds)
     if plots:  # the atomistic points, the fit and what the DEM contact does at the same speeds
         plot_fit(chosen, fits, plot_path, dem=check)
-    doc = handoff.build(params, store.path, restitution_check=check, notes={
-        "fit": {"form": chosen.form, "target": TARGETS[target],
-                "parameters": dict(zip(chosen.names, chosen.values, strict=True)),
-                "speed_range_sigma_tau": list(chosen.speed_range), "record": fit_rec["id"],
-                "plot": None if plot_path is None else str(plot_path)},
-        "calibration": {"record": cal_rec["id"], "bridge": BRIDGE_ASSUMPTION, "yield_speed_meso": yield_speed_meso,
-                        "residuals": cal["residuals"], "speeds": cal["speeds"]},
-        "timestep": timestep, "softening": material.softening})
+    notes = _notes(chosen, fit_rec, cal_rec, scale_rec, target, plot_path, timestep, material, beyond)
+    doc = handoff.build(params, store.path, restitution_check=check, notes=notes, scale=_scale_section(scale_rec))
     handoff.write(doc, out)
     store.write("bridge.handoff", {"handoff_id": doc["id"]},
                 {"path": str(Path(out).resolve()), "parameters": sorted(params)}, [cal_rec["id"], inputs_rec["id"]])
@@ -288,7 +339,7 @@ def provenance(path: str | Path, verify: bool = False) -> dict:
         ``ok`` (no error at all), ``handoff`` (the file's id, None if it did not load), ``records`` and ``errors``
         (texts). Each record entry has ``id``, ``kind``, ``depth`` (0 for the hand-off's direct parents) and ``ok``;
         a loaded one also ``key_inputs`` (those of radius sigma, velocity sigma/tau, seed, temperature epsilon/kB,
-        dt tau, steps, yield_speed_meso d/sqrt(d/g) that it has) and ``parents``; an unloadable one has kind ``?``.
+        dt tau, steps that it has) and ``parents``; an unloadable one has kind ``?``.
         Each record appears once, at the depth where it was first reached.
 
     Raises
@@ -321,8 +372,8 @@ def provenance(path: str | Path, verify: bool = False) -> dict:
             errors.append(str(err))
             records.append({"id": rid, "kind": "?", "depth": depth, "ok": False})
             return
-        key = {k: rec["inputs"][k] for k in ("radius", "velocity", "seed", "temperature", "dt", "steps",
-                                              "yield_speed_meso") if k in rec["inputs"]}
+        key = {k: rec["inputs"][k] for k in ("radius", "velocity", "seed", "temperature", "dt", "steps")
+               if k in rec["inputs"]}
         records.append({"id": rid, "kind": rec["kind"], "depth": depth, "ok": True, "key_inputs": key,
                         "parents": rec["parents"]})
         for p in rec["parents"]:
@@ -369,5 +420,5 @@ def prov_json(doc_id: str, lineage: dict) -> dict:
     return out
 
 
-__all__ = ["TARGETS", "DEFAULT_TARGET", "restitution_check", "handoff_dem_velocity", "BRIDGE_ASSUMPTION",
-           "DEFAULT_YIELD_SPEED_MESO", "DEFAULT_MAX_IMPACT_SPEED", "fit_dissipation", "provenance", "prov_json"]
+__all__ = ["TARGETS", "DEFAULT_TARGET", "CONTACT_LAW", "DEFAULT_MAX_IMPACT_SPEED", "DEFAULT_REPORT_SPEEDS",
+           "restitution_check", "beyond_range", "handoff_dem_velocity", "fit_dissipation", "provenance", "prov_json"]

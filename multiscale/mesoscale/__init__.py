@@ -3,8 +3,8 @@
 wall impacts and campaigns."""
 from .aggregate import AggregationError, generate, write_aggregate
 from .campaign import CampaignResult, run_campaign
-from .contact_model import (ContactModel, Damping, FlatWall, Normal, Rolling, Tangential, Twisting, bond_overlap,
-                            contact_from, from_handoff)
+from .contact_model import (ContactModel, Damping, DampingTable, FlatWall, Normal, Rolling, Tangential, Twisting,
+                            bond_overlap, contact_from, from_handoff)
 from .dem import read_spheres, start_dem
 from .ensemble import fit_alpha, statistics
 from .fragments import Fragments, find_fragments, link_pairs, size_distribution
@@ -16,8 +16,8 @@ from .timestep import TimeStep, choose_timestep
 from .validation import Check, validate_contact
 
 __all__ = ["AggregationError", "generate", "write_aggregate", "CampaignResult", "run_campaign", "ContactModel",
-           "Damping", "FlatWall", "Normal", "Rolling", "Tangential", "Twisting", "bond_overlap", "contact_from",
-           "from_handoff", "read_spheres", "start_dem", "fit_alpha", "statistics", "Fragments", "find_fragments",
-           "link_pairs", "size_distribution", "ImpactResult", "throw", "REPORT_REGIME", "Material", "from_si",
-           "soften", "soften_at_fixed_speed", "PowerLawFit", "fit_power_law", "SettleRule", "TimeStep",
+           "Damping", "DampingTable", "FlatWall", "Normal", "Rolling", "Tangential", "Twisting", "bond_overlap",
+           "contact_from", "from_handoff", "read_spheres", "start_dem", "fit_alpha", "statistics", "Fragments",
+           "find_fragments", "link_pairs", "size_distribution", "ImpactResult", "throw", "REPORT_REGIME", "Material",
+           "from_si", "soften", "soften_at_fixed_speed", "PowerLawFit", "fit_power_law", "SettleRule", "TimeStep",
            "choose_timestep", "Check", "validate_contact"]

@@ -42,7 +42,8 @@ def _run_file(out: Path, seed: int, v: float) -> Path:
 def _simulate(spec: dict) -> dict:
     """Worker: build aggregate ``spec['seed']`` and throw it at ``spec['velocity']``; return the run's summary and
     the inputs of its record (nothing written)."""
-    material, law = contact_from(spec["params_doc"], parents=False)  # checked once, by the campaign
+    # checked once, by the campaign; a damping table gives the law its coefficient at this impact speed
+    material, law = contact_from(spec["params_doc"], parents=False, velocity=spec["velocity"])
     atoms = generate(spec["n"], spec["fractal_dimension"], spec["prefactor"], spec["method"], spec["seed"],
                      overlap=bond_overlap(material, law))
     trajectory = Path(spec["file"]).with_suffix(".lammpstrj") if spec.get("trajectory") else None

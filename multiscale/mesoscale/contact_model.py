@@ -9,8 +9,11 @@ All coefficients are in DEM reduced units (:class:`multiscale.units.DEMUnits`).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
+
+import numpy as np
 
 from ..contact import jkr_equilibrium
 from ..errors import ParameterError, check_real
@@ -384,7 +387,53 @@ class FlatWall:
 REPORT_DAMPING, REPORT_FRICTION = 50.0, 0.5
 
 
-def from_handoff(doc_or_path: dict | str | Path, parents: bool = True) -> tuple[Material, ContactModel]:
+@dataclass(frozen=True)
+class DampingTable:
+    """A viscoelastic damping coefficient that follows the impact speed: eta_i calibrated at speeds v_i.
+
+    Between the speeds eta is interpolated linearly in log v; below the first and above the last speed it is held at
+    the end value (the extrapolation rule, stated in every hand-off; what the contact then gives is reported there).
+
+    Attributes
+    ----------
+    speeds : tuple of float
+        v_i, strictly increasing, > 0, in d/sqrt(d/g).
+    coefficients : tuple of float
+        eta_i >= 0, in 1/(d sqrt(d/g)), one per speed.
+    """
+    speeds: tuple
+    coefficients: tuple
+
+    def __post_init__(self):
+        v = [check_real("damping_speeds", x, 0.0, None, lo_open=True) for x in self.speeds]
+        c = [check_real("damping_coefficients", x, 0.0, None) for x in self.coefficients]
+        if not v or len(v) != len(c):
+            raise ParameterError("damping_coefficients", len(c), f"one coefficient per speed ({len(v)} speeds)")
+        if any(b <= a for a, b in zip(v[:-1], v[1:], strict=True)):
+            raise ParameterError("damping_speeds", list(v), "strictly increasing speeds")
+        object.__setattr__(self, "speeds", tuple(v))
+        object.__setattr__(self, "coefficients", tuple(c))
+
+    def at(self, velocity: float) -> float:
+        """eta at the impact speed ``velocity`` (> 0, d/sqrt(d/g)), in 1/(d sqrt(d/g)) (class docstring)."""
+        v = check_real("velocity", velocity, 0.0, None, lo_open=True)
+        return float(np.interp(math.log(v), np.log(self.speeds), self.coefficients))
+
+    def covers(self, velocity: float) -> bool:
+        """Whether ``velocity`` (d/sqrt(d/g)) lies within the calibrated speeds (no extrapolation)."""
+        return self.speeds[0] <= velocity <= self.speeds[-1]
+
+
+def damping_table(doc: dict) -> DampingTable | None:
+    """The :class:`DampingTable` of a verified hand-off document, None if it hands over one coefficient only."""
+    p = handoff.values(doc)
+    if "damping_speeds" not in p:
+        return None
+    return DampingTable(tuple(p["damping_speeds"]), tuple(p["damping_coefficients"]))
+
+
+def from_handoff(doc_or_path: dict | str | Path, parents: bool = True,
+                 velocity: float | None = None) -> tuple[Material, ContactModel]:
     """The material and contact law that a hand-off file describes (DEM stage entry point).
 
     Parameters
@@ -395,6 +444,9 @@ def from_handoff(doc_or_path: dict | str | Path, parents: bool = True) -> tuple[
         Also re-derive every parameter from the parent record it names (the records must be in the hand-off's
         store); False only where that was done already (a campaign checks once, its workers then take the document
         as handed over).
+    velocity : float, optional
+        The impact speed of the run, d/sqrt(d/g): a hand-off with a damping table (:class:`DampingTable`) gives
+        the law its coefficient at that speed. None: the hand-off's ``damping`` (the table's lowest-speed entry).
 
     Returns
     -------
@@ -416,17 +468,20 @@ def from_handoff(doc_or_path: dict | str | Path, parents: bool = True) -> tuple[
                if "rolling_stiffness" in p else None)
     twisting = (Twisting("sds", p["twisting_stiffness"], p["twisting_damping"], p["twisting_friction"])
                 if "twisting_stiffness" in p else None)
-    law = ContactModel.from_material(material, normal=p["normal_model"], damping=p["damping"],
+    table = damping_table(doc)
+    damping = p["damping"] if table is None or velocity is None else table.at(velocity)
+    law = ContactModel.from_material(material, normal=p["normal_model"], damping=damping,
                                      friction=p.get("friction"), rolling=rolling, twisting=twisting)
     return material, law
 
 
-def contact_from(params: dict | str | Path | None = None, parents: bool = True) -> tuple[Material, ContactModel]:
-    """(material, law) from a hand-off document or file (:func:`from_handoff`, ``parents`` as there), or, for None,
-    the report regime with damping :data:`REPORT_DAMPING` and friction :data:`REPORT_FRICTION` (DEM reduced
-    units)."""
+def contact_from(params: dict | str | Path | None = None, parents: bool = True,
+                 velocity: float | None = None) -> tuple[Material, ContactModel]:
+    """(material, law) from a hand-off document or file (:func:`from_handoff`; ``parents`` and ``velocity``,
+    d/sqrt(d/g), as there), or, for None, the report regime with damping :data:`REPORT_DAMPING` and friction
+    :data:`REPORT_FRICTION` (DEM reduced units)."""
     if params is not None:
-        return from_handoff(params, parents)
+        return from_handoff(params, parents, velocity)
     return REPORT_REGIME, ContactModel.from_material(REPORT_REGIME, damping=REPORT_DAMPING,
                                                      friction=REPORT_FRICTION)
 
@@ -455,4 +510,4 @@ def bond_overlap(material: Material, law: ContactModel) -> float:
 
 __all__ = ["NORMAL_MODELS", "DAMPING_MODELS", "COHESIVE_REFUSED_DAMPING", "NO_TANGENTIAL", "REPORT_DAMPING",
            "REPORT_FRICTION", "Normal", "Damping", "Tangential", "Rolling", "Twisting", "ContactModel", "FlatWall",
-           "from_handoff", "contact_from", "bond_overlap"]
+           "DampingTable", "damping_table", "from_handoff", "contact_from", "bond_overlap"]

@@ -1,6 +1,7 @@
-"""Parameter hand-off files (schema ``multiscale.handoff/2``): the mesoscale contact parameters, each with value,
-unit, uncertainty, method and parent record ids, plus the content id of the whole file. Units are DEM reduced units
-(:class:`multiscale.units.DEMUnits`: d, m, sqrt(d/g)). Background: ``docs/provenance.md``.
+"""Parameter hand-off files (schema ``multiscale.handoff/3``): the mesoscale contact parameters, each with value,
+unit, uncertainty, method and parent record ids, the measured scale mapping from the atomistic units (the ``scale``
+section, each factor with the same provenance), plus the content id of the whole file. Parameter units are DEM
+reduced units (:class:`multiscale.units.DEMUnits`: d, m, sqrt(d/g)). Background: ``docs/provenance.md``.
 """
 from __future__ import annotations
 
@@ -12,13 +13,16 @@ from ..errors import MultiscaleError
 from ..io import write_atomic
 from .records import RecordError, Store, canonical_json, content_id
 
-SCHEMA = "multiscale.handoff/2"
+SCHEMA = "multiscale.handoff/3"
 
 #: The unit each field must carry.
 FIELD_UNITS = {"youngs_modulus": "m g/d^2", "poisson": "1", "surface_energy": "m g/d", "diameter": "d",
                "mass": "m", "damping": "1/(d sqrt(d/g))", "friction": "1", "rolling_stiffness": "m g/d",
                "rolling_damping": "m sqrt(g/d)", "rolling_friction": "1", "twisting_stiffness": "m g d",
-               "twisting_damping": "m d sqrt(g d)", "twisting_friction": "1", "normal_model": "-"}
+               "twisting_damping": "m d sqrt(g d)", "twisting_friction": "1", "normal_model": "-",
+               "damping_speeds": "d/sqrt(d/g)", "damping_coefficients": "1/(d sqrt(d/g))"}
+#: Fields whose value is a list of numbers, each inside the field's range (a damping table: speeds, coefficients).
+LIST_FIELDS = ("damping_speeds", "damping_coefficients")
 REQUIRED = ("youngs_modulus", "poisson", "surface_energy", "diameter", "mass", "damping", "normal_model")
 #: Physical range of each numeric field: (low, high, low open); a value outside is refused, never clipped.
 FIELD_RANGES = {"youngs_modulus": (0.0, None, True), "poisson": (-1.0, 0.5, True), "surface_energy": (0.0, None, False),
@@ -26,7 +30,8 @@ FIELD_RANGES = {"youngs_modulus": (0.0, None, True), "poisson": (-1.0, 0.5, True
                 "friction": (0.0, None, False), "rolling_stiffness": (0.0, None, False),
                 "rolling_damping": (0.0, None, False), "rolling_friction": (0.0, None, False),
                 "twisting_stiffness": (0.0, None, False), "twisting_damping": (0.0, None, False),
-                "twisting_friction": (0.0, None, False)}
+                "twisting_friction": (0.0, None, False), "damping_speeds": (0.0, None, True),
+                "damping_coefficients": (0.0, None, False)}
 #: The normal models a hand-off may name.
 NORMAL_MODELS = ("hertz", "jkr", "dmt")
 
@@ -60,7 +65,7 @@ def parameter(value, unit: str, method: str, parents: list[str], uncertainty=Non
 
 
 def build(parameters: dict, store: str | Path, notes: dict | None = None,
-          restitution_check: list | None = None) -> dict:
+          restitution_check: list | None = None, scale: dict | None = None) -> dict:
     """The hand-off document with its ``id`` (sha256 of the canonical JSON of everything else).
 
     Parameters
@@ -73,6 +78,9 @@ def build(parameters: dict, store: str | Path, notes: dict | None = None,
         Summaries for readers (fit, calibration); hashed with the rest.
     restitution_check : list of dict, optional
         The DEM contact's e against the atomistic e at each fitted speed (hashed with the rest).
+    scale : dict, optional
+        ``{factor: parameter(...)}``, the atomistic-to-DEM factors (length, mass, time, speed and the properties they
+        come from), each a positive number with unit, method, parents and source.
 
     Raises
     ------
@@ -83,6 +91,8 @@ def build(parameters: dict, store: str | Path, notes: dict | None = None,
             "store": str(Path(store).resolve()), "parameters": parameters, "notes": notes or {}}
     if restitution_check is not None:
         body["restitution_check"] = restitution_check
+    if scale is not None:
+        body["scale"] = scale
     _check(body)
     return dict(body, id=content_id(body))
 
@@ -124,9 +134,37 @@ def write(doc: dict, path: str | Path) -> Path:
     return write_atomic(path, json.dumps(doc, indent=2, sort_keys=True, allow_nan=False) + "\n")
 
 
-def _check(body: dict) -> None:
+def _check_number(name: str, v, lo: float, hi: float | None, lo_open: bool) -> None:
+    if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v)):
+        raise HandoffError(f"parameter {name!r} has a non-numeric or non-finite value {v!r}")
+    if v < lo or (lo_open and v == lo) or (hi is not None and v >= hi):
+        raise HandoffError(f"parameter {name!r} = {v!r} is outside its physical range "
+                           f"{'(' if lo_open else '['}{lo}, {'inf' if hi is None else hi})")
+
+
+def _check_provenance(name: str, p) -> None:
+    if not p.get("method") or not p.get("parents"):
+        raise HandoffError(f"parameter {name!r} has no provenance (method and parent record ids are required)")
+    if not isinstance(p.get("source"), str) or p["source"].split(":", 1)[0] not in p["parents"]:
+        raise HandoffError(f"parameter {name!r} names no source among its parents (\"<record id>:<path>\")")
+
+
+def _check_scale(scale) -> None:
+    if not isinstance(scale, dict):
+        raise HandoffError("field 'scale' is not an object of factors")
+    for name, p in scale.items():
+        if not isinstance(p, dict) or not isinstance(p.get("unit"), str) or not p["unit"]:
+            raise HandoffError(f"scale factor {name!r} has no unit")
+        _check_provenance(f"scale.{name}", p)
+        _check_number(f"scale.{name}", p.get("value"), 0.0, None, True)
+
+
+def _check(body: dict) -> None:  # noqa: C901 (one check per rule, in the order the message names them)
     if body.get("schema") != SCHEMA:
-        raise HandoffError(f"schema {body.get('schema')!r} is not {SCHEMA!r}")
+        raise HandoffError(f"schema {body.get('schema')!r} is not {SCHEMA!r} (a file from an older version: "
+                           f"rerun fit-dissipation)")
+    if "scale" in body:
+        _check_scale(body["scale"])
     params = body.get("parameters")
     if not isinstance(params, dict):
         raise HandoffError("field 'parameters' is missing")
@@ -139,21 +177,24 @@ def _check(body: dict) -> None:
         if not isinstance(p, dict) or p.get("unit") != FIELD_UNITS[name]:
             raise HandoffError(f"parameter {name!r} has unit {p.get('unit') if isinstance(p, dict) else None!r}; "
                                f"the field needs {FIELD_UNITS[name]!r}")
-        if not p.get("method") or not p.get("parents"):
-            raise HandoffError(f"parameter {name!r} has no provenance (method and parent record ids are required)")
-        if not isinstance(p.get("source"), str) or p["source"].split(":", 1)[0] not in p["parents"]:
-            raise HandoffError(f"parameter {name!r} names no source among its parents (\"<record id>:<path>\")")
+        _check_provenance(name, p)
         v = p.get("value")
         if name == "normal_model":
             if v not in NORMAL_MODELS:
                 raise HandoffError(f"parameter 'normal_model' is {v!r}; it must be one of {', '.join(NORMAL_MODELS)}")
             continue
-        if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v)):
-            raise HandoffError(f"parameter {name!r} has a non-numeric or non-finite value {v!r}")
-        lo, hi, lo_open = FIELD_RANGES[name]
-        if v < lo or (lo_open and v == lo) or (hi is not None and v >= hi):
-            raise HandoffError(f"parameter {name!r} = {v!r} is outside its physical range "
-                               f"{'(' if lo_open else '['}{lo}, {'inf' if hi is None else hi})")
+        if name in LIST_FIELDS:
+            if not isinstance(v, list) or not v:
+                raise HandoffError(f"parameter {name!r} must be a non-empty list of numbers, not {v!r}")
+            for x in v:
+                _check_number(name, x, *FIELD_RANGES[name])
+            continue
+        _check_number(name, v, *FIELD_RANGES[name])
+    if ("damping_speeds" in params) != ("damping_coefficients" in params) or (
+            "damping_speeds" in params
+            and len(params["damping_speeds"]["value"]) != len(params["damping_coefficients"]["value"])):
+        raise HandoffError("parameters 'damping_speeds' and 'damping_coefficients' come together, one coefficient "
+                           "per speed")
 
 
 def verify(doc: dict, source: str = "hand-off document") -> dict:
@@ -228,7 +269,8 @@ def parent_errors(doc: dict) -> list[str]:
     except RecordError as err:
         return [f"the store of the hand-off: {err}"]
     errors = []
-    for name, p in sorted(doc["parameters"].items()):
+    entries = sorted(doc["parameters"].items()) + sorted((f"scale.{k}", v) for k, v in doc.get("scale", {}).items())
+    for name, p in entries:
         records = {}
         for pid in p["parents"]:
             try:
@@ -281,5 +323,5 @@ def values(doc: dict) -> dict:
     return {k: v["value"] for k, v in doc["parameters"].items()}
 
 
-__all__ = ["SCHEMA", "FIELD_UNITS", "REQUIRED", "HandoffError", "FIELD_RANGES", "NORMAL_MODELS", "parameter", "build",
-           "write", "load", "verify", "values", "parent_errors", "check_parents"]
+__all__ = ["SCHEMA", "FIELD_UNITS", "LIST_FIELDS", "REQUIRED", "HandoffError", "FIELD_RANGES", "NORMAL_MODELS",
+           "parameter", "build", "write", "load", "verify", "values", "parent_errors", "check_parents"]
