@@ -35,9 +35,10 @@ def _floats(text: str) -> list[float]:
     return [float(x) for x in text.split(",") if x.strip()]
 
 
-def _predict(doc: dict, velocities: list[float]) -> list[float]:
-    """The hand-off's normal e at atomistic speeds (sigma/tau), each impact with the law at its own DEM speed."""
-    speed = doc["scale"]["speed"]["value"]
+def _predict(doc: dict, velocities: list[float], speed: float | None = None) -> list[float]:
+    """The hand-off's normal e at atomistic speeds (sigma/tau), each impact with the law at its own DEM speed;
+    ``speed``: the speed factor ((d/sqrt(d/g)) per (sigma/tau)) to map them with, default the hand-off's own."""
+    speed = doc["scale"]["speed"]["value"] if speed is None else speed
     out = []
     for v in velocities:
         material, law = from_handoff(doc, parents=False, velocity=speed * v)
@@ -80,22 +81,24 @@ def main() -> None:
     handoff_path = out / f"handoff_R{r1:g}.json"
     handoff_path.unlink(missing_ok=True)  # this script's own output from an earlier run (other records, other id)
     doc = fit_dissipation(out / f"sweep_R{r1:g}", handoff_path, friction=0.5, plots=False)
-    predicted = _predict(doc, args.velocities)
-    rows = []
-    for v, e_pred in zip(args.velocities, predicted, strict=True):
-        row1 = next(r for r in sweeps[r1].table if r["velocity"] == v)
-        row2 = next(r for r in sweeps[r2].table if r["velocity"] == v)
-        sem = row2["restitution_cm_sem"] or 0.0
-        rows.append({"velocity": v, "e_R1": row1["restitution_cm_mean"], "e_R1_sem": row1["restitution_cm_sem"],
-                     "e_R2": row2["restitution_cm_mean"], "e_R2_sem": row2["restitution_cm_sem"],
-                     "e_predicted": e_pred, "residual": e_pred - row2["restitution_cm_mean"],
-                     "within_bar": abs(e_pred - row2["restitution_cm_mean"]) <= max(0.05, 2 * sem)})
     moduli = {}
     for r, sw in sweeps.items():
         chosen, _ = fit_restitution(sw.runs, key="restitution_cm")
         s = measure_scale(sw.runs, chosen.values[chosen.names.index("v_y")], REPORT_REGIME)
         moduli[r] = {"modulus": s.modulus_atomistic, "sem": s.modulus_atomistic_sem, "exponent": s.loading_exponent,
                      "speed_factor": s.speed, "v_y": chosen.values[chosen.names.index("v_y")]}
+    predicted = _predict(doc, args.velocities)
+    own_scale = _predict(doc, args.velocities, moduli[r2]["speed_factor"])  # R2's own measured E*, R1's table
+    rows = []
+    for v, e_pred, e_own in zip(args.velocities, predicted, own_scale, strict=True):
+        row1 = next(r for r in sweeps[r1].table if r["velocity"] == v)
+        row2 = next(r for r in sweeps[r2].table if r["velocity"] == v)
+        sem = row2["restitution_cm_sem"] or 0.0
+        rows.append({"velocity": v, "e_R1": row1["restitution_cm_mean"], "e_R1_sem": row1["restitution_cm_sem"],
+                     "e_R2": row2["restitution_cm_mean"], "e_R2_sem": row2["restitution_cm_sem"],
+                     "e_predicted": e_pred, "residual": e_pred - row2["restitution_cm_mean"],
+                     "within_bar": abs(e_pred - row2["restitution_cm_mean"]) <= max(0.05, 2 * sem),
+                     "e_predicted_own_scale": e_own, "residual_own_scale": e_own - row2["restitution_cm_mean"]})
     means = {r["velocity"]: r["restitution_cm_mean"] for r in sweeps[r1].table}
     sems = {r["velocity"]: r["restitution_cm_sem"] for r in sweeps[r1].table}
     loo = _leave_one_out(doc, means, sems)
@@ -110,11 +113,12 @@ def main() -> None:
              f"{args.seeds} seeds per speed; {result['seconds']:.0f} s on {result['machine']} (collisions reused from "
              f"the stores: {', '.join(f'R = {r:g}: {n}' for r, n in reused.items())}). Normal (centre-of-mass) e; "
              "prediction: the R1 hand-off's DEM contact at v_dem = speed factor x v (real LAMMPS impacts).", "",
-             "| v (sigma/tau) | e R1 | e R2 (measured) | e R2 predicted | residual | within 0.05 or 2 sem |",
-             "|---|---|---|---|---|---|"]
+             "| v (sigma/tau) | e R1 | e R2 (measured) | e R2 predicted | residual | within 0.05 or 2 sem | "
+             "predicted with R2's own E* | residual |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['velocity']:g} | {r['e_R1']:.3f} | {r['e_R2']:.3f} +- {r['e_R2_sem'] or 0:.3f} | "
-                     f"{r['e_predicted']:.3f} | {r['residual']:+.3f} | {'yes' if r['within_bar'] else 'no'} |")
+                     f"{r['e_predicted']:.3f} | {r['residual']:+.3f} | {'yes' if r['within_bar'] else 'no'} | "
+                     f"{r['e_predicted_own_scale']:.3f} | {r['residual_own_scale']:+.3f} |")
     lines += ["", "| R (sigma) | E*_atom (epsilon/sigma^3) | loading exponent | speed factor | v_y (sigma/tau) |",
               "|---|---|---|---|---|"]
     for r, m in moduli.items():
