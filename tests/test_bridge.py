@@ -310,3 +310,13 @@ def test_the_handoff_reports_the_law_outside_the_fitted_speeds(chain):
         assert r["in_fitted_range"] == (lo <= r["velocity_dem"] <= hi)
         assert (r["outcome_pair"] == "stick") == (r["e_pair"] == 0.0) and 0 <= r["e_wall"] < 1
     assert rows[0]["outcome_pair"] == "stick"  # 0.1 d/tau: below the JKR sticking speed 0.65
+
+
+def test_a_handoff_without_a_scale_maps_no_atomistic_speed(tmp_path):
+    from multiscale.bridge.chain import handoff_dem_velocity
+    values = {"normal_model": "jkr", "poisson": 0.3}
+    params = {n: handoff.parameter(values.get(n, 1.0), u, "test", ["0" * 64], source="0" * 64 + f":inputs.{n}")
+              for n, u in handoff.FIELD_UNITS.items() if n in handoff.REQUIRED}
+    doc = handoff.build(params, tmp_path)
+    with pytest.raises(handoff.HandoffError, match="no scale section"):
+        handoff_dem_velocity(doc, 1.0)

@@ -104,7 +104,11 @@ def _calibration_record(store: Store, fit_rec: dict, scale_rec: dict, chosen: Di
 
 def handoff_dem_velocity(doc: dict, v_atom: float) -> float:
     """The DEM speed (d/sqrt(d/g)) that a hand-off's measured scale gives an atomistic speed (sigma/tau):
-    ``scale.speed`` x v_atom."""
+    ``scale.speed`` x v_atom. HandoffError for a document without a ``scale`` section (it maps no atomistic
+    speed)."""
+    if "speed" not in doc.get("scale", {}):
+        raise handoff.HandoffError(f"hand-off {doc.get('id')} has no scale section: it maps no atomistic speed "
+                                   f"(use --units dem, or a hand-off written by fit-dissipation)")
     return doc["scale"]["speed"]["value"] * v_atom
 
 
