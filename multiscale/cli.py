@@ -16,7 +16,8 @@ import ase.io
 from . import __version__
 from .atomistic.build import DEFAULT_RADIUS
 from .atomistic.collision import DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, run_collision
-from .atomistic.sweep import DEFAULT_SEEDS, DEFAULT_VELOCITIES, run_sweep
+from .atomistic.sweep import (DEFAULT_SEEDS, DEFAULT_VELOCITIES, RESTITUTION_ONSET_FRACTION, STRUCTURE_ONSET_RISE,
+                               run_sweep, yield_onsets)
 from .bridge.calibration import law_restitution
 from .bridge.chain import (DEFAULT_MAX_IMPACT_SPEED, DEFAULT_TARGET, TARGETS,
                            fit_dissipation, handoff_dem_velocity, prov_json, provenance)
@@ -87,14 +88,20 @@ def _cmd_sweep(args) -> dict:
                     progress=not args.json, force=args.force)
     summary = {"out": str(res.out), "n_runs": len(res.runs), "ran": res.ran, "reused": res.reused,
                "failed": res.failed, "table": res.table, "files": res.files,
-               "record": None if res.record is None else res.record["id"], "store": str(res.store)}
+               "record": None if res.record is None else res.record["id"], "store": str(res.store),
+               "onsets": yield_onsets(res.table)}
     if not args.json:
-        print(f"{'v_coll':>8} {'e':>7} {'+-std':>7} {'e_cm':>7} {'+-std':>7} {'reliable':>9}")
+        print(f"{'v_coll':>8} {'e':>7} {'+-std':>7} {'e_cm':>7} {'+-std':>7} {'non-fcc+':>9} {'reliable':>9}")
         for r in res.table:
             sd, sd_cm = (f"{r[k]:7.4f}" if r[k] is not None else f"{'-':>7}" for k in ("restitution_std",
                                                                                       "restitution_cm_std"))
+            rise = "-" if r.get("non_fcc_rise_mean") is None else f"{r['non_fcc_rise_mean']:.4f}"
             print(f"{r['velocity']:8.3g} {r['restitution_mean']:7.4f} {sd} {r['restitution_cm_mean']:7.4f} {sd_cm} "
-                  f"{r['n_reliable']:>4}/{r['n_runs']}")
+                  f"{rise:>9} {r['n_reliable']:>4}/{r['n_runs']}")
+        on = summary["onsets"]
+        print(f"onset of plasticity: from the structure (non-fcc rise > {STRUCTURE_ONSET_RISE:g}) at v = "
+              f"{on['structure']}, from e_cm (< {RESTITUTION_ONSET_FRACTION:g} x its slowest value) at v = "
+              f"{on['restitution']} sigma/tau")
         print(f"{len(res.runs)} runs ({res.ran} run now, {res.reused} reused from {res.store}), "
               f"{len(res.failed)} failed; files: "
               + ", ".join(res.files.values()))

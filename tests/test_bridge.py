@@ -320,3 +320,15 @@ def test_a_handoff_without_a_scale_maps_no_atomistic_speed(tmp_path):
     doc = handoff.build(params, tmp_path)
     with pytest.raises(handoff.HandoffError, match="no scale section"):
         handoff_dem_velocity(doc, 1.0)
+
+
+def test_fit_errors_grow_with_a_misfit_beyond_the_seed_errors():
+    """chi^2 far above n - k: the covariance is scaled by chi^2 / (n - k) (Birge), and not at all for exact data."""
+    import numpy as np
+    v = np.geomspace(0.05, 5, 12)
+    exact, _ = fit_restitution(_runs(v, plateau_power(v, 0.98, 0.6, 1.5)), form="plateau_power")
+    assert exact.uncertainty_scale == 1.0
+    wobble = plateau_power(v, 0.98, 0.6, 1.5) + 0.08 * np.sin(7 * np.log(v))
+    fit, _ = fit_restitution(_runs(v, wobble), form="plateau_power")
+    dof = len(v) - 3
+    assert fit.chi2 / dof > 4 and fit.uncertainty_scale == pytest.approx(math.sqrt(fit.chi2 / dof))

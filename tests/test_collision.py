@@ -107,12 +107,12 @@ def test_failed_run_says_where_its_output_is(small_hot_pair, tmp_path):
 
 
 def test_energy_channels_add_up_and_the_normal_one_is_e_cm_squared(small_hot_pair):
-    """Every fraction of K_cm is accounted for: normal + sideways + spin + vibration + configurational = 1 within
+    """Every fraction of K_cm is accounted for: normal + tangential + spin + vibration + configurational = 1 within
     the energy error, and with zero total momentum the normal channel is exactly e_cm^2."""
     res = collide(small_hot_pair, 0.8)
     c = res.channels
-    assert set(c) == {"normal", "sideways", "spin", "vibration", "configurational", "total"}
+    assert set(c) == {"normal", "tangential", "spin", "vibration", "configurational", "total"}
     assert c["total"] == pytest.approx(sum(v for k, v in c.items() if k != "total"), abs=1e-12)
     assert abs(c["total"] - 1.0) <= 2 * res.energy_drift_abs / res.kinetic_cm_initial + 1e-9
     assert c["normal"] == pytest.approx(res.restitution_cm ** 2, rel=1e-6)
-    assert c["vibration"] > 0 and c["sideways"] >= 0 and c["spin"] >= 0
+    assert c["vibration"] > 0 and c["tangential"] >= 0 and c["spin"] >= 0

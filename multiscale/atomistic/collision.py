@@ -23,6 +23,7 @@ from .loading import loading_fit
 from .build import MAX_RADIUS, MIN_RADIUS, WCA_CUTOFF, colliding_pair
 from .potential import lj_calculator
 from .registry import registry
+from .structure import NeckProbe, define_cna, non_fcc_fraction
 
 DEFAULT_TEMPERATURE = 0.02
 DEFAULT_THERMOSTAT_STEPS = 10_000
@@ -117,12 +118,21 @@ class CollisionResult:
     rotational_final : float
         Rigid-rotation kinetic energy of both particles at the end, epsilon.
     channels : dict
-        Where K_cm went, as fractions of it (:meth:`EnergyBudget.channels`): normal, sideways, spin, vibration,
+        Where K_cm went, as fractions of it (:meth:`EnergyBudget.channels`): normal, tangential, spin, vibration,
         configurational, and their total (1 within the drift).
     registry : dict
         The pair's registry at the start of NVE against the pair as built (``info['registry']`` of the thermalised
         pair, :func:`~multiscale.atomistic.registry.registry`): ``offset``, ``gap_change``, ``com_shift`` (sigma)
         and ``tilt`` (degrees); empty for a pair that was not thermalised by :func:`thermalize`.
+    max_temperature : float
+        Highest internal (vibrational) temperature of either particle over the NVE samples, epsilon/kB.
+    non_fcc_fraction, non_fcc_fraction_initial : float
+        Fraction of all atoms that are not fcc by LAMMPS ``compute cna/atom``
+        (:mod:`~multiscale.atomistic.structure`) after and before the collision (dimensionless; surface atoms are
+        never fcc, so the rise is what the collision did: dislocations, stacking faults, melting).
+    neck_radius : float
+        Contact-neck radius at the check nearest maximum compression
+        (:class:`~multiscale.atomistic.structure.NeckProbe`), sigma; 0 if the particles never touched.
     loading : dict or None
         Hertz fit of the loading curve (:func:`~multiscale.atomistic.loading.loading_fit`): ``modulus`` E*
         (epsilon/sigma^3), ``exponent``, ``max_approach`` (sigma), ``samples``; None when there is no loading branch.
@@ -169,6 +179,10 @@ class CollisionResult:
     channels: dict = field(default_factory=dict)
     registry: dict = field(default_factory=dict)
     loading: dict | None = None
+    max_temperature: float = math.nan
+    non_fcc_fraction: float = math.nan
+    non_fcc_fraction_initial: float = math.nan
+    neck_radius: float = math.nan
     budget: EnergyBudget | None = field(default=None, repr=False)
     atoms: Atoms | None = field(default=None, repr=False)
 
@@ -470,9 +484,9 @@ def _set_up_nve(eng: Engine, velocity: float, dt: float, sample_every: int) -> N
 
 
 def _run_until_settled(eng: Engine, stop_rule: "StopRule", samples: list, max_time: float, dt: float,
-                       sample_every: int, check_every: int) -> tuple[str, str, int]:
-    """Run NVE in chunks of ``check_every`` steps, appending budget rows to ``samples``, until ``stop_rule`` or
-    ``max_time`` (tau) ends it. Returns (outcome, stop_reason, steps run)."""
+                       sample_every: int, check_every: int, probe: NeckProbe) -> tuple[str, str, int]:
+    """Run NVE in chunks of ``check_every`` steps, appending budget rows to ``samples`` and showing ``probe`` each
+    check, until ``stop_rule`` or ``max_time`` (tau) ends it. Returns (outcome, stop_reason, steps run)."""
     max_steps = int(math.ceil(max_time / dt / check_every)) * check_every
     per_chunk = check_every // sample_every + 1  # fix vector restarts each run, its first row repeating the last one
     i_inter, i_vz1, i_vz2 = (BUDGET_COLUMNS.index(c) for c in ("inter", "vz1", "vz2"))
@@ -482,10 +496,28 @@ def _run_until_settled(eng: Engine, stop_rule: "StopRule", samples: list, max_ti
         samples.extend(eng.fix_rows("budget", 0 if steps_done == 0 else 1, per_chunk, len(BUDGET_COLUMNS)).tolist())
         steps_done += check_every
         arr = np.asarray(samples)
+        probe(eng, bool(arr[-1, i_inter] > 0))
         verdict = stop_rule(arr[:, i_inter], metal_to_lj(arr[:, i_vz2] - arr[:, i_vz1], "velocity"), _spread(arr))
         if verdict:
             return (*verdict, steps_done)
     return "undecided", f"max_time {max_time:g} tau reached", steps_done
+
+
+def _run_nve(eng: Engine, atoms: Atoms, stop_rule: "StopRule", samples: list, max_time: float, dt: float,
+             settings: "NVESettings", trajectory: Path | None) -> tuple[str, str, int, dict]:
+    """The NVE stage on a started engine: CNA before, the run until settled (neck probed at each check), CNA after.
+    Returns (outcome, stop_reason, steps run, structure: ``non_fcc_fraction_initial``, ``non_fcc_fraction``,
+    ``neck_radius`` in sigma)."""
+    probe = NeckProbe(atoms.arrays["particle"])
+    define_cna(eng)
+    eng.command("run 0")  # the occasional neighbour list of cna/atom needs an initialised system
+    structure = {"non_fcc_fraction_initial": non_fcc_fraction(eng)}
+    _set_up_nve(eng, stop_rule.velocity, dt, settings.sample_every)
+    _dump(eng, trajectory, settings.trajectory_every)
+    outcome, stop_reason, steps_done = _run_until_settled(eng, stop_rule, samples, max_time, dt,
+                                                          settings.sample_every, settings.check_every, probe)
+    structure.update(non_fcc_fraction=non_fcc_fraction(eng), neck_radius=probe.radius())
+    return outcome, stop_reason, steps_done, structure
 
 
 def _nve_limits(thermalized: Atoms, velocity: float, dt: float, settings: NVESettings):
@@ -562,7 +594,6 @@ def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, sett
     dt = check_real("dt", dt, 0.0, MAX_DT, lo_open=True)
     settings = _settings(settings, settings_kwargs)
     trajectory = _checked_trajectory(trajectory)
-    sample_every, check_every = settings.sample_every, settings.check_every
     radius, max_time, stop_rule = _nve_limits(thermalized, velocity, dt, settings)
     output_dir = next((Path(p).parent for p in (trajectory, log_file) if p is not None), None)
     atoms, eng = _start(thermalized, log_file, "NVE collision")
@@ -570,10 +601,8 @@ def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, sett
     samples: list[list[float]] = []
     try:
         _scatter_velocities(eng, thermalized.get_velocities())
-        _set_up_nve(eng, velocity, dt, sample_every)
-        _dump(eng, trajectory, settings.trajectory_every)
-        outcome, stop_reason, steps_done = _run_until_settled(eng, stop_rule, samples, max_time, dt,
-                                                              sample_every, check_every)
+        outcome, stop_reason, steps_done, structure = _run_nve(eng, atoms, stop_rule, samples, max_time, dt,
+                                                               settings, trajectory)
         final = _finish(atoms, eng)
     except LammpsError as err:
         if output_dir is not None and samples:
@@ -585,7 +614,7 @@ def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, sett
     budget = EnergyBudget.from_engine_rows(np.array(samples), n1, len(atoms) - n1, dt)
     result = _assemble(budget, final, thermalized, radius, velocity, dt, outcome, stop_reason, steps_done * dt,
                        settings, stop_rule.touched)
-    return replace(result, trajectory=None if trajectory is None else str(trajectory),
+    return replace(result, trajectory=None if trajectory is None else str(trajectory), **structure,
                    wall_seconds=time.perf_counter() - t_start)
 
 
@@ -631,6 +660,7 @@ def _assemble(budget: EnergyBudget, final: Atoms, thermalized: Atoms, radius: fl
         kinetic_cm_initial=float(k0), kinetic_cm_final=float(budget.kinetic_cm[-1]),
         rotational_final=float(budget.rotational[-1]), dissipated_thermal=float(d_thermal),
         dissipated_potential=float(d_pot), channels=budget.channels(),
+        max_temperature=float(max(budget.temperature1.max(), budget.temperature2.max())),
         registry=dict(thermalized.info.get("registry", {})), loading=loading_fit(budget, radius), wall_seconds=0.0,
         budget=budget, atoms=final)
 

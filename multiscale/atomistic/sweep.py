@@ -28,7 +28,7 @@ from .collision import (DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEP
 #: Default speeds (sigma/tau): the report's range 0.03-3.3, denser around the onset of plasticity near 0.4.
 DEFAULT_VELOCITIES = (0.03, 0.1, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0, 1.5, 2.0, 3.3)
 #: Energy channels of a collision, fractions of the initial centre-of-mass kinetic energy (EnergyBudget.channels).
-CHANNELS = ("normal", "sideways", "spin", "vibration", "configurational", "total")
+CHANNELS = ("normal", "tangential", "spin", "vibration", "configurational", "total")
 #: How many times a failed thermalisation or collision is tried again (as in campaigns).
 RETRIES = 1
 #: Default number of thermal seeds (1..3) and the largest count accepted.
@@ -77,7 +77,9 @@ class SweepResult:
 _OUTPUT_UNITS = {"restitution": "1", "restitution_cm": "1", "energy_drift": "1", "energy_drift_abs": "epsilon",
                  "stop_time": "tau", "kinetic_cm_initial": "epsilon", "kinetic_cm_final": "epsilon",
                  "rotational_final": "epsilon", "dissipated_thermal": "epsilon", "dissipated_potential": "epsilon",
-                 "initial_temperature": "epsilon/kB", "final_temperature": "epsilon/kB"}
+                 "initial_temperature": "epsilon/kB", "final_temperature": "epsilon/kB",
+                 "max_temperature": "epsilon/kB", "non_fcc_fraction": "1", "non_fcc_fraction_initial": "1",
+                 "neck_radius": "sigma"}
 
 
 def _collision_outputs(summary: dict) -> dict:
@@ -267,7 +269,8 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
         runs = sorted(runs + new_runs, key=lambda r: (r["velocity"], r["seed"]))
         table = summarize(runs)
         record = None if failed else store.write("atomistic.sweep", dict(params, velocities=velocities,
-                                                                        seeds=seed_list), {"table": table},
+                                                                        seeds=seed_list),
+                                                 {"table": table, "onsets": yield_onsets(table)},
                                                  run_ids + new_ids)
         with rescued("sweep", {"runs": runs, "table": table, "record": record and record["id"]}):
             files = write_tables(out, runs, table, plots)
@@ -321,7 +324,8 @@ def summarize(runs: list[dict]) -> list[dict]:
         (std / sqrt(n)), dimensionless; std and sem are None where one run gives no spread; and
         ``channel_<name>_mean`` for each of :data:`CHANNELS`, the mean fraction of K_cm (dimensionless); and
         ``offset_max`` (sigma) and ``tilt_max`` (degrees), the worst registry at the start of NVE
-        (:func:`registry_columns`; None where no run reports it).
+        (:func:`registry_columns`; None where no run reports it); ``non_fcc_rise_mean``, ``max_temperature_mean``
+        (epsilon/kB) and ``neck_radius_mean`` (sigma), the structure the collisions left (None where not reported).
     """
     table = []
     for v in sorted({r["velocity"] for r in runs}):
@@ -339,8 +343,47 @@ def summarize(runs: list[dict]) -> list[dict]:
             row[f"channel_{name}_mean"] = float(np.mean(sorted(x))) if x else None
         for name, x in registry_columns(group).items():
             row[f"{name}_max"] = max(x) if x else None
+        row.update(_structure_means(group))
         table.append(row)
     return table
+
+
+#: Structural onset of plasticity: the slowest speed whose mean rise of the non-fcc fraction exceeds this
+#: (dimensionless; thermal noise at T = 0.02 moves it by < 0.001).
+STRUCTURE_ONSET_RISE = 0.01
+#: Restitution onset: the slowest speed whose mean e falls below this fraction of the slowest speed's e.
+RESTITUTION_ONSET_FRACTION = 0.95
+
+
+def _structure_means(group: list[dict]) -> dict:
+    """Mean non-fcc rise (after - before), maximum temperature (epsilon/kB) and neck radius (sigma) of a speed's
+    runs, None where the runs do not report them (records made before they were measured)."""
+    out = {}
+    for name, f in (("non_fcc_rise", lambda r: r["non_fcc_fraction"] - r["non_fcc_fraction_initial"]),
+                    ("max_temperature", lambda r: r["max_temperature"]), ("neck_radius", lambda r: r["neck_radius"])):
+        try:
+            x = [float(f(r)) for r in group]
+        except (KeyError, TypeError):
+            x = []
+        out[f"{name}_mean"] = float(np.mean(x)) if x and all(v == v for v in x) else None
+    return out
+
+
+def yield_onsets(table: list[dict], key: str = "restitution_cm") -> dict:
+    """Where plasticity sets in, seen two ways, from the rows of :func:`summarize` (speeds in sigma/tau).
+
+    Returns
+    -------
+    dict
+        ``structure``: the slowest speed whose mean non-fcc rise exceeds :data:`STRUCTURE_ONSET_RISE` (None if
+        none does or the runs lack it); ``restitution``: the slowest speed whose mean ``key`` falls below
+        :data:`RESTITUTION_ONSET_FRACTION` of the slowest speed's (None if none does); both sigma/tau.
+    """
+    rows = sorted(table, key=lambda r: r["velocity"])
+    rise = [r["velocity"] for r in rows if (r.get("non_fcc_rise_mean") or 0.0) > STRUCTURE_ONSET_RISE]
+    e0 = rows[0][f"{key}_mean"] if rows else None
+    fall = [r["velocity"] for r in rows if e0 is not None and r[f"{key}_mean"] < RESTITUTION_ONSET_FRACTION * e0]
+    return {"structure": rise[0] if rise else None, "restitution": fall[0] if fall else None}
 
 
 def registry_columns(runs: list[dict]) -> dict:
@@ -361,7 +404,8 @@ def _write_csv(path: Path, rows: list[dict], columns: list[str]) -> Path:
 
 RUN_COLUMNS = ["velocity", "seed", "radius", "n_atoms", "outcome", "restitution", "restitution_cm", "energy_drift",
                "reliable", "stop_time", "kinetic_cm_initial", "kinetic_cm_final", "rotational_final",
-               "dissipated_thermal", "dissipated_potential", "final_temperature", "offset", "tilt", "wall_seconds"]
+               "dissipated_thermal", "dissipated_potential", "final_temperature", "max_temperature",
+               "non_fcc_fraction_initial", "non_fcc_fraction", "neck_radius", "offset", "tilt", "wall_seconds"]
 
 
 def write_tables(out: Path, runs: list[dict], table: list[dict], plots: bool = True) -> dict:
@@ -405,4 +449,5 @@ def write_tables(out: Path, runs: list[dict], table: list[dict], plots: bool = T
 
 
 __all__ = ["CHANNELS", "RETRIES", "DEFAULT_VELOCITIES", "DEFAULT_SEEDS", "MAX_SEEDS", "RUN_COLUMNS", "registry_columns",
-           "SweepResult", "run_sweep", "summarize", "summary_from_record", "write_tables"]
+           "yield_onsets", "STRUCTURE_ONSET_RISE", "RESTITUTION_ONSET_FRACTION", "SweepResult", "run_sweep",
+           "summarize", "summary_from_record", "write_tables"]

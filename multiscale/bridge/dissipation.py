@@ -113,6 +113,9 @@ class DissipationFit:
         Weighted chi^2 (dimensionless).
     aic : float
         Akaike information criterion chi^2 + 2 k, k the number of parameters.
+    uncertainty_scale : float
+        sqrt(max(1, chi^2 / (n - k))), the factor the parameter errors were inflated by (1: the fit is consistent
+        with the seed-to-seed errors), dimensionless.
     speeds : list of float
         Fitted speeds, ascending, in sigma/tau.
     means : list of float
@@ -136,6 +139,7 @@ class DissipationFit:
     means: list
     stderrs: list
     counts: list
+    uncertainty_scale: float = 1.0
 
     def __call__(self, v):
         """e at speeds ``v`` (sigma/tau), dimensionless."""
@@ -237,7 +241,10 @@ def fit_restitution(runs: list[dict], form: str | None = None,
     -----
     Weighted by the standard errors of the means: a floor of :data:`STDERR_FLOOR` keeps a zero spread from
     dominating; a single seed counts :data:`SINGLE_SEED_STDERR`. scipy ``curve_fit`` with ``absolute_sigma``, bounds
-    e0 in [0, 1.5], v_y in [1e-6 v_min, 1e3 v_max], p in [0.01, 20]. AIC = chi^2 + 2 k.
+    e0 in [0, 1.5], v_y in [1e-6 v_min, 1e3 v_max], p in [0.01, 20]. AIC = chi^2 + 2 k. Where chi^2 exceeds the
+    degrees of freedom n - k, the covariance is multiplied by chi^2 / (n - k) (the Birge ratio squared; Birge, Phys.
+    Rev. 40 (1932) 207; what ``curve_fit`` does without ``absolute_sigma``), so the parameter errors reflect the
+    misfit; ``uncertainty_scale`` says by how much.
     """
     if form is not None and form not in FORMS:
         raise ParameterError("form", form, f"one of {', '.join(FORMS)}")
@@ -266,8 +273,11 @@ def fit_restitution(runs: list[dict], form: str | None = None,
             raise FitError(f"the {name} fit did not converge: {err}") from err
         resid = e - fn(v, *popt)
         chi2 = float(np.sum((resid / sigma) ** 2))
-        fits.append(DissipationFit(name, names, popt.tolist(), pcov.tolist(), (float(v.min()), float(v.max())),
-                                   resid.tolist(), chi2, chi2 + 2 * len(names), speeds, means, stderr, counts))
+        dof = len(v) - len(names)
+        scale = max(1.0, chi2 / dof) if dof > 0 else 1.0  # Birge ratio^2: errors that the scatter says are too small
+        fits.append(DissipationFit(name, names, popt.tolist(), (pcov * scale).tolist(),
+                                   (float(v.min()), float(v.max())), resid.tolist(), chi2, chi2 + 2 * len(names),
+                                   speeds, means, stderr, counts, uncertainty_scale=float(np.sqrt(scale))))
     if not fits:
         raise FitError(f"{len(speeds)} speeds are too few for any form (the smallest has 2 parameters)")
     return min(fits, key=lambda f: f.aic), fits

@@ -1,0 +1,65 @@
+"""Plasticity seen in the structure: CNA non-fcc fraction, neck radius, maximum temperature (LJ units)."""
+import contextlib
+import io
+import json
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from multiscale.atomistic.structure import NeckProbe
+from multiscale.atomistic.sweep import yield_onsets
+from multiscale.cli import main
+
+
+@pytest.fixture(scope="module")
+def collisions():
+    out = {}
+    for v in (0.2, 2.0):
+        buf = io.StringIO()
+        with contextlib.redirect_stdout(buf):
+            assert main(["collide", "--radius", "4", "--velocity", str(v), "--thermostat-steps", "2000",
+                         "--json"]) == 0
+        out[v] = json.loads(buf.getvalue())
+    return out
+
+
+def test_collide_reports_structure_temperature_neck_and_channels(collisions):
+    for res in collisions.values():
+        assert {"non_fcc_fraction", "max_temperature", "neck_radius", "channels"} <= set(res)
+        assert {"normal", "tangential", "spin", "vibration", "configurational"} <= set(res["channels"])
+        assert 0.0 < res["non_fcc_fraction_initial"] < 1.0  # the surface atoms are never fcc
+        assert res["max_temperature"] >= res["initial_temperature"]
+
+
+def test_an_elastic_collision_leaves_the_lattice_and_a_fast_one_does_not(collisions):
+    slow, fast = collisions[0.2], collisions[2.0]
+    assert abs(slow["non_fcc_fraction"] - slow["non_fcc_fraction_initial"]) < 0.005
+    assert fast["non_fcc_fraction"] - fast["non_fcc_fraction_initial"] > 0.1
+    assert fast["neck_radius"] > slow["neck_radius"] > 0.0
+    assert fast["max_temperature"] > 2 * slow["max_temperature"]
+
+
+def test_neck_probe_measures_a_known_contact_disc():
+    """Two square layers 1.0 sigma apart (inside the 2^(1/6) cutoff) over a disc of radius 3 of the lower one: the
+    neck is the disc, whatever lies outside it."""
+    g = np.arange(-5.0, 5.01, 1.0)
+    xy = np.array([(x, y) for x in g for y in g])
+    lower = np.column_stack([xy, np.zeros(len(xy))])
+    disc = xy[np.hypot(*xy.T) <= 3.0]
+    upper = np.column_stack([disc, np.ones(len(disc))])
+    far_lower = lower - [0, 0, 5.0]  # bulk below, keeps the centre of mass on the axis
+    x = np.vstack([lower, far_lower, upper, upper + [0, 0, 5.0]])
+    particle = np.array([0] * (2 * len(lower)) + [1] * (2 * len(upper)))
+    probe = NeckProbe(particle)
+    probe(SimpleNamespace(gather=lambda name: x), True)
+    assert probe.radius() == pytest.approx(3.0)
+    assert NeckProbe(particle).radius() == 0.0  # never touched
+
+
+def test_yield_onsets_from_structure_and_from_e():
+    table = [dict(velocity=v, restitution_cm_mean=e, non_fcc_rise_mean=r)
+             for v, e, r in [(0.1, 0.97, 0.0), (0.5, 0.95, 0.002), (0.7, 0.94, 0.03), (1.0, 0.5, 0.2)]]
+    assert yield_onsets(table) == {"structure": 0.7, "restitution": 1.0}
+    assert yield_onsets([dict(velocity=0.1, restitution_cm_mean=1.0, non_fcc_rise_mean=None)]) == \
+        {"structure": None, "restitution": None}
