@@ -332,3 +332,11 @@ def test_fit_errors_grow_with_a_misfit_beyond_the_seed_errors():
     fit, _ = fit_restitution(_runs(v, wobble), form="plateau_power")
     dof = len(v) - 3
     assert fit.chi2 / dof > 4 and fit.uncertainty_scale == pytest.approx(math.sqrt(fit.chi2 / dof))
+
+
+def test_a_lower_top_speed_reports_the_law_up_to_it(chain, tmp_path):
+    _, sweep, _ = chain
+    out = tmp_path / "h50.json"
+    assert main(["fit-dissipation", str(sweep), "--out", str(out), "--max-impact-speed", "50", "--json"]) == 0
+    rows = handoff.load(out)["notes"]["beyond_fitted_range"]
+    assert [r["velocity_dem"] for r in rows] == [0.1, 1.0, 3.0, 10.0, 50.0]

@@ -255,7 +255,7 @@ def _notes(chosen, fit_rec, cal_rec, scale_rec, target, plot_path, timestep, mat
 def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material = REPORT_REGIME,
                     max_impact_speed: float = DEFAULT_MAX_IMPACT_SPEED, friction: float | None = None,
                     rolling: dict | None = None, twisting: dict | None = None, plots: bool = True,
-                    target: str = DEFAULT_TARGET, report_speeds=DEFAULT_REPORT_SPEEDS) -> dict:
+                    target: str = DEFAULT_TARGET, report_speeds=None) -> dict:
     """Fit a sweep's e(v), measure the scale mapping, calibrate the damping table and write the hand-off file.
 
     Parameters
@@ -279,9 +279,9 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
         The atomistic e the DEM contact is calibrated to: ``normal``, the centre-of-mass normal restitution (a DEM
         sphere cannot spin from a head-on impact, so energy a faceted particle puts into spin or sliding is lost to
         the normal motion), or ``budget``, the report's energy-budget e.
-    report_speeds : sequence of float
+    report_speeds : sequence of float, optional
         DEM speeds, d/sqrt(d/g), in (0, max_impact_speed], at which the notes report the law's pair and wall e
-        (:func:`beyond_range`; default the default scene's campaign speeds).
+        (:func:`beyond_range`). Default: :data:`DEFAULT_REPORT_SPEEDS` up to ``max_impact_speed``, and that.
 
     Returns
     -------
@@ -296,6 +296,8 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
     multiscale.bridge.calibration.CalibrationError
         No damping reproduces the target at some speed.
     """
+    if report_speeds is None:
+        report_speeds = sorted({v for v in DEFAULT_REPORT_SPEEDS if v <= max_impact_speed} | {max_impact_speed})
     report_speeds = list(report_speeds)
     _check_inputs(max_impact_speed, friction, rolling, twisting, target, report_speeds)
     timestep = _timestep_note(material, max_impact_speed)  # a top speed the contact cannot take: refused now
