@@ -16,6 +16,7 @@ import ase.io
 from . import __version__
 from .atomistic.build import DEFAULT_RADIUS
 from .atomistic.collision import DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, run_collision
+from .atomistic.cost import estimate_collision
 from .atomistic.sweep import (DEFAULT_SEEDS, DEFAULT_VELOCITIES, RESTITUTION_ONSET_FRACTION, STRUCTURE_ONSET_RISE,
                                run_sweep, yield_onsets)
 from .bridge.calibration import law_restitution
@@ -57,6 +58,13 @@ def _cmd_info(args) -> dict:
 
 
 def _cmd_collide(args) -> dict:
+    if args.dry_run:
+        est = estimate_collision(args.radius, args.velocity, args.thermostat_steps, args.dt)
+        if not args.json:
+            print(f"R = {args.radius:g} sigma: {est['n_atoms']} atoms ({est['n_per_particle']} per particle), "
+                  f"{est['thermostat_steps']} NVT + ~{est['nve_steps']} NVE steps on {est['ranks']} rank: "
+                  f"~{est['estimated_seconds']:.0f} s, ~{est['memory_mib']:.0f} MiB ({est['rule']})")
+        return est
     out = None if args.out is None else Path(args.out)
     if args.trajectory and out is None:
         raise ParameterError("--trajectory", True, "used together with --out DIR (the trajectory goes there)")
@@ -338,6 +346,8 @@ def _atomistic_verbs(sub) -> None:
     c.add_argument("--seed", type=int, default=1, help="thermal seed")
     c.add_argument("--out", help="folder for result.json, budget.csv, log.lammps")
     c.add_argument("--trajectory", action="store_true", help="also write a LAMMPS dump into --out")
+    c.add_argument("--dry-run", action="store_true",
+                   help="print the atom count, memory and estimated wall time; run nothing")
     _protocol(c)
     s = _parser(sub, "sweep", "e(v) over speeds x thermal seeds in parallel; table, plot, per-run files")
     s.add_argument("--radius", type=float, default=DEFAULT_RADIUS, help="particle radius, sigma")

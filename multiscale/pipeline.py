@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 from .atomistic.build import DEFAULT_GAP, WCA_CUTOFF, lj_sphere
+from .atomistic.cost import ATOM_STEPS_PER_SECOND
 from .atomistic.collision import DEFAULT_DT, STICK_WINDOW_MIN, STICK_WINDOW_RADII
 from .atomistic.sweep import run_sweep
 from .bridge.chain import fit_dissipation
@@ -21,9 +22,8 @@ from .errors import ParameterError, check_int
 from .runner import MAX_WORKERS, default_workers
 from .scene import Scene, load_scene
 
-#: Measured cost rates (this 2-core x86_64 VM, one core each, README "Benchmarks" and "The pipeline"):
-#: LJ atom-steps per core-second (4.95 M at R = 6.5, 3.95 M at R = 11.4, collision benchmark);
-ATOM_STEPS_PER_SECOND = 4.5e6
+#: Measured cost rates (this 2-core x86_64 VM, one core each, README "Benchmarks" and "The pipeline"): LJ
+#: atom-steps per core-second in multiscale.atomistic.cost.ATOM_STEPS_PER_SECOND (imported here);
 #: core-seconds of the bridge per swept speed (~15 two-sphere LAMMPS calibration runs each, plus the check; 10 s
 #: measured for the default scene's 9 speeds);
 BRIDGE_SECONDS = 1.1

@@ -63,3 +63,19 @@ def test_yield_onsets_from_structure_and_from_e():
     assert yield_onsets(table) == {"structure": 0.7, "restitution": 1.0}
     assert yield_onsets([dict(velocity=0.1, restitution_cm_mean=1.0, non_fcc_rise_mean=None)]) == \
         {"structure": None, "restitution": None}
+
+
+def test_dry_run_sizes_a_report_scale_collision_without_running_it(tmp_path, monkeypatch, capsys):
+    from multiscale.atomistic.build import colliding_pair
+    monkeypatch.chdir(tmp_path)
+    assert main(["collide", "--radius", "29.4", "--velocity", "1", "--dry-run", "--json"]) == 0
+    est = json.loads(capsys.readouterr().out)
+    assert {"n_atoms", "estimated_seconds", "ranks", "memory_mib"} <= set(est) and est["ranks"] == 1
+    assert est["n_atoms"] == len(colliding_pair(29.4)) and est["n_atoms"] > 200_000
+    assert main(["collide", "--radius", "6.5", "--velocity", "1", "--dry-run", "--json"]) == 0
+    small = json.loads(capsys.readouterr().out)
+    ratio = est["estimated_seconds"] / small["estimated_seconds"]  # atoms x steps, both in the ratio
+    assert ratio == pytest.approx(est["n_atoms"] * (10000 + est["nve_steps"])
+                                  / (small["n_atoms"] * (10000 + small["nve_steps"])))
+    assert not list(tmp_path.iterdir())  # nothing made
+    assert main(["collide", "--radius", "100", "--velocity", "1", "--dry-run"]) == 2  # refused as any run is

@@ -1,0 +1,60 @@
+"""What one collision will cost, before it runs (LJ units in: radius sigma, speed sigma/tau, dt tau; seconds and
+MiB out): atoms from the builder, steps from the protocol, wall time from a measured rate of atom-steps per
+core-second, memory from a measured per-atom footprint. Estimates, checked against measured runs in the README.
+"""
+from __future__ import annotations
+
+from ..errors import check_int, check_real
+from .build import DEFAULT_GAP, MAX_RADIUS, MIN_RADIUS, WCA_CUTOFF, colliding_pair
+from .collision import (DEFAULT_DT, DEFAULT_THERMOSTAT_STEPS, MAX_DT, MAX_THERMOSTAT_STEPS, MAX_VELOCITY,
+                        STICK_WINDOW_MIN, STICK_WINDOW_RADII)
+
+#: LJ atom-steps per core-second of the collision protocol on this 2-core x86_64 VM (LAMMPS 22Jul2025, one rank):
+#: 4.95 M at R = 6.5 and 3.95 M at R = 11.4 (collision benchmark); at v = 1 the estimate gives 8 s and 50 s for the
+#: measured 7.1 s and 46.9 s.
+ATOM_STEPS_PER_SECOND = 4.5e6
+#: Resident memory of a collision process: a fixed part (Python, ASE, the LAMMPS library), MiB, and a part per atom,
+#: KiB (the maximum RSS of `multiscale collide` at v = 1: 137.5 MiB for 2,506 atoms, 154.8 MiB for 13,398).
+BASE_MEMORY_MIB, MEMORY_PER_ATOM_KIB = 133.5, 1.62
+
+
+def estimate_collision(radius: float, velocity: float, thermostat_steps: int = DEFAULT_THERMOSTAT_STEPS,
+                       dt: float = DEFAULT_DT, ranks: int = 1) -> dict:
+    """The size and estimated cost of :func:`~multiscale.atomistic.collision.run_collision` with these inputs.
+
+    Parameters
+    ----------
+    radius : float
+        Particle radius, in [MIN_RADIUS, MAX_RADIUS], sigma.
+    velocity : float
+        Relative collision speed, in (0, MAX_VELOCITY], sigma/tau.
+    thermostat_steps : int, optional
+        Nose-Hoover steps, in [0, MAX_THERMOSTAT_STEPS].
+    dt : float, optional
+        Time step, in (0, MAX_DT], tau.
+    ranks : int, optional
+        MPI ranks the estimate is for (only 1 is run today: one collision is one LAMMPS process).
+
+    Returns
+    -------
+    dict
+        ``n_atoms``, ``n_per_particle`` (counts), ``ranks``, ``thermostat_steps`` and ``nve_steps`` (the NVE length
+        to a bounce: approach over the gap plus the stick window, steps), ``estimated_seconds`` (wall, s),
+        ``memory_mib`` (resident, MiB) and ``rule`` (how, in words).
+    """
+    radius = check_real("radius", radius, MIN_RADIUS, MAX_RADIUS)
+    velocity = check_real("velocity", velocity, 0.0, MAX_VELOCITY, lo_open=True)
+    steps = check_int("thermostat_steps", thermostat_steps, 0, MAX_THERMOSTAT_STEPS)
+    dt = check_real("dt", dt, 0.0, MAX_DT, lo_open=True)
+    ranks = check_int("ranks", ranks, 1, 1)
+    n = len(colliding_pair(radius))
+    nve_tau = (DEFAULT_GAP - WCA_CUTOFF) / velocity + max(STICK_WINDOW_MIN, STICK_WINDOW_RADII * radius)
+    nve_steps = int(round(nve_tau / dt))
+    return {"n_atoms": n, "n_per_particle": n // 2, "ranks": ranks, "thermostat_steps": steps,
+            "nve_steps": nve_steps, "estimated_seconds": n * (steps + nve_steps) / (ATOM_STEPS_PER_SECOND * ranks),
+            "memory_mib": BASE_MEMORY_MIB + MEMORY_PER_ATOM_KIB * n / 1024.0,
+            "rule": f"{ATOM_STEPS_PER_SECOND:.3g} atom-steps per core-second; NVE ~ approach + stick window; memory "
+                    f"{BASE_MEMORY_MIB:g} MiB + {MEMORY_PER_ATOM_KIB:g} KiB per atom"}
+
+
+__all__ = ["ATOM_STEPS_PER_SECOND", "BASE_MEMORY_MIB", "MEMORY_PER_ATOM_KIB", "estimate_collision"]
