@@ -93,7 +93,7 @@ def _cmd_collide(args) -> dict:
 def _cmd_sweep(args) -> dict:
     res = run_sweep(args.radius, args.velocities, args.seeds, args.out, workers=args.workers,
                     temperature=args.temperature, thermostat_steps=args.thermostat_steps, dt=args.dt,
-                    progress=not args.json, force=args.force)
+                    progress=not args.json, force=args.force, independent_states=args.independent_states)
     summary = {"out": str(res.out), "n_runs": len(res.runs), "ran": res.ran, "reused": res.reused,
                "failed": res.failed, "table": res.table, "files": res.files,
                "record": None if res.record is None else res.record["id"], "store": str(res.store),
@@ -104,8 +104,11 @@ def _cmd_sweep(args) -> dict:
             sd, sd_cm = (f"{r[k]:7.4f}" if r[k] is not None else f"{'-':>7}" for k in ("restitution_std",
                                                                                       "restitution_cm_std"))
             rise = "-" if r.get("non_fcc_rise_mean") is None else f"{r['non_fcc_rise_mean']:.4f}"
+            rise += "*" if r.get("bimodal") else ""
             print(f"{r['velocity']:8.3g} {r['restitution_mean']:7.4f} {sd} {r['restitution_cm_mean']:7.4f} {sd_cm} "
                   f"{rise:>9} {r['n_reliable']:>4}/{r['n_runs']}")
+        if any(r.get("bimodal") for r in res.table):
+            print("* bimodal: some seeds of that speed went plastic (non-fcc rise above the onset) and others did not")
         on = summary["onsets"]
         print(f"onset of plasticity: from the structure (non-fcc rise > {STRUCTURE_ONSET_RISE:g}) at v = "
               f"{on['structure']}, from e_cm (< {RESTITUTION_ONSET_FRACTION:g} x its slowest value) at v = "
@@ -357,6 +360,8 @@ def _atomistic_verbs(sub) -> None:
     s.add_argument("--workers", type=int, default=None, help="worker processes (None: one per core)")
     s.add_argument("--out", default="results/sweep", help="output folder")
     s.add_argument("--force", action="store_true", help="rerun collisions even if the record store has them")
+    s.add_argument("--independent-states", action="store_true",
+                   help="thermalise every (speed, seed) on its own instead of one state per seed")
     _protocol(s)
 
 

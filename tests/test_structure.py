@@ -79,3 +79,36 @@ def test_dry_run_sizes_a_report_scale_collision_without_running_it(tmp_path, mon
                                   / (small["n_atoms"] * (10000 + small["nve_steps"])))
     assert not list(tmp_path.iterdir())  # nothing made
     assert main(["collide", "--radius", "100", "--velocity", "1", "--dry-run"]) == 2  # refused as any run is
+
+
+def test_a_speed_where_only_some_seeds_go_plastic_is_called_bimodal():
+    from multiscale.atomistic.sweep import summarize
+
+    def run(v, rise):
+        return dict(velocity=v, reliable=True, outcome="bounce", energy_drift=0.0, restitution=0.5,
+                    restitution_cm=0.5, channels={}, non_fcc_fraction_initial=0.4, non_fcc_fraction=0.4 + rise,
+                    max_temperature=0.05, neck_radius=3.0)
+    table = summarize([run(0.7, 0.0), run(0.7, 0.0), run(1.0, 0.0), run(1.0, 0.2), run(1.5, 0.3), run(1.5, 0.25)])
+    assert [(r["plastic_runs"], r["bimodal"]) for r in table] == [(0, False), (1, True), (2, False)]
+
+
+def test_independent_states_thermalise_every_speed_and_seed_on_its_own(tmp_path, capsys):
+    from multiscale.atomistic.sweep import thermal_seed
+    from multiscale.provenance.records import Store
+    out = tmp_path / "sw"
+    assert main(["sweep", "--radius", "3", "--velocities", "0.3,0.6", "--seeds", "2", "--thermostat-steps", "100",
+                 "--independent-states", "--workers", "2", "--out", str(out), "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    store = Store(res["store"])
+    parents = {store.load(r["record"])["parents"][0] for r in
+               (json.loads(p.read_text()) for p in out.glob("runs/*/result.json"))}
+    thermal = [store.load(p)["inputs"]["seed"] for p in parents]
+    assert len(parents) == 4 and sorted(thermal) == sorted(thermal_seed(s, v) for s in (1, 2) for v in (0.3, 0.6))
+    assert thermal_seed(1, 0.3) == thermal_seed(1, 0.3) != thermal_seed(1, 0.6)
+    shared = tmp_path / "shared"
+    assert main(["sweep", "--radius", "3", "--velocities", "0.3,0.6", "--seeds", "2", "--thermostat-steps", "100",
+                 "--workers", "2", "--out", str(shared), "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    store = Store(res["store"])
+    parents = {store.load(json.loads(p.read_text())["record"])["parents"][0] for p in shared.glob("runs/*/result.json")}
+    assert len(parents) == 2  # one state per seed

@@ -9,6 +9,7 @@ Units: LJ (sigma, sigma/tau, tau, epsilon/kB).
 from __future__ import annotations
 
 import csv
+import hashlib
 import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -142,8 +143,25 @@ def _collide_task(hot, velocity, dt, settings, run_dir):
     return summary
 
 
+def thermal_seed(seed: int, velocity: float) -> int:
+    """The LAMMPS ``velocity create`` seed of the state that (seed, velocity sigma/tau) starts from with independent
+    states: from the sha256 of both, in [1, MAX_SEED), fixed for the pair whatever else the sweep holds."""
+    digest = hashlib.sha256(f"{seed}:{float(velocity)!r}".encode()).digest()
+    return 1 + int.from_bytes(digest[:8], "big") % (MAX_SEED - 1)
+
+
+def _state_key(seed: int, velocity: float, independent: bool) -> tuple:
+    return (seed, velocity) if independent else (seed,)
+
+
+def _lammps_seed(key: tuple) -> int:
+    return key[0] if len(key) == 1 else thermal_seed(*key)
+
+
 def _plan(out: Path, store: Store, params: dict, velocities: list, seed_list: list, force: bool):
-    """Split the sweep into collisions already in the store (their summaries and ids) and the rest, per seed."""
+    """Split the sweep into collisions already in the store (their summaries and ids) and the rest, per thermal
+    state (one per seed, or one per seed and speed with independent states)."""
+    independent = params.get("independent_states", False)
     todo, runs, run_ids = {}, [], []
     for seed in seed_list:
         for v in velocities:
@@ -155,7 +173,7 @@ def _plan(out: Path, store: Store, params: dict, velocities: list, seed_list: li
                 continue
             run_dir = _run_dir(out, v, seed)
             run_dir.mkdir(parents=True, exist_ok=True)
-            todo.setdefault(seed, []).append((v, run_dir, inputs))
+            todo.setdefault(_state_key(seed, v, independent), []).append((v, run_dir, inputs))
     return todo, runs, run_ids
 
 
@@ -172,32 +190,33 @@ def _execute(todo: dict, store: Store, pair_id: str, protocol: dict, settings: N
     runs, run_ids, failed, thermal_ids = [], [], [], {}
     with Runner(workers, retries=RETRIES, progress=progress and bool(todo), desc="sweep (thermalise + collide)") \
             as runner:
-        for seed in todo:
-            runner.submit(("thermalize", seed), _thermalize_task, radius, temperature, steps, seed, dt)
+        for state in todo:
+            runner.submit(("thermalize", state), _thermalize_task, radius, temperature, steps, _lammps_seed(state),
+                          dt)
         for outcome in runner:
             kind, *key = outcome.key
             if kind == "thermalize":
-                seed = key[0]
+                state = key[0]
                 if not outcome.ok:
-                    for v, run_dir, _ in todo[seed]:
-                        _fail(failed, v, seed, outcome.error, run_dir)
+                    for v, run_dir, _ in todo[state]:
+                        _fail(failed, v, state[0], outcome.error, run_dir)
                     continue
                 th = outcome.value.info["thermalization"]
                 rec = store.write("atomistic.thermalization",
                                   dict(radius=radius, pair_atoms_sha256=pair_id, **th, units="lj"),
                                   {"state_atoms_sha256": atoms_hash(outcome.value),
                                    "registry": outcome.value.info["registry"]})
-                thermal_ids[seed] = rec["id"]
-                for v, run_dir, inputs in todo[seed]:
-                    runner.submit(("collide", v, seed, run_dir, inputs), _collide_task, outcome.value, v, dt,
+                thermal_ids[state] = rec["id"]
+                for v, run_dir, inputs in todo[state]:
+                    runner.submit(("collide", v, state, run_dir, inputs), _collide_task, outcome.value, v, dt,
                                   settings, run_dir)
                 continue
-            v, seed, run_dir, inputs = key
+            v, state, run_dir, inputs = key
             if not outcome.ok:
-                _fail(failed, v, seed, outcome.error, run_dir)
+                _fail(failed, v, state[0], outcome.error, run_dir)
                 continue
             summary = outcome.value
-            rec = store.write("atomistic.collision", inputs, _collision_outputs(summary), [thermal_ids[seed]],
+            rec = store.write("atomistic.collision", inputs, _collision_outputs(summary), [thermal_ids[state]],
                               timings={"wall_seconds": summary["wall_seconds"]})
             summary["record"] = rec["id"]
             write_json(Path(run_dir) / "result.json", summary)
@@ -211,7 +230,7 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
               workers: int | None = None, temperature: float = DEFAULT_TEMPERATURE,
               thermostat_steps: int = DEFAULT_THERMOSTAT_STEPS, dt: float = DEFAULT_DT, progress: bool = True,
               store: str | Path | None = None, force: bool = False, plots: bool = True,
-              **nve_kwargs) -> SweepResult:
+              independent_states: bool = False, **nve_kwargs) -> SweepResult:
     """Collide pairs of one radius at each speed for each thermal seed, one fresh process per LAMMPS run.
 
     Parameters
@@ -235,6 +254,9 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
         Rerun every collision.
     progress, plots : bool
         Progress bar; the figure.
+    independent_states : bool
+        Start every (speed, seed) from its own thermalisation, seeded by :func:`thermal_seed` (default: one state per
+        seed, shared by its speeds, so the speeds of one seed are correlated).
     **nve_kwargs
         Fields of :class:`NVESettings`.
 
@@ -259,6 +281,8 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
     pair_id = atoms_hash(colliding_pair(radius))
     params = dict(radius=radius, temperature=temperature, thermostat_steps=thermostat_steps, dt=dt,
                   nve=asdict(settings), pair_atoms_sha256=pair_id, units="lj")
+    if independent_states:  # only then a key of the inputs: shared-state sweeps keep their records
+        params["independent_states"] = True
     with FolderLock(out, "multiscale sweep"):
         remove_temporaries(out)
         _check_settings(out, params)
@@ -325,7 +349,9 @@ def summarize(runs: list[dict]) -> list[dict]:
         ``channel_<name>_mean`` for each of :data:`CHANNELS`, the mean fraction of K_cm (dimensionless); and
         ``offset_max`` (sigma) and ``tilt_max`` (degrees), the worst registry at the start of NVE
         (:func:`registry_columns`; None where no run reports it); ``non_fcc_rise_mean``, ``max_temperature_mean``
-        (epsilon/kB) and ``neck_radius_mean`` (sigma), the structure the collisions left (None where not reported).
+        (epsilon/kB) and ``neck_radius_mean`` (sigma), the structure the collisions left (None where not reported);
+        ``plastic_runs``, the runs whose non-fcc rise exceeds :data:`STRUCTURE_ONSET_RISE`, and ``bimodal``, True
+        where some runs of the speed went plastic and others did not (a mean and std hide that).
     """
     table = []
     for v in sorted({r["velocity"] for r in runs}):
@@ -366,6 +392,11 @@ def _structure_means(group: list[dict]) -> dict:
         except (KeyError, TypeError):
             x = []
         out[f"{name}_mean"] = float(np.mean(x)) if x and all(v == v for v in x) else None
+    rises = [r["non_fcc_fraction"] - r["non_fcc_fraction_initial"] for r in group
+             if r.get("non_fcc_fraction") is not None and r.get("non_fcc_fraction_initial") is not None]
+    plastic = sum(x > STRUCTURE_ONSET_RISE for x in rises)
+    out["plastic_runs"] = plastic if rises else None
+    out["bimodal"] = bool(rises) and 0 < plastic < len(rises)
     return out
 
 
@@ -449,5 +480,5 @@ def write_tables(out: Path, runs: list[dict], table: list[dict], plots: bool = T
 
 
 __all__ = ["CHANNELS", "RETRIES", "DEFAULT_VELOCITIES", "DEFAULT_SEEDS", "MAX_SEEDS", "RUN_COLUMNS", "registry_columns",
-           "yield_onsets", "STRUCTURE_ONSET_RISE", "RESTITUTION_ONSET_FRACTION", "SweepResult", "run_sweep",
-           "summarize", "summary_from_record", "write_tables"]
+           "yield_onsets", "thermal_seed", "STRUCTURE_ONSET_RISE", "RESTITUTION_ONSET_FRACTION", "SweepResult",
+           "run_sweep", "summarize", "summary_from_record", "write_tables"]
