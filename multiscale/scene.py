@@ -67,6 +67,11 @@ class AtomisticScene:
         check_int("atomistic.thermostat_steps", self.thermostat_steps, 0, MAX_THERMOSTAT_STEPS)
 
 
+#: Keys that scenes once had, with why they are gone (refused with that reason).
+REMOVED_KEYS = {"bridge.yield_speed_meso": "the scale mapping is measured from the atoms now (the hand-off's scale "
+                                           "section), not set by a yield speed"}
+
+
 @dataclass(frozen=True)
 class BridgeScene:
     """How the bridge calibrates the DEM contact (the scale mapping is measured from the atoms, not chosen here:
@@ -257,6 +262,9 @@ class Scene:
             if not isinstance(keys, dict):
                 raise ParameterError(f"[{section}]", keys, f"a table of {', '.join(allowed)}")
             for key in keys:
+                name = f"{section}.{key}"
+                if name in REMOVED_KEYS:
+                    raise ParameterError(name, keys[key], f"left out: {REMOVED_KEYS[name]}")
                 if key not in allowed:
                     raise ParameterError(f"{section}.{key}", keys[key], f"one of {', '.join(sorted(allowed))}")
             sections[section] = _SECTIONS[section](**keys)
@@ -315,6 +323,6 @@ def load_scene(path: str | Path | None = None) -> Scene:
         raise ParameterError("--scene", str(path), f"well-typed values ({err})") from None
 
 
-__all__ = ["SCENE_DIR", "DEFAULT_SCENE", "DEFAULT_SPHERES", "DEFAULT_CLUSTERS", "DEFAULT_IMPACT_SPEEDS",
+__all__ = ["SCENE_DIR", "DEFAULT_SCENE", "DEFAULT_SPHERES", "DEFAULT_CLUSTERS", "DEFAULT_IMPACT_SPEEDS", "REMOVED_KEYS",
            "AtomisticScene", "BridgeScene", "MesoscaleScene", "PhysicsScene", "OutputsScene", "Scene", "load_scene",
            "scene_path", "shipped_scenes"]

@@ -82,7 +82,8 @@ def test_rolling_listed_reaches_lammps(tmp_path):
                                        ("[physics]\nadhesion = false\n", "physics.adhesion"),
                                        ("[physics]\nmagnetism = 1\n", "physics.magnetism"),
                                        ("[weather]\nrain = 1\n", "[weather]"),
-                                       ("[atomistic]\nradius = 1.0\n", "atomistic.radius")])
+                                       ("[atomistic]\nradius = 1.0\n", "atomistic.radius"),
+                                       ("[bridge]\nyield_speed_meso = 1.0\n", "bridge.yield_speed_meso")])
 def test_scene_refusals(tmp_path, text, name):
     path = tmp_path / "bad.toml"
     path.write_text(text)
