@@ -10,9 +10,7 @@ import math
 import time
 from pathlib import Path
 
-from .atomistic.build import DEFAULT_GAP, WCA_CUTOFF, lj_sphere
-from .atomistic.cost import ATOM_STEPS_PER_SECOND
-from .atomistic.collision import DEFAULT_DT, STICK_WINDOW_MIN, STICK_WINDOW_RADII
+from .atomistic.cost import ATOM_STEPS_PER_SECOND, estimate_collision
 from .atomistic.sweep import run_sweep
 from .bridge.chain import fit_dissipation
 from .io import remove_temporaries, rescued, write_atomic, write_json
@@ -70,11 +68,10 @@ def plan_pipeline(scene: Scene, workers: int | None = None) -> dict:
     """
     check_scene(scene, workers)
     a, m = scene.atomistic, scene.mesoscale
-    atoms = 2 * len(lj_sphere(a.radius))
-    approach = DEFAULT_GAP - WCA_CUTOFF  # sigma travelled before the particles interact
-    nve_tau = [approach / v + max(STICK_WINDOW_MIN, STICK_WINDOW_RADII * a.radius) for v in a.velocities]
+    runs = [estimate_collision(a.radius, v, thermostat_steps=0) for v in a.velocities]  # the NVE stage of each
+    atoms = runs[0]["n_atoms"]
     thermal_s = a.seeds * atoms * a.thermostat_steps / ATOM_STEPS_PER_SECOND
-    collide_s = a.seeds * sum(atoms * t / DEFAULT_DT for t in nve_tau) / ATOM_STEPS_PER_SECOND
+    collide_s = a.seeds * sum(r["estimated_seconds"] for r in runs)
     n_collisions = a.seeds * len(a.velocities)
     n_impacts = m.clusters * len(m.velocities)
     per_impact = MESO_REFERENCE_SECONDS * (m.spheres / MESO_REFERENCE_SPHERES) ** MESO_EXPONENT

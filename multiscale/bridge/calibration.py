@@ -178,6 +178,15 @@ def _calibrate_one(material: Material, v: float, target: float, friction: float 
     return float(eta), False, 1 + runs + calls[0]
 
 
+def _eta_uncertainty(material: Material, eta: float, v: float, sigma_e: float, friction: float | None) -> float | None:
+    """sigma_e / |de/deta| at ``v`` (d/sqrt(d/g)), the slope from eta +- :data:`_DAMPING_STEP` eta in LAMMPS;
+    None where e does not move with eta."""
+    h = _DAMPING_STEP * eta if eta > 0 else 1.0
+    slope = (simulated_restitution(material, eta + h, v, friction)
+             - simulated_restitution(material, max(eta - h, 0.0), v, friction)) / (2 * h)
+    return abs(sigma_e / slope) if slope else None
+
+
 def calibrate(speeds_atomistic, targets, target_sems, speed_factor: float, material: Material,
               friction: float | None = None) -> Calibration:
     """The damping table: at each atomistic speed, the eta whose LAMMPS e equals the atomistic mean.
@@ -229,14 +238,11 @@ def calibrate(speeds_atomistic, targets, target_sems, speed_factor: float, mater
         v_dem = factor * v
         eta, above, n = _calibrate_one(material, v_dem, float(target), friction)
         undamped.append(above)
-        h = _DAMPING_STEP * eta if eta > 0 else 1.0
-        slope = (simulated_restitution(material, eta + h, v_dem, friction)
-                 - simulated_restitution(material, max(eta - h, 0.0), v_dem, friction)) / (2 * h)
         speeds.append(v_dem)
         damping.append(eta)
-        sigma.append(abs(sem / slope) if sem is not None and slope and not above else None)
+        sigma.append(None if above or sem is None else _eta_uncertainty(material, eta, v_dem, sem, friction))
         simulated.append(simulated_restitution(material, eta, v_dem, friction))
-        runs += n + 3
+        runs += n + (1 if above or sem is None else 3)
     return Calibration(v_atom, speeds, [float(t) for t in targets], sems, damping, sigma, simulated,
                        [s - float(t) for s, t in zip(simulated, targets, strict=True)], undamped, runs)
 

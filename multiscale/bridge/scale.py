@@ -79,14 +79,6 @@ class ScaleMap:
         """Every field as a plain dict (units as in the attributes)."""
         return asdict(self)
 
-    def dem_velocity(self, v_atom):
-        """The DEM speed (d/sqrt(d/g)) of an atomistic one (sigma/tau): ``speed`` x v_atom."""
-        return self.speed * np.asarray(v_atom, dtype=float) if np.ndim(v_atom) else self.speed * float(v_atom)
-
-    def atomistic_velocity(self, v_dem):
-        """The atomistic speed (sigma/tau) of a DEM one (d/sqrt(d/g)): v_dem / ``speed``."""
-        return np.asarray(v_dem, dtype=float) / self.speed if np.ndim(v_dem) else float(v_dem) / self.speed
-
 
 def measure_scale(runs: list[dict], yield_speed: float, material: Material) -> ScaleMap:
     """The scale mapping of a sweep (module docstring).
