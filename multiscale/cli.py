@@ -40,7 +40,7 @@ from .mesoscale.fragments import TOUCH_TOLERANCE, find_fragments
 from .mesoscale.impact import DEFAULT_MAX_STEPS, DOWN, throw
 from .mesoscale.material import from_si
 from .mesoscale.morphology import describe
-from .mesoscale.timestep import choose_timestep
+from .mesoscale.timestep import CONTACT_FRACTION, choose_timestep
 from .mesoscale.validation import validate_contact
 from .pipeline import format_plan, plan_pipeline, run_pipeline
 from .scene import load_scene, shipped_scenes
@@ -286,7 +286,7 @@ def _cmd_impact(args) -> dict:
         out.mkdir(parents=True, exist_ok=True)
         traj = out / "trajectory.lammpstrj" if args.trajectory else None
     res = throw(atoms, material, law, args.velocity, direction=args.direction, wall_adhesion=args.wall_adhesion,
-                trajectory=traj, max_steps=args.max_steps)
+                trajectory=traj, max_steps=args.max_steps, **_integration(args))
     summary = res.to_dict()
     if out is not None:
         write_json(out / "result.json", summary)
@@ -303,6 +303,12 @@ def _cmd_impact(args) -> dict:
     return summary
 
 
+def _integration(args) -> dict:
+    """The integration levers of ``impact`` and ``campaign`` as keyword arguments of ``throw``."""
+    return dict(contact_fraction=args.contact_fraction, follow_contacts=args.follow_contacts,
+                drop_departed=args.drop_departed)
+
+
 def _cmd_campaign(args) -> dict:
     if args.workers is not None and args.dask_scheduler:
         raise ParameterError("--workers", args.workers, "left out when --dask-scheduler is given")
@@ -310,7 +316,7 @@ def _cmd_campaign(args) -> dict:
                        dask_scheduler=args.dask_scheduler, fractal_dimension=args.fractal_dimension,
                        prefactor=args.prefactor, method=args.method, wall_adhesion=args.wall_adhesion,
                        direction=args.direction, progress=not args.json, dask_timeout=args.dask_timeout,
-                       max_steps=args.max_steps)
+                       max_steps=args.max_steps, **_integration(args))
     summary = {"out": str(res.out), "runs": len(res.runs), "ran": res.ran, "reused": res.reused,
                "retried": res.retried, "failed": res.failed, "alpha_fit": res.alpha_fit, "files": res.files,
                "stats": [{k: r[k] for k in ("velocity", "runs", "outcome_probability", "shattering_mean",
@@ -447,6 +453,13 @@ def _impact_options(sp) -> None:
                     help="JKR adhesion of the wall")
     sp.add_argument("--max-steps", type=int, default=None,
                     help=f"most steps a run may take (None: {DEFAULT_MAX_STEPS:.0e}); longer runs are refused up front")
+    sp.add_argument("--contact-fraction", type=float, default=CONTACT_FRACTION,
+                    help="time step as a fraction of the impact's Hertz contact time (1/20: the faster setting of "
+                         "workflows/benchmarks/time_to_answer.py)")
+    sp.add_argument("--follow-contacts", action="store_true",
+                    help="re-choose the step at each check for the fastest closing contact")
+    sp.add_argument("--drop-departed", action="store_true",
+                    help="remove fragments that have left for good from LAMMPS and carry them on ballistically")
 
 
 def _mesoscale_verbs(sub) -> None:

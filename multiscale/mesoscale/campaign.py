@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 
-from ..errors import ParameterError, check_int, check_reals
+from ..errors import ParameterError, check_int, check_real, check_reals
 from ..io import read_json, remove_temporaries, rescued, write_json
 from ..lock import FolderLock, process_start
 from ..provenance import RecordError, Store, atoms_hash, canonical_json, handoff
@@ -25,7 +25,7 @@ from .campaign_report import write_report
 from .contact_model import bond_overlap, contact_from
 from .ensemble import fit_alpha, statistics
 from .impact import DOWN, check_direction, check_steps, default_max_time, impact_timestep, throw
-from .timestep import choose_timestep
+from .timestep import CONTACT_FRACTION, CONTACT_LIMIT, choose_timestep
 
 #: Largest ensemble and impact speed (d/sqrt(d/g)) accepted (the largest aggregate: aggregate.MAX_SPHERES).
 MAX_CLUSTERS, MAX_IMPACT_SPEED = 1_000_000, 1e4
@@ -33,6 +33,9 @@ MAX_CLUSTERS, MAX_IMPACT_SPEED = 1_000_000, 1e4
 RETRIES = 1
 #: Spheres of the aggregate built up front to check that (Df, kf) is reachable.
 FEASIBILITY_PROBE_SPHERES = 64
+#: The integration levers of :func:`~multiscale.mesoscale.impact.throw` and their defaults; a run's spec (and
+#: identity) carries only those set otherwise, so folders made before the levers existed are resumed.
+INTEGRATION_DEFAULTS = {"contact_fraction": CONTACT_FRACTION, "follow_contacts": False, "drop_departed": False}
 
 
 def _run_file(out: Path, seed: int, v: float) -> Path:
@@ -48,7 +51,8 @@ def _simulate(spec: dict) -> dict:
                      overlap=bond_overlap(material, law))
     trajectory = Path(spec["file"]).with_suffix(".lammpstrj") if spec.get("trajectory") else None
     res = throw(atoms, material, law, spec["velocity"], direction=spec["direction"],
-                wall_adhesion=spec["wall_adhesion"], trajectory=trajectory, max_steps=spec.get("max_steps"))
+                wall_adhesion=spec["wall_adhesion"], trajectory=trajectory, max_steps=spec.get("max_steps"),
+                **{k: spec.get(k, v) for k, v in INTEGRATION_DEFAULTS.items()})
     summary = res.to_dict() | {"seed": spec["seed"], "spec": _identity(spec) | {"file": spec["file"]}}
     inputs = _identity(spec) | {"aggregate_atoms_sha256": atoms_hash(atoms), "contact_law": law.words(),
                                 "units": "dem_reduced"}
@@ -131,7 +135,9 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
                  fractal_dimension: float = DEFAULT_FRACTAL_DIMENSION, prefactor: float = DEFAULT_PREFACTOR,
                  method: str = DEFAULT_METHOD, wall_adhesion: bool = True, progress: bool = True,
                  seed_offset: int = 0, plots: bool = True, trajectories: bool = False,
-                 direction=DOWN, dask_timeout: float = DASK_TIMEOUT, max_steps: int | None = None) -> CampaignResult:
+                 direction=DOWN, dask_timeout: float = DASK_TIMEOUT, max_steps: int | None = None,
+                 contact_fraction: float = CONTACT_FRACTION, follow_contacts: bool = False,
+                 drop_departed: bool = False) -> CampaignResult:
     """Throw ``clusters`` random aggregates of ``n`` spheres at each speed along ``direction``.
 
     Parameters
@@ -159,6 +165,9 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
     max_steps : int, optional
         Most steps a run may take (default :data:`~multiscale.mesoscale.impact.DEFAULT_MAX_STEPS`); the slowest
         speed's estimate is checked before any run.
+    contact_fraction, follow_contacts, drop_departed
+        The integration levers of :func:`~multiscale.mesoscale.impact.throw` (defaults
+        :data:`INTEGRATION_DEFAULTS`; their effect on cost and statistics: ``workflows/benchmarks/time_to_answer.py``).
 
     Returns
     -------
@@ -182,17 +191,29 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
                                                   "machine's file system)")
     if dask_scheduler:  # refuse an unreachable scheduler before anything is made
         dask_client(dask_scheduler, dask_timeout).close()
-    check_feasible(n, velocities, doc, fractal_dimension, prefactor, method, seed_offset + 1, max_steps)
+    levers = _levers(contact_fraction, follow_contacts, drop_departed)
+    check_feasible(n, velocities, doc, fractal_dimension, prefactor, method, seed_offset + 1, max_steps,
+                   levers.get("contact_fraction", CONTACT_FRACTION))
     out = Path(out)
     with FolderLock(out, "multiscale campaign"):
         return _run_in(out, n, clusters, velocities, doc, direction, fractal_dimension, prefactor, method,
-                       wall_adhesion, trajectories, seed_offset, max_steps,
+                       wall_adhesion, trajectories, seed_offset, max_steps, levers,
                        dict(workers=workers, dask_scheduler=dask_scheduler, dask_timeout=dask_timeout,
                             progress=progress, plots=plots))
 
 
+def _levers(contact_fraction, follow_contacts, drop_departed) -> dict:
+    """The integration levers set otherwise than :data:`INTEGRATION_DEFAULTS`, checked."""
+    given = dict(contact_fraction=check_real("contact_fraction", contact_fraction, 0.0, CONTACT_LIMIT, lo_open=True),
+                 follow_contacts=follow_contacts, drop_departed=drop_departed)
+    for name in ("follow_contacts", "drop_departed"):
+        if not isinstance(given[name], bool):
+            raise ParameterError(name, given[name], "true or false")
+    return {k: v for k, v in given.items() if v != INTEGRATION_DEFAULTS[k]}
+
+
 def _run_in(out: Path, n, clusters, velocities, doc, direction, fractal_dimension, prefactor, method, wall_adhesion,
-            trajectories, seed_offset, max_steps, run) -> CampaignResult:
+            trajectories, seed_offset, max_steps, levers, run) -> CampaignResult:
     """The campaign inside its locked folder (arguments as :func:`run_campaign`, checked)."""
     (out / "runs").mkdir(parents=True, exist_ok=True)
     remove_temporaries(out)
@@ -200,7 +221,7 @@ def _run_in(out: Path, n, clusters, velocities, doc, direction, fractal_dimensio
     base = dict(n=n, direction=direction, handoff_id=None if doc is None else doc["id"],
                 fractal_dimension=fractal_dimension, prefactor=prefactor, method=method,
                 wall_adhesion=wall_adhesion, store=str(store.path), trajectory=bool(trajectories), params_doc=doc,
-                max_steps=max_steps)
+                max_steps=max_steps) | levers
     specs = [base | dict(seed=seed, velocity=v, file=str(_run_file(out, seed, v)))
              for seed in range(seed_offset + 1, seed_offset + clusters + 1) for v in velocities]
     runs = _finished_runs(specs, out, store)
@@ -300,7 +321,7 @@ def _execute(specs: list[dict], workers, dask_scheduler, dask_timeout, progress)
 
 
 def check_feasible(n: int, velocities: list, doc: dict | None, fractal_dimension: float, prefactor: float,
-                    method: str, seed: int, max_steps: int | None) -> None:
+                   method: str, seed: int, max_steps: int | None, contact_fraction: float = CONTACT_FRACTION) -> None:
     """Refuse, before any run, a top speed the contact cannot take (the time-step rule), a speed whose run may
     need more than ``max_steps`` steps, and a (Df, kf) that tuned aggregation cannot reach on a small probe (up to
     :data:`FEASIBILITY_PROBE_SPHERES` spheres; larger failures are run failures)."""
@@ -308,7 +329,7 @@ def check_feasible(n: int, velocities: list, doc: dict | None, fractal_dimension
     for c in (material.pair_contact(), material.wall_contact()):
         choose_timestep(c, max(velocities))
     for v in velocities:
-        ts = impact_timestep(material, v)
+        ts = impact_timestep(material, v, contact_fraction=contact_fraction)
         check_steps(default_max_time(material, law, v, ts.contact_time), ts, max_steps)
     try:
         generate(min(n, FEASIBILITY_PROBE_SPHERES), fractal_dimension, prefactor, method, seed,
@@ -318,5 +339,6 @@ def check_feasible(n: int, velocities: list, doc: dict | None, fractal_dimension
                                                      f"{method} aggregation reaches ({err})") from err
 
 
-__all__ = ["MAX_CLUSTERS", "MAX_IMPACT_SPEED", "RETRIES", "FEASIBILITY_PROBE_SPHERES", "CampaignResult",
+__all__ = ["MAX_CLUSTERS", "MAX_IMPACT_SPEED", "RETRIES", "FEASIBILITY_PROBE_SPHERES", "INTEGRATION_DEFAULTS",
+           "CampaignResult",
            "check_feasible", "done_specs", "load_params", "run_campaign"]

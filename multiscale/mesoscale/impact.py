@@ -18,10 +18,12 @@ from ..lammps import lammps_path
 from .contact_energy import ContactEnergy, contact_energy
 from .contact_model import ContactModel, FlatWall
 from .dem import sphere_radii, start_dem
+from .departure import Departures, departed
 from .fragments import link_pairs
 from .material import Material
 from .settle import REST_SPEED, WINDOW, SettleRule, kinetic_energy
-from .timestep import MAX_SPEED, TimeStep, choose_timestep
+from .step_follower import CHANGE_THRESHOLD, CLOSING_SAFETY, follow_step
+from .timestep import CONTACT_FRACTION, MAX_SPEED, TimeStep, choose_timestep
 
 #: Gap between the aggregate's lowest sphere and the wall at the start, d.
 START_GAP = 0.05
@@ -61,7 +63,8 @@ def check_direction(direction) -> list[float]:
     return [round(float(c), 12) + 0.0 for c in unit]
 
 
-def impact_timestep(material: Material, velocity: float, dt: float | None = None) -> TimeStep:
+def impact_timestep(material: Material, velocity: float, dt: float | None = None,
+                    contact_fraction: float = CONTACT_FRACTION) -> TimeStep:
     """The smaller of the sphere-sphere and sphere-wall time steps of :func:`choose_timestep` at ``velocity``.
 
     Parameters
@@ -73,6 +76,8 @@ def impact_timestep(material: Material, velocity: float, dt: float | None = None
     dt : float, optional
         A time step chosen by the user, sqrt(d/g), checked against the limits of both contacts; default the
         automatic step.
+    contact_fraction : float, optional
+        The automatic step as a fraction of the contact time (default 1/50; :func:`choose_timestep`).
 
     Returns
     -------
@@ -86,8 +91,8 @@ def impact_timestep(material: Material, velocity: float, dt: float | None = None
         ``velocity`` out of range or too fast for the overlap rule, or ``dt`` not positive or above the stability
         limit of either contact (see :func:`choose_timestep`).
     """
-    return min((choose_timestep(c, velocity, dt=dt) for c in (material.pair_contact(), material.wall_contact())),
-               key=lambda t: t.dt)
+    return min((choose_timestep(c, velocity, dt=dt, contact_fraction=contact_fraction)
+                for c in (material.pair_contact(), material.wall_contact())), key=lambda t: t.dt)
 
 
 #: Runs estimated to need more steps than this are refused unless ``max_steps`` allows them (E = 1e12 would ask
@@ -163,7 +168,11 @@ class ImpactResult:
     n_spheres : int
         Spheres of the aggregate, count.
     dt : float
-        Time step, sqrt(d/g).
+        Time step at the start, sqrt(d/g).
+    dt_max : float
+        Largest time step used (``dt`` unless the step followed the contacts), sqrt(d/g).
+    timestep_rule : str
+        How the step was chosen, in words.
     steps : int
         Time steps run, count.
     kinetic_before : float
@@ -190,6 +199,8 @@ class ImpactResult:
         Of those, the pairs no longer bonded at the stop, count.
     atoms_lost : int
         Spheres LAMMPS lost from the box, count.
+    spheres_removed : int
+        Spheres of departed fragments removed from LAMMPS and carried on ballistically (``drop_departed``), count.
     wall_seconds : float
         Wall-clock time of the throw, s.
     atoms : ase.Atoms or None
@@ -208,6 +219,8 @@ class ImpactResult:
     velocity: float
     n_spheres: int
     dt: float
+    dt_max: float
+    timestep_rule: str
     steps: int
     kinetic_before: float
     kinetic_after: float
@@ -218,6 +231,7 @@ class ImpactResult:
     contacts_before: int
     contacts_broken: int
     atoms_lost: int
+    spheres_removed: int
     wall_seconds: float
     atoms: Atoms | None = field(default=None, repr=False)
     warnings: list = field(default_factory=list)
@@ -233,35 +247,36 @@ class ImpactResult:
 def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, direction=DOWN,
           wall_adhesion: bool = True, gap: float = START_GAP, max_time: float | None = None, window: int = WINDOW,
           check_interval: float = CHECK_INTERVAL, rest_speed: float = REST_SPEED, trajectory: str | None = None,
-          adaptive: bool = True, dt: float | None = None, max_steps: int | None = None) -> ImpactResult:
+          adaptive: bool = True, dt: float | None = None, max_steps: int | None = None,
+          contact_fraction: float = CONTACT_FRACTION, follow_contacts: bool = False,
+          drop_departed: bool = False) -> ImpactResult:
     """Throw an aggregate at the wall and run LAMMPS until its outcome settles.
 
     Parameters
     ----------
     atoms : ase.Atoms
         Sphere centres (d) with ``arrays['radius']``.
-    material, law : Material, ContactModel
-        Spheres and contact law (DEM reduced units); the wall uses the law, without adhesion if asked.
-    velocity : float
-        Impact speed v0, d/sqrt(d/g).
-    direction : 3 floats
-        Towards the wall (z < 0); normalised.
-    wall_adhesion : bool
-        JKR wall (True) or the law's Hertz version.
-    gap : float
-        Start height of the lowest sphere above the wall, d.
-    max_time : float, optional
-        Time limit, sqrt(d/g) (default :func:`default_max_time`).
+    material, law, velocity
+        Spheres and contact law (DEM reduced units; the wall uses the law, without adhesion if asked); the impact
+        speed v0, d/sqrt(d/g).
+    direction, wall_adhesion
+        Towards the wall (3 floats, z < 0; normalised); JKR wall (True) or the law's Hertz version.
+    gap, max_time
+        Start height of the lowest sphere above the wall, d; time limit, sqrt(d/g) (default
+        :func:`default_max_time`).
     window, check_interval, rest_speed
         The stop rule (:class:`SettleRule`); checks every ``check_interval`` contact times.
     trajectory : path, optional
         LAMMPS dump (id radius x y z vx vy vz) once per contact time.
-    adaptive : bool
-        False runs the whole ``max_time`` (``settled`` then says whether the final state passes the test once).
-    dt : float, optional
-        Time step, sqrt(d/g), instead of the automatic one; refused above the stability limit.
-    max_steps : int, optional
-        Most steps allowed (default :data:`DEFAULT_MAX_STEPS`): a run that may need more is refused up front.
+    adaptive, dt, max_steps
+        False runs the whole ``max_time`` (``settled`` then says whether the final state passes the test once);
+        a time step (sqrt(d/g)) instead of the automatic one, refused above the stability limit; the most steps
+        allowed (default :data:`DEFAULT_MAX_STEPS`), a run that may need more being refused up front.
+    contact_fraction, follow_contacts, drop_departed
+        Levers of the cost (``workflows/benchmarks/time_to_answer.py``): the automatic step as a fraction of the
+        Hertz contact time (default 1/50; :func:`choose_timestep`); re-choose the step at each check for the
+        fastest closing contact (:func:`.step_follower.follow_step`; not with ``dt``); remove the fragments that
+        have left for good from LAMMPS and carry them on ballistically (:mod:`.departure`).
 
     Returns
     -------
@@ -277,38 +292,57 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
     v0 = check_real("velocity", velocity, 0.0, MAX_SPEED, lo_open=True)
     u = np.asarray(check_direction(direction))
     gap = check_real("gap", gap, 0.0, None, lo_open=True)
-    ts = impact_timestep(material, v0, dt)
-    max_time = check_real("max_time", default_max_time(material, law, v0, ts.contact_time)
-                          if max_time is None else max_time, 0.0, None, lo_open=True)
-    interval = check_real("check_interval", check_interval, 0.0, None, lo_open=True)
-    check_steps(max_time, ts, max_steps)
+    ts, max_time, interval = _checked_steps(material, law, v0, dt, contact_fraction, follow_contacts, max_time,
+                                            check_interval, max_steps)
     rule = SettleRule(material, law, radii, v0, wall_adhesion, max_time, rest_speed, window)
     start = _at_start(atoms, radii, gap, v0 * u)
     bonds_before = {tuple(p) for p in link_pairs(start.positions, radii, rule.link).tolist()}
     wall = FlatWall(law, z=0.0, adhesive=wall_adhesion)
     before = contact_energy(start.positions, radii, law, wall, tension=False)  # no history yet: overlaps only
+    plan = _Plan(ts, interval * ts.contact_time, max_time, adaptive, contact_fraction if follow_contacts else None,
+                 Departures(len(atoms)) if drop_departed else None)
     eng = start_dem(start, material, law, ts, wall)
     try:
         _dump(eng, trajectory, ts)
-        steps, settled = _run(eng, rule, len(atoms), radii, ts, interval, max_time, adaptive)
-        x, v, w = eng.gather("x"), eng.gather("v"), eng.gather("omega")
-        state = rule.classify(x, v, w, steps * ts.dt)
-        lost = len(atoms) - int(eng.lmp.get_natoms())
+        run = _run(eng, rule, material, radii, plan)
+        x, v, w = _state(eng, plan.departures, run.time)
+        state = rule.classify(x, v, w, run.time)
+        lost = len(atoms) - int(eng.lmp.get_natoms()) - (removed := plan.departures.count if drop_departed else 0)
     finally:
         eng.lmp.close()
-    settled = settled if adaptive else state.settled  # no rule ran: whether the last state would pass it
-    reason = _stop_reason(rule, adaptive, settled, max_time, interval)
+    settled = run.settled if adaptive else state.settled  # no rule ran: whether the last state would pass it
     frag = state.fragments
     bonds_after = {tuple(p) for p in link_pairs(x, radii, rule.link).tolist()}
     budget = _energy_budget(material.mass, radii, v0, v, w, before, contact_energy(x, radii, law, wall))
     outcome = "break-up" if frag.n_fragments > 1 else "stick" if rule.touching(x) else "bounce"
     return ImpactResult(outcome=outcome, fragment_sizes=frag.sizes.tolist(),
                         ejected_sizes=sorted(state.ejected, reverse=True), largest_fragment=frag.largest,
-                        monomers=frag.monomers, stop_time=steps * ts.dt, stop_reason=reason, settled=settled,
-                        velocity=v0, n_spheres=len(atoms), dt=ts.dt, steps=steps, **budget,
+                        monomers=frag.monomers, stop_time=run.time,
+                        stop_reason=_stop_reason(rule, adaptive, settled, max_time, interval), settled=settled,
+                        velocity=v0, n_spheres=len(atoms), dt=ts.dt, dt_max=run.dt_max,
+                        timestep_rule=_step_rule(ts, dt, follow_contacts), steps=run.steps, **budget,
                         contacts_before=len(bonds_before), contacts_broken=len(bonds_before - bonds_after),
-                        atoms_lost=lost, wall_seconds=time.perf_counter() - t0,
+                        atoms_lost=lost, spheres_removed=removed, wall_seconds=time.perf_counter() - t0,
                         atoms=_at_end(start, x, v, frag.labels))
+
+
+def _checked_steps(material: Material, law: ContactModel, v0: float, dt, contact_fraction: float,
+                   follow_contacts: bool, max_time, check_interval, max_steps) -> tuple[TimeStep, float, float]:
+    """The time step, time limit and check interval of a throw (arguments as :func:`throw`), checked."""
+    ts = impact_timestep(material, v0, dt, contact_fraction)
+    if follow_contacts and dt is not None:
+        raise ParameterError("follow_contacts", True, "off when a time step dt is given (the followed step is "
+                                                      "chosen automatically)")
+    max_time = check_real("max_time", default_max_time(material, law, v0, ts.contact_time)
+                          if max_time is None else max_time, 0.0, None, lo_open=True)
+    interval = check_real("check_interval", check_interval, 0.0, None, lo_open=True)
+    check_steps(max_time, ts, max_steps)
+    return ts, max_time, interval
+
+
+def _state(eng, book: Departures | None, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(x, v, omega) of every sphere at time ``t``: from LAMMPS, plus the removed ones of ``book`` if any."""
+    return book.state(eng, t) if book is not None else (eng.gather("x"), eng.gather("v"), eng.gather("omega"))
 
 
 def _at_start(atoms: Atoms, radii: np.ndarray, gap: float, velocity: np.ndarray) -> Atoms:
@@ -375,21 +409,81 @@ def _stop_reason(rule: SettleRule, adaptive: bool, settled: bool, max_time: floa
     return rule.reason(interval) if settled else f"max_time {max_time:g} reached before the outcome settled"
 
 
-def _run(eng, rule: SettleRule, n: int, radii: np.ndarray, ts: TimeStep, interval: float, max_time: float,
-         adaptive: bool) -> tuple[int, bool]:
-    """Integrate in chunks of ``interval`` contact times up to ``max_time``, asking ``rule`` after each chunk
-    (if ``adaptive``); returns (steps run, whether the rule ended the run)."""
-    chunk = max(1, int(round(interval * ts.contact_time / ts.dt)))
-    total = max(1, int(math.ceil(max_time / ts.dt)))
-    steps, binsize = 0, None
+@dataclass(frozen=True)
+class _Ran:
+    """What :func:`_run` did: steps, simulated time (sqrt(d/g)), whether the rule ended it, largest step used."""
+    steps: int
+    time: float
+    settled: bool
+    dt_max: float
+
+
+@dataclass(frozen=True)
+class _Plan:
+    """How :func:`_run` integrates: the starting step, the check period and time limit (sqrt(d/g)), whether the
+    settle rule may end the run, the contact fraction of a followed step (None: fixed), the departures book."""
+    ts: TimeStep
+    period: float
+    max_time: float
+    adaptive: bool
+    follow: float | None
+    departures: Departures | None
+
+
+def _run(eng, rule: SettleRule, material: Material, radii: np.ndarray, plan: _Plan) -> _Ran:
+    """Integrate in chunks of ``plan.period`` up to ``plan.max_time``, asking ``rule`` after each chunk (if
+    ``adaptive``); then, as the plan says, drop departed fragments and re-choose the step for the contacts the
+    state can make before the next check (:func:`follow_step`)."""
+    steps, dt, skin, dt_max, binsize = 0, plan.ts.dt, plan.ts.skin, plan.ts.dt, None
+    base_steps, base_time = 0, 0.0  # the time at the last change of step: t = base_time + (steps - base) dt
+    book = plan.departures
     eng.command("atom_modify sort 0 0.0")
-    while steps < total:
-        binsize, rebinned = _follow_box(eng, n, 0.5 * (2.0 * radii.max() + ts.skin), binsize)
-        eng.run(min(chunk, total - steps), first=steps == 0 or rebinned)
-        steps += min(chunk, total - steps)
-        if adaptive and rule.update(eng.gather("x"), eng.gather("v"), eng.gather("omega"), steps * ts.dt):
-            return steps, True
-    return steps, False
+    new_step, t = False, 0.0
+    while (remaining := int(math.ceil((plan.max_time - base_time) / dt)) - (steps - base_steps)) > 0:
+        present = len(radii) - (book.count if book else 0)
+        binsize, rebinned = _follow_box(eng, max(1, present), 0.5 * (2.0 * radii.max() + skin), binsize)
+        n = min(max(1, int(round(plan.period / dt))), remaining)
+        eng.run(n, first=steps == 0 or rebinned or new_step)
+        steps += n
+        t = base_time + (steps - base_steps) * dt
+        if not (plan.adaptive or plan.follow or book):
+            continue
+        x, v, w = _state(eng, book, t)
+        if plan.adaptive and rule.update(x, v, w, t):
+            return _Ran(steps, t, True, dt_max)
+        if book is not None:
+            _drop(eng, rule, book, x, v, w, t)
+        if plan.follow is not None:
+            keep = ~book.gone if book else slice(None)
+            step = follow_step(material, x[keep], v[keep], radii[keep], plan.period, plan.follow)
+            new_step = abs(step.dt - dt) > CHANGE_THRESHOLD * dt
+            if new_step:
+                base_steps, base_time = steps, t
+                dt, skin, dt_max = step.dt, step.skin, max(dt_max, step.dt)
+                eng.command(f"timestep {dt!r}", f"neighbor {skin!r} bin")
+    return _Ran(steps, t, False, dt_max)
+
+
+def _drop(eng, rule: SettleRule, book: Departures, x: np.ndarray, v: np.ndarray, w: np.ndarray, t: float) -> None:
+    """Remove from LAMMPS the spheres of the fragments of the rule's last state (or of this one) that departed."""
+    frag = rule.last.fragments if rule.last is not None else rule.classify(x, v, w, t).fragments
+    touching = np.bincount(frag.labels, weights=rule.touching_spheres(x), minlength=frag.n_fragments) > 0
+    known = np.bincount(frag.labels, weights=~book.gone, minlength=frag.n_fragments) == 0  # every sphere gone
+    gone = departed(x, v, rule.radii, frag.labels, touching, rule.link, known)
+    if gone.any():
+        book.remove(eng, gone[frag.labels], frag.labels, x, v, w, t)
+
+
+def _step_rule(ts: TimeStep, dt: float | None, follow: bool) -> str:
+    """The time-step rule of a throw, in words."""
+    if dt is not None:
+        return f"user dt {dt:g}"
+    fraction = f"{ts.dt / ts.contact_time:.3g} t_c" if ts.governed_by == "contact time" else \
+        f"{ts.dt / ts.rayleigh_time:.3g} t_R"
+    if follow:
+        return (f"{fraction} at the impact speed, then re-chosen at each check for the fastest closing contact "
+                f"(x {CLOSING_SAFETY:g}), capped on the Rayleigh time")
+    return f"{fraction} at the impact speed {ts.max_speed:g} ({ts.governed_by})"
 
 
 def _follow_box(eng, n: int, default_bin: float, current: float | None) -> tuple[float, bool]:

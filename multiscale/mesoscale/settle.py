@@ -2,7 +2,6 @@
 the wall is the plane z = 0). The narrative of why each test is there: ``docs/impact.md``."""
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,6 +40,19 @@ def kinetic_energy(mass: float, radii: np.ndarray, v: np.ndarray, omega: np.ndar
     return float(0.5 * mass * np.sum(v[members] ** 2) + 0.5 * np.sum(inertia[:, None] * omega[members] ** 2))
 
 
+def fragment_motion(x: np.ndarray, v: np.ndarray, radii: np.ndarray,
+                    labels: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Centre of mass (d), centre-of-mass velocity (d/sqrt(d/g)) and bounding radius about the centre of mass (d,
+    farthest sphere surface) of each fragment ``labels`` (0 .. K-1) of identical-mass spheres; arrays of K rows."""
+    k = int(labels.max()) + 1
+    count = np.bincount(labels, minlength=k).astype(float)
+    com = np.stack([np.bincount(labels, x[:, i], k) for i in range(3)], axis=1) / count[:, None]
+    vel = np.stack([np.bincount(labels, v[:, i], k) for i in range(3)], axis=1) / count[:, None]
+    reach = np.zeros(k)
+    np.maximum.at(reach, labels, np.linalg.norm(x - com[labels], axis=1) + radii)
+    return com, vel, reach
+
+
 def on_collision_course(x: np.ndarray, v: np.ndarray, radii: np.ndarray, labels: np.ndarray, free: np.ndarray,
                         link: float, horizon: float) -> bool:
     """Whether a free fragment and any other fragment come within ``link`` of each other before ``horizon``.
@@ -67,23 +79,20 @@ def on_collision_course(x: np.ndarray, v: np.ndarray, radii: np.ndarray, labels:
     so False means the list of ejected fragments is final.
     """
     k = int(labels.max()) + 1
-    count = np.bincount(labels, minlength=k).astype(float)
-    com = np.stack([np.bincount(labels, x[:, i], k) for i in range(3)], axis=1) / count[:, None]
-    vel = np.stack([np.bincount(labels, v[:, i], k) for i in range(3)], axis=1) / count[:, None]
-    reach = np.zeros(k)
-    np.maximum.at(reach, labels, np.linalg.norm(x - com[labels], axis=1) + radii)
+    com, vel, reach = fragment_motion(x, v, radii, labels)
     for lo in range(0, k, _BLOCK):
         rows = np.arange(lo, min(lo + _BLOCK, k))
         r = com[None, :, :] - com[rows, None, :]
         w = vel[None, :, :] - vel[rows, None, :]
         rw, ww = np.einsum("ijk,ijk->ij", r, w), np.einsum("ijk,ijk->ij", w, w)
-        t = np.where((rw < 0) & (ww > 0), -rw / np.where(ww > 0, ww, 1.0), 0.0)
-        t = np.minimum(t, horizon)
-        closest = np.linalg.norm(r + w * t[..., None], axis=2)
-        meet = (t > 0) & (closest < reach[rows, None] + reach[None, :] + link)
-        meet &= free[rows, None] | free[None, :]
-        meet[np.arange(len(rows)), rows] = False
-        if meet.any():
+        closing = (rw < 0) & (ww > 0) & (free[rows, None] | free[None, :])  # only closing pairs can meet later
+        closing[np.arange(len(rows)), rows] = False
+        if not closing.any():
+            continue
+        i, j = np.nonzero(closing)
+        t = np.minimum(-rw[i, j] / ww[i, j], horizon)
+        closest = np.linalg.norm(r[i, j] + w[i, j] * t[:, None], axis=1)
+        if np.any((t > 0) & (closest < reach[rows[i]] + reach[j] + link)):
             return True
     return False
 
@@ -157,6 +166,7 @@ class SettleRule:
         self.v_stick = sticking_velocity(material.wall_contact()) if self.wall_link > 0 else 0.0
         self.bond_work = work_to_separate(material.pair_contact()) if law.normal.cohesive else 0.0
         self.history: list = []
+        self.last: SettleState | None = None  # the state of the last update
 
     def touching(self, x: np.ndarray, members=slice(None)) -> bool:
         """Whether any sphere ``members`` is within the wall's contact range.
@@ -174,22 +184,34 @@ class SettleRule:
             True if some sphere's lowest point z - r is at most the wall's link distance (the JKR detachment
             distance on an adhesive wall with a cohesive law, else 0) + ``TOUCH_TOLERANCE`` (1e-6 d) above the wall.
         """
-        return bool(np.any(x[members, 2] - self.radii[members] <= self.wall_link + TOUCH_TOLERANCE))
+        return bool(np.any(self.touching_spheres(x, members)))
 
-    def _fragment_class(self, x, v, w, members, size) -> tuple[bool, bool, bool]:
-        """(leaving, resting, free) of one fragment."""
-        vz = float(v[members, 2].mean())
-        touching = self.touching(x, members)
-        drifting = not touching and -self.rest_speed * self.v0 <= vz < 0
-        landing = returning = False
+    def touching_spheres(self, x: np.ndarray, members=slice(None)) -> np.ndarray:
+        """Per sphere ``members`` (positions ``x``, d), whether it is within the wall's contact range (as
+        :meth:`touching`)."""
+        return x[members, 2] - self.radii[members] <= self.wall_link + TOUCH_TOLERANCE
+
+    def _classes(self, x, v, w, frag: Fragments) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(leaving, resting, free): boolean arrays over the fragments of ``frag`` (class docstring), per-fragment
+        sums by ``np.bincount``."""
+        labels, k = frag.labels, frag.n_fragments
+        size = frag.sizes.astype(float)
+        vel = np.stack([np.bincount(labels, v[:, i], k) for i in range(3)], axis=1) / size[:, None]
+        vz = vel[:, 2]
+        touching = np.bincount(labels, self.touching_spheres(x), k) > 0
+        drifting = ~touching & (-self.rest_speed * self.v0 <= vz) & (vz < 0)
+        landing = returning = np.zeros(k, dtype=bool)
         if self.wall_link > 0:  # bound on the normal speed any of its spheres can arrive with: COM plus rotation
-            arrival = -vz + float(np.linalg.norm(v[members] - v[members].mean(0), axis=1).max())
-            landing = drifting and arrival < self.v_stick / math.sqrt(size)
+            spread = np.zeros(k)
+            np.maximum.at(spread, labels, np.linalg.norm(v - vel[labels], axis=1))
+            landing = drifting & (-vz + spread < self.v_stick / np.sqrt(size))
         else:
-            energy = kinetic_energy(self.mass, self.radii, v, w, members)
-            returning = drifting and (size == 1 or energy < self.bond_work)
-        resting = (touching and abs(vz) <= self.rest_speed * self.v0) or landing
-        return (vz > 0 and not touching) or returning, resting, not touching
+            inertia = 0.4 * self.mass * self.radii ** 2  # solid spheres, as kinetic_energy
+            energy = 0.5 * self.mass * np.bincount(labels, np.einsum("ij,ij->i", v, v), k) + \
+                0.5 * np.bincount(labels, inertia * np.einsum("ij,ij->i", w, w), k)
+            returning = drifting & ((frag.sizes == 1) | (energy < self.bond_work))
+        resting = (touching & (np.abs(vz) <= self.rest_speed * self.v0)) | landing
+        return ((vz > 0) & ~touching) | returning, resting, ~touching
 
     def classify(self, x: np.ndarray, v: np.ndarray, w: np.ndarray, t: float) -> SettleState:
         """The settle test on one state.
@@ -211,15 +233,13 @@ class SettleRule:
             The state's verdict, ejected sizes, spheres on the wall and fragments.
         """
         frag = find_fragments(x, self.radii, self.link)
-        classes = [self._fragment_class(x, v, w, frag.labels == k, int(frag.sizes[k]))
-                   for k in range(frag.n_fragments)]
-        settled = all(leaving or resting for leaving, resting, _ in classes)
+        leaving, resting, free = self._classes(x, v, w, frag)
+        settled = bool(np.all(leaving | resting))
         if settled and frag.n_fragments > 1:
-            free = np.array([c[2] for c in classes])
             horizon = min(self.max_time - t, HORIZON_FACTOR * t)
             settled = not on_collision_course(x, v, self.radii, frag.labels, free, self.link, horizon)
-        ejected = tuple(sorted(int(frag.sizes[k]) for k, c in enumerate(classes) if c[0]))
-        on_wall = int(sum(frag.sizes[k] for k, c in enumerate(classes) if c[1]))
+        ejected = tuple(sorted(int(n) for n in frag.sizes[leaving]))
+        on_wall = int(frag.sizes[resting].sum())
         return SettleState(settled, ejected, on_wall, frag)
 
     def update(self, x: np.ndarray, v: np.ndarray, w: np.ndarray, t: float) -> bool:
@@ -241,7 +261,7 @@ class SettleRule:
         bool
             True when the last ``window`` checks are all settled with the same (ejected sizes, spheres on the wall).
         """
-        state = self.classify(x, v, w, t)
+        state = self.last = self.classify(x, v, w, t)
         self.history.append((state.ejected, state.on_wall) if state.settled else None)
         last = self.history[-self.window:]
         return len(last) == self.window and last[-1] is not None and all(h == last[-1] for h in last)
@@ -254,4 +274,4 @@ class SettleRule:
 
 
 __all__ = ["REST_SPEED", "WINDOW", "HORIZON_FACTOR", "SettleRule", "SettleState", "kinetic_energy",
-           "on_collision_course"]
+           "fragment_motion", "on_collision_course"]

@@ -1,7 +1,7 @@
 """Time step and neighbour skin for DEM runs, from the Hertz contact time of the fastest impact and the Rayleigh
 time of a sphere (DEM reduced units: time in sqrt(d/g), lengths in d). LAMMPS has no time-step check for granular
-contacts: :func:`choose_timestep` picks dt = min(t_c(v_max) / 50, 0.2 t_R) and refuses steps beyond
-min(t_c(v_max) / 10, 0.5 t_R).
+contacts: :func:`choose_timestep` picks dt = min(t_c(v_max) / 50, 0.2 t_R) (or another fraction of t_c) and refuses
+steps beyond min(t_c(v_max) / 10, 0.5 t_R).
 
 Background: ``docs/dem.md``.
 """
@@ -27,6 +27,13 @@ MAX_OVERLAP_FRACTION = 0.5
 MAX_SPEED = 1e6
 #: Smallest neighbour skin, d.
 MIN_SKIN = 0.05
+
+
+def rayleigh_cap(contact_fraction: float) -> float:
+    """The Rayleigh-time fraction that caps the automatic step for a given contact fraction: it scales with it,
+    RAYLEIGH_FRACTION x contact_fraction / CONTACT_FRACTION (0.2 t_R at the default 1/50, so one knob coarsens
+    both resolutions alike), at most RAYLEIGH_LIMIT (0.5 t_R, reached at 1/20); dimensionless."""
+    return min(RAYLEIGH_LIMIT, RAYLEIGH_FRACTION * contact_fraction / CONTACT_FRACTION)
 
 
 @dataclass(frozen=True)
@@ -60,7 +67,7 @@ class TimeStep:
 
 
 def choose_timestep(contact: Contact, max_speed: float, dt: float | None = None,
-                    min_skin: float = MIN_SKIN) -> TimeStep:
+                    min_skin: float = MIN_SKIN, contact_fraction: float = CONTACT_FRACTION) -> TimeStep:
     """Time step and neighbour skin for impacts up to relative speed ``max_speed`` on ``contact``.
 
     Parameters
@@ -74,6 +81,10 @@ def choose_timestep(contact: Contact, max_speed: float, dt: float | None = None,
         Default: the automatic step.
     min_skin : float, default 0.05
         Smallest neighbour skin, in d.
+    contact_fraction : float, default 1/50
+        The automatic step as a fraction of t_c(max_speed), in (0, :data:`CONTACT_LIMIT`]; the Rayleigh cap scales
+        with it (:func:`rayleigh_cap`). 1/20 is the faster setting that the trade-off study (200 spheres) and
+        ``workflows/benchmarks/time_to_answer.py`` (4,096) measured within the ensemble noise; ``docs/dem.md``.
 
     Returns
     -------
@@ -89,11 +100,13 @@ def choose_timestep(contact: Contact, max_speed: float, dt: float | None = None,
     Notes
     -----
     The step must resolve the shortest Hertz contact, which is that of the fastest impact (t_c ~ v^(-1/5)), and the
-    Rayleigh-wave time of a sphere (Li, Xu & Thornton 2005): dt = min(t_c(v_max) / 50, 0.2 t_R) by default, steps
+    Rayleigh-wave time of a sphere (Li, Xu & Thornton 2005): dt = min(t_c(v_max) / 50, 0.2 t_R) by default (other
+    contact fractions f: min(f t_c, rayleigh_cap(f) t_R)), steps
     beyond min(t_c(v_max) / 10, 0.5 t_R) refused. The skin is 2 x 10 x max_speed x dt (a rebuild at most every
     :data:`REBUILD_STEPS` = 10 steps) and at least ``min_skin``. The rule and its tests: ``docs/dem.md``.
     """
     v = check_real("max_speed", max_speed, 0.0, MAX_SPEED, lo_open=True)
+    fraction = check_real("contact_fraction", contact_fraction, 0.0, CONTACT_LIMIT, lo_open=True)
     overlap = hertz_max_overlap(contact, v)
     if overlap > MAX_OVERLAP_FRACTION * contact.sphere_radius:
         raise ParameterError("max_speed", v, f"low enough that the Hertz overlap stays below "
@@ -101,8 +114,9 @@ def choose_timestep(contact: Contact, max_speed: float, dt: float | None = None,
                                              f"{overlap / contact.sphere_radius:.2f} R: stiffen the "
                                              f"material, soften it less, or lower the speed)")
     t_c, t_r = hertz_contact_time(contact, v), rayleigh_time(contact)
-    auto = min(CONTACT_FRACTION * t_c, RAYLEIGH_FRACTION * t_r)
-    governed = "contact time" if CONTACT_FRACTION * t_c < RAYLEIGH_FRACTION * t_r else "Rayleigh time"
+    cap = rayleigh_cap(fraction)
+    auto = min(fraction * t_c, cap * t_r)
+    governed = "contact time" if fraction * t_c < cap * t_r else "Rayleigh time"
     limit = min(CONTACT_LIMIT * t_c, RAYLEIGH_LIMIT * t_r)
     if dt is None:
         dt = auto
@@ -117,4 +131,4 @@ def choose_timestep(contact: Contact, max_speed: float, dt: float | None = None,
 
 
 __all__ = ["MIN_SKIN", "MAX_SPEED", "CONTACT_FRACTION", "RAYLEIGH_FRACTION", "CONTACT_LIMIT", "RAYLEIGH_LIMIT",
-           "REBUILD_STEPS", "MAX_OVERLAP_FRACTION", "TimeStep", "choose_timestep"]
+           "REBUILD_STEPS", "MAX_OVERLAP_FRACTION", "TimeStep", "choose_timestep", "rayleigh_cap"]

@@ -1,0 +1,126 @@
+"""Fragments that have left a wall impact for good, and the book-keeping that lets a run drop their spheres (DEM
+reduced units: d = 1, m = 1, time sqrt(d/g); the wall is the plane z = 0; no gravity).
+
+A free fragment moves ballistically: its centre of mass at constant velocity, its spheres inside a bounding sphere
+about it whatever its rotation. Such a fragment, receding from the wall, has *departed* when
+
+1. its bounding sphere never again comes within the link distance of the bounding sphere of any other receding
+   free fragment (closest approach of the two straight paths, the present included), and
+2. it lies wholly above every sphere of the rest (fragments touching the wall or moving towards it) and recedes
+   faster than any of those spheres moves now.
+
+Condition 2 assumes that no sphere of the rest will ever move faster than the fastest one does now (contacts on
+the wall dissipate; the assumption fails only where stored elastic energy throws a sphere out faster than anything
+in the run moved before it). A departed fragment's spheres are removed from LAMMPS (``delete_atoms``, ids kept); the
+run then carries them on as a rigid translation at their centre-of-mass velocity with the sphere velocities and
+spins they left with, so every later check and the final state see all spheres. Measured against keeping them in
+``workflows/benchmarks/time_to_answer.py``.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .settle import fragment_motion
+
+#: Candidates tested at once against every receding fragment (bounds the pair arrays).
+_BLOCK = 256
+#: Atom ids per LAMMPS ``group`` command when removing spheres.
+_IDS_PER_COMMAND = 2000
+
+
+def departed(x: np.ndarray, v: np.ndarray, radii: np.ndarray, labels: np.ndarray, touching: np.ndarray,
+             link: float, known: np.ndarray | None = None) -> np.ndarray:
+    """Which fragments have departed (module docstring).
+
+    Parameters
+    ----------
+    x, v : ndarray, shape (N, 3)
+        Sphere positions (d) and velocities (d/sqrt(d/g)); identical masses.
+    radii : ndarray, shape (N,)
+        Radii, d.
+    labels : ndarray of int, shape (N,)
+        Fragment of each sphere (0 .. K-1).
+    touching : ndarray of bool, shape (K,)
+        Fragments within the wall's contact range.
+    link : float
+        Bond distance, d.
+    known : ndarray of bool, shape (K,), optional
+        Fragments known to have departed already: not tested again (they stay among the receding fragments the
+        others are tested against).
+
+    Returns
+    -------
+    ndarray of bool, shape (K,)
+        True for each departed fragment found now (``known`` ones False).
+    """
+    com, vel, reach = fragment_motion(x, v, radii, labels)
+    receding = ~np.asarray(touching, dtype=bool) & (vel[:, 2] > 0)
+    rest = ~receding[labels]
+    ok = receding & (True if known is None else ~np.asarray(known, dtype=bool))
+    if rest.any():
+        top = float((x[rest, 2] + radii[rest]).max()) + link
+        fastest = float(np.linalg.norm(v[rest], axis=1).max())
+        ok &= (com[:, 2] - reach > top) & (vel[:, 2] > fastest)  # cheap filter first: few pass it
+    others = np.flatnonzero(receding)
+    for lo in range(0, len(cand := np.flatnonzero(ok)), _BLOCK):
+        rows = cand[lo:lo + _BLOCK]
+        r = com[None, others, :] - com[rows, None, :]
+        w = vel[None, others, :] - vel[rows, None, :]
+        ww = np.einsum("ijk,ijk->ij", w, w)
+        t = np.maximum(0.0, -np.einsum("ijk,ijk->ij", r, w) / np.where(ww > 0, ww, 1.0))
+        closest = np.linalg.norm(r + w * t[..., None], axis=2)
+        meet = closest < reach[rows, None] + reach[None, others] + link
+        meet[rows[:, None] == others[None, :]] = False
+        ok[rows] = ~meet.any(axis=1)
+    return ok
+
+
+class Departures:
+    """The spheres a run has removed, carried on ballistically (module docstring).
+
+    Parameters
+    ----------
+    n : int
+        Spheres of the run, count (LAMMPS atom ids 1 .. n).
+    """
+
+    def __init__(self, n: int):
+        self.gone = np.zeros(n, dtype=bool)
+        self._x, self._v, self._w = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
+        self._drift, self._since = np.zeros((n, 3)), np.zeros(n)
+
+    @property
+    def count(self) -> int:
+        """Spheres removed so far."""
+        return int(self.gone.sum())
+
+    def state(self, eng, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(x, v, omega) of all n spheres at time ``t`` (sqrt(d/g)): those in LAMMPS from it, ordered by id, the
+        removed ones translated at their fragment's centre-of-mass velocity since their removal."""
+        if not self.gone.any():
+            return eng.gather("x"), eng.gather("v"), eng.gather("omega")
+        x, v, w = self._x.copy(), self._v.copy(), self._w.copy()
+        x[self.gone] += self._drift[self.gone] * (t - self._since[self.gone])[:, None]
+        idx = np.asarray(eng.lmp.gather_atoms_concat("id", 0, 1), dtype=int) - 1
+        for name, out in (("x", x), ("v", v), ("omega", w)):
+            out[idx] = np.asarray(eng.lmp.gather_atoms_concat(name, 1, 3), dtype=float).reshape(-1, 3)
+        return x, v, w
+
+    def remove(self, eng, members: np.ndarray, labels: np.ndarray, x: np.ndarray, v: np.ndarray, w: np.ndarray,
+               t: float) -> None:
+        """Remove the spheres ``members`` (bool, shape (n,), of whole fragments ``labels``) from LAMMPS at time
+        ``t``, keeping their state (d, d/sqrt(d/g), 1/sqrt(d/g)) to carry on."""
+        new = np.flatnonzero(members & ~self.gone)
+        if not new.size:
+            return
+        for k in np.unique(labels[new]):
+            part = new[labels[new] == k]
+            self._drift[part] = v[part].mean(axis=0)
+        self._x[new], self._v[new], self._w[new], self._since[new] = x[new], v[new], w[new], t
+        self.gone[new] = True
+        for lo in range(0, new.size, _IDS_PER_COMMAND):
+            eng.command("group departed id " + " ".join(str(int(i) + 1) for i in new[lo:lo + _IDS_PER_COMMAND]))
+        eng.command("delete_atoms group departed compress no", "group departed clear")
+
+
+__all__ = ["departed", "Departures"]
