@@ -100,7 +100,7 @@ def plot_restitution(table: list[dict], path: str | Path | None = None, title: s
     return fig
 
 
-def plot_size_distribution(stats: list[dict], path: str | Path | None = None):
+def plot_size_distribution(stats: list[dict], path: str | Path | None = None, closeup: int | None = None):
     """Fraction of ejected clusters of each size N per impact speed (the report's Figure 8).
 
     Mean +- std over clusters, log-log.
@@ -113,23 +113,28 @@ def plot_size_distribution(stats: list[dict], path: str | Path | None = None):
         fraction are left out (log axis), and so is a speed without any.
     path : path, optional
         Save the figure here as well.
+    closeup : int, optional
+        Also a second panel of the sizes up to this one, log-linear (the report's Figure 8b).
 
     Returns
     -------
     matplotlib.figure.Figure
         The figure.
     """
-    fig, ax = figure()
-    for r in stats:
-        s, m, e = np.array(r["sizes"]), np.array(r["fraction_mean"]), np.array(r["fraction_std"])
-        keep = m > 0
-        if keep.any():
-            ax.errorbar(s[keep], m[keep], yerr=e[keep], fmt="o-", ms=3, capsize=2, label=f"v = {r['velocity']:g}")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("ejected cluster size N")
-    ax.set_ylabel("fraction of ejected clusters")
-    ax.legend(fontsize=8)
+    fig, axes = figure(11.0 if closeup else 5.5, 4.0, ncols=2 if closeup else 1)
+    axes = np.atleast_1d(axes)
+    for ax, upto in zip(axes, (None, closeup), strict=False):
+        for r in stats:
+            s, m, e = np.array(r["sizes"]), np.array(r["fraction_mean"]), np.array(r["fraction_std"])
+            keep = (m > 0) & (s <= (upto or s.max(initial=0)))
+            if keep.any():
+                ax.errorbar(s[keep], m[keep], yerr=e[keep], fmt="o-", ms=3, capsize=2,
+                            label=f"v = {r['velocity']:g}")
+        ax.set_xscale("log" if upto is None else "linear")
+        ax.set_yscale("log")
+        ax.set_xlabel("ejected cluster size N" + ("" if upto is None else f" (close-up, N <= {upto})"))
+        ax.set_ylabel("fraction of ejected clusters")
+        ax.legend(fontsize=8)
     save(fig, path)
     return fig
 

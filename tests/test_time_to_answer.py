@@ -1,21 +1,26 @@
 """The levers of the cluster-wall study's time-to-answer: the vectorised settle test against a fragment-by-fragment
 one, departed fragments (geometry, and a real run that drops them), the step that follows the closing contacts,
 the contact fraction of the time step. DEM reduced units."""
+import json
 import math
 
 import numpy as np
 import pytest
 
+from multiscale.cli import main
 from multiscale.contact import hertz_contact_time, rayleigh_time
 from multiscale.errors import ParameterError
-from multiscale.mesoscale.aggregate import generate
+from multiscale.io import read_json
+from multiscale.mesoscale.aggregate import generate, write_aggregate
+from multiscale.mesoscale.campaign import run_campaign
 from multiscale.mesoscale.contact_model import ContactModel, bond_overlap
 from multiscale.mesoscale.departure import departed
 from multiscale.mesoscale.fragments import find_fragments
 from multiscale.mesoscale.impact import impact_timestep, throw
 from multiscale.mesoscale.material import REPORT_REGIME as M
-from multiscale.mesoscale.settle import SettleRule, kinetic_energy
+from multiscale.mesoscale.settle import SettleRule, collision_witness, kinetic_energy
 from multiscale.mesoscale.step_follower import CLOSING_SAFETY, closing_speed, follow_step
+from multiscale.plots import plot_size_distribution
 from multiscale.mesoscale.timestep import CONTACT_LIMIT, RAYLEIGH_FRACTION, RAYLEIGH_LIMIT
 
 LAW = ContactModel.from_material(M, damping=50.0, friction=0.5)
@@ -74,6 +79,8 @@ def test_departed_fragments_geometry():
         [False, False, False, True]
     x[1, 2] = 1.4  # 1 no longer wholly above the resting sphere (top 1.0 + link): not departed
     assert departed(x, v, radii, labels, touching, 0.01).tolist() == [False, False, False, True]
+    v[0], x[0, 2] = [0, 0, 3.0], 3.0  # everything recedes: nothing is removed (the run settles by itself)
+    assert not departed(x, v, radii, labels, np.zeros(4, bool), 0.01).any()
 
 
 def test_dropping_departed_fragments_keeps_the_outcome_of_the_full_run():
@@ -132,3 +139,51 @@ def test_followed_step_run_grows_the_step_after_the_impact():
     assert res.dt_max > 1.5 * res.dt and res.settled and "fastest closing contact" in res.timestep_rule
     assert res.stop_time == pytest.approx(res.stop_time)  # a time, not steps x dt: steps of several sizes
     assert res.steps < res.stop_time / res.dt
+
+
+def test_campaign_carries_the_levers_in_its_runs_only_when_set(tmp_path, capsys):
+    plain = run_campaign(30, 1, [10.0], tmp_path / "plain", workers=1, progress=False, plots=False)
+    assert "contact_fraction" not in plain.runs[0]["spec"]  # folders made before the levers resume as they were
+    fast = run_campaign(30, 1, [10.0], tmp_path / "fast", workers=1, progress=False, plots=False,
+                        contact_fraction=0.05, drop_departed=True)
+    spec = fast.runs[0]["spec"]
+    assert spec["contact_fraction"] == 0.05 and spec["drop_departed"] is True and "follow_contacts" not in spec
+    assert fast.runs[0]["steps"] < plain.runs[0]["steps"]
+    with pytest.raises(ParameterError, match="out"):  # other levers: another folder
+        run_campaign(30, 1, [10.0], tmp_path / "fast", workers=1, progress=False, plots=False)
+    with pytest.raises(ParameterError, match="contact_fraction"):
+        run_campaign(30, 1, [10.0], tmp_path / "bad", progress=False, contact_fraction=0.2)
+    assert not (tmp_path / "bad").exists()
+    assert main(["impact", "--aggregate", str(_written(tmp_path)), "--velocity", "10", "--contact-fraction", "0.05",
+                 "--drop-departed", "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res["dt"] == pytest.approx(res["dt_max"]) and "0.05 t_c" in res["timestep_rule"]
+    assert res["spheres_removed"] >= 0 and read_json(fast.files["statistics"])["stats"][0]["alpha"] is not None
+
+
+def _written(tmp_path):
+    path = tmp_path / "agg.extxyz"
+    write_aggregate(generate(30, 2.05, 1.3, "pca", seed=1, overlap=bond_overlap(M, LAW)), path)
+    return path
+
+
+def test_collision_witness_names_a_pair_and_a_stale_hint_does_not_mislead():
+    # three monomers and a dimer: 0 and 1 head for each other, 2 recedes alone, the dimer (3, 4) rests on the wall
+    x = np.array([[0, 0, 5.0], [3, 0, 5.0], [20, 0, 9.0], [10, 0, 0.5], [11, 0, 0.5]])
+    v = np.array([[1.0, 0, 0], [-1.0, 0, 0], [0, 0, 1.0], [0, 0, 0], [0, 0, 0]])
+    r, labels = np.full(5, 0.5), np.array([0, 1, 2, 3, 3])
+    free = np.array([True, True, True, False])
+    assert sorted(collision_witness(x, v, r, labels, free, 0.0, 10.0)) == [0, 1]
+    assert sorted(collision_witness(x, v, r, labels, free, 0.0, 10.0, hint=(2, 3))) == [0, 1]  # stale hint
+    assert collision_witness(x, v, r, labels, free, 0.0, 10.0, hint=(1, 0)) == (1, 0)
+    v[:2] *= -1  # now all diverge
+    assert collision_witness(x, v, r, labels, free, 0.0, 10.0, hint=(0, 1)) is None
+
+
+def test_figure8_form_with_a_closeup_panel(tmp_path):
+    stats = [dict(velocity=1.0, sizes=[1, 2, 3, 40], fraction_mean=[0.7, 0.2, 0.0, 0.1],
+                  fraction_std=[0.1, 0.05, 0.0, 0.02])]
+    fig = plot_size_distribution(stats, tmp_path / "f.png", closeup=20)
+    full, close = fig.axes
+    assert (tmp_path / "f.png").stat().st_size > 1000
+    assert close.lines and max(close.lines[0].get_xdata()) == 2 and max(full.lines[0].get_xdata()) == 40

@@ -51,16 +51,18 @@ def departed(x: np.ndarray, v: np.ndarray, radii: np.ndarray, labels: np.ndarray
     Returns
     -------
     ndarray of bool, shape (K,)
-        True for each departed fragment found now (``known`` ones False).
+        True for each departed fragment found now (``known`` ones False); none while nothing touches or
+        approaches the wall (LAMMPS then always keeps some spheres, and the run is about to settle).
     """
     com, vel, reach = fragment_motion(x, v, radii, labels)
     receding = ~np.asarray(touching, dtype=bool) & (vel[:, 2] > 0)
     rest = ~receding[labels]
+    if not rest.any():  # nothing on or towards the wall: the settle rule ends the run within its window
+        return np.zeros(len(com), dtype=bool)
     ok = receding & (True if known is None else ~np.asarray(known, dtype=bool))
-    if rest.any():
-        top = float((x[rest, 2] + radii[rest]).max()) + link
-        fastest = float(np.linalg.norm(v[rest], axis=1).max())
-        ok &= (com[:, 2] - reach > top) & (vel[:, 2] > fastest)  # cheap filter first: few pass it
+    top = float((x[rest, 2] + radii[rest]).max()) + link
+    fastest = float(np.linalg.norm(v[rest], axis=1).max())
+    ok &= (com[:, 2] - reach > top) & (vel[:, 2] > fastest)  # cheap filter first: few pass it
     others = np.flatnonzero(receding)
     for lo in range(0, len(cand := np.flatnonzero(ok)), _BLOCK):
         rows = cand[lo:lo + _BLOCK]

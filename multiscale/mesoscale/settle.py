@@ -76,25 +76,52 @@ def on_collision_course(x: np.ndarray, v: np.ndarray, radii: np.ndarray, labels:
     -----
     Judged on bounding spheres about the centres of mass moving at the centre-of-mass velocities. Free fragments
     move so (no gravity; a bounding sphere about the centre of mass contains the fragment whatever its rotation),
-    so False means the list of ejected fragments is final.
+    so False means the list of ejected fragments is final. :func:`collision_witness` gives the pair.
+    """
+    return collision_witness(x, v, radii, labels, free, link, horizon) is not None
+
+
+def collision_witness(x: np.ndarray, v: np.ndarray, radii: np.ndarray, labels: np.ndarray, free: np.ndarray,
+                      link: float, horizon: float, hint: tuple | None = None) -> tuple | None:
+    """A pair of spheres (indices) of two fragments on collision course (:func:`on_collision_course`, same
+    arguments and units), or None.
+
+    ``hint``, a pair this returned for an earlier state of the same run, is tested first: fragments on course
+    usually stay so until they meet, so a run's repeated checks rarely need the full pairwise test (K^2 fragment
+    pairs, the cost of a check once thousands of fragments fly).
     """
     k = int(labels.max()) + 1
     com, vel, reach = fragment_motion(x, v, radii, labels)
+    first = np.full(k, -1)
+    first[labels[::-1]] = np.arange(len(labels))[::-1]  # one sphere of each fragment names it
+    if hint is not None and labels[hint[0]] != labels[hint[1]]:
+        rows, col = np.array([labels[hint[0]]]), labels[hint[1]]
+        if _meets(com, vel, reach, free, rows, link, horizon)[0, col]:
+            return int(hint[0]), int(hint[1])
     for lo in range(0, k, _BLOCK):
         rows = np.arange(lo, min(lo + _BLOCK, k))
-        r = com[None, :, :] - com[rows, None, :]
-        w = vel[None, :, :] - vel[rows, None, :]
-        rw, ww = np.einsum("ijk,ijk->ij", r, w), np.einsum("ijk,ijk->ij", w, w)
-        closing = (rw < 0) & (ww > 0) & (free[rows, None] | free[None, :])  # only closing pairs can meet later
-        closing[np.arange(len(rows)), rows] = False
-        if not closing.any():
-            continue
+        meet = _meets(com, vel, reach, free, rows, link, horizon)
+        if meet.any():
+            i, j = np.argwhere(meet)[0]
+            return int(first[rows[i]]), int(first[j])
+    return None
+
+
+def _meets(com, vel, reach, free, rows, link: float, horizon: float) -> np.ndarray:
+    """(len(rows), K) bool: fragment ``rows[i]`` and fragment j, at least one free, approach each other at a time in
+    (0, ``horizon``] closer than their reaches + ``link`` (bounding spheres on straight paths)."""
+    r = com[None, :, :] - com[rows, None, :]
+    w = vel[None, :, :] - vel[rows, None, :]
+    rw, ww = np.einsum("ijk,ijk->ij", r, w), np.einsum("ijk,ijk->ij", w, w)
+    closing = (rw < 0) & (ww > 0) & (free[rows, None] | free[None, :])  # only closing pairs can meet later
+    closing[np.arange(len(rows)), rows] = False
+    meet = np.zeros_like(closing)
+    if closing.any():
         i, j = np.nonzero(closing)
         t = np.minimum(-rw[i, j] / ww[i, j], horizon)
         closest = np.linalg.norm(r[i, j] + w[i, j] * t[:, None], axis=1)
-        if np.any((t > 0) & (closest < reach[rows[i]] + reach[j] + link)):
-            return True
-    return False
+        meet[i, j] = (t > 0) & (closest < reach[rows[i]] + reach[j] + link)
+    return meet
 
 
 @dataclass(frozen=True)
@@ -167,6 +194,7 @@ class SettleRule:
         self.bond_work = work_to_separate(material.pair_contact()) if law.normal.cohesive else 0.0
         self.history: list = []
         self.last: SettleState | None = None  # the state of the last update
+        self._witness: tuple | None = None  # the last pair of spheres found on collision course
 
     def touching(self, x: np.ndarray, members=slice(None)) -> bool:
         """Whether any sphere ``members`` is within the wall's contact range.
@@ -237,7 +265,9 @@ class SettleRule:
         settled = bool(np.all(leaving | resting))
         if settled and frag.n_fragments > 1:
             horizon = min(self.max_time - t, HORIZON_FACTOR * t)
-            settled = not on_collision_course(x, v, self.radii, frag.labels, free, self.link, horizon)
+            self._witness = collision_witness(x, v, self.radii, frag.labels, free, self.link, horizon,
+                                              self._witness)
+            settled = self._witness is None
         ejected = tuple(sorted(int(n) for n in frag.sizes[leaving]))
         on_wall = int(frag.sizes[resting].sum())
         return SettleState(settled, ejected, on_wall, frag)
@@ -274,4 +304,4 @@ class SettleRule:
 
 
 __all__ = ["REST_SPEED", "WINDOW", "HORIZON_FACTOR", "SettleRule", "SettleState", "kinetic_energy",
-           "fragment_motion", "on_collision_course"]
+           "fragment_motion", "on_collision_course", "collision_witness"]

@@ -1,0 +1,207 @@
+"""The report's cluster-wall study at its own scale (its section 3.3, Figure 8, eqs. 22-23), no bridge (issue 15).
+
+    python workflows/report_cluster_wall.py [--clusters 20] [--out data/cluster_wall]
+        [--parts finite,sensitivity,campaign] [--workers 2]
+
+The scene is ``data/scenes/report_cluster_wall.toml`` (read here): 4,096 spheres, Df 2.05, the report regime
+(gamma/k_n = 5e-5, eta_n = 50, mu = 0.5), a wall without adhesion, v = 0.1, 1, 100 d/sqrt(d/g), at the step the
+scene chooses from the time-to-answer benchmark (t_c/15). Three parts, each resumable under ``--out`` (a rerun with
+all runs on disk only analyses):
+
+- ``campaign/``: ``--clusters`` random aggregates per speed (seeds 1 ..), a campaign of
+  :func:`multiscale.mesoscale.campaign.run_campaign` (its ``statistics.json`` has the Clauset alpha object per speed);
+- ``finite_size/N256``, ``N1024``: the same at v = 1 with 256 and 1,024 spheres (20 clusters), against 4,096;
+- ``sensitivity.json``: what the report leaves open (kf, rolling/twisting resistance, aggregation algorithm), one
+  change at a time on 1,024 spheres at v = 1 (``SENSITIVITY_CLUSTERS`` aggregates, the same seeds per setting).
+
+Then ``report.md`` and ``figure8.png`` (ejected-size fractions, mean +- std over clusters, as the report's Figure 8:
+(a) all sizes, (b) close-up of the small ones). DEM reduced units throughout (d = 1, m = 1, time sqrt(d/g)).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import time
+import tomllib
+from pathlib import Path
+
+from scipy.stats import ks_2samp
+
+from multiscale.mesoscale.aggregate import generate
+from multiscale.mesoscale.campaign import run_campaign
+from multiscale.mesoscale.contact_model import REPORT_DAMPING, REPORT_FRICTION, ContactModel, Rolling, Twisting, \
+    bond_overlap
+from multiscale.mesoscale.ensemble import speed_statistics
+from multiscale.mesoscale.impact import throw
+from multiscale.mesoscale.material import REPORT_REGIME
+from multiscale.plots import plot_size_distribution
+from multiscale.runner import Runner
+
+SCENE = Path(__file__).resolve().parents[1] / "data" / "scenes" / "report_cluster_wall.toml"
+#: The report's alpha at v = 1 (its eq. 22 with the normalisation it proposes) and its exponent of alpha ~ v^b.
+REPORT_ALPHA, REPORT_B = 2.5, 0.3
+FINITE_SIZES, FINITE_SIZE_CLUSTERS = (256, 1024), 20
+SENSITIVITY_N, SENSITIVITY_CLUSTERS, SENSITIVITY_SPEED = 1024, 10, 1.0
+#: Mild rolling and twisting resistance for the sensitivity runs (sds; stiffness m g/d resp. m g d, damping,
+#: friction): the values the contact-model tests run stably at the report regime's step.
+ROLLING, TWISTING = Rolling(1000.0, 10.0, 0.1), Twisting("sds", 1000.0, 10.0, 0.1)
+#: One change at a time from the scene: (label, aggregate kwargs, law kwargs).
+SENSITIVITY = (("scene (pca, kf 1.3, no rolling)", {}, {}),
+               ("kf 1.8", {"prefactor": 1.8}, {}),
+               ("cca aggregation", {"method": "cca"}, {}),
+               ("rolling + twisting sds", {}, {"rolling": ROLLING, "twisting": TWISTING}))
+
+
+def load_study_scene(path: Path = SCENE) -> dict:
+    """The study's settings from its TOML scene (sections [mesoscale], [physics], [integration])."""
+    with open(path, "rb") as fh:
+        s = tomllib.load(fh)
+    m, p, i = s["mesoscale"], s["physics"], s["integration"]
+    if p.get("friction") != REPORT_FRICTION or p.get("damping") != REPORT_DAMPING or p.get("wall_adhesion"):
+        raise SystemExit(f"{path}: the report regime has friction {REPORT_FRICTION}, damping {REPORT_DAMPING} and "
+                         "a wall without adhesion")
+    return dict(n=m["spheres"], velocities=list(m["velocities"]), fractal_dimension=m["fractal_dimension"],
+                prefactor=m["prefactor"], method=m["method"], contact_fraction=i["contact_fraction"])
+
+
+def _campaign(scene: dict, n: int, clusters: int, velocities: list, out: Path, workers: int):
+    return run_campaign(n, clusters, velocities, out, workers=workers, wall_adhesion=False, progress=False,
+                        fractal_dimension=scene["fractal_dimension"], prefactor=scene["prefactor"],
+                        method=scene["method"], contact_fraction=scene["contact_fraction"])
+
+
+def _sensitivity_run(spec: dict) -> dict:
+    """Worker: one aggregate of the sensitivity study thrown once (fresh process)."""
+    agg = dict(prefactor=spec["prefactor"], method=spec["method"]) | spec["aggregate"]
+    law = ContactModel.from_material(REPORT_REGIME, damping=REPORT_DAMPING, friction=REPORT_FRICTION,
+                                     **spec["law"])
+    atoms = generate(SENSITIVITY_N, spec["fractal_dimension"], agg["prefactor"], agg["method"], spec["seed"],
+                     overlap=bond_overlap(REPORT_REGIME, law))
+    res = throw(atoms, REPORT_REGIME, law, SENSITIVITY_SPEED, wall_adhesion=False,
+                contact_fraction=spec["contact_fraction"])
+    return res.to_dict() | {"seed": spec["seed"], "setting": spec["label"]}
+
+
+def sensitivity(scene: dict, path: Path, workers: int) -> dict:
+    """Run (or read from ``path``) the one-change-at-a-time study; returns {label: [run summaries]}."""
+    if path.is_file():
+        return json.loads(path.read_text())["runs"]
+    runs: dict = {label: [] for label, _, _ in SENSITIVITY}
+    with Runner(workers, retries=1, progress=False) as runner:
+        for label, agg, law in SENSITIVITY:
+            for seed in range(1, SENSITIVITY_CLUSTERS + 1):
+                spec = dict(scene, label=label, aggregate=agg, law=law, seed=seed)
+                runner.submit((label, seed), _sensitivity_run, spec)
+        for outcome in runner:
+            if not outcome.ok:
+                raise SystemExit(f"sensitivity run {outcome.key} failed: {outcome.error}")
+            runs[outcome.key[0]].append(outcome.value)
+    for label in runs:
+        runs[label].sort(key=lambda r: r["seed"])
+    path.write_text(json.dumps({"units": "dem_reduced", "n": SENSITIVITY_N, "velocity": SENSITIVITY_SPEED,
+                                "runs": runs}, indent=1))
+    return runs
+
+
+def _ks(a: list, b: list) -> str:
+    if not a or not b:
+        return "-"
+    r = ks_2samp(a, b)
+    return f"{r.statistic:.3f} (p {r.pvalue:.2f})"
+
+
+def _stats_row(label: str, st: dict, ref: dict | None = None) -> str:
+    p, a = st["outcome_probability"], st["alpha"]
+    alpha = "no fit" if a["value"] is None else f"{a['value']:.2f} [{a['ci'][0]:.2f}, {a['ci'][1]:.2f}]"
+    ks = "-" if ref is None else _ks(st["_pooled"], ref["_pooled"])
+    std = st["shattering_std"] if st["shattering_std"] is not None else float("nan")
+    return (f"| {label} | {st['runs']} | {p['stick']:.2f} | {p['bounce']:.2f} | {p['break-up']:.2f} | "
+            f"{st['shattering_mean']:.4f} +- {std:.4f} | {st['ejected_fragments']} | {alpha} | {ks} |")
+
+
+def _with_pool(runs: list) -> dict:
+    st = speed_statistics(runs)
+    st["_pooled"] = [s for r in runs for s in r["ejected_sizes"]]
+    return st
+
+
+HEADER = ["| case | runs | P(stick) | P(bounce) | P(break-up) | shattering (mean +- std) | ejected | "
+          "alpha [95 % CI] | KS vs first row |", "|---|---|---|---|---|---|---|---|---|"]
+
+
+def _fractions(st: dict, upto: int = 10) -> list[str]:
+    lines = []
+    for s, m, e in zip(st["sizes"], st["fraction_mean"], st["fraction_std"], strict=True):
+        if s <= upto:
+            lines.append(f"{s}: {m:.4f} +- {e:.4f}")
+    return lines
+
+
+def report(out: Path, scene: dict, camp, finite: dict, sens: dict, wall: float) -> str:
+    """``report.md``: the campaign per speed, alpha(1) against 2.5, finite sizes, sensitivity."""
+    lines = ["# The report's cluster-wall study at 4,096 spheres (issue 15)", "",
+             f"Produced by `python workflows/report_cluster_wall.py` on "
+             f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} ({platform.machine()}, Python "
+             f"{platform.python_version()}); this invocation {wall:.0f} s. Scene: "
+             f"`data/scenes/report_cluster_wall.toml` (why each choice: there). DEM reduced units.", "",
+             "## Per speed (Figure 8 form: fraction of ejected clusters of size N, mean +- std over clusters)", "",
+             *HEADER]
+    by_v = {v: _with_pool([r for r in camp.runs if r["velocity"] == v]) for v in scene["velocities"]}
+    for v, st in by_v.items():
+        lines.append(_stats_row(f"v = {v:g}", st))
+    lines += [""]
+    for v, st in by_v.items():
+        lines.append(f"- v = {v:g}: ejected fractions of sizes 1-10: " + (", ".join(_fractions(st)) or "none"))
+    a1 = by_v.get(1.0, {}).get("alpha", {})
+    lines += ["", "## alpha(v = 1) against the report's 2.5", "",
+              (f"Clauset fit: alpha = {a1['value']:.3f}, 95 % bootstrap CI {a1['ci']}, x_min {a1['x_min']}, "
+               f"x_max {a1['x_max']}, {a1['n_fragments_fitted']} fragments fitted, goodness-of-fit p "
+               f"{a1['p_value']}, vs lognormal {a1['vs_lognormal']}, vs exponential {a1['vs_exponential']}."
+               if a1.get("value") is not None else f"No fit at v = 1: {a1.get('reason')}"),
+              f"The report: alpha = {REPORT_ALPHA} at v = 1 and alpha ~ v^{REPORT_B}.", "",
+              "## Finite size at v = 1 (same parameters)", "", *HEADER]
+    ref = None
+    for n in sorted(finite):
+        st = _with_pool([r for r in finite[n] if r["velocity"] == 1.0])
+        lines.append(_stats_row(f"N = {n}", st, ref))
+        ref = ref or st
+    lines += ["", f"## Sensitivity to what the report leaves open (N = {SENSITIVITY_N}, v = {SENSITIVITY_SPEED:g},"
+              f" {SENSITIVITY_CLUSTERS} aggregates, seeds 1-{SENSITIVITY_CLUSTERS} per setting)", "", *HEADER]
+    ref = None
+    for label, runs in sens.items():
+        st = _with_pool(runs)
+        lines.append(_stats_row(label, st, ref))
+        ref = ref or st
+    lines += ["", "![Figure 8](figure8.png)", ""]
+    text = "\n".join(lines) + "\n"
+    (out / "report.md").write_text(text)
+    plot_size_distribution([{k: v for k, v in st.items() if k != "_pooled"} for st in by_v.values()],
+                           out / "figure8.png", closeup=20)
+    return text
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--clusters", type=int, default=20)
+    ap.add_argument("--out", default="data/cluster_wall")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--parts", default="finite,sensitivity,campaign",
+                    help="which parts to run (the report is written with the campaign)")
+    args = ap.parse_args()
+    t0, out, scene, parts = time.perf_counter(), Path(args.out), load_study_scene(), args.parts.split(",")
+    out.mkdir(parents=True, exist_ok=True)
+    finite = {}
+    if "finite" in parts:
+        for n in FINITE_SIZES:
+            finite[n] = _campaign(scene, n, FINITE_SIZE_CLUSTERS, [1.0], out / "finite_size" / f"N{n}",
+                                  args.workers).runs
+    sens = sensitivity(scene, out / "sensitivity.json", args.workers) if "sensitivity" in parts else {}
+    if "campaign" in parts:
+        camp = _campaign(scene, scene["n"], args.clusters, scene["velocities"], out / "campaign", args.workers)
+        finite[scene["n"]] = camp.runs
+        print(report(out, scene, camp, finite, sens, time.perf_counter() - t0))
+
+
+if __name__ == "__main__":
+    main()
