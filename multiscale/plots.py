@@ -131,6 +131,8 @@ def plot_size_distribution(stats: list[dict], path: str | Path | None = None, cl
                 ax.errorbar(s[keep], m[keep], yerr=e[keep], fmt="o-", ms=3, capsize=2,
                             label=f"v = {r['velocity']:g}")
         ax.set_xscale("log" if upto is None else "linear")
+        if upto is not None:
+            ax.set_xlim(0.5, upto + 0.5)
         ax.set_yscale("log")
         ax.set_xlabel("ejected cluster size N" + ("" if upto is None else f" (close-up, N <= {upto})"))
         ax.set_ylabel("fraction of ejected clusters")

@@ -137,8 +137,7 @@ def test_followed_step_run_grows_the_step_after_the_impact():
     cluster = generate(60, 2.05, 1.3, "pca", seed=2, overlap=bond_overlap(M, LAW))
     res = throw(cluster, M, LAW, 30.0, follow_contacts=True, contact_fraction=1 / 20, wall_adhesion=False)
     assert res.dt_max > 1.5 * res.dt and res.settled and "fastest closing contact" in res.timestep_rule
-    assert res.stop_time == pytest.approx(res.stop_time)  # a time, not steps x dt: steps of several sizes
-    assert res.steps < res.stop_time / res.dt
+    assert res.steps * res.dt < res.stop_time <= res.steps * res.dt_max  # a time, not steps x dt: steps of two sizes
 
 
 def test_campaign_carries_the_levers_in_its_runs_only_when_set(tmp_path, capsys):

@@ -113,7 +113,8 @@ def _ks(a: list, b: list) -> str:
 
 def _stats_row(label: str, st: dict, ref: dict | None = None) -> str:
     p, a = st["outcome_probability"], st["alpha"]
-    alpha = "no fit" if a["value"] is None else f"{a['value']:.2f} [{a['ci'][0]:.2f}, {a['ci'][1]:.2f}]"
+    alpha = "no fit" if a["value"] is None else \
+        f"{a['value']:.2f} [{a['ci'][0]:.2f}, {a['ci'][1]:.2f}] on sizes {a['x_min']}-{a['x_max']}"
     ks = "-" if ref is None else _ks(st["_pooled"], ref["_pooled"])
     std = st["shattering_std"] if st["shattering_std"] is not None else float("nan")
     return (f"| {label} | {st['runs']} | {p['stick']:.2f} | {p['bounce']:.2f} | {p['break-up']:.2f} | "
@@ -127,15 +128,15 @@ def _with_pool(runs: list) -> dict:
 
 
 HEADER = ["| case | runs | P(stick) | P(bounce) | P(break-up) | shattering (mean +- std) | ejected | "
-          "alpha [95 % CI] | KS vs first row |", "|---|---|---|---|---|---|---|---|---|"]
+          "alpha [95 % CI] (Clauset) | KS of ejected sizes vs first row |", "|---|---|---|---|---|---|---|---|---|"]
 
 
 def _fractions(st: dict, upto: int = 10) -> list[str]:
-    lines = []
-    for s, m, e in zip(st["sizes"], st["fraction_mean"], st["fraction_std"], strict=True):
-        if s <= upto:
-            lines.append(f"{s}: {m:.4f} +- {e:.4f}")
-    return lines
+    """``size: mean +- std`` of the ejected-size fractions up to ``upto``, sizes that occur only."""
+    if not st["ejected_fragments"]:
+        return []
+    return [f"{s}: {m:.4f} +- {e:.4f}" for s, m, e in zip(st["sizes"], st["fraction_mean"], st["fraction_std"],
+                                                          strict=True) if s <= upto and m > 0]
 
 
 def report(out: Path, scene: dict, camp, finite: dict, sens: dict, wall: float) -> str:
@@ -152,7 +153,10 @@ def report(out: Path, scene: dict, camp, finite: dict, sens: dict, wall: float) 
         lines.append(_stats_row(f"v = {v:g}", st))
     lines += [""]
     for v, st in by_v.items():
-        lines.append(f"- v = {v:g}: ejected fractions of sizes 1-10: " + (", ".join(_fractions(st)) or "none"))
+        if st["alpha"]["value"] is None:
+            lines.append(f"- v = {v:g}, no alpha: {st['alpha']['reason']}")
+        lines.append(f"- v = {v:g}: ejected fractions of the sizes up to 10 that occur: "
+                     + (", ".join(_fractions(st)) or "nothing ejected"))
     a1 = by_v.get(1.0, {}).get("alpha", {})
     lines += ["", "## alpha(v = 1) against the report's 2.5", "",
               (f"Clauset fit: alpha = {a1['value']:.3f}, 95 % bootstrap CI {a1['ci']}, x_min {a1['x_min']}, "
