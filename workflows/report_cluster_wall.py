@@ -111,6 +111,13 @@ def _ks(a: list, b: list) -> str:
     return f"{r.statistic:.3f} (p {r.pvalue:.2f})"
 
 
+def _lr(test: dict | None) -> str:
+    """A likelihood-ratio test in words (positive R favours the power law)."""
+    if not test:
+        return "not possible"
+    return f"R = {test['ratio']:.3g} (p {test['p_value']:.2g})"
+
+
 def _stats_row(label: str, st: dict, ref: dict | None = None) -> str:
     p, a = st["outcome_probability"], st["alpha"]
     alpha = "no fit" if a["value"] is None else \
@@ -155,13 +162,16 @@ def report(out: Path, scene: dict, camp, finite: dict, sens: dict, wall: float) 
     for v, st in by_v.items():
         if st["alpha"]["value"] is None:
             lines.append(f"- v = {v:g}, no alpha: {st['alpha']['reason']}")
+        elif st["alpha"].get("note"):
+            lines.append(f"- v = {v:g}, alpha: {st['alpha']['note']}")
         lines.append(f"- v = {v:g}: ejected fractions of the sizes up to 10 that occur: "
                      + (", ".join(_fractions(st)) or "nothing ejected"))
     a1 = by_v.get(1.0, {}).get("alpha", {})
     lines += ["", "## alpha(v = 1) against the report's 2.5", "",
-              (f"Clauset fit: alpha = {a1['value']:.3f}, 95 % bootstrap CI {a1['ci']}, x_min {a1['x_min']}, "
-               f"x_max {a1['x_max']}, {a1['n_fragments_fitted']} fragments fitted, goodness-of-fit p "
-               f"{a1['p_value']}, vs lognormal {a1['vs_lognormal']}, vs exponential {a1['vs_exponential']}."
+              (f"Clauset fit: alpha = {a1['value']:.3f}, 95 % bootstrap CI [{a1['ci'][0]:.3f}, {a1['ci'][1]:.3f}], "
+               f"x_min {a1['x_min']}, x_max {a1['x_max']}, {a1['n_fragments_fitted']} of {a1['n_fragments']} "
+               f"fragments fitted, bootstrap goodness-of-fit p {a1['p_value']}; likelihood ratio against a lognormal "
+               f"{_lr(a1['vs_lognormal'])}, against an exponential {_lr(a1['vs_exponential'])}."
                if a1.get("value") is not None else f"No fit at v = 1: {a1.get('reason')}"),
               f"The report: alpha = {REPORT_ALPHA} at v = 1 and alpha ~ v^{REPORT_B}.", "",
               "## Finite size at v = 1 (same parameters)", "", *HEADER]
