@@ -438,12 +438,12 @@ def _run(eng, rule: SettleRule, material: Material, radii: np.ndarray, plan: _Pl
     base_steps, base_time = 0, 0.0  # the time at the last change of step: t = base_time + (steps - base) dt
     book = plan.departures
     eng.command("atom_modify sort 0 0.0")
-    new_step, t = False, 0.0
+    new_step, removed, t = False, False, 0.0
     while (remaining := int(math.ceil((plan.max_time - base_time) / dt)) - (steps - base_steps)) > 0:
         present = len(radii) - (book.count if book else 0)
         binsize, rebinned = _follow_box(eng, max(1, present), 0.5 * (2.0 * radii.max() + skin), binsize)
         n = min(max(1, int(round(plan.period / dt))), remaining)
-        eng.run(n, first=steps == 0 or rebinned or new_step)
+        eng.run(n, first=steps == 0 or rebinned or new_step or removed)  # a set-up after any change
         steps += n
         t = base_time + (steps - base_steps) * dt
         if not (plan.adaptive or plan.follow or book):
@@ -451,8 +451,7 @@ def _run(eng, rule: SettleRule, material: Material, radii: np.ndarray, plan: _Pl
         x, v, w = _state(eng, book, t)
         if plan.adaptive and rule.update(x, v, w, t):
             return _Ran(steps, t, True, dt_max)
-        if book is not None:
-            _drop(eng, rule, book, x, v, w, t)
+        removed = book is not None and _drop(eng, rule, book, x, v, w, t)
         if plan.follow is not None:
             keep = ~book.gone if book else slice(None)
             step = follow_step(material, x[keep], v[keep], radii[keep], plan.period, plan.follow)
@@ -464,14 +463,16 @@ def _run(eng, rule: SettleRule, material: Material, radii: np.ndarray, plan: _Pl
     return _Ran(steps, t, False, dt_max)
 
 
-def _drop(eng, rule: SettleRule, book: Departures, x: np.ndarray, v: np.ndarray, w: np.ndarray, t: float) -> None:
-    """Remove from LAMMPS the spheres of the fragments of the rule's last state (or of this one) that departed."""
+def _drop(eng, rule: SettleRule, book: Departures, x: np.ndarray, v: np.ndarray, w: np.ndarray, t: float) -> bool:
+    """Remove from LAMMPS the spheres of the fragments of the rule's last state (or of this one) that departed;
+    whether any were (the next run then needs LAMMPS's set-up: neighbour lists of the remaining atoms)."""
     frag = rule.last.fragments if rule.last is not None else rule.classify(x, v, w, t).fragments
     touching = np.bincount(frag.labels, weights=rule.touching_spheres(x), minlength=frag.n_fragments) > 0
     known = np.bincount(frag.labels, weights=~book.gone, minlength=frag.n_fragments) == 0  # every sphere gone
     gone = departed(x, v, rule.radii, frag.labels, touching, rule.link, known)
     if gone.any():
         book.remove(eng, gone[frag.labels], frag.labels, x, v, w, t)
+    return bool(gone.any())
 
 
 def _step_rule(ts: TimeStep, dt: float | None, follow: bool) -> str:
