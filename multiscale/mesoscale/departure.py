@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .settle import fragment_motion
+from .settle import fragment_motion, paths_meet
 
 #: Candidates tested at once against every receding fragment (bounds the pair arrays).
 _BLOCK = 256
@@ -66,13 +66,7 @@ def departed(x: np.ndarray, v: np.ndarray, radii: np.ndarray, labels: np.ndarray
     others = np.flatnonzero(receding)
     for lo in range(0, len(cand := np.flatnonzero(ok)), _BLOCK):
         rows = cand[lo:lo + _BLOCK]
-        r = com[None, others, :] - com[rows, None, :]
-        w = vel[None, others, :] - vel[rows, None, :]
-        ww = np.einsum("ijk,ijk->ij", w, w)
-        t = np.maximum(0.0, -np.einsum("ijk,ijk->ij", r, w) / np.where(ww > 0, ww, 1.0))
-        closest = np.linalg.norm(r + w * t[..., None], axis=2)
-        meet = closest < reach[rows, None] + reach[None, others] + link
-        meet[rows[:, None] == others[None, :]] = False
+        meet = paths_meet(com, vel, reach, rows, others, link, np.inf, now=True)
         ok[rows] = ~meet.any(axis=1)
     return ok
 

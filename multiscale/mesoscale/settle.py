@@ -96,31 +96,45 @@ def collision_witness(x: np.ndarray, v: np.ndarray, radii: np.ndarray, labels: n
     first[labels[::-1]] = np.arange(len(labels))[::-1]  # one sphere of each fragment names it
     if hint is not None and labels[hint[0]] != labels[hint[1]]:
         rows, col = np.array([labels[hint[0]]]), labels[hint[1]]
-        if _meets(com, vel, reach, free, rows, link, horizon)[0, col]:
+        if paths_meet(com, vel, reach, rows, np.array([col]), link, horizon, free[rows, None] | free[col])[0, 0]:
             return int(hint[0]), int(hint[1])
     for lo in range(0, k, _BLOCK):
         rows = np.arange(lo, min(lo + _BLOCK, k))
-        meet = _meets(com, vel, reach, free, rows, link, horizon)
+        meet = paths_meet(com, vel, reach, rows, np.arange(k), link, horizon, free[rows, None] | free[None, :])
         if meet.any():
             i, j = np.argwhere(meet)[0]
             return int(first[rows[i]]), int(first[j])
     return None
 
 
-def _meets(com, vel, reach, free, rows, link: float, horizon: float) -> np.ndarray:
-    """(len(rows), K) bool: fragment ``rows[i]`` and fragment j, at least one free, approach each other at a time in
-    (0, ``horizon``] closer than their reaches + ``link`` (bounding spheres on straight paths)."""
-    r = com[None, :, :] - com[rows, None, :]
-    w = vel[None, :, :] - vel[rows, None, :]
+def paths_meet(com: np.ndarray, vel: np.ndarray, reach: np.ndarray, rows: np.ndarray, cols: np.ndarray, link: float,
+               horizon: float, pairs: np.ndarray | None = None, now: bool = False) -> np.ndarray:
+    """Whether fragment ``rows[i]`` and fragment ``cols[j]`` come closer than their reaches + ``link``.
+
+    Bounding spheres (centres ``com``, d, moving at ``vel``, d/sqrt(d/g), radii ``reach``, d; rows of
+    :func:`fragment_motion`) on straight paths, at a time in (0, ``horizon``] (sqrt(d/g); ``inf`` allowed), or also
+    now (t = 0) if ``now``. A fragment never meets itself; ``pairs`` (bool, (len(rows), len(cols))) limits the test
+    to those pairs.
+
+    Returns
+    -------
+    ndarray of bool, shape (len(rows), len(cols))
+    """
+    r = com[None, cols, :] - com[rows, None, :]
+    w = vel[None, cols, :] - vel[rows, None, :]
     rw, ww = np.einsum("ijk,ijk->ij", r, w), np.einsum("ijk,ijk->ij", w, w)
-    closing = (rw < 0) & (ww > 0) & (free[rows, None] | free[None, :])  # only closing pairs can meet later
-    closing[np.arange(len(rows)), rows] = False
-    meet = np.zeros_like(closing)
+    allowed = rows[:, None] != cols[None, :]
+    if pairs is not None:
+        allowed &= pairs
+    limit = reach[rows, None] + reach[None, cols] + link
+    closing = (rw < 0) & (ww > 0) & allowed  # only closing pairs come closer than they are now
+    meet = np.linalg.norm(r, axis=2) < limit if now else np.zeros_like(closing)
+    meet &= allowed
     if closing.any():
         i, j = np.nonzero(closing)
         t = np.minimum(-rw[i, j] / ww[i, j], horizon)
         closest = np.linalg.norm(r[i, j] + w[i, j] * t[:, None], axis=1)
-        meet[i, j] = (t > 0) & (closest < reach[rows[i]] + reach[j] + link)
+        meet[i, j] |= (t > 0) & (closest < limit[i, j])
     return meet
 
 
@@ -304,4 +318,4 @@ class SettleRule:
 
 
 __all__ = ["REST_SPEED", "WINDOW", "HORIZON_FACTOR", "SettleRule", "SettleState", "kinetic_energy",
-           "fragment_motion", "on_collision_course", "collision_witness"]
+           "fragment_motion", "on_collision_course", "collision_witness", "paths_meet"]
