@@ -26,16 +26,18 @@ import time
 import tomllib
 from pathlib import Path
 
+import numpy as np
 from scipy.stats import ks_2samp
 
 from multiscale.mesoscale.aggregate import generate
 from multiscale.mesoscale.campaign import run_campaign
 from multiscale.mesoscale.contact_model import REPORT_DAMPING, REPORT_FRICTION, ContactModel, Rolling, Twisting, \
     bond_overlap
-from multiscale.mesoscale.ensemble import speed_statistics
+from multiscale.mesoscale.ensemble import ALPHA_BOOTSTRAP_SEED, fit_alpha, speed_statistics
 from multiscale.mesoscale.impact import throw
 from multiscale.mesoscale.material import REPORT_REGIME
-from multiscale.plots import plot_size_distribution
+from multiscale.mesoscale.powerlaw import fit_power_law_clauset
+from multiscale.plots import plot_alpha, plot_size_distribution, save
 from multiscale.runner import Runner
 
 SCENE = Path(__file__).resolve().parents[1] / "data" / "scenes" / "report_cluster_wall.toml"
@@ -61,7 +63,8 @@ def load_study_scene(path: Path = SCENE) -> dict:
     if p.get("friction") != REPORT_FRICTION or p.get("damping") != REPORT_DAMPING or p.get("wall_adhesion"):
         raise SystemExit(f"{path}: the report regime has friction {REPORT_FRICTION}, damping {REPORT_DAMPING} and "
                          "a wall without adhesion")
-    return dict(n=m["spheres"], velocities=list(m["velocities"]), fractal_dimension=m["fractal_dimension"],
+    return dict(n=m["spheres"], velocities=list(m["velocities"]), between=list(m.get("between_velocities", [])),
+                between_clusters=m.get("between_clusters"), fractal_dimension=m["fractal_dimension"],
                 prefactor=m["prefactor"], method=m["method"], contact_fraction=i["contact_fraction"])
 
 
@@ -146,8 +149,76 @@ def _fractions(st: dict, upto: int = 10) -> list[str]:
                                                           strict=True) if s <= upto and m > 0]
 
 
-def report(out: Path, scene: dict, camp, finite: dict, sens: dict, wall: float) -> str:
-    """``report.md``: the campaign per speed, alpha(1) against 2.5, finite sizes, sensitivity."""
+def _law(fit: dict | None) -> str:
+    """One weighted alpha(v) model in words: parameters +- standard errors, chi^2/dof and its p."""
+    if not fit or fit.get("parameters") is None:
+        return "no fit" + (f" ({fit['note']})" if fit and fit.get("note") else "")
+    pars = ", ".join(f"{k} = {v:.3g} +- {fit['stderr'][k]:.2g}" if fit["stderr"].get(k) is not None else
+                     f"{k} = {v:.3g}" for k, v in fit["parameters"].items())
+    chi = f"chi^2 {fit['chi2']:.3g} for {fit['dof']} dof" + (f" (p {fit['chi2_p']:.2g})" if fit["chi2_p"] is not None
+                                                              else "")
+    return f"{fit['formula']}: {pars}; {chi} on {fit['points']} points" + (f"; {fit['note']}" if fit["note"] else "")
+
+
+def _two_sizes(alpha: dict) -> bool:
+    """Whether a Clauset fit spans two sizes only (alpha is then the log of their count ratio, no test)."""
+    return alpha.get("value") is not None and alpha["x_max"] - alpha["x_min"] < 2
+
+
+def _without_main_bodies(pooled: list, n: int) -> str:
+    """The Clauset alpha of the ejected sizes up to n/2 (bouncing main bodies left out), in words."""
+    small = [s for s in pooled if s <= n / 2]
+    if len(small) == len(pooled):
+        return "same (no ejected size above N/2)"
+    f = fit_power_law_clauset(small, rng=ALPHA_BOOTSTRAP_SEED).to_dict()
+    if f["value"] is None:
+        return f"no fit: {f['reason']}"
+    return (f"{f['value']:.2f} [{f['ci'][0]:.2f}, {f['ci'][1]:.2f}] on sizes {f['x_min']}-{f['x_max']}, p "
+            f"{f['p_value']}" + (" (two sizes only)" if _two_sizes(f) else ""))
+
+
+def alpha_of_v(by_v: dict, n: int, path: Path, between: set) -> list[str]:
+    """The alpha(v) section of the report: the points (``between``: speeds not the report's), with and without
+    two-size fits, both laws, a figure."""
+    rows = [{"velocity": v, "alpha": st["alpha"]} for v, st in by_v.items()]
+    lines = ["## alpha(v): power law in v or linear in ln v", "",
+             "| v | runs | P(break-up) | shattering | alpha [95 % CI] (Clauset, all ejected sizes) | sizes fitted | "
+             "alpha without main bodies (sizes <= N/2) |", "|---|---|---|---|---|---|---|"]
+    for v, st in by_v.items():
+        a = st["alpha"]
+        value = "no fit" if a["value"] is None else f"{a['value']:.2f} [{a['ci'][0]:.2f}, {a['ci'][1]:.2f}]"
+        sizes = "-" if a["value"] is None else f"{a['x_min']}-{a['x_max']}" + (" (two only)" if _two_sizes(a) else "")
+        lines.append(f"| {v:g}{' (between)' if v in between else ''} | {st['runs']} | "
+                     f"{st['outcome_probability']['break-up']:.2f} | {st['shattering_mean']:.4f} | {value} | {sizes} | "
+                     f"{_without_main_bodies(st['_pooled'], n)} |")
+    fits = {"every speed with an alpha": fit_alpha(rows),
+            "two-size fits left out": fit_alpha([r for r in rows if not _two_sizes(r["alpha"])])}
+    lines += ["", "Weighted least squares over the speeds with a bootstrap interval (sigma = half the 95 % interval / "
+              "1.96; multiscale.mesoscale.ensemble.fit_alpha):", ""]
+    for label, fit in fits.items():
+        if fit is None:
+            lines.append(f"- {label}: fewer than two speeds with an alpha, no alpha(v) fit")
+            continue
+        lines += [f"- {label}, power law: {_law(fit['power_law'])}",
+                  f"- {label}, log-linear: {_law(fit['log_linear'])}"]
+    lines += ["", f"The report: alpha ~ v^{REPORT_B} (from its three speeds, alpha = {REPORT_ALPHA} at v = 1).", "",
+              "![alpha(v)](alpha_v.png)", ""]
+    fig = plot_alpha(rows)
+    if fig is not None:
+        ax, grid = fig.axes[0], np.geomspace(min(by_v), max(by_v), 100)
+        fit = fits["every speed with an alpha"] or {}
+        for name, model, style in (("power_law", lambda v, A, b: A * v ** b, "-"),
+                                   ("log_linear", lambda v, c0, c1: c0 + c1 * np.log(v), "--")):
+            if (fit.get(name) or {}).get("parameters"):
+                ax.plot(grid, model(grid, *fit[name]["parameters"].values()), style, label=fit[name]["formula"])
+        ax.legend(fontsize=8)
+        save(fig, path)
+    return lines
+
+
+def report(out: Path, scene: dict, camp, finite: dict, sens: dict, wall: float, between: list) -> str:
+    """``report.md``: the campaign per speed, alpha(v) with the speeds ``between`` (run summaries) the report's,
+    alpha(1) against 2.5, finite sizes, sensitivity."""
     lines = ["# The report's cluster-wall study at 4,096 spheres (issue 15)", "",
              f"Produced by `python workflows/report_cluster_wall.py` on "
              f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} ({platform.machine()}, Python "
@@ -166,6 +237,9 @@ def report(out: Path, scene: dict, camp, finite: dict, sens: dict, wall: float) 
             lines.append(f"- v = {v:g}, alpha: {st['alpha']['note']}")
         lines.append(f"- v = {v:g}: ejected fractions of the sizes up to 10 that occur: "
                      + (", ".join(_fractions(st)) or "nothing ejected"))
+    every_v = {v: _with_pool([r for r in camp.runs + between if r["velocity"] == v])
+               for v in sorted({r["velocity"] for r in camp.runs + between})}
+    lines += ["", *alpha_of_v(every_v, scene["n"], out / "alpha_v.png", set(scene["between"]))]
     a1 = by_v.get(1.0, {}).get("alpha", {})
     lines += ["", "## alpha(v = 1) against the report's 2.5", "",
               (f"Clauset fit: alpha = {a1['value']:.3f}, 95 % bootstrap CI [{a1['ci'][0]:.3f}, {a1['ci'][1]:.3f}], "
@@ -200,8 +274,10 @@ def main() -> None:
     ap.add_argument("--clusters", type=int, default=20)
     ap.add_argument("--out", default="data/cluster_wall")
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--parts", default="finite,sensitivity,campaign",
+    ap.add_argument("--parts", default="finite,sensitivity,between,campaign",
                     help="which parts to run (the report is written with the campaign)")
+    ap.add_argument("--between-clusters", type=int, default=None,
+                    help="aggregates per speed between the report's (default: the scene's between_clusters)")
     args = ap.parse_args()
     t0, out, scene, parts = time.perf_counter(), Path(args.out), load_study_scene(), args.parts.split(",")
     out.mkdir(parents=True, exist_ok=True)
@@ -211,10 +287,14 @@ def main() -> None:
             finite[n] = _campaign(scene, n, FINITE_SIZE_CLUSTERS, [1.0], out / "finite_size" / f"N{n}",
                                   args.workers).runs
     sens = sensitivity(scene, out / "sensitivity.json", args.workers) if "sensitivity" in parts else {}
+    between = []
+    if "between" in parts and scene["between"]:
+        between = _campaign(scene, scene["n"], args.between_clusters or scene["between_clusters"], scene["between"],
+                            out / "between", args.workers).runs
     if "campaign" in parts:
         camp = _campaign(scene, scene["n"], args.clusters, scene["velocities"], out / "campaign", args.workers)
         finite[scene["n"]] = camp.runs
-        print(report(out, scene, camp, finite, sens, time.perf_counter() - t0))
+        print(report(out, scene, camp, finite, sens, time.perf_counter() - t0, between))
 
 
 if __name__ == "__main__":
