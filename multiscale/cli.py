@@ -27,6 +27,8 @@ from .contact import hertz_max_overlap, recommended_model, sphere_sphere, tabor_
 from .contact.tabor import DEFAULT_EQUILIBRIUM_SEPARATION
 from .errors import MultiscaleError, ParameterError, check_reals
 from .io import to_json, write_json
+from .plots import plot_impact
+from .progress import on_terminal, terminal_bar
 from .provenance import HandoffError, RecordError, Store
 from .runner import DASK_TIMEOUT
 from .lammps import engine_info, lammps_path
@@ -45,7 +47,7 @@ from .mesoscale.validation import validate_contact
 from .pipeline import format_plan, plan_pipeline, run_pipeline
 from .scene import load_scene, shipped_scenes
 from .tradeoff import QUICK, run_tradeoff
-from .units import describe_lj_mapping
+from .units import DEMUnits, describe_lj_mapping
 
 
 def _floats(text: str) -> list[float]:
@@ -78,8 +80,10 @@ def _cmd_collide(args) -> dict:
         kwargs["log_file"] = out / "log.lammps"
         if args.trajectory:
             kwargs["trajectory"] = out / "trajectory.lammpstrj"
-    result = run_collision(args.radius, args.velocity, seed=args.seed, temperature=args.temperature,
-                           thermostat_steps=args.thermostat_steps, dt=args.dt, ranks=args.ranks, **kwargs)
+    with terminal_bar("collide", not args.json and args.ranks == 1) as observer:  # a bar on a terminal only
+        result = run_collision(args.radius, args.velocity, seed=args.seed, temperature=args.temperature,
+                               thermostat_steps=args.thermostat_steps, dt=args.dt, ranks=args.ranks,
+                               observer=observer, **kwargs)
     summary = result.to_dict()
     if out is not None:
         write_json(out / "result.json", summary)
@@ -98,7 +102,7 @@ def _cmd_collide(args) -> dict:
 def _cmd_sweep(args) -> dict:
     res = run_sweep(args.radius, args.velocities, args.seeds, args.out, workers=args.workers,
                     temperature=args.temperature, thermostat_steps=args.thermostat_steps, dt=args.dt,
-                    progress=not args.json, force=args.force, independent_states=args.independent_states,
+                    progress=on_terminal(not args.json), force=args.force, independent_states=args.independent_states,
                     ranks=args.ranks)
     summary = {"out": str(res.out), "n_runs": len(res.runs), "ran": res.ran, "reused": res.reused,
                "failed": res.failed, "table": res.table, "files": res.files,
@@ -128,7 +132,7 @@ def _cmd_sweep(args) -> dict:
 
 
 def _cmd_validate_contact(args) -> list[dict]:
-    friction = args.friction
+    friction, units = args.friction, None
     if args.params:
         material, law = from_handoff(args.params)
         friction = friction if friction is not None else (law.tangential.friction if law.tangential else None)
@@ -138,17 +142,20 @@ def _cmd_validate_contact(args) -> list[dict]:
         if missing:
             raise ParameterError("--" + missing[0].replace("_", "-"), None, "given (or use --params HANDOFF.json)")
         material = from_si(args.youngs_modulus, args.poisson, args.surface_energy, args.diameter, args.density)
+        units = DEMUnits(args.diameter, args.density)  # SI values beside the reduced ones
         si = sphere_sphere(args.youngs_modulus, args.poisson, args.diameter / 2, 1.0, args.surface_energy)
         mu = tabor_parameter(si, args.z0) if args.surface_energy > 0 else 0.0
         header = (f"Tabor parameter {mu:.3g} (z0 = {args.z0:g} m): recommends {recommended_model(mu)}; simulating "
                   f"{args.model} in reduced units d = {args.diameter:g} m, "
                   f"m = {material.si['units']['mass_kg']:.4g} kg")
-    checks = [c.to_dict() for c in validate_contact(material, args.model, friction=friction)]
+    checks = [c.to_dict(units) for c in validate_contact(material, args.model, friction=friction)]
     if not args.json:
         print(header)
         for c in checks:
+            si = "" if units is None or c["unit"] == "1" else \
+                f" = {c['simulated_si']:.6g} vs {c['analytic_si']:.6g} {c['unit_si']}"
             print(f"{'PASS' if c['passed'] else 'FAIL'}  {c['name']}: {c['simulated']:.6g} vs {c['analytic']:.6g} "
-                  f"(error {c['relative_error']:.2e}, tolerance {c['tolerance']:g})")
+                  f"{c['unit']}{si} (error {c['relative_error']:.2e}, tolerance {c['tolerance']:g})")
     return checks
 
 
@@ -273,8 +280,13 @@ def _cmd_provenance(args) -> dict:
 
 
 def _cmd_impact(args) -> dict:
-    if args.trajectory and args.out is None:
-        raise ParameterError("--trajectory", True, "used together with --out DIR (the trajectory goes there)")
+    for flag, given in (("--trajectory", args.trajectory), ("--figures", args.figures),
+                        ("--figure-times", args.figure_times is not None)):
+        if given and args.out is None:
+            raise ParameterError(flag, True, "used together with --out DIR (the files go there)")
+    if args.figure_times is not None:
+        check_reals("--figure-times", args.figure_times, 0.0, None)
+    args.trajectory = args.trajectory or args.figures or args.figure_times is not None  # figures draw its frames
     atoms = read_spheres(args.aggregate, "--aggregate")
     material, law = contact_from(args.params, velocity=args.velocity)
     if not args.any_overlap:
@@ -285,12 +297,18 @@ def _cmd_impact(args) -> dict:
         lammps_path("--out", out)  # the trajectory path goes to LAMMPS: checked before anything is made
         out.mkdir(parents=True, exist_ok=True)
         traj = out / "trajectory.lammpstrj" if args.trajectory else None
-    res = throw(atoms, material, law, args.velocity, direction=args.direction, wall_adhesion=args.wall_adhesion,
-                trajectory=traj, max_steps=args.max_steps, **_integration(args))
+    with terminal_bar("impact", not args.json) as observer:  # a bar on a terminal only
+        res = throw(atoms, material, law, args.velocity, direction=args.direction,
+                    wall_adhesion=args.wall_adhesion, trajectory=traj, max_steps=args.max_steps, observer=observer,
+                    **_integration(args))
     summary = res.to_dict()
     if out is not None:
         write_json(out / "result.json", summary)
         ase.io.write(out / "final.extxyz", res.atoms, format="extxyz")
+        if traj is not None and (args.figures or args.figure_times is not None):
+            plot_impact(ase.io.read(res.trajectory_extxyz, ":"), labels=res.atoms.arrays["fragment"],
+                        times=args.figure_times, path=out / "impact.png")
+            summary["figure"] = str(out / "impact.png")
     if not args.json:
         print(f"{res.outcome}: {len(res.fragment_sizes)} fragment(s), largest {res.largest_fragment}, "
               f"{res.monomers} monomers; dissipated {res.energy_dissipated:.4g} m g d of kinetic "
@@ -315,7 +333,7 @@ def _cmd_campaign(args) -> dict:
     res = run_campaign(args.n, args.clusters, args.velocities, args.out, params=args.params, workers=args.workers,
                        dask_scheduler=args.dask_scheduler, fractal_dimension=args.fractal_dimension,
                        prefactor=args.prefactor, method=args.method, wall_adhesion=args.wall_adhesion,
-                       direction=args.direction, progress=not args.json, dask_timeout=args.dask_timeout,
+                       direction=args.direction, progress=on_terminal(not args.json), dask_timeout=args.dask_timeout,
                        max_steps=args.max_steps, **_integration(args))
     summary = {"out": str(res.out), "runs": len(res.runs), "ran": res.ran, "reused": res.reused,
                "retried": res.retried, "failed": res.failed, "alpha_fit": res.alpha_fit, "files": res.files,
@@ -333,14 +351,15 @@ def _cmd_pipeline(args) -> dict:
         if not args.json:
             print(format_plan(plan))
         return plan | {"failed": 0}
-    summary = run_pipeline(scene, args.out, workers=args.workers, progress=not args.json)
+    summary = run_pipeline(scene, args.out, workers=args.workers, progress=on_terminal(not args.json))
     if not args.json:
         print((Path(args.out) / "report.md").read_text())
     return summary
 
 
 def _cmd_tradeoff(args) -> dict:
-    res = run_tradeoff(args.out, QUICK if args.quick else None, workers=args.workers, progress=not args.json,
+    res = run_tradeoff(args.out, QUICK if args.quick else None, workers=args.workers,
+                       progress=on_terminal(not args.json),
                        command="multiscale tradeoff" + (" --quick" if args.quick else ""))
     if not args.json:
         print(Path(res["files"]["table"]).read_text())
@@ -348,10 +367,16 @@ def _cmd_tradeoff(args) -> dict:
             "machine": res["machine"], "tables": res["tables"]}
 
 
+class _DefaultsHelp(argparse.ArgumentDefaultsHelpFormatter):
+    """argparse's formatter that appends each option's default, except to a required option (it has none)."""
+
+    def _get_help_string(self, action):
+        return action.help if action.required else super()._get_help_string(action)
+
+
 def _parser(sub, name: str, help_text: str) -> argparse.ArgumentParser:
     """A sub-command whose help shows every default (argparse's own formatter, never retyped text)."""
-    sp = sub.add_parser(name, help=help_text, description=help_text,
-                        formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    sp = sub.add_parser(name, help=help_text, description=help_text, formatter_class=_DefaultsHelp)
     sp.add_argument("--json", action="store_true", help="print the result as one JSON object on stdout")
     return sp
 
@@ -371,7 +396,8 @@ def _atomistic_verbs(sub) -> None:
     c.add_argument("--seed", type=int, default=1, help="thermal seed")
     c.add_argument("--out", help="folder for result.json, budget.csv, log.lammps")
     c.add_argument("--trajectory", action="store_true",
-                   help="also write a LAMMPS dump into --out, and frames.csv (its per-frame analysis, MDAnalysis)")
+                   help="also write a LAMMPS dump into --out (trajectory.lammpstrj, MDAnalysis), its ASE twin "
+                        "trajectory.extxyz and frames.csv (its per-frame analysis)")
     c.add_argument("--dry-run", action="store_true",
                    help="print the atom count, memory and estimated wall time; run nothing")
     c.add_argument("--ranks", type=int, default=1, help="MPI ranks of the one LAMMPS run (1..cores)")
@@ -468,7 +494,15 @@ def _mesoscale_verbs(sub) -> None:
     im.add_argument("--velocity", type=float, required=True, help="impact speed, d/sqrt(d/g)")
     _impact_options(im)
     im.add_argument("--out", help="folder for result.json and final.extxyz")
-    im.add_argument("--trajectory", action="store_true", help="also write a LAMMPS dump into --out")
+    im.add_argument("--trajectory", action="store_true",
+                    help="also write a LAMMPS dump into --out (trajectory.lammpstrj) and its ASE twin "
+                         "trajectory.extxyz")
+    im.add_argument("--figures", action="store_true",
+                    help="also draw impact.png into --out: side views of the trajectory coloured by final fragment "
+                         "(the report's Figures 6-7; writes the trajectory too)")
+    im.add_argument("--figure-times", type=_floats, default=None,
+                    help="times of the snapshots, comma-separated, sqrt(d/g) (implies --figures; default: 4 spread "
+                         "over the run)")
     im.add_argument("--any-overlap", action="store_true",
                     help="throw an aggregate whose bonds are not at the law's equilibrium overlap as it is")
     cp = _parser(sub, "campaign", "random aggregates x impact speeds at the wall; statistics and a report")

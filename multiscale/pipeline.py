@@ -162,7 +162,8 @@ def _run_in(scene: Scene, out: Path, workers, progress) -> dict:
                            "total": t_total},
                "outcomes": {r["velocity"]: r["outcome_probability"] for r in camp.stats},
                "shattering": {r["velocity"]: r["shattering_mean"] for r in camp.stats},
-               "alpha_fit": camp.alpha_fit, "failed": len(sweep.failed) + len(camp.failed)}
+               "alpha_fit": camp.alpha_fit, "failed": len(sweep.failed) + len(camp.failed),
+               "units": {"atomistic": "lj", "mesoscale": "dem_reduced", "seconds": "s (wall clock)"}}
     with rescued("pipeline", summary):
         write_json(out / "pipeline.json", summary)
         _report(out, scene, sweep, doc, camp, summary, plots)

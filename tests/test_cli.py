@@ -3,7 +3,7 @@ import json
 import subprocess
 import sys
 
-from multiscale.cli import main
+from multiscale.cli import build_parser, main
 
 COLLIDE_KEYS = {"radius", "velocity", "n_atoms", "restitution", "restitution_cm", "energy_drift", "outcome",
                 "reliable", "wall_seconds"}
@@ -21,7 +21,7 @@ def test_collide_json_contract(capsys, tmp_path):
     assert result["outcome"] == "bounce" and result["reliable"]
     assert 0.2 < result["restitution"] < 0.9
     assert {p.name for p in out.iterdir()} == {"result.json", "budget.csv", "log.lammps", "trajectory.lammpstrj",
-                                              "frames.csv"}
+                                              "trajectory.extxyz", "frames.csv"}
     assert json.loads((out / "result.json").read_text())["restitution"] == result["restitution"]
 
 
@@ -51,3 +51,26 @@ def test_console_entry_point_reports_engine():
                          check=True)
     info = json.loads(res.stdout)
     assert "GRANULAR" in info["packages"] and info["lj_units"]["engine_units"] == "metal"
+
+
+def test_every_verbs_help_shows_its_defaults(capsys):
+    """``aggregate --help`` names its defaults (Df 2.05, kf 1.3, pca), and so does every other verb; a required
+    option claims none."""
+    assert _exit_code(["aggregate", "--help"]) == 0
+    text = " ".join(capsys.readouterr().out.split())
+    for default in ("Df (default: 2.05)", "(default: 1.3)", "(default: pca)", "(default: 0.0)"):
+        assert default in text
+    assert "number of spheres (default" not in text  # --n is required
+    parser = build_parser()
+    verbs = next(a for a in parser._actions if a.dest == "verb").choices
+    for verb in verbs:
+        assert _exit_code([verb, "--help"]) == 0
+        assert "(default: " in capsys.readouterr().out, verb
+
+
+def _exit_code(argv) -> int:
+    """The exit code of ``multiscale ARGV`` when argparse ends it (``--help``)."""
+    try:
+        return main(argv)
+    except SystemExit as stop:
+        return stop.code

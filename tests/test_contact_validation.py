@@ -1,5 +1,6 @@
 """The validate-contact suite passes for the report's regime and for silica micro-spheres, through the CLI too."""
 import json
+import math
 
 import pytest
 
@@ -38,8 +39,16 @@ def test_cli_json_silica(capsys):
                "--surface-energy", "0.025", "--diameter", "1e-6", "--density", "2200", "--json"])
     rows = json.loads(capsys.readouterr().out)
     assert rc == 0 and rows
-    assert all({"name", "simulated", "analytic", "relative_error", "passed"} <= set(r) for r in rows)
+    assert all({"name", "simulated", "analytic", "relative_error", "passed", "unit", "unit_si"} <= set(r) for r in rows)
     assert all(r["passed"] for r in rows)
+    pull = next(r for r in rows if r["name"] == "dmt pull-off force, two spheres")
+    # DMT pull-off 4 pi gamma R*, R* = d/4, in newtons, straight from the SI inputs
+    assert pull["unit"] == "m g" and pull["unit_si"] == "N"
+    assert pull["analytic_si"] == pytest.approx(4 * math.pi * 0.025 * 0.25e-6, rel=1e-9)
+    assert pull["simulated_si"] == pytest.approx(pull["analytic_si"], rel=0.01)
+    t_c = next(r for r in rows if r["name"].startswith("hertz contact time"))
+    assert t_c["unit"] == "sqrt(d/g)" and t_c["unit_si"] == "s"
+    assert t_c["analytic_si"] == pytest.approx(t_c["analytic"] * math.sqrt(1e-6 / 9.80665), rel=1e-9)
 
 
 @pytest.mark.parametrize("flag,value,name", [("--youngs-modulus", "0", "youngs_modulus"),

@@ -1,5 +1,6 @@
 """House rules that the linters do not check: function length, ``__all__``, no private names across modules, no
-imports hidden in functions, and the scene files shipped inside the package."""
+imports hidden in functions, a docstring on every public callable, the user's matplotlib backend left alone, and
+the scene files shipped inside the package."""
 import ast
 import subprocess
 import sys
@@ -14,7 +15,8 @@ MODULES = sorted(p for p in PACKAGE.rglob("*.py") if p.name != "__main__.py")
 #: library has been preloaded (multiscale.lammps.load); matplotlib, 0.5 s to import, only where a figure is drawn
 #: (worker processes, which import the stage modules, never draw); multiscale.cli from the console command (spawned
 #: workers re-import the command's script).
-LAZY_ALLOWED = {"dask.distributed", "lammps", "matplotlib.figure", "matplotlib.ticker", "multiscale.cli"}
+LAZY_ALLOWED = {"dask.distributed", "lammps", "matplotlib.collections", "matplotlib.figure", "matplotlib.ticker",
+                "multiscale.cli"}
 MAX_FUNCTION_LINES = 80
 
 
@@ -81,12 +83,54 @@ def test_no_import_hidden_in_a_function(path):
     assert not hidden, f"imports inside functions: {hidden}"
 
 
-def test_the_plots_never_switch_the_users_backend():
-    imports = [a.name for n in ast.walk(_tree(PACKAGE / "plots.py")) if isinstance(n, ast.Import) for a in n.names]
-    imports += [f"{n.module}.{a.name}" for n in ast.walk(_tree(PACKAGE / "plots.py")) if isinstance(n, ast.ImportFrom)
-                for a in n.names]
-    assert not [m for m in imports if "pyplot" in m]
-    assert "matplotlib.use(" not in (PACKAGE / "plots.py").read_text()
+def test_no_module_imports_pyplot_or_sets_a_backend():
+    for path in MODULES:
+        tree = _tree(path)
+        imports = [a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names]
+        imports += [f"{n.module}.{a.name}" for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) for a in n.names]
+        assert not [m for m in imports if "pyplot" in m], path
+        assert "matplotlib.use(" not in path.read_text() and "rcParams" not in path.read_text(), path
+
+
+def test_importing_every_module_and_drawing_keeps_the_users_backend():
+    """The user picked the svg backend before importing anything: every module of the package imported and a
+    figure drawn and saved, the backend is still theirs and pyplot never loaded."""
+    code = ("import importlib, pkgutil, sys, tempfile, matplotlib; matplotlib.use('svg'); import multiscale; "
+            "[importlib.import_module(m.name) for m in pkgutil.walk_packages(multiscale.__path__, 'multiscale.') "
+            "if not m.name.endswith('__main__')]; from multiscale.plots import plot_alpha; "
+            "plot_alpha([dict(velocity=1.0, alpha=dict(value=2.0, ci=[1.8, 2.3]))], tempfile.mktemp('.png')); "
+            "print(matplotlib.get_backend(), 'matplotlib.pyplot' in sys.modules, len(sys.modules) > 100)")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.split() == ["svg", "False", "True"]
+
+
+def _public_callables(path: Path):
+    """(qualified name, node) of every public callable of a module: the functions and classes that ``__all__``
+    names or whose names are not private, and the public methods (properties included) of those classes."""
+    tree = _tree(path)
+    named = set()
+    for n in tree.body:
+        if isinstance(n, ast.Assign) and any(isinstance(t, ast.Name) and t.id == "__all__" for t in n.targets):
+            named = set(ast.literal_eval(n.value))
+    for n in tree.body:
+        if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)) and (
+                n.name in named or not n.name.startswith("_")):
+            yield n.name, n
+            if isinstance(n, ast.ClassDef):
+                yield from ((f"{n.name}.{m.name}", m) for m in n.body
+                            if isinstance(m, (ast.FunctionDef, ast.AsyncFunctionDef)) and not m.name.startswith("_"))
+
+
+def test_the_docstring_rule_sees_functions_classes_and_methods():
+    seen = dict(_public_callables(PACKAGE / "mesoscale" / "impact.py"))
+    assert {"throw", "ImpactResult", "ImpactResult.to_dict"} <= set(seen) and "_run" not in seen
+
+
+@pytest.mark.parametrize("path", MODULES, ids=lambda p: str(p.relative_to(PACKAGE)))
+def test_every_public_callable_has_a_docstring(path):
+    missing = [name for name, node in _public_callables(path) if not (ast.get_docstring(node) or "").strip()]
+    assert not missing, f"public callables without a docstring: {missing}"
 
 
 def test_a_built_wheel_ships_the_scenes_and_finds_the_default_from_anywhere(tmp_path):

@@ -2,6 +2,7 @@
 import json
 import math
 
+import ase.io
 import numpy as np
 import pytest
 from ase import Atoms
@@ -73,6 +74,24 @@ def test_impact_cli(cluster, tmp_path, capsys):
         assert key in res
     assert sum(res["fragment_sizes"]) == 200
     assert {p.name for p in (tmp_path / "run").iterdir()} == {"result.json", "final.extxyz"}
+
+
+def test_impact_cli_draws_the_impact_at_chosen_times(tmp_path, capsys):
+    """``--figure-times`` writes the trajectory and impact.png: one side view per time, spheres coloured by their
+    final fragment; the final state read back by ASE carries the contact energy and forces."""
+    path = tmp_path / "agg.extxyz"
+    write_aggregate(generate(40, 2.05, 1.3, "pca", seed=2, overlap=OVERLAP), path)
+    out = tmp_path / "run"
+    assert main(["impact", "--aggregate", str(path), "--velocity", "5", "--no-wall-adhesion", "--out", str(out),
+                 "--figure-times", "0,2", "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res["figure"] == str(out / "impact.png") and (out / "impact.png").stat().st_size > 10_000
+    assert {"trajectory.lammpstrj", "trajectory.extxyz", "impact.png"} <= {p.name for p in out.iterdir()}
+    final = ase.io.read(out / "final.extxyz")
+    assert final.get_potential_energy() == pytest.approx(res["potential_after"], rel=1e-9)
+    assert main(["impact", "--aggregate", str(path), "--velocity", "5", "--figure-times", "-1", "--out",
+                 str(tmp_path / "bad")]) == 2
+    assert "--figure-times" in capsys.readouterr().err and not (tmp_path / "bad" / "result.json").exists()
 
 
 def test_adaptive_stop_takes_the_fragments_of_a_run_three_times_longer(cluster):

@@ -56,8 +56,14 @@ def test_lammps_types_follow_the_particles():
     assert np.allclose(x, pair.positions, atol=1e-12)
 
 
-def test_interleaved_symbols_are_refused():
-    from multiscale.errors import ParameterError
-    atoms = Atoms("ArKrAr", positions=[[0, 0, 0], [0, 0, 2], [0, 0, 4]], cell=[8, 8, 8])
-    with pytest.raises(ParameterError, match="contiguous blocks"):
-        lj_calculator(atoms)
+def test_interleaved_labels_are_typed_atom_by_atom():
+    """Particle labels in any order reach LAMMPS as types (one scatter, no per-atom commands)."""
+    atoms = Atoms("ArKrArKr", positions=[[0, 0, 0], [0, 0, 1.0], [0, 0, 2.0], [0, 0, 3.0]])
+    atoms.calc = lj_calculator(atoms)
+    with lammps_errors():
+        e = atoms.get_potential_energy()
+        types = np.array(atoms.calc.lmp.gather_atoms("type", 0, 1))
+    atoms.calc.clean()
+    assert types.tolist() == [1, 2, 1, 2]
+    # neighbours are all cross-particle (WCA, 0 beyond 2^(1/6)); the 1-3 and 2-4 pairs at 2 sigma are LJ
+    assert e == pytest.approx(3 * float(wca(1.0)) + 2 * float(lj_pair_energy(2.0, 2.5)), abs=1e-12)

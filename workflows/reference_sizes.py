@@ -48,6 +48,7 @@ def _timed_sweep(work: Path, radius: float, velocities, seeds: int) -> None:
     t0 = time.perf_counter()
     res = run_sweep(radius, velocities, seeds, _folder(work, radius), progress=True)
     costs = read_json(work / COSTS_FILE) if (work / COSTS_FILE).is_file() else {}
+    costs["units"] = "wall_seconds: s (wall clock)"
     costs[f"{radius:g}"] = {"wall_seconds": time.perf_counter() - t0, "ran": res.ran, "reused": res.reused,
                             "parallel": read_json(res.out / "sweep.json").get("parallel")}
     write_json(work / COSTS_FILE, costs)
@@ -174,12 +175,12 @@ def write_report(out: Path, table: list[dict], sizes: list[dict], onsets: dict) 
     lines += ["", "## Cost of each sweep (wall s on this machine, thermalisations included)", "",
               "| R (sigma) | runs | wall s | workers x ranks (collisions) | ranks (thermalisation) |",
               "|---|---|---|---|---|"]
-    for radius, c in costs.items():
+    for radius, c in ((k, v) for k, v in costs.items() if k != "units"):
         par = c.get("parallel") or {}
         lines.append(f"| {radius} | {c['ran'] + c['reused']} | {c['wall_seconds']:.0f} | {par.get('workers')} x "
                      f"{par.get('ranks')} | {par.get('thermalization_ranks')} |")
     (out / "reference.md").write_text("\n".join(lines) + "\n")
-    (out / "reference.json").write_text(json.dumps({"figure4": table, "sizes": sizes, "onsets": onsets,
+    (out / "reference.json").write_text(json.dumps({"units": "lj", "figure4": table, "sizes": sizes, "onsets": onsets,
                                                     "machine": platform.machine()}, indent=2))
 
 
@@ -198,9 +199,9 @@ def analyse(work: Path, out: Path) -> None:
         shutil.copyfile(work / COSTS_FILE, out / COSTS_FILE)
     sizes = size_rows(work)
     with (out / "sizes.csv").open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(sizes[0]))
+        w = csv.DictWriter(fh, fieldnames=[*sizes[0], "units"])  # LJ units; wall and estimated seconds: s
         w.writeheader()
-        w.writerows(sizes)
+        w.writerows(r | {"units": "lj"} for r in sizes)
     onsets = {f"{radius:g}": yield_onsets(summarize(_runs(_folder(work, radius)))) for radius in SIZE_SEEDS}
     onsets[f"{FIG4_RADIUS:g}"] = yield_onsets(table)
     write_report(out, table, sizes, onsets)

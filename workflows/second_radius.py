@@ -103,7 +103,8 @@ def main() -> None:
     sems = {r["velocity"]: r["restitution_cm_sem"] for r in sweeps[r1].table}
     loo = _leave_one_out(doc, means, sems)
     reused = {r: f"{sw.reused} of {sw.reused + sw.ran}" for r, sw in sweeps.items()}
-    result = {"radii": [r1, r2], "seeds": args.seeds, "rows": rows, "collisions_reused": reused, "scale": moduli,
+    result = {"units": "lj (sigma, tau, epsilon); DEM speeds d/sqrt(d/g); seconds s",
+              "radii": [r1, r2], "seeds": args.seeds, "rows": rows, "collisions_reused": reused, "scale": moduli,
               "leave_one_out": loo,
               "handoff": doc["id"],
               "seconds": time.perf_counter() - t0, "machine": f"{platform.machine()}, {platform.processor() or '?'}",

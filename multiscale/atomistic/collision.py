@@ -14,15 +14,18 @@ from pathlib import Path
 
 import numpy as np
 from ase import Atoms
+from ase.calculators.singlepoint import SinglePointCalculator
 
+from ..dump import LJ_NOTE, append_frame, check_trajectory, twin_path, write_twin
 from ..errors import LammpsError, ParameterError, check_int, check_real
 from ..lammps import Engine, lammps_errors, lammps_path
+from ..progress import DEFAULT_OBSERVE_EVERY, Observer, Progress
 from ..units import lj_to_metal, metal_to_lj
 from .budget import BUDGET_COLUMNS, EnergyBudget
 from .loading import loading_fit
 from .build import MAX_RADIUS, MIN_RADIUS, WCA_CUTOFF, colliding_pair
 from .potential import lj_calculator
-from .ranks import checked_ranks, on_ranks
+from .ranks import checked_ranks, on_ranks, rank
 from .registry import registry
 from .structure import NeckProbe, define_cna, non_fcc_fraction
 
@@ -144,11 +147,16 @@ class CollisionResult:
     wall_seconds : float
         Wall-clock time of the call that made the result, s.
     trajectory : str or None
-        Path of the LAMMPS text dump, None when none was written.
+        Path of the LAMMPS text dump (:data:`DUMP_COLUMNS`, ``metal`` units), None when none was written.
+    trajectory_extxyz : str or None
+        Path of its extended-XYZ twin (``.extxyz`` beside it) for ``ase.io.read(path, ":")``: symbols Ar/Kr by
+        particle, masses 1, velocities in sigma/tau (= ASE units), ``arrays['particle']``, ``info['time']`` in tau
+        (= ASE time units), ``info['units']``; None when no trajectory was written.
     budget : EnergyBudget or None
         The sampled time series (not in :meth:`to_dict`).
     atoms : ase.Atoms or None
-        Final state, positions in sigma and velocities in sigma/tau, without calculator (not in :meth:`to_dict`).
+        Final state, positions in sigma and velocities in sigma/tau, its potential energy (epsilon) and forces
+        (epsilon/sigma) in a ``SinglePointCalculator`` (not in :meth:`to_dict`).
     """
     radius: float
     velocity: float
@@ -177,6 +185,7 @@ class CollisionResult:
     dissipated_potential: float
     wall_seconds: float
     trajectory: str | None = None
+    trajectory_extxyz: str | None = None
     channels: dict = field(default_factory=dict)
     registry: dict = field(default_factory=dict)
     loading: dict | None = None
@@ -250,10 +259,15 @@ def _scatter_velocities(eng: Engine, velocities_lj: np.ndarray) -> None:
 
 
 def _finish(atoms: Atoms, eng: Engine) -> Atoms:
-    """Copy LAMMPS positions and velocities (LJ units) back into a calculator-free copy of ``atoms``."""
+    """A copy of ``atoms`` at LAMMPS's positions (sigma) and velocities (sigma/tau) that carries the state's
+    potential energy (epsilon) and forces (epsilon/sigma) in an ASE ``SinglePointCalculator``; the energy is
+    LAMMPS's ``pe`` of the last step run (every run ends on a thermo step)."""
     out = atoms.copy()
     out.positions = eng.gather("x")
     out.set_velocities(metal_to_lj(eng.gather("v"), "velocity"))
+    with lammps_errors(eng.context):
+        energy = float(eng.lmp.get_thermo("pe"))
+    out.calc = SinglePointCalculator(out, energy=energy, forces=eng.gather("f"))
     return out
 
 
@@ -266,7 +280,7 @@ def _check_pair(atoms: Atoms) -> Atoms:
 
 def thermalize(pair: Atoms, temperature: float = DEFAULT_TEMPERATURE, steps: int = DEFAULT_THERMOSTAT_STEPS,
                seed: int = 1, dt: float = DEFAULT_DT, tdamp: float | None = None,
-               log_file: str | Path | None = None) -> Atoms:
+               log_file: str | Path | None = None, observer=None, observe_every: int = DEFAULT_OBSERVE_EVERY) -> Atoms:
     """Nose-Hoover NVT of the pair at ``temperature`` for ``steps`` steps of ``dt``.
 
     Velocities are drawn inside LAMMPS (``velocity create``, Gaussian, ``mom yes rot yes``, ``loop geom``, seed
@@ -291,11 +305,15 @@ def thermalize(pair: Atoms, temperature: float = DEFAULT_TEMPERATURE, steps: int
         Thermostat damping time, in [dt, 1e4], tau; default :data:`TDAMP_STEPS` x dt = 100 dt.
     log_file : path, optional
         LAMMPS log file (default: no log).
+    observer, observe_every : callable, int, optional
+        ``observer(progress)`` (:class:`multiscale.progress.Progress`, time in tau) every ``observe_every`` steps
+        and at the end: the run is then cut into LAMMPS chunks of ``observe_every`` steps (same trajectory).
 
     Returns
     -------
     ase.Atoms
-        A calculator-free copy with positions (sigma) and velocities (sigma/tau) from LAMMPS and
+        A copy with positions (sigma) and velocities (sigma/tau) from LAMMPS, its potential energy (epsilon) and
+        forces (epsilon/sigma) in a ``SinglePointCalculator`` (``get_potential_energy()``, ``get_forces()``), and
         ``info['thermalization']``: ``temperature`` (epsilon/kB), ``steps``, ``seed``, ``dt`` (tau), ``tdamp`` (tau),
         ``thermostat`` and ``hold``; and ``info['registry']``, the pair's offset, gap change and tilt against the
         pair as built (:func:`~multiscale.atomistic.registry.registry`: sigma and degrees).
@@ -310,6 +328,7 @@ def thermalize(pair: Atoms, temperature: float = DEFAULT_TEMPERATURE, steps: int
     _check_pair(pair)
     temperature, steps, dt, seed = checked_protocol(temperature, 0 if steps is None else steps, dt, seed)
     tdamp = TDAMP_STEPS * dt if tdamp is None else check_real("tdamp", tdamp, dt, 1e4)
+    observer = Observer(observer, observe_every)
     atoms, eng = _start(pair, log_file, "thermalization")
     t_metal = lj_to_metal(temperature, "temperature")
     try:
@@ -322,7 +341,7 @@ def thermalize(pair: Atoms, temperature: float = DEFAULT_TEMPERATURE, steps: int
                         f"{lj_to_metal(tdamp, 'time'):.17g}",
                         f"fix hold1 p1 momentum {HOLD_EVERY} linear 1 1 1 angular",
                         f"fix hold2 p2 momentum {HOLD_EVERY} linear 1 1 1 angular")
-            eng.run(steps)
+            _run_observed(eng, steps, dt, observer)
             eng.command("unfix hold2", "unfix hold1", "unfix thermostat")
         out = _finish(atoms, eng)
     finally:
@@ -331,6 +350,18 @@ def thermalize(pair: Atoms, temperature: float = DEFAULT_TEMPERATURE, steps: int
                                       thermostat="Nose-Hoover chain (LAMMPS fix nvt, 3 thermostats)", hold=HOLD)
     out.info["registry"] = registry(pair, out)
     return out
+
+
+def _run_observed(eng: Engine, steps: int, dt: float, observer: Observer) -> None:
+    """``steps`` steps of the thermostat, in one LAMMPS run, or in chunks of ``observer.every`` steps (each after
+    the first skipping the set-up) with a call to ``observer`` after each (time in tau)."""
+    chunk = observer.every if observer else steps
+    done = 0
+    while done < steps:
+        n = min(chunk, steps - done)
+        eng.run(n, first=done == 0)
+        done += n
+        observer(Progress("thermalize", done, done * dt, steps * dt, "lj", done >= steps))
 
 
 @dataclass(frozen=True)
@@ -465,7 +496,7 @@ def _spread(rows: np.ndarray) -> np.ndarray:
 
 def _checked_trajectory(trajectory) -> Path | None:
     if trajectory is not None:
-        lammps_path("trajectory", trajectory)  # refused here if LAMMPS could not take it
+        check_trajectory(trajectory)  # refused here if LAMMPS could not take it, or if it ends in .extxyz
     return None if trajectory is None else Path(trajectory)
 
 
@@ -492,9 +523,11 @@ def _set_up_nve(eng: Engine, velocity: float, dt: float, sample_every: int) -> N
 
 
 def _run_until_settled(eng: Engine, stop_rule: "StopRule", samples: list, max_time: float, dt: float,
-                       sample_every: int, check_every: int, probe: NeckProbe) -> tuple[str, str, int]:
-    """Run NVE in chunks of ``check_every`` steps, appending budget rows to ``samples`` and showing ``probe`` each
-    check, until ``stop_rule`` or ``max_time`` (tau) ends it. Returns (outcome, stop_reason, steps run)."""
+                       sample_every: int, check_every: int, probe: NeckProbe,
+                       observer: Observer) -> tuple[str, str, int]:
+    """Run NVE in chunks of ``check_every`` steps, appending budget rows to ``samples`` and showing ``probe`` and
+    ``observer`` each check, until ``stop_rule`` or ``max_time`` (tau) ends it. Returns (outcome, stop_reason,
+    steps run)."""
     max_steps = int(math.ceil(max_time / dt / check_every)) * check_every
     per_chunk = check_every // sample_every + 1  # fix vector restarts each run, its first row repeating the last one
     i_inter, i_vz1, i_vz2 = (BUDGET_COLUMNS.index(c) for c in ("inter", "vz1", "vz2"))
@@ -506,13 +539,15 @@ def _run_until_settled(eng: Engine, stop_rule: "StopRule", samples: list, max_ti
         arr = np.asarray(samples)
         probe(eng, bool(arr[-1, i_inter] > 0))
         verdict = stop_rule(arr[:, i_inter], metal_to_lj(arr[:, i_vz2] - arr[:, i_vz1], "velocity"), _spread(arr))
+        observer(Progress("collide", steps_done, steps_done * dt, max_time, "lj",
+                          bool(verdict) or steps_done >= max_steps))
         if verdict:
             return (*verdict, steps_done)
     return "undecided", f"max_time {max_time:g} tau reached", steps_done
 
 
 def _run_nve(eng: Engine, atoms: Atoms, stop_rule: "StopRule", samples: list, max_time: float, dt: float,
-             settings: "NVESettings", trajectory: Path | None) -> tuple[str, str, int, dict]:
+             settings: "NVESettings", trajectory: Path | None, observer: Observer) -> tuple[str, str, int, dict]:
     """The NVE stage on a started engine: CNA before, the run until settled (neck probed at each check), CNA after.
     Returns (outcome, stop_reason, steps run, structure: ``non_fcc_fraction_initial``, ``non_fcc_fraction``,
     ``neck_radius`` in sigma)."""
@@ -523,7 +558,8 @@ def _run_nve(eng: Engine, atoms: Atoms, stop_rule: "StopRule", samples: list, ma
     _set_up_nve(eng, stop_rule.velocity, dt, settings.sample_every)
     _dump(eng, trajectory, settings.trajectory_every)
     outcome, stop_reason, steps_done = _run_until_settled(eng, stop_rule, samples, max_time, dt,
-                                                          settings.sample_every, settings.check_every, probe)
+                                                          settings.sample_every, settings.check_every, probe,
+                                                          observer)
     structure.update(non_fcc_fraction=non_fcc_fraction(eng), neck_radius=probe.radius())
     return outcome, stop_reason, steps_done, structure
 
@@ -541,18 +577,43 @@ def _nve_limits(thermalized: Atoms, velocity: float, dt: float, settings: NVESet
     return radius, max_time, StopRule(velocity, window, settings.stick_speed, dt, settings.sample_every)
 
 
+#: Columns of the collision dump, LAMMPS ``metal`` units: x y z in Angstrom = sigma, vx vy vz in Angstrom/ps.
+DUMP_COLUMNS = "id type x y z vx vy vz"
+
+
 def _dump(eng: Engine, trajectory: Path | None, every: int) -> None:
     """A sorted text dump (id type x y z in sigma, vx vy vz in Angstrom/ps) every ``every`` steps, if asked."""
     if trajectory is None:
         return
     trajectory.parent.mkdir(parents=True, exist_ok=True)
-    eng.command(f"dump traj all custom {every} {lammps_path('trajectory', trajectory)} id type x y z vx vy vz",
+    eng.command(f"dump traj all custom {every} {lammps_path('trajectory', trajectory)} {DUMP_COLUMNS}",
                 "dump_modify traj sort id")
 
 
+def _end_dump(eng: Engine, trajectory: Path | None, every: int, steps: int) -> None:
+    """Close the dump, the state at the stop (``steps``) appended as its last frame if off its schedule."""
+    if trajectory is not None:
+        if steps % every:
+            append_frame(eng, "traj", trajectory, DUMP_COLUMNS)
+        else:
+            eng.command("undump traj")
+
+
+def _twin(trajectory: Path | None, thermalized: Atoms, dt: float) -> dict:
+    """Write (on MPI rank 0 only) the extended-XYZ twin of the closed dump, in ASE units = LJ units: the
+    pair's symbols, masses and ``particle`` labels, velocities Angstrom/ps -> sigma/tau, ``info['time']`` = step
+    x ``dt`` (tau); the ``trajectory`` and ``trajectory_extxyz`` paths of :class:`CollisionResult` ({} without)."""
+    if trajectory is None:
+        return {}
+    if rank() == 0:
+        write_twin(trajectory, thermalized, lambda steps: steps * dt, metal_to_lj(1.0, "velocity"),
+                   info={"units": "lj", "units_note": LJ_NOTE})
+    return dict(trajectory=str(trajectory), trajectory_extxyz=str(twin_path(trajectory)))
+
+
 def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, settings: NVESettings | None = None,
-            trajectory: str | Path | None = None, log_file: str | Path | None = None,
-            **settings_kwargs) -> CollisionResult:
+            trajectory: str | Path | None = None, log_file: str | Path | None = None, observer=None,
+            observe_every: int = DEFAULT_OBSERVE_EVERY, **settings_kwargs) -> CollisionResult:
     """NVE collision of a thermalised pair at relative speed ``velocity`` with time step ``dt``.
 
     Each particle's COM drift and rotation are removed inside LAMMPS, then particle 0 gets +velocity/2 and particle 1
@@ -572,10 +633,13 @@ def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, sett
     settings : NVESettings, optional
         Sampling, judging and stopping of the NVE stage; when given, ``settings_kwargs`` are ignored.
     trajectory : path, optional
-        A LAMMPS text dump (id type x y z in sigma, vx vy vz in A/ps, see :mod:`multiscale.units`) is written here
-        only if this is a path (one LAMMPS word; its folder is created).
+        LAMMPS text dump (id type x y z in sigma, vx vy vz in A/ps) here if a path (one LAMMPS word; its folder is
+        made), every ``trajectory_every`` steps and at the stop, and its ``.extxyz`` twin (:class:`CollisionResult`).
     log_file : path, optional
         LAMMPS log file (default: no log).
+    observer, observe_every : callable, int, optional
+        ``observer(progress)`` (:class:`multiscale.progress.Progress`, time in tau, ``max_time`` the stage's
+        limit) at the first stop check at or after every ``observe_every`` steps, and at the end.
     **settings_kwargs
         Fields of :class:`NVESettings`, when ``settings`` is not given.
 
@@ -602,6 +666,7 @@ def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, sett
     dt = check_real("dt", dt, 0.0, MAX_DT, lo_open=True)
     settings = _settings(settings, settings_kwargs)
     trajectory = _checked_trajectory(trajectory)
+    observer = Observer(observer, observe_every)
     radius, max_time, stop_rule = _nve_limits(thermalized, velocity, dt, settings)
     output_dir = next((Path(p).parent for p in (trajectory, log_file) if p is not None), None)
     atoms, eng = _start(thermalized, log_file, "NVE collision")
@@ -610,7 +675,8 @@ def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, sett
     try:
         _scatter_velocities(eng, thermalized.get_velocities())
         outcome, stop_reason, steps_done, structure = _run_nve(eng, atoms, stop_rule, samples, max_time, dt,
-                                                               settings, trajectory)
+                                                               settings, trajectory, observer)
+        _end_dump(eng, trajectory, settings.trajectory_every, steps_done)
         final = _finish(atoms, eng)
     except LammpsError as err:
         if output_dir is not None and samples:
@@ -622,7 +688,7 @@ def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, sett
     budget = EnergyBudget.from_engine_rows(np.array(samples), n1, len(atoms) - n1, dt)
     result = _assemble(budget, final, thermalized, radius, velocity, dt, outcome, stop_reason, steps_done * dt,
                        settings, stop_rule.touched)
-    return replace(result, trajectory=None if trajectory is None else str(trajectory), **structure,
+    return replace(result, **_twin(trajectory, thermalized, dt), **structure,
                    wall_seconds=time.perf_counter() - t_start)
 
 
@@ -701,7 +767,8 @@ def run_collision(radius: float, velocity: float, seed: int = 1, temperature: fl
         MPI ranks of the LAMMPS runs, in [1, cores of this machine].
     **collide_kwargs
         ``trajectory``, ``log_file`` (the NVE stage's only; the thermalisation keeps no log), ``settings`` and the
-        fields of :class:`NVESettings`, as for :func:`collide`.
+        fields of :class:`NVESettings`, as for :func:`collide`; ``observer`` and ``observe_every`` for both
+        stages (ranks 1 only).
 
     Returns
     -------
@@ -723,14 +790,20 @@ def run_collision(radius: float, velocity: float, seed: int = 1, temperature: fl
     checked_protocol(temperature, thermostat_steps, dt, seed)
     trajectory = _checked_trajectory(collide_kwargs.pop("trajectory", None))
     log_file = collide_kwargs.pop("log_file", None)
+    observed = dict(observer=collide_kwargs.pop("observer", None),
+                    observe_every=collide_kwargs.pop("observe_every", DEFAULT_OBSERVE_EVERY))
+    Observer(observed["observer"], observed["observe_every"])  # refuse a bad one before anything runs
     settings = _settings(collide_kwargs.pop("settings", None), collide_kwargs)
     if checked_ranks(ranks) > 1:
+        if observed["observer"] is not None:
+            raise ParameterError("observer", "a callable", "None with ranks > 1 (the run happens in the MPI "
+                                                           "processes, not in this one)")
         result = on_ranks(ranks, run_collision, radius, velocity, seed, temperature, thermostat_steps, dt,
                           settings=settings, trajectory=trajectory, log_file=log_file)
         return replace(result, wall_seconds=time.perf_counter() - t0)
     pair = colliding_pair(radius)
-    hot = thermalize(pair, temperature, thermostat_steps, seed, dt)
-    result = collide(hot, velocity, dt, settings=settings, trajectory=trajectory, log_file=log_file)
+    hot = thermalize(pair, temperature, thermostat_steps, seed, dt, **observed)
+    result = collide(hot, velocity, dt, settings=settings, trajectory=trajectory, log_file=log_file, **observed)
     return replace(result, wall_seconds=time.perf_counter() - t0)
 
 
@@ -738,4 +811,4 @@ __all__ = ["DEFAULT_TEMPERATURE", "DEFAULT_THERMOSTAT_STEPS", "DEFAULT_DT", "DEF
            "DEFAULT_MAX_BUDGET_ERROR", "MAX_DT", "MAX_VELOCITY", "MAX_TEMPERATURE", "MAX_THERMOSTAT_STEPS", "MAX_SEED",
            "TDAMP_STEPS", "HOLD_EVERY", "HOLD", "VAPOUR_TEMPERATURE", "NVE_TIME_RADII", "STICK_WINDOW_RADII",
            "STICK_WINDOW_MIN", "CollisionResult", "NVESettings", "StopRule", "checked_protocol", "thermalize",
-           "collide", "run_collision"]
+           "collide", "run_collision", "DUMP_COLUMNS"]

@@ -7,8 +7,9 @@ LJ units are mapped onto LAMMPS ``metal`` as described in :mod:`multiscale.units
 """
 from __future__ import annotations
 
-from itertools import groupby
+import ctypes
 
+import numpy as np
 from ase import Atoms
 from ase.calculators.lammpslib import LAMMPSlib
 
@@ -25,6 +26,9 @@ CREATE_ATOMS_SEED = 12345
 
 #: Neighbour skin in sigma. LAMMPS's metal default (2 A = 2 sigma) makes LJ runs 3-5x slower (DESIGN.md).
 DEFAULT_SKIN = 0.3
+
+#: Space around atoms without a cell in the bounding box given to ASE's coordinate transform, sigma.
+NO_CELL_MARGIN = 1.0
 
 
 def pair_commands(intra_cutoff: float = INTRA_CUTOFF, inter_cutoff: float = WCA_CUTOFF,
@@ -62,28 +66,94 @@ def pair_commands(intra_cutoff: float = INTRA_CUTOFF, inter_cutoff: float = WCA_
             f"neighbor {skin:.17g} bin"]
 
 
-def _create_atoms_commands(atoms: Atoms, types: dict[str, int]) -> list[str]:
-    """``create_atoms`` commands making the atoms type block by type block (positions are scattered afterwards).
-
-    ASE's LAMMPSlib would otherwise issue one ``set atom i type t`` command per atom, each a loop over all atoms:
-    O(N^2), hours for the 2 x 114,000 atoms of R = 29.4 sigma. Atom IDs follow creation order, so the Atoms must be
-    ordered in contiguous blocks of symbols (as :func:`colliding_pair` makes them).
-    """
-    blocks = [(sym, len(list(grp))) for sym, grp in groupby(atoms.get_chemical_symbols())]
-    if len({sym for sym, _ in blocks}) != len(blocks) or any(sym not in types for sym, _ in blocks):
-        raise ParameterError("atoms", atoms.get_chemical_formula(),
-                             f"ordered in contiguous blocks of the symbols {sorted(types)}")
-    return [f"create_atoms {types[sym]} random {n} {CREATE_ATOMS_SEED} NULL" for sym, n in blocks]
-
-
-def lj_calculator(atoms: Atoms, log_file: str | None = None, **pair_kwargs) -> LAMMPSlib:
-    """An ASE ``LAMMPSlib`` calculator for the atoms of the LJ particle pair (types Ar -> 1, Kr -> 2; masses 1).
+def particle_labels(atoms: Atoms) -> np.ndarray:
+    """Each atom's particle, 0 or 1 (LAMMPS types 1 and 2): the cut of the LJ interaction between two atoms depends
+    on whether they share a particle.
 
     Parameters
     ----------
     atoms : ase.Atoms
-        The particle pair (positions in sigma), ordered in contiguous blocks of the symbols Ar and Kr, as
-        :func:`multiscale.atomistic.build.colliding_pair` makes them.
+        Any atoms. The label is ``atoms.arrays['particle']`` where present (integers 0 or 1, as
+        :func:`~multiscale.atomistic.build.colliding_pair` sets it); otherwise, where every symbol is Ar or Kr
+        (:data:`~multiscale.atomistic.build.PARTICLE_SYMBOLS`), Ar atoms are particle 0 and Kr atoms particle 1;
+        otherwise all atoms form one particle (0), e.g. an ``ase.cluster.Octahedron``.
+
+    Returns
+    -------
+    numpy.ndarray of int
+        The labels (dimensionless), one per atom.
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        A ``particle`` array whose values are not 0 or 1.
+    """
+    if not isinstance(atoms, Atoms) or len(atoms) == 0:
+        raise ParameterError("atoms", type(atoms).__name__ if not isinstance(atoms, Atoms) else "empty Atoms",
+                             "an ase.Atoms with at least one atom")
+    if "particle" in atoms.arrays:
+        labels = np.asarray(atoms.arrays["particle"])
+        if labels.ndim != 1 or not np.isin(labels, (0, 1)).all():
+            bad = sorted({str(v) for v in np.unique(labels)} - {"0", "1"})[:5]
+            raise ParameterError("atoms.arrays['particle']", ", ".join(bad), "0 or 1 for every atom (particle 0 "
+                                                                             "or 1)")
+        return labels.astype(int)
+    symbols = np.array(atoms.get_chemical_symbols())
+    if set(symbols) <= set(PARTICLE_SYMBOLS):
+        return (symbols == PARTICLE_SYMBOLS[1]).astype(int)
+    return np.zeros(len(atoms), dtype=int)
+
+
+def _bounding_cell(atoms: Atoms) -> Atoms:
+    """``atoms`` where its cell spans three dimensions or it is periodic; otherwise a copy with an orthorhombic cell
+    of the atoms' extent plus :data:`NO_CELL_MARGIN` (sigma) on each side, for ASE's coordinate transform. LAMMPS
+    shrink-wraps the non-periodic box around the atoms (``boundary m m m``), wherever they are."""
+    if atoms.cell.rank == 3 or atoms.pbc.any():
+        return atoms
+    boxed = atoms.copy()
+    boxed.cell = np.ptp(atoms.positions, axis=0) + 2.0 * NO_CELL_MARGIN
+    return boxed
+
+
+class LJCalculator(LAMMPSlib):
+    """ASE's ``LAMMPSlib`` with the two-cutoff LJ of the particle pair, typed by particle label, not by symbol.
+
+    Made by :func:`lj_calculator`. Two changes to ``LAMMPSlib``: LAMMPS types are the atoms'
+    :func:`particle_labels` + 1, scattered to LAMMPS in one call (``scatter_atoms('type')``) whenever LAMMPSlib
+    would (re)type the atoms; and Atoms without a cell (``ase.cluster`` clusters, :func:`lj_sphere`) get a
+    bounding box for ASE's coordinate transform. Units: ASE's (eV, Angstrom, amu), i.e. epsilon, sigma, m.
+    """
+
+    def initialise_lammps(self, atoms: Atoms) -> None:
+        """LAMMPSlib's set-up (box, atoms, pair style, masses), then the atoms' types from their labels."""
+        super().initialise_lammps(atoms)
+        self.redo_atom_types(atoms)
+
+    def redo_atom_types(self, atoms: Atoms) -> None:
+        """Set every LAMMPS atom's type to its particle label + 1 (one scatter call, any order of labels)."""
+        types = (particle_labels(atoms) + 1).astype(np.int32)
+        self.lmp.scatter_atoms("type", 0, 1, (ctypes.c_int * types.size).from_buffer(types))
+        self.previous_atoms_numbers = atoms.numbers.copy()
+
+    def set_cell(self, atoms: Atoms, change: bool = False) -> None:
+        """LAMMPSlib's box commands, for a bounding box where ``atoms`` have no cell (lengths sigma)."""
+        super().set_cell(_bounding_cell(atoms), change)
+
+
+def lj_calculator(atoms: Atoms, log_file: str | None = None, **pair_kwargs) -> LJCalculator:
+    """The report's two-cutoff LJ (LAMMPS through ASE's ``LAMMPSlib``) for any Atoms, with or without a cell.
+
+    Atoms of the same particle interact by LJ cut at ``intra_cutoff``, atoms of different particles by WCA
+    (:func:`pair_commands`); the particle of each atom is :func:`particle_labels` (``atoms.arrays['particle']``).
+    Attach it and use ASE as usual: ``atoms.calc = lj_calculator(atoms)``, then ``get_potential_energy()``,
+    ``get_forces()``, ASE's ``VelocityVerlet`` / ``Langevin`` dynamics or its optimisers.
+
+    Parameters
+    ----------
+    atoms : ase.Atoms
+        Positions in sigma (= Angstrom); masses should be 1 (m = 1 amu) for LJ dynamics in ASE, as
+        :func:`~multiscale.atomistic.build.lj_sphere` sets them. A cell is optional (non-periodic atoms are
+        shrink-wrapped); fully periodic atoms get ``boundary p p p``.
     log_file : str or None, optional
         LAMMPS log file; None for no log.
     **pair_kwargs
@@ -91,34 +161,30 @@ def lj_calculator(atoms: Atoms, log_file: str | None = None, **pair_kwargs) -> L
 
     Returns
     -------
-    ase.calculators.lammpslib.LAMMPSlib
+    LJCalculator
         The calculator, in LAMMPS ``units metal`` with the LJ mapping of :mod:`multiscale.units` (eV, Angstrom,
-        amu are epsilon, sigma, m), kept alive between calls.
+        amu are epsilon, sigma, m; ASE's time unit is then exactly tau), kept alive between calls.
 
     Raises
     ------
     multiscale.errors.ParameterError
-        If the atoms are not in contiguous symbol blocks, a pair parameter is out of range or ``log_file`` is not a
-        safe LAMMPS word.
+        Empty atoms, a particle label other than 0/1, a pair parameter out of range, or a ``log_file`` that is not
+        a safe LAMMPS word.
     multiscale.errors.LammpsError
         If LAMMPS cannot be imported or started.
-
-    Notes
-    -----
-    The LAMMPS instance is created by :func:`multiscale.lammps.new_instance` (MPICH preload, error handling) and given
-    to the calculator; the box is non-periodic, shrink-wrapped but never smaller than the Atoms cell
-    (``boundary m m m``) unless the Atoms are periodic.
     """
-    types = {PARTICLE_SYMBOLS[0]: 1, PARTICLE_SYMBOLS[1]: 2}
+    particle_labels(atoms)  # refuse bad labels before LAMMPS starts
+    commands = pair_commands(**pair_kwargs)
+    types = {PARTICLE_SYMBOLS[0]: 1, PARTICLE_SYMBOLS[1]: 2}  # LAMMPSlib's symbol table: only its 2 types matter
     boundary = "p p p" if all(atoms.pbc) else "m m m"
-    calc = LAMMPSlib(
-        lmpcmds=_create_atoms_commands(atoms, types) + pair_commands(**pair_kwargs),
-        atom_types=types,
-        atom_type_masses={PARTICLE_SYMBOLS[0]: 1.0, PARTICLE_SYMBOLS[1]: 1.0},
+    calc = LJCalculator(
+        lmpcmds=[f"create_atoms 1 random {len(atoms)} {CREATE_ATOMS_SEED} NULL"] + commands,
+        atom_types=types, atom_type_masses=dict.fromkeys(types, 1.0),
         lammps_header=["units metal", "atom_style atomic", "atom_modify map array sort 0 0", f"boundary {boundary}"],
         boundary=False, create_atoms=False, keep_alive=True)
     calc.lmp = new_instance(log_file)
     return calc
 
 
-__all__ = ["INTRA_CUTOFF", "CREATE_ATOMS_SEED", "DEFAULT_SKIN", "pair_commands", "lj_calculator"]
+__all__ = ["INTRA_CUTOFF", "CREATE_ATOMS_SEED", "DEFAULT_SKIN", "NO_CELL_MARGIN", "pair_commands", "particle_labels",
+           "LJCalculator", "lj_calculator"]

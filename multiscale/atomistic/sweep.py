@@ -180,7 +180,7 @@ def _plan(out: Path, store: Store, params: dict, velocities: list, seed_list: li
 
 
 def _fail(failed: list, v: float, seed: int, error: str, run_dir: Path) -> None:
-    failed.append(dict(velocity=v, seed=seed, error=error, run_dir=str(run_dir)))
+    failed.append(dict(velocity=v, seed=seed, error=error, run_dir=str(run_dir), units="lj"))
     write_json(Path(run_dir) / "error.json", failed[-1])
 
 
@@ -306,7 +306,7 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
             write_json(out / SWEEP_FILE, {"record": None if record is None else record["id"], "settings": params,
                                           "store": str(store.path.resolve()), "files": files,
                                           "parallel": dict(zip(("workers", "ranks", "thermalization_ranks",
-                                                                "rule"), cores, strict=True))})
+                                                                "rule"), cores, strict=True)), "units": "lj"})
     return SweepResult(out=out, runs=runs, table=table, failed=failed, reused=reused, ran=len(new_runs),
                        files=files, record=record, store=store.path)
 
@@ -441,11 +441,13 @@ def registry_columns(runs: list[dict]) -> dict:
 
 
 def _write_csv(path: Path, rows: list[dict], columns: list[str]) -> Path:
+    """``rows`` as CSV with ``columns``, and a last column ``units`` = ``lj`` naming the unit system of every
+    value (sigma, tau, epsilon, epsilon/kB; docs/units.md), so the column names stay as they are."""
     with atomic_target(path) as tmp, tmp.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=columns, extrasaction="ignore")
+        w = csv.DictWriter(fh, fieldnames=[*columns, "units"], extrasaction="ignore")
         w.writeheader()
         for r in rows:
-            w.writerow({k: r.get(k) for k in columns})  # None (no spread from one seed) is written blank
+            w.writerow({k: r.get(k) for k in columns} | {"units": "lj"})  # None (one seed, no spread): blank
     return path
 
 

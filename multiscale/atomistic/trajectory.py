@@ -4,8 +4,10 @@ The trajectory is the LAMMPS dump that :func:`~multiscale.atomistic.collision.co
 (``id type x y z vx vy vz``, sorted by id, in LAMMPS ``metal`` units: sigma = Angstrom, velocities in Angstrom/ps,
 see :mod:`multiscale.units`). :func:`collision_universe` opens it with MDAnalysis's own LAMMPSDUMP reader, its
 per-step time in ps and masses 1 (LJ m = 1 amu), so MDAnalysis's times and velocities are right in its own units
-(ps, Angstrom/ps); :class:`CollisionFrames` turns every frame into LJ quantities (sigma, sigma/tau, tau, epsilon,
-epsilon/kB).
+(ps, Angstrom/ps); :func:`to_universe` does the same for a ``multiscale collide --out DIR --trajectory`` folder,
+with the time step read from its ``result.json``; :class:`CollisionFrames` turns every frame into LJ quantities
+(sigma, sigma/tau, tau, epsilon, epsilon/kB). For ASE, read the extended-XYZ twin beside the dump instead
+(``trajectory.extxyz``: LJ units, which are ASE's own; ``docs/units.md``).
 """
 from __future__ import annotations
 
@@ -17,6 +19,7 @@ import MDAnalysis as mda
 import numpy as np
 from MDAnalysis.analysis.base import AnalysisBase
 
+from ..dump import run_trajectory
 from ..errors import ParameterError, check_real
 from ..io import atomic_target
 from ..units import lj_to_metal, metal_to_lj
@@ -60,6 +63,35 @@ def collision_universe(trajectory: str | Path, dt: float = DEFAULT_DT) -> mda.Un
                          dt=float(lj_to_metal(dt, "time")))
     u.atoms.masses = np.ones(u.atoms.n_atoms)
     return u
+
+
+def to_universe(run_dir: str | Path) -> mda.Universe:
+    """An MDAnalysis Universe of a ``multiscale collide --out run_dir --trajectory`` folder, with the run's own
+    time step and masses 1.
+
+    MDAnalysis takes its units to be Angstrom, ps, amu and Angstrom/ps, and here they are exactly that
+    (:func:`collision_universe`; LAMMPS ``metal`` with epsilon = 1 eV, sigma = 1 Angstrom, m = 1 amu): positions
+    in Angstrom = sigma, velocities in Angstrom/ps (x :data:`multiscale.units.TAU_PS` = sigma/tau), each frame's
+    ``ts.time`` = step x dt in real ps (/ ``TAU_PS`` = tau), masses 1 amu = m. ``u.trajectory.dt`` is the time
+    step in ps (the LAMMPS-dump reader's convention: time = step x dt), not the time between frames.
+
+    Parameters
+    ----------
+    run_dir : str or pathlib.Path
+        The folder: ``result.json`` (its ``dt`` in tau) and ``trajectory.lammpstrj``.
+
+    Returns
+    -------
+    MDAnalysis.Universe
+        As :func:`collision_universe` gives it (types "1" and "2" for the two particles).
+
+    Raises
+    ------
+    ParameterError
+        Not such a folder, a result without a valid ``dt``, or no trajectory in it.
+    """
+    result, dump = run_trajectory(run_dir, "lj")
+    return collision_universe(dump, result.get("dt"))
 
 
 def _rigid_rotation(r: np.ndarray, v: np.ndarray) -> float:
@@ -146,4 +178,4 @@ def write_frames(trajectory: str | Path, path: str | Path, dt: float = DEFAULT_D
     return path
 
 
-__all__ = ["FRAME_UNITS", "collision_universe", "CollisionFrames", "write_frames"]
+__all__ = ["FRAME_UNITS", "collision_universe", "to_universe", "CollisionFrames", "write_frames"]

@@ -15,7 +15,7 @@ from scipy.optimize import curve_fit
 
 from ..atomistic.collision import DEFAULT_MAX_BUDGET_ERROR
 from ..errors import MultiscaleError, ParameterError
-from ..plots import figure, save
+from ..plots import canvas, save
 
 #: Runs are used when |energy error| <= this fraction of the initial centre-of-mass kinetic energy (the bound that
 #: flags a collision unreliable).
@@ -283,7 +283,8 @@ def fit_restitution(runs: list[dict], form: str | None = None,
     return min(fits, key=lambda f: f.aic), fits
 
 
-def plot_fit(chosen: DissipationFit, fits: list[DissipationFit], path=None, dem: list[dict] | None = None):
+def plot_fit(chosen: DissipationFit, fits: list[DissipationFit], path=None, dem: list[dict] | None = None,
+             ax=None):
     """Plot the data (mean +- standard error) and every fitted form, the chosen one solid, against v_coll.
 
     Parameters
@@ -297,14 +298,16 @@ def plot_fit(chosen: DissipationFit, fits: list[DissipationFit], path=None, dem:
     dem : list of dict, optional
         The DEM contact's e at the same atomistic speeds (``restitution_check`` rows: ``velocity_atomistic``,
         ``e_dem``), drawn as red squares.
+    ax : matplotlib.axes.Axes, optional
+        Draw here (:func:`multiscale.plots.canvas`); default a new figure.
 
     Returns
     -------
     matplotlib.figure.Figure
-        The figure: e against v_coll (sigma/tau, log axis).
+        The figure (``ax.figure`` when given ``ax``): e against v_coll (sigma/tau, log axis).
     """
     v = np.geomspace(chosen.speed_range[0], chosen.speed_range[1], 200)
-    fig, ax = figure()
+    fig, (ax,) = canvas(ax)
     ax.errorbar(chosen.speeds, chosen.means, yerr=np.nan_to_num(chosen.stderrs), fmt="ko", capsize=3,
                 label="LJ collisions (mean +- s.e.)")
     for f in fits:

@@ -13,6 +13,7 @@ from .material import REPORT_REGIME, Material, from_si, soften, soften_at_fixed_
 from .powerlaw import PowerLawFit, fit_power_law
 from .settle import SettleRule
 from .timestep import TimeStep, choose_timestep
+from .trajectory import to_universe
 from .validation import Check, validate_contact
 
 __all__ = ["AggregationError", "generate", "write_aggregate", "CampaignResult", "run_campaign", "ContactModel",
@@ -20,4 +21,4 @@ __all__ = ["AggregationError", "generate", "write_aggregate", "CampaignResult", 
            "contact_from", "from_handoff", "read_spheres", "start_dem", "fit_alpha", "statistics", "Fragments",
            "find_fragments", "link_pairs", "size_distribution", "ImpactResult", "throw", "REPORT_REGIME", "Material",
            "from_si", "soften", "soften_at_fixed_speed", "PowerLawFit", "fit_power_law", "SettleRule", "TimeStep",
-           "choose_timestep", "Check", "validate_contact"]
+           "choose_timestep", "Check", "validate_contact", "to_universe"]

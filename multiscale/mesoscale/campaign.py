@@ -315,7 +315,7 @@ def _execute(specs: list[dict], workers, dask_scheduler, dask_timeout, progress)
                 done.append(_commit(spec, outcome.value) if dask_scheduler else outcome.value)
             else:
                 failed.append(dict(seed=spec["seed"], velocity=spec["velocity"], attempts=outcome.attempts,
-                                   error=outcome.error))
+                                   error=outcome.error, units="dem_reduced"))
                 write_json(Path(spec["file"]).with_suffix(".error.json"), failed[-1])
         return done, failed, runner.retried
 

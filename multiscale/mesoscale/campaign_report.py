@@ -40,7 +40,7 @@ def write_report(result, plots: bool = True) -> dict:
         ``{name: path}`` of the files written.
     """
     out = result.out
-    files = {"statistics": str(write_json(out / "statistics.json", {"stats": result.stats,
+    files = {"statistics": str(write_json(out / "statistics.json", {"units": "dem_reduced", "stats": result.stats,
                                                                     "alpha_fit": result.alpha_fit,
                                                                     "failed": result.failed}))}
     if plots:

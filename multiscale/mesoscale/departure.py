@@ -102,6 +102,16 @@ class Departures:
             out[idx] = np.asarray(eng.lmp.gather_atoms_concat(name, 1, 3), dtype=float).reshape(-1, 3)
         return x, v, w
 
+    def forces(self, eng) -> np.ndarray:
+        """Force on each of the n spheres (m g): from LAMMPS by id, zero on the removed ones (nothing touches
+        them: they left for good)."""
+        if not self.gone.any():
+            return eng.gather("f")
+        f = np.zeros_like(self._x)
+        idx = np.asarray(eng.lmp.gather_atoms_concat("id", 0, 1), dtype=int) - 1
+        f[idx] = np.asarray(eng.lmp.gather_atoms_concat("f", 1, 3), dtype=float).reshape(-1, 3)
+        return f
+
     def remove(self, eng, members: np.ndarray, labels: np.ndarray, x: np.ndarray, v: np.ndarray, w: np.ndarray,
                t: float) -> None:
         """Remove the spheres ``members`` (bool, shape (n,), of whole fragments ``labels``) from LAMMPS at time

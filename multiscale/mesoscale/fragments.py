@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from ase import Atoms
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
@@ -187,16 +188,19 @@ class Fragments:
                 "n_links": self.n_links, "link_distance": self.link_distance}
 
 
-def find_fragments(positions, radii, link_distance: float = TOUCH_TOLERANCE,
+def find_fragments(positions, radii=None, link_distance: float = TOUCH_TOLERANCE,
                    pairs: np.ndarray | None = None) -> Fragments:
     """Fragments of a sphere packing: the connected components of its link graph.
 
     Parameters
     ----------
-    positions : array_like, shape (N, 3)
-        Sphere centres, in the caller's length unit (d = 1 in DEM).
-    radii : float or array_like of shape (N,)
-        Sphere radii > 0, in the unit of ``positions`` (not used when ``pairs`` is given).
+    positions : ase.Atoms or array_like, shape (N, 3)
+        Sphere centres, in the caller's length unit (d = 1 in DEM); or Atoms (an aggregate, an impact's final
+        ``atoms``), whose positions are the centres and whose ``arrays['radius']`` the radii unless ``radii`` is
+        given.
+    radii : float or array_like of shape (N,), optional
+        Sphere radii > 0, in the unit of ``positions`` (not used when ``pairs`` is given); required with plain
+        positions unless ``pairs`` is given.
     link_distance : float, default :data:`TOUCH_TOLERANCE`
         Largest surface gap of a link, in the unit of ``positions`` (see :func:`link_pairs`); recorded in the result
         even when ``pairs`` is given.
@@ -214,6 +218,14 @@ def find_fragments(positions, radii, link_distance: float = TOUCH_TOLERANCE,
     ParameterError
         From :func:`link_pairs` when ``pairs`` is None and the positions, radii or link distance are invalid.
     """
+    if isinstance(positions, Atoms):
+        if radii is None and pairs is None and "radius" not in positions.arrays:
+            raise ParameterError("radii", None, "given, or the Atoms' arrays['radius'] (d)")
+        radii = positions.arrays.get("radius") if radii is None else radii
+        positions = positions.positions
+    elif radii is None and pairs is None:
+        raise ParameterError("radii", None, "sphere radii > 0 (a float or one per sphere), or Atoms with "
+                                           "arrays['radius'] as positions")
     x = np.asarray(positions, dtype=float)
     n = len(x)
     if pairs is None:

@@ -8,13 +8,16 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import asdict, dataclass, field
+from pathlib import Path
 
 import numpy as np
 from ase import Atoms
+from ase.calculators.singlepoint import SinglePointCalculator
 
 from ..contact import sticking_velocity
+from ..dump import DEM_NOTE, append_frame, check_trajectory, frame_times, write_twin
 from ..errors import ParameterError, check_int, check_real
-from ..lammps import lammps_path
+from ..progress import DEFAULT_OBSERVE_EVERY, Observer, Progress
 from .contact_energy import ContactEnergy, contact_energy
 from .contact_model import ContactModel, FlatWall
 from .dem import sphere_radii, start_dem
@@ -204,9 +207,18 @@ class ImpactResult:
     wall_seconds : float
         Wall-clock time of the throw, s.
     atoms : ase.Atoms or None
-        Final state: positions (d), velocities (d/sqrt(d/g)) and ``arrays['fragment']`` (not in :meth:`to_dict`).
+        Final state: positions (d), velocities (d/sqrt(d/g)), masses (m), ``arrays['fragment']``, and the contact
+        energy ``potential_after`` (m g d) and each sphere's force (m g) in a ``SinglePointCalculator``
+        (``get_potential_energy()``, ``get_forces()``; ``get_kinetic_energy()`` is translational only, m g d).
+        Not in :meth:`to_dict`.
     warnings : list of str
         What a reader of the numbers must know (e.g. an ``energy_dissipated`` negative beyond its allowance).
+    trajectory, trajectory_extxyz : str or None
+        The LAMMPS dump (:data:`DUMP_COLUMNS`) and its extended-XYZ twin (``.extxyz`` beside it, for ``ase.io``),
+        when ``throw`` wrote a trajectory; None otherwise (and not in :meth:`to_dict`).
+    frame_times : list of float or None
+        Simulated time of each dump frame, in file order, sqrt(d/g) (from the LAMMPS steps and the history of the
+        time step, which ``follow_contacts`` changes); None without a trajectory.
     """
     outcome: str
     fragment_sizes: list
@@ -235,11 +247,18 @@ class ImpactResult:
     wall_seconds: float
     atoms: Atoms | None = field(default=None, repr=False)
     warnings: list = field(default_factory=list)
+    trajectory: str | None = None
+    trajectory_extxyz: str | None = None
+    frame_times: list | None = None
 
     def to_dict(self) -> dict:
-        """JSON-ready dict of the results (no atoms), with ``units`` = ``"dem_reduced"``."""
+        """JSON-ready dict of the results (no atoms), with ``units`` = ``"dem_reduced"``; the trajectory fields only
+        when a trajectory was written."""
         d = asdict(self)
         d.pop("atoms")
+        for key in ("trajectory", "trajectory_extxyz", "frame_times"):
+            if d[key] is None:
+                d.pop(key)
         d["units"] = "dem_reduced"
         return d
 
@@ -249,7 +268,7 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
           check_interval: float = CHECK_INTERVAL, rest_speed: float = REST_SPEED, trajectory: str | None = None,
           adaptive: bool = True, dt: float | None = None, max_steps: int | None = None,
           contact_fraction: float = CONTACT_FRACTION, follow_contacts: bool = False,
-          drop_departed: bool = False) -> ImpactResult:
+          drop_departed: bool = False, observer=None, observe_every: int = DEFAULT_OBSERVE_EVERY) -> ImpactResult:
     """Throw an aggregate at the wall and run LAMMPS until its outcome settles.
 
     Parameters
@@ -262,12 +281,11 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
     direction, wall_adhesion
         Towards the wall (3 floats, z < 0; normalised); JKR wall (True) or the law's Hertz version.
     gap, max_time
-        Start height of the lowest sphere above the wall, d; time limit, sqrt(d/g) (default
-        :func:`default_max_time`).
+        Start height of the lowest sphere above the wall, d; time limit, sqrt(d/g) (:func:`default_max_time`).
     window, check_interval, rest_speed
         The stop rule (:class:`SettleRule`); checks every ``check_interval`` contact times.
     trajectory : path, optional
-        LAMMPS dump (id radius x y z vx vy vz) once per contact time.
+        LAMMPS dump (folder created) and its ``.extxyz`` twin, once per contact time and at the stop (:func:`_twin`).
     adaptive, dt, max_steps
         False runs the whole ``max_time`` (``settled`` then says whether the final state passes the test once);
         a time step (sqrt(d/g)) instead of the automatic one, refused above the stability limit; the most steps
@@ -277,6 +295,9 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
         Hertz contact time (default 1/50; :func:`choose_timestep`); re-choose the step at each check for the
         fastest closing contact (:func:`.step_follower.follow_step`; not with ``dt``); remove the fragments that
         have left for good from LAMMPS and carry them on ballistically (:mod:`.departure`).
+    observer, observe_every : callable, int, optional
+        ``observer(progress)`` (:class:`multiscale.progress.Progress`, time sqrt(d/g)) at the first check after
+        every ``observe_every`` steps, and at the end.
 
     Returns
     -------
@@ -287,10 +308,8 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
     multiscale.errors.ParameterError
         Before LAMMPS starts, for any bad value.
     """
-    t0 = time.perf_counter()
-    radii = sphere_radii(atoms)
-    v0 = check_real("velocity", velocity, 0.0, MAX_SPEED, lo_open=True)
-    u = np.asarray(check_direction(direction))
+    t0, radii = time.perf_counter(), sphere_radii(atoms)
+    v0, u = check_real("velocity", velocity, 0.0, MAX_SPEED, lo_open=True), np.asarray(check_direction(direction))
     gap = check_real("gap", gap, 0.0, None, lo_open=True)
     ts, max_time, interval = _checked_steps(material, law, v0, dt, contact_fraction, follow_contacts, max_time,
                                             check_interval, max_steps)
@@ -300,12 +319,12 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
     wall = FlatWall(law, z=0.0, adhesive=wall_adhesion)
     before = contact_energy(start.positions, radii, law, wall, tension=False)  # no history yet: overlaps only
     plan = _Plan(ts, interval * ts.contact_time, max_time, adaptive, contact_fraction if follow_contacts else None,
-                 Departures(len(atoms)) if drop_departed else None)
+                 Departures(len(atoms)) if drop_departed else None, Observer(observer, observe_every))
     eng = start_dem(start, material, law, ts, wall)
     try:
-        _dump(eng, trajectory, ts)
-        run = _run(eng, rule, material, radii, plan)
-        x, v, w = _state(eng, plan.departures, run.time)
+        every, run = _dump(eng, trajectory, ts), _run(eng, rule, material, radii, plan)  # the dump before the run
+        traj = _twin(eng, trajectory, every, start, run.steps, plan)
+        x, v, w, forces = _final_state(eng, plan.departures, run.time)
         state = rule.classify(x, v, w, run.time)
         lost = len(atoms) - int(eng.lmp.get_natoms()) - (removed := plan.departures.count if drop_departed else 0)
     finally:
@@ -313,7 +332,7 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
     settled = run.settled if adaptive else state.settled  # no rule ran: whether the last state would pass it
     frag = state.fragments
     bonds_after = {tuple(p) for p in link_pairs(x, radii, rule.link).tolist()}
-    budget = _energy_budget(material.mass, radii, v0, v, w, before, contact_energy(x, radii, law, wall))
+    budget = _energy_budget(material.mass, radii, v0, v, w, before, after := contact_energy(x, radii, law, wall))
     outcome = "break-up" if frag.n_fragments > 1 else "stick" if rule.touching(x) else "bounce"
     return ImpactResult(outcome=outcome, fragment_sizes=frag.sizes.tolist(),
                         ejected_sizes=sorted(state.ejected, reverse=True), largest_fragment=frag.largest,
@@ -322,8 +341,8 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
                         velocity=v0, n_spheres=len(atoms), dt=ts.dt, dt_max=run.dt_max,
                         timestep_rule=_step_rule(ts, dt, follow_contacts), steps=run.steps, **budget,
                         contacts_before=len(bonds_before), contacts_broken=len(bonds_before - bonds_after),
-                        atoms_lost=lost, spheres_removed=removed, wall_seconds=time.perf_counter() - t0,
-                        atoms=_at_end(start, x, v, frag.labels))
+                        atoms_lost=lost, spheres_removed=removed, wall_seconds=time.perf_counter() - t0, **traj,
+                        atoms=_at_end(start, material.mass, (x, v, forces), frag.labels, after.total))
 
 
 def _checked_steps(material: Material, law: ContactModel, v0: float, dt, contact_fraction: float,
@@ -345,6 +364,13 @@ def _state(eng, book: Departures | None, t: float) -> tuple[np.ndarray, np.ndarr
     return book.state(eng, t) if book is not None else (eng.gather("x"), eng.gather("v"), eng.gather("omega"))
 
 
+def _final_state(eng, book: Departures | None, t: float) -> tuple[np.ndarray, ...]:
+    """(x, v, omega, force) of every sphere at the stop, time ``t``: :func:`_state` and the force (m g; zero on
+    removed spheres)."""
+    x, v, w = _state(eng, book, t)
+    return x, v, w, book.forces(eng) if book is not None else eng.gather("f")
+
+
 def _at_start(atoms: Atoms, radii: np.ndarray, gap: float, velocity: np.ndarray) -> Atoms:
     """A copy of ``atoms`` with its lowest sphere ``gap`` (d) above the wall, every sphere at ``velocity``."""
     out = atoms.copy()
@@ -353,12 +379,17 @@ def _at_start(atoms: Atoms, radii: np.ndarray, gap: float, velocity: np.ndarray)
     return out
 
 
-def _at_end(start: Atoms, x: np.ndarray, v: np.ndarray, labels: np.ndarray) -> Atoms:
-    """A copy of ``start`` at the final positions (d) and velocities, each sphere's fragment in ``arrays``."""
+def _at_end(start: Atoms, mass: float, state: tuple, labels: np.ndarray, energy: float) -> Atoms:
+    """A copy of ``start`` at the final state: ``state`` = (positions d, velocities d/sqrt(d/g), forces m g),
+    masses ``mass`` (m), each sphere's fragment in ``arrays['fragment']``, and the contact energy ``energy``
+    (m g d) with the forces in an ASE ``SinglePointCalculator``."""
+    x, v, f = state
     out = start.copy()
     out.positions = x
+    out.set_masses(np.full(len(out), mass))
     out.set_velocities(v)
     out.arrays["fragment"] = labels
+    out.calc = SinglePointCalculator(out, energy=energy, forces=f)
     return out
 
 
@@ -395,11 +426,48 @@ def _energy_warnings(kinetic: tuple[float, float], before: ContactEnergy, after:
             f"energy_dissipated is not reliable here (the kinetic energy alone fell by {kinetic[0] - kinetic[1]:.4g})"]
 
 
-def _dump(eng, trajectory, ts: TimeStep) -> None:
-    """A text dump (id radius x y z vx vy vz, reduced units) once per contact time, if ``trajectory`` is a path."""
-    if trajectory is not None:
-        eng.command(f"dump traj all custom {max(1, int(round(ts.contact_time / ts.dt)))} "
-                    f"{lammps_path('trajectory', trajectory)} id radius x y z vx vy vz")
+#: Columns of the trajectory dump, DEM reduced units (d, m, d/sqrt(d/g), 1/sqrt(d/g)): ``type`` (1 for every
+#: sphere) and ``radius`` are what OVITO and ``ase.io`` need, ``mass`` sets MDAnalysis's masses, ``omega*`` the spin.
+DUMP_COLUMNS = "id type radius mass x y z vx vy vz omegax omegay omegaz"
+#: ``dump_modify`` options of the trajectory dump: rows in id order, 9 significant digits (LAMMPS's default 6 would
+#: blur contact overlaps of 1e-3 d in a 100 d box).
+DUMP_MODIFY = "sort id format float %.9g"
+
+
+def _dump(eng, trajectory, ts: TimeStep) -> int | None:
+    """A text dump (:data:`DUMP_COLUMNS`) every round(t_c / dt) steps, if ``trajectory`` is a path (its folder is
+    created); its period (steps), None without."""
+    if trajectory is None:
+        return None
+    Path(trajectory).parent.mkdir(parents=True, exist_ok=True)
+    every = max(1, int(round(ts.contact_time / ts.dt)))
+    eng.command(f"dump traj all custom {every} {check_trajectory(trajectory)} {DUMP_COLUMNS}",
+                f"dump_modify traj {DUMP_MODIFY}")
+    return every
+
+
+def _twin(eng, trajectory, every: int | None, start: Atoms, steps: int, plan: "_Plan") -> dict:
+    """End the trajectory dump of a throw and write its extended-XYZ twin; the trajectory fields of
+    :class:`ImpactResult` ({} without a trajectory).
+
+    The dump (:data:`DUMP_COLUMNS`, DEM reduced units) holds a frame every ``every`` = round(t_c / dt) LAMMPS steps
+    of the starting step dt (once per contact time t_c while the step stays: ``follow_contacts`` changes it) and
+    one at the stop (``steps``), appended here if the stop is off that schedule. The twin (``.extxyz`` beside it,
+    :func:`multiscale.dump.write_twin`) holds ``start``'s spheres by id with the dumped masses (m), velocities
+    (d/sqrt(d/g)), ``radius`` (d), ``omega`` (1/sqrt(d/g)), ``type`` and ``id``, and ``info['time']``
+    (sqrt(d/g)) from the steps and the history of the step in ``plan``. Spheres removed by ``drop_departed`` leave
+    both files from their removal on: frames of varying size.
+    """
+    if trajectory is None:
+        return {}
+    if steps % every:
+        append_frame(eng, "traj", trajectory, DUMP_COLUMNS, DUMP_MODIFY)
+    else:
+        eng.command("undump traj")  # closes the file: all frames are on disk
+    history = [(0, 0.0, plan.ts.dt), *plan.history]
+    path, times = write_twin(trajectory, start, lambda s: frame_times(s, history),
+                             info={"units": "dem_reduced", "units_note": DEM_NOTE})
+    return dict(trajectory=str(trajectory), trajectory_extxyz=str(path), frame_times=times.tolist())
 
 
 def _stop_reason(rule: SettleRule, adaptive: bool, settled: bool, max_time: float, interval: float) -> str:
@@ -421,13 +489,16 @@ class _Ran:
 @dataclass(frozen=True)
 class _Plan:
     """How :func:`_run` integrates: the starting step, the check period and time limit (sqrt(d/g)), whether the
-    settle rule may end the run, the contact fraction of a followed step (None: fixed), the departures book."""
+    settle rule may end the run, the contact fraction of a followed step (None: fixed), the departures book, the
+    observer, and the changes of step (step, time sqrt(d/g), new dt), which :func:`_run` appends to ``history``."""
     ts: TimeStep
     period: float
     max_time: float
     adaptive: bool
     follow: float | None
     departures: Departures | None
+    observer: Observer
+    history: list = field(default_factory=list)
 
 
 def _run(eng, rule: SettleRule, material: Material, radii: np.ndarray, plan: _Plan) -> _Ran:
@@ -446,10 +517,12 @@ def _run(eng, rule: SettleRule, material: Material, radii: np.ndarray, plan: _Pl
         eng.run(n, first=steps == 0 or rebinned or new_step or removed)  # a set-up after any change
         steps += n
         t = base_time + (steps - base_steps) * dt
+        plan.observer(Progress("throw", steps, t, plan.max_time, "dem_reduced", remaining <= n))
         if not (plan.adaptive or plan.follow or book):
             continue
         x, v, w = _state(eng, book, t)
         if plan.adaptive and rule.update(x, v, w, t):
+            plan.observer(Progress("throw", steps, t, plan.max_time, "dem_reduced", True))
             return _Ran(steps, t, True, dt_max)
         removed = book is not None and _drop(eng, rule, book, x, v, w, t)
         if plan.follow is not None:
@@ -459,6 +532,7 @@ def _run(eng, rule: SettleRule, material: Material, radii: np.ndarray, plan: _Pl
             if new_step:
                 base_steps, base_time = steps, t
                 dt, skin, dt_max = step.dt, step.skin, max(dt_max, step.dt)
+                plan.history.append((steps, t, dt))
                 eng.command(f"timestep {dt!r}", f"neighbor {skin!r} bin")
     return _Ran(steps, t, False, dt_max)
 
@@ -500,4 +574,4 @@ def _follow_box(eng, n: int, default_bin: float, current: float | None) -> tuple
 
 __all__ = ["DEFAULT_MAX_STEPS", "check_steps", "START_GAP", "CHECK_INTERVAL", "MAX_TIME_DIAMETERS",
            "MAX_TIME_CONTACT_TIMES", "DOWN", "ENERGY_TOLERANCE", "ImpactResult", "check_direction",
-           "default_max_time", "impact_timestep", "throw"]
+           "default_max_time", "impact_timestep", "throw", "DUMP_COLUMNS", "DUMP_MODIFY"]

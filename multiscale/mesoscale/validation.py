@@ -14,8 +14,14 @@ from ..contact import (dmt_equilibrium_overlap, dmt_pulloff_force, hertz_contact
 from ..errors import ParameterError
 from .contact_model import ContactModel, Tangential
 from .material import Material
+from ..units import DEMUnits
 from .timestep import choose_timestep
 from .two_body import force_at_overlap, impact, pull_off
+
+
+#: The reduced and SI unit of each kind of quantity a check compares (DEM reduced units, :class:`DEMUnits`).
+QUANTITY_UNITS = {"force": ("m g", "N"), "length": ("d", "m"), "time": ("sqrt(d/g)", "s"),
+                  "dimensionless": ("1", "1")}
 
 
 @dataclass(frozen=True)
@@ -40,6 +46,8 @@ class Check:
         ``relative_error`` <= ``tolerance`` (or the qualitative condition the check states).
     note : str, default ""
         How the value was obtained, the formula compared with, or the scale of the error.
+    quantity : str, default "dimensionless"
+        The kind of ``simulated`` and ``analytic``: a key of :data:`QUANTITY_UNITS`.
     """
     name: str
     simulated: float
@@ -48,22 +56,37 @@ class Check:
     tolerance: float
     passed: bool
     note: str = ""
+    quantity: str = "dimensionless"
 
-    def to_dict(self) -> dict:
-        """The check as a plain dict.
+    def to_dict(self, units: DEMUnits | None = None) -> dict:
+        """The check as a plain dict, with its units.
+
+        Parameters
+        ----------
+        units : DEMUnits, optional
+            The reduced units' SI definition (a material made by :func:`~.material.from_si`); then also the
+            values in SI.
 
         Returns
         -------
         dict
-            Every field (:func:`dataclasses.asdict`).
+            Every field, ``unit`` (the reduced unit of ``simulated`` / ``analytic``: ``m g``, ``d``, ``sqrt(d/g)``
+            or ``1``); with ``units``, ``simulated_si``, ``analytic_si`` and ``unit_si`` (N, m, s or 1).
         """
-        return asdict(self)
+        d = asdict(self)
+        reduced, si = QUANTITY_UNITS[self.quantity]
+        d["unit"] = reduced
+        if units is not None:
+            factor = 1.0 if self.quantity == "dimensionless" else units.unit(self.quantity)
+            d.update(simulated_si=self.simulated * factor, analytic_si=self.analytic * factor, unit_si=si)
+        return d
 
 
-def _check(name, simulated, analytic, tolerance, scale=None, note="") -> Check:
+def _check(name, simulated, analytic, tolerance, scale=None, note="", quantity="dimensionless") -> Check:
     ref = abs(analytic) if scale is None else abs(scale)
     err = abs(simulated - analytic) / ref
-    return Check(name, float(simulated), float(analytic), float(err), tolerance, bool(err <= tolerance), note)
+    return Check(name, float(simulated), float(analytic), float(err), tolerance, bool(err <= tolerance), note,
+                 quantity)
 
 
 def _pull_off_checks(material: Material, model: str, friction: float | None) -> list[Check]:
@@ -75,20 +98,23 @@ def _pull_off_checks(material: Material, model: str, friction: float | None) -> 
             eq, detach = jkr_equilibrium(contact), lammps_detach(contact)
             res = pull_off(material, law, eq.overlap, 1.5 * detach.overlap, wall=wall)
             checks.append(_check(f"jkr pull-off force, {label}", res.max_tension, jkr_pulloff_force(contact), 0.01,
-                                 note="quasi-static, displacement-controlled; analytic 3 pi gamma R*"))
+                                 note="quasi-static, displacement-controlled; analytic 3 pi gamma R*",
+                                 quantity="force"))
             checks.append(_check(f"jkr detachment overlap, {label}", res.detach_overlap, detach.overlap, 0.01,
-                                 note="LAMMPS drops the contact at -(3 pi^2 gamma^2 R*/(16 E*^2))^(1/3)"))
+                                 note="LAMMPS drops the contact at -(3 pi^2 gamma^2 R*/(16 E*^2))^(1/3)",
+                                 quantity="length"))
             f0 = force_at_overlap(material, law, eq.overlap, wall=wall)
             checks.append(_check(f"jkr zero force at equilibrium overlap, {label}", f0, 0.0, 1e-6,
-                                 scale=jkr_pulloff_force(contact), note="error relative to the pull-off force"))
+                                 scale=jkr_pulloff_force(contact), note="error relative to the pull-off force",
+                                 quantity="force"))
     elif model == "dmt":
         d0 = dmt_equilibrium_overlap(pair)
         res = pull_off(material, law, d0, -0.5 * d0)
         checks.append(_check("dmt pull-off force, two spheres", res.max_tension, dmt_pulloff_force(pair), 0.01,
-                             note="analytic 4 pi gamma R*"))
+                             note="analytic 4 pi gamma R*", quantity="force"))
         checks.append(_check("dmt zero force at equilibrium overlap, two spheres",
                              force_at_overlap(material, law, d0), 0.0, 1e-6, scale=dmt_pulloff_force(pair),
-                             note="error relative to the pull-off force"))
+                             note="error relative to the pull-off force", quantity="force"))
     return checks
 
 
@@ -98,7 +124,7 @@ def _hertz_contact_time_check(material: Material, speed: float, friction: float 
     t_c = hertz_contact_time(contact, speed)
     res = impact(elastic, ContactModel.from_material(elastic, friction=friction), speed, t_c / 1000, 5 * t_c)
     return _check(f"hertz contact time, v = {speed:g}", res.contact_duration, t_c, 0.02,
-                  note="t_c = 2.868 (m*^2/(R* E*^2 v))^(1/5), dt = t_c/1000")
+                  note="t_c = 2.868 (m*^2/(R* E*^2 v))^(1/5), dt = t_c/1000", quantity="time")
 
 
 def _jkr_impact_checks(material: Material, friction: float | None, wall: bool = False) -> list[Check]:
@@ -199,4 +225,4 @@ def validate_contact(material: Material, model: str = "jkr", impact_speed: float
     return checks
 
 
-__all__ = ["Check", "validate_contact"]
+__all__ = ["QUANTITY_UNITS", "Check", "validate_contact"]

@@ -96,7 +96,8 @@ def _study(out: Path, plan: StudyPlan, workers, progress, plots, command) -> dic
                             adaptive=False, max_time=plan.fixed_factor * r["stop_time"]) for r in base]
         _run_all(fixed, workers, progress, "fixed runs", rows)
     except (MultiscaleError, RuntimeError, OSError) as err:
-        partial = write_json(out / "tradeoff_partial.json", {"plan": asdict(plan), "rows": rows})
+        partial = write_json(out / "tradeoff_partial.json", {"plan": asdict(plan), "rows": rows,
+                                                              "units": {"atomistic": "lj", "mesoscale": "dem_reduced"}})
         raise MultiscaleError(f"trade-off study failed after {len(rows)} runs: {err}; the finished runs are in "
                               f"{partial}") from err
     result = dict(command=command, plan=asdict(plan), machine=machine_info(), wall_seconds=time.perf_counter() - t0,

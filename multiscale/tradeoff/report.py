@@ -9,7 +9,7 @@ from pathlib import Path
 from .. import __version__
 from ..io import write_atomic
 from ..lammps import engine_info
-from ..plots import figure, no_minor_labels, save
+from ..plots import canvas, no_minor_labels, save
 
 #: Resolution of the four-panel figure, dots per inch.
 PLOT_DPI = 110
@@ -122,18 +122,56 @@ def write_tables(result: dict, out: Path, plots: bool = True) -> dict:
     lines += _atomistic_lines(t, plan) + _mesoscale_lines(t, plan)
     files = {}
     if plots:
-        files["plot"] = str(_plot(t, out / "tradeoff.png"))
+        plot_tradeoff(t, out / "tradeoff.png")
+        files["plot"] = str(out / "tradeoff.png")
         lines += ["", "![cost against error](tradeoff.png)"]
     write_atomic(out / "tradeoff.md", "\n".join(lines) + "\n")
     files["table"] = str(out / "tradeoff.md")
     return files
 
 
-def _plot(t: dict, path: Path) -> Path:
-    fig, axes = figure(16, 3.8, ncols=4)
-    ax = axes[0]
-    for v in sorted({r["velocity"] for r in t["atomistic_dt"]}):
-        g = [r for r in t["atomistic_dt"] if r["velocity"] == v]
+def plot_tradeoff(tables: dict, path: str | Path | None = None, ax=None):
+    """The study's four panels of cost against error (tradeoff.png).
+
+    Panels, left to right: atomistic time step (|e - e_ref| and energy drift against particle-steps, dt labels in
+    tau), atomistic radius (|<e> - <e>_ref| against particle-steps, R labels in sigma), mesoscale knobs (change of
+    the mean shattering degree against particle-steps, dotted: the noise level), ensemble size (KS distance against
+    wall seconds, dotted: the 95 % critical value). Errors are dimensionless; log axes.
+
+    Parameters
+    ----------
+    tables : dict
+        The ``tables`` of a :func:`multiscale.tradeoff.run_tradeoff` result: ``atomistic_dt``, ``atomistic_radius``
+        (LJ units), ``mesoscale`` and ``ensemble_size`` (DEM reduced units; wall time in s).
+    path : path, optional
+        Save the figure here as well (:data:`PLOT_DPI`).
+    ax : sequence of 4 matplotlib.axes.Axes, optional
+        Draw here (:func:`multiscale.plots.canvas`); default a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (``ax[0].figure`` when given ``ax``).
+
+    Raises
+    ------
+    KeyError
+        A table or a column the panels need is missing.
+    """
+    fig, axes = canvas(ax, 4, 16, 3.8)
+    _atomistic_dt_panel(axes[0], tables["atomistic_dt"])
+    _atomistic_radius_panel(axes[1], tables["atomistic_radius"])
+    _knob_panel(axes[2], tables["mesoscale"])
+    _ensemble_panel(axes[3], tables["ensemble_size"])
+    no_minor_labels(axes)
+    save(fig, path, dpi=PLOT_DPI)
+    return fig
+
+
+def _atomistic_dt_panel(ax, rows: list[dict]) -> None:
+    """The atomistic time step: |e - e_ref| and drift per speed against particle-steps, dt (tau) labelled."""
+    for v in sorted({r["velocity"] for r in rows}):
+        g = [r for r in rows if r["velocity"] == v]
         e = [r for r in g if r["d_restitution_mean"] > 0]  # the reference (error 0) has no place on a log axis
         ax.plot([r["particle_steps"] for r in e], [r["d_restitution_mean"] for r in e], "o-", label=f"|de|, v = {v:g}")
         ax.plot([r["particle_steps"] for r in g], [r["max_drift"] for r in g], "s--", label=f"drift, v = {v:g}")
@@ -142,41 +180,46 @@ def _plot(t: dict, path: Path) -> Path:
     ax.set(xscale="log", yscale="log", xlabel="particle-steps per collision", ylabel="|e - e_ref| and drift",
            title="atomistic dt (labels: tau)")
     ax.legend(fontsize=7)
-    ax = axes[1]
-    g = t["atomistic_radius"]
+
+
+def _atomistic_radius_panel(ax, g: list[dict]) -> None:
+    """The atomistic radius: |<e> - <e>_ref| +- 1 sigma against particle-steps, R (sigma) labelled."""
     ax.errorbar([r["particle_steps"] for r in g], [r["d_restitution"] for r in g],
                 yerr=[r["d_sigma"] or 0 for r in g], fmt="o-")
     for r in g:
         ax.annotate(f"R={r['radius']:g}", (r["particle_steps"], r["d_restitution"]), fontsize=7)
     ax.set(xscale="log", xlabel="particle-steps per collision", ylabel="|<e> - <e>_ref| (bars: 1 sigma)",
            title="atomistic radius")
-    ax = axes[2]
-    for (v, knob), marker in zip([(v, k) for v in sorted({r["velocity"] for r in t["mesoscale"]})
+
+
+def _knob_panel(ax, rows: list[dict]) -> None:
+    """The mesoscale knobs: change of mean shattering against particle-steps, noise level dotted."""
+    for (v, knob), marker in zip([(v, k) for v in sorted({r["velocity"] for r in rows})
                                   for k in ("dt_fraction", "softening", "stop")], "osD^v<>ph*", strict=False):
-        g = [r for r in t["mesoscale"] if r["velocity"] == v and r["knob"] == knob and r.get("d_shattering")]
+        g = [r for r in rows if r["velocity"] == v and r["knob"] == knob and r.get("d_shattering")]
         if g:
             line, = ax.plot([r["particle_steps"] for r in g], [r["d_shattering"] for r in g], marker + "-",
                             label=f"{knob}, v = {v:g}")
             for r in g:
                 ax.annotate(str(r["setting"]), (r["particle_steps"], r["d_shattering"]), fontsize=6)
-            noise = [r for r in t["mesoscale"] if r["velocity"] == v and r["knob"] == "noise level"]
+            noise = [r for r in rows if r["velocity"] == v and r["knob"] == "noise level"]
             if noise and noise[0]["d_shattering"]:
                 ax.axhline(noise[0]["d_shattering"], color=line.get_color(), lw=0.8, ls=":")
     ax.set(xscale="log", yscale="log", xlabel="particle-steps (ensemble)", ylabel="change of mean shattering",
            title="mesoscale knobs (dotted: noise level)")
     ax.legend(fontsize=6)
-    ax = axes[3]
-    for v in sorted({r["velocity"] for r in t["ensemble_size"]}):
-        g = [r for r in t["ensemble_size"] if r["velocity"] == v and r["ks"] is not None]
+
+
+def _ensemble_panel(ax, rows: list[dict]) -> None:
+    """The ensemble size: KS distance against wall seconds, the 95 % critical value dotted."""
+    for v in sorted({r["velocity"] for r in rows}):
+        g = [r for r in rows if r["velocity"] == v and r["ks"] is not None]
         if g:
             ax.plot([r["wall_seconds"] for r in g], [r["ks"] for r in g], "o-", label=f"KS, v = {v:g}")
             ax.plot([r["wall_seconds"] for r in g], [r["ks_critical"] for r in g], ":", color="grey")
     ax.set(xscale="log", yscale="log", xlabel="wall s (ensemble)", ylabel="KS against reference",
            title="ensemble size (dotted: 95 % critical)")
     ax.legend(fontsize=7)
-    no_minor_labels(axes)
-    save(fig, path, dpi=PLOT_DPI)
-    return path
 
 
 def machine_info() -> dict:
@@ -187,4 +230,4 @@ def machine_info() -> dict:
                 lammps=engine_info().get("lammps_wheel", engine_info()["lammps_version"]), multiscale=__version__)
 
 
-__all__ = ["PLOT_DPI", "write_tables", "machine_info"]
+__all__ = ["PLOT_DPI", "write_tables", "plot_tradeoff", "machine_info"]

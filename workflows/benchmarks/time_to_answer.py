@@ -136,7 +136,8 @@ def main() -> None:
     meta = dict(n=args.n, clusters=args.clusters, workers=args.workers, wall_seconds=time.perf_counter() - t0,
                 machine=f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}")
     table = compare(results, speeds)
-    (out / "time_to_answer.json").write_text(json.dumps(dict(meta=meta, settings={n: SETTINGS[n] for n in names},
+    (out / "time_to_answer.json").write_text(json.dumps(dict(units="dem_reduced; wall seconds s", meta=meta,
+                                                             settings={n: SETTINGS[n] for n in names},
                                                              table=table), indent=1))
     text = _markdown(table, meta)
     (out / "time_to_answer.md").write_text(text)
