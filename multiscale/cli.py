@@ -107,7 +107,7 @@ def _cmd_sweep(args) -> dict:
     summary = {"out": str(res.out), "n_runs": len(res.runs), "ran": res.ran, "reused": res.reused,
                "failed": res.failed, "table": res.table, "files": res.files,
                "record": None if res.record is None else res.record["id"], "store": str(res.store),
-               "onsets": yield_onsets(res.table)}
+               "onsets": yield_onsets(res.table), "units": "lj"}
     if not args.json:
         print(f"{'v_coll':>8} {'e':>7} {'+-std':>7} {'e_cm':>7} {'+-std':>7} {'non-fcc+':>9} {'reliable':>9}")
         for r in res.table:
@@ -191,7 +191,7 @@ def _cmd_aggregate(args) -> dict:
 def _cmd_fragments(args) -> dict:
     atoms = read_spheres(args.file)
     frag = find_fragments(atoms.positions, atoms.arrays["radius"], args.link_distance)
-    result = frag.to_dict() | {"file": str(args.file)}
+    result = frag.to_dict() | {"file": str(args.file), "units": "the file's length unit (d for DEM files)"}
     if not args.json:
         print(f"{frag.n_fragments} fragment(s) of {int(frag.sizes.sum())} spheres: largest {frag.largest}, "
               f"{frag.monomers} monomers, shattering degree {frag.shattering_degree:.4f}; sizes "
@@ -336,7 +336,8 @@ def _cmd_campaign(args) -> dict:
                        direction=args.direction, progress=on_terminal(not args.json), dask_timeout=args.dask_timeout,
                        max_steps=args.max_steps, **_integration(args))
     summary = {"out": str(res.out), "runs": len(res.runs), "ran": res.ran, "reused": res.reused,
-               "retried": res.retried, "failed": res.failed, "alpha_fit": res.alpha_fit, "files": res.files,
+               "units": "dem_reduced", "retried": res.retried, "failed": res.failed, "alpha_fit": res.alpha_fit,
+               "files": res.files,
                "stats": [{k: r[k] for k in ("velocity", "runs", "outcome_probability", "shattering_mean",
                                             "ejected_fragments", "alpha") if k in r} for r in res.stats]}
     if not args.json:
@@ -364,7 +365,7 @@ def _cmd_tradeoff(args) -> dict:
     if not args.json:
         print(Path(res["files"]["table"]).read_text())
     return {"out": str(args.out), "files": res["files"], "wall_seconds": res["wall_seconds"],
-            "machine": res["machine"], "tables": res["tables"]}
+            "machine": res["machine"], "tables": res["tables"], "units": res.get("units")}
 
 
 class _DefaultsHelp(argparse.ArgumentDefaultsHelpFormatter):

@@ -52,7 +52,8 @@ def test_sigkill_and_restart_keeps_every_run_exactly_once(tmp_path):
     assert len(files) == len(set(files)) == 12 and summary["runs"] == 12
     assert summary["reused"] == done_before and summary["ran"] == 12 - done_before
     for f in files:
-        json.loads((out / "runs" / f).read_text())  # complete, valid files only
+        assert json.loads((out / "runs" / f).read_text())["units"] == "dem_reduced"  # complete, valid files only
+    assert summary["units"] == json.loads((out / "statistics.json").read_text())["units"] == "dem_reduced"
 
 
 def test_campaign_refuses_bad_input(tmp_path, capsys):

@@ -1,4 +1,5 @@
 """The command-line contract other scripts rely on."""
+import csv
 import json
 import subprocess
 import sys
@@ -44,6 +45,13 @@ def test_sweep_cli_writes_table_plot_and_runs(capsys, tmp_path):
     assert "channel_vibration_mean" in (out / "restitution.csv").read_text().splitlines()[0]
     assert all((out / f).is_file() for f in ("runs.csv", "restitution.csv", "restitution.png"))
     assert len(list((out / "runs").glob("*/result.json"))) == 4
+    # every output names its unit system: JSON a units key, CSV its header units or a units column
+    assert summary["units"] == "lj" and json.loads((out / "sweep.json").read_text())["units"] == "lj"
+    assert all(json.loads(p.read_text())["units"] == "lj" for p in (out / "runs").glob("*/result.json"))
+    for name in ("runs.csv", "restitution.csv"):
+        rows = list(csv.DictReader((out / name).read_text().splitlines()))
+        assert rows and all(r["units"] == "lj" for r in rows)
+    assert all(" [" in h for h in next(csv.reader((next((out / "runs").glob("*/budget.csv"))).open())))
 
 
 def test_console_entry_point_reports_engine():
