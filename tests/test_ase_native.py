@@ -1,5 +1,14 @@
 """ASE-native use: the public LJ calculator on any Atoms, with or without a cell, under ASE's own dynamics and
 optimisers; energies and forces on every Atoms a run returns; observers of long runs; package-level exports."""
+import fcntl
+import json
+import os
+import pty
+import struct
+import subprocess
+import sys
+import termios
+
 import numpy as np
 import pytest
 from ase import Atoms
@@ -15,7 +24,7 @@ from multiscale.atomistic.lattice import fcc_lattice_constant, lj_pair_energy
 from multiscale.contact import jkr_equilibrium
 from multiscale.bridge import fit_dissipation, load_handoff
 from multiscale.errors import ParameterError
-from multiscale.mesoscale import find_fragments, generate, run_campaign, throw
+from multiscale.mesoscale import find_fragments, generate, run_campaign, throw, write_aggregate
 from multiscale.mesoscale.contact_model import ContactModel
 from multiscale.mesoscale.material import REPORT_REGIME as M
 from multiscale.progress import Observer, Progress, TerminalBar
@@ -151,3 +160,34 @@ def test_terminal_bar_is_off_off_a_terminal(capsys):
 
 def test_package_exports():
     assert all(callable(f) for f in (run_sweep, fit_dissipation, load_handoff, run_campaign))
+
+
+def _on_a_terminal(args: list[str], tmp_path) -> str:
+    """Run the CLI with stdout and stderr on a pseudo-terminal; what the terminal showed."""
+    leader, follower = pty.openpty()
+    fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))  # a 100-column terminal
+    proc = subprocess.Popen([sys.executable, "-m", "multiscale", *args], stdout=follower, stderr=follower,
+                            cwd=tmp_path)
+    os.close(follower)
+    shown = b""
+    while True:
+        try:
+            chunk = os.read(leader, 4096)
+        except OSError:  # the child closed the terminal
+            break
+        if not chunk:
+            break
+        shown += chunk
+    proc.wait(timeout=120)
+    os.close(leader)
+    assert proc.returncode == 0, shown.decode(errors="replace")
+    return shown.decode(errors="replace")
+
+
+def test_cli_shows_a_bar_on_a_terminal_and_nothing_extra_with_json(tmp_path):
+    agg = generate(30, 2.05, 1.3, "pca", seed=4, overlap=OVERLAP)
+    write_aggregate(agg, tmp_path / "agg.extxyz")
+    args = ["impact", "--aggregate", "agg.extxyz", "--velocity", "2", "--no-wall-adhesion"]
+    assert "impact (throw)" in _on_a_terminal(args, tmp_path)
+    quiet = _on_a_terminal([*args, "--json"], tmp_path)
+    assert "impact (throw)" not in quiet and json.loads(quiet)["units"] == "dem_reduced"
