@@ -40,13 +40,15 @@ def test_time_to_answer_estimates_follow_from_their_runs():
         assert f"| {name} |" in text and f"| {h:.2f} |" in text
 
 
-def test_campaign_statistics_are_those_of_its_runs_and_keep_the_alpha_contract():
-    folder = DATA / "campaign"
+@pytest.mark.parametrize("name,velocities", [("campaign", [0.1, 1.0, 100.0]), ("between", [3.0, 10.0, 30.0])])
+def test_campaign_statistics_are_those_of_its_runs_and_keep_the_alpha_contract(name, velocities):
+    folder = DATA / name
     runs = _runs(folder)
     speeds = sorted({r["velocity"] for r in runs})
-    assert speeds == [0.1, 1.0, 100.0] and all(r["n_spheres"] == 4096 for r in runs)
+    assert speeds == velocities and all(r["n_spheres"] == 4096 for r in runs)
+    assert json.loads((folder / "statistics.json").read_text())["units"] == "dem_reduced"
     seeds = {v: sorted(r["seed"] for r in runs if r["velocity"] == v) for v in speeds}
-    assert all(s == seeds[0.1] for s in seeds.values()) and len(seeds[0.1]) >= 2
+    assert all(s == seeds[velocities[0]] for s in seeds.values()) and len(seeds[velocities[0]]) >= 2
     saved = json.loads((folder / "statistics.json").read_text())["stats"]
     fresh = statistics(runs)
     for a, b in zip(saved, fresh, strict=True):
@@ -68,3 +70,13 @@ def test_finite_size_series_and_sensitivity_are_there():
     assert all(len(v) == 10 for v in sens["runs"].values())
     report = (DATA / "report.md").read_text()
     assert "2.5" in report and "Finite size" in report and "Sensitivity" in report
+
+
+def test_the_report_fits_both_alpha_laws_over_every_speed():
+    """alpha(v) over the report's speeds and those between: a row per speed, both weighted laws, the figure."""
+    text = (DATA / "report.md").read_text()
+    section = text[text.index("## alpha(v): power law"):text.index("## alpha(v = 1)")]
+    for v in ("0.1", "1", "3 (between)", "10 (between)", "30 (between)", "100"):
+        assert f"\n| {v} |" in section
+    assert section.count("power law: alpha = A v^b") == 2 and section.count("log-linear: alpha = c0") == 2
+    assert (DATA / "alpha_v.png").stat().st_size > 10_000

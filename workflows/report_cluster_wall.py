@@ -1,21 +1,24 @@
 """The report's cluster-wall study at its own scale (its section 3.3, Figure 8, eqs. 22-23), no bridge (issue 15).
 
-    python workflows/report_cluster_wall.py [--clusters 20] [--out data/cluster_wall]
-        [--parts finite,sensitivity,campaign] [--workers 2]
+    python workflows/report_cluster_wall.py [--clusters 20] [--between-clusters 10] [--out data/cluster_wall]
+        [--parts finite,sensitivity,between,campaign] [--workers 2]
 
 The scene is ``data/scenes/report_cluster_wall.toml`` (read here): 4,096 spheres, Df 2.05, the report regime
 (gamma/k_n = 5e-5, eta_n = 50, mu = 0.5), a wall without adhesion, v = 0.1, 1, 100 d/sqrt(d/g), at the step the
-scene chooses from the time-to-answer benchmark (t_c/15). Three parts, each resumable under ``--out`` (a rerun with
+scene chooses from the time-to-answer benchmark (t_c/15). Four parts, each resumable under ``--out`` (a rerun with
 all runs on disk only analyses):
 
 - ``campaign/``: ``--clusters`` random aggregates per speed (seeds 1 ..), a campaign of
   :func:`multiscale.mesoscale.campaign.run_campaign` (its ``statistics.json`` has the Clauset alpha object per speed);
+- ``between/``: the speeds the scene adds between the report's (``between_velocities``, ``between_clusters``
+  aggregates each unless ``--between-clusters``), for the alpha(v) laws (power law in v, linear in ln v);
 - ``finite_size/N256``, ``N1024``: the same at v = 1 with 256 and 1,024 spheres (20 clusters), against 4,096;
 - ``sensitivity.json``: what the report leaves open (kf, rolling/twisting resistance, aggregation algorithm), one
   change at a time on 1,024 spheres at v = 1 (``SENSITIVITY_CLUSTERS`` aggregates, the same seeds per setting).
 
-Then ``report.md`` and ``figure8.png`` (ejected-size fractions, mean +- std over clusters, as the report's Figure 8:
-(a) all sizes, (b) close-up of the small ones). DEM reduced units throughout (d = 1, m = 1, time sqrt(d/g)).
+Then ``report.md``, ``alpha_v.png`` (alpha at every speed, both weighted laws) and ``figure8.png`` (ejected-size
+fractions, mean +- std over clusters, as the report's Figure 8: (a) all sizes, (b) close-up of the small ones).
+DEM reduced units throughout (d = 1, m = 1, time sqrt(d/g)).
 """
 from __future__ import annotations
 
@@ -134,6 +137,7 @@ def _stats_row(label: str, st: dict, ref: dict | None = None) -> str:
 def _with_pool(runs: list) -> dict:
     st = speed_statistics(runs)
     st["_pooled"] = [s for r in runs for s in r["ejected_sizes"]]
+    st["_unsettled"] = sum(not r["settled"] for r in runs)  # stopped at max_time: counted as they stood then
     return st
 
 
@@ -182,13 +186,13 @@ def alpha_of_v(by_v: dict, n: int, path: Path, between: set) -> list[str]:
     two-size fits, both laws, a figure."""
     rows = [{"velocity": v, "alpha": st["alpha"]} for v, st in by_v.items()]
     lines = ["## alpha(v): power law in v or linear in ln v", "",
-             "| v | runs | P(break-up) | shattering | alpha [95 % CI] (Clauset, all ejected sizes) | sizes fitted | "
-             "alpha without main bodies (sizes <= N/2) |", "|---|---|---|---|---|---|---|"]
+             "| v | runs (at max_time) | P(break-up) | shattering | alpha [95 % CI] (Clauset, all ejected sizes) | "
+             "sizes fitted | alpha without main bodies (sizes <= N/2) |", "|---|---|---|---|---|---|---|"]
     for v, st in by_v.items():
         a = st["alpha"]
         value = "no fit" if a["value"] is None else f"{a['value']:.2f} [{a['ci'][0]:.2f}, {a['ci'][1]:.2f}]"
         sizes = "-" if a["value"] is None else f"{a['x_min']}-{a['x_max']}" + (" (two only)" if _two_sizes(a) else "")
-        lines.append(f"| {v:g}{' (between)' if v in between else ''} | {st['runs']} | "
+        lines.append(f"| {v:g}{' (between)' if v in between else ''} | {st['runs']} ({st['_unsettled']}) | "
                      f"{st['outcome_probability']['break-up']:.2f} | {st['shattering_mean']:.4f} | {value} | {sizes} | "
                      f"{_without_main_bodies(st['_pooled'], n)} |")
     fits = {"every speed with an alpha": fit_alpha(rows),
