@@ -439,9 +439,10 @@ def _dump(eng, trajectory, ts: TimeStep) -> int | None:
     created); its period (steps), None without."""
     if trajectory is None:
         return None
+    word = check_trajectory(trajectory)  # refused before anything is made
     Path(trajectory).parent.mkdir(parents=True, exist_ok=True)
     every = max(1, int(round(ts.contact_time / ts.dt)))
-    eng.command(f"dump traj all custom {every} {check_trajectory(trajectory)} {DUMP_COLUMNS}",
+    eng.command(f"dump traj all custom {every} {word} {DUMP_COLUMNS}",
                 f"dump_modify traj {DUMP_MODIFY}")
     return every
 
