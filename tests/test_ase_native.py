@@ -140,6 +140,7 @@ def test_observers_see_every_stage_and_change_nothing():
     out = throw(generate(20, 2.05, 1.3, "pca", seed=1, overlap=OVERLAP), M, law, 1.0, wall_adhesion=False,
                 observer=seen.append, observe_every=2000)
     assert seen and seen[-1].done and seen[-1].step == out.steps and seen[-1].units == "dem_reduced"
+    assert [p.done for p in seen].count(True) == 1  # the end, once
 
 
 def test_bad_observers_are_refused_before_anything_runs():

@@ -518,7 +518,7 @@ def _run(eng, rule: SettleRule, material: Material, radii: np.ndarray, plan: _Pl
         eng.run(n, first=steps == 0 or rebinned or new_step or removed)  # a set-up after any change
         steps += n
         t = base_time + (steps - base_steps) * dt
-        plan.observer(Progress("throw", steps, t, plan.max_time, "dem_reduced", remaining <= n))
+        plan.observer(Progress("throw", steps, t, plan.max_time, "dem_reduced"))
         if not (plan.adaptive or plan.follow or book):
             continue
         x, v, w = _state(eng, book, t)
@@ -535,6 +535,7 @@ def _run(eng, rule: SettleRule, material: Material, radii: np.ndarray, plan: _Pl
                 dt, skin, dt_max = step.dt, step.skin, max(dt_max, step.dt)
                 plan.history.append((steps, t, dt))
                 eng.command(f"timestep {dt!r}", f"neighbor {skin!r} bin")
+    plan.observer(Progress("throw", steps, t, plan.max_time, "dem_reduced", True))
     return _Ran(steps, t, False, dt_max)
 
 
