@@ -6,7 +6,7 @@ ASE's own units are eV, Angstrom, amu and Angstrom sqrt(amu/eV) for time. The at
 them exactly (epsilon = 1 eV, sigma = 1 Angstrom, m = 1 amu, so tau = the ASE time unit; LAMMPS ``metal`` only
 changes time and velocity, to ps and Angstrom/ps); the DEM's reduced units map onto them the same way if d is read
 as Angstrom, m as amu and m g d as eV (then sqrt(d/g) is the ASE time unit). ``docs/units.md`` tells the whole
-mapping, MDAnalysis's included. Nothing here touches LAMMPS but :func:`append_frame`.
+mapping, MDAnalysis's included. Nothing here touches LAMMPS but :func:`close_dump`.
 """
 from __future__ import annotations
 
@@ -308,14 +308,17 @@ def run_trajectory(run_dir: str | Path, units: str) -> tuple[dict, Path]:
     return result, dump
 
 
-def append_frame(eng, dump_id: str, trajectory: str | Path, columns: str, modify: str = "sort id") -> None:
-    """Close the dump ``dump_id`` and append the engine's present state to its file as one more frame, in the same
-    ``columns`` and ``dump_modify`` options ``modify`` (LAMMPS ``write_dump ... modify MODIFY append yes``); engine
-    units."""
-    eng.command(f"undump {dump_id}", f"write_dump all custom {lammps_path('trajectory', trajectory)} {columns} "
-                                     f"modify {modify} append yes")
+def close_dump(eng, dump_id: str, trajectory: str | Path, every: int, steps: int, columns: str,
+               modify: str = "sort id") -> None:
+    """Close the dump ``dump_id`` (a frame every ``every`` steps) so that its file ends on the state at the stop,
+    step ``steps``: off that schedule, the present state is appended as one more frame in the same ``columns`` and
+    ``dump_modify`` options ``modify`` (LAMMPS ``write_dump ... modify MODIFY append yes``); engine units."""
+    eng.command(f"undump {dump_id}")  # closes the file: every scheduled frame is on disk
+    if steps % every:
+        eng.command(f"write_dump all custom {lammps_path('trajectory', trajectory)} {columns} modify {modify} "
+                    "append yes")
 
 
 __all__ = ["INTEGER_COLUMNS", "LJ_NOTE", "DEM_NOTE", "DumpFrame", "read_dump", "dump_index", "frame_times",
            "frame_atoms", "write_extxyz", "check_trajectory", "twin_path", "write_twin", "run_trajectory",
-           "append_frame"]
+           "close_dump"]

@@ -16,7 +16,7 @@ import numpy as np
 from ase import Atoms
 from ase.calculators.singlepoint import SinglePointCalculator
 
-from ..dump import LJ_NOTE, append_frame, check_trajectory, twin_path, write_twin
+from ..dump import LJ_NOTE, check_trajectory, close_dump, twin_path, write_twin
 from ..errors import LammpsError, ParameterError, check_int, check_real
 from ..lammps import Engine, lammps_errors, lammps_path
 from ..progress import DEFAULT_OBSERVE_EVERY, Observer, Progress
@@ -590,15 +590,6 @@ def _dump(eng: Engine, trajectory: Path | None, every: int) -> None:
                 "dump_modify traj sort id")
 
 
-def _end_dump(eng: Engine, trajectory: Path | None, every: int, steps: int) -> None:
-    """Close the dump, the state at the stop (``steps``) appended as its last frame if off its schedule."""
-    if trajectory is not None:
-        if steps % every:
-            append_frame(eng, "traj", trajectory, DUMP_COLUMNS)
-        else:
-            eng.command("undump traj")
-
-
 def _twin(trajectory: Path | None, thermalized: Atoms, dt: float) -> dict:
     """Write (on MPI rank 0 only) the extended-XYZ twin of the closed dump, in ASE units = LJ units: the
     pair's symbols, masses and ``particle`` labels, velocities Angstrom/ps -> sigma/tau, ``info['time']`` = step
@@ -676,7 +667,8 @@ def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, sett
         _scatter_velocities(eng, thermalized.get_velocities())
         outcome, stop_reason, steps_done, structure = _run_nve(eng, atoms, stop_rule, samples, max_time, dt,
                                                                settings, trajectory, observer)
-        _end_dump(eng, trajectory, settings.trajectory_every, steps_done)
+        if trajectory is not None:
+            close_dump(eng, "traj", trajectory, settings.trajectory_every, steps_done, DUMP_COLUMNS)
         final = _finish(atoms, eng)
     except LammpsError as err:
         if output_dir is not None and samples:

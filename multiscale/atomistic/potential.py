@@ -105,14 +105,13 @@ def particle_labels(atoms: Atoms) -> np.ndarray:
 
 
 def _bounding_cell(atoms: Atoms) -> Atoms:
-    """``atoms`` where its cell spans three dimensions or it is periodic; otherwise a copy with an orthorhombic cell
-    of the atoms' extent plus :data:`NO_CELL_MARGIN` (sigma) on each side, for ASE's coordinate transform. LAMMPS
-    shrink-wraps the non-periodic box around the atoms (``boundary m m m``), wherever they are."""
+    """``atoms`` where its cell spans three dimensions or it is periodic; otherwise an empty, non-periodic Atoms
+    whose orthorhombic cell is the atoms' extent plus :data:`NO_CELL_MARGIN` (sigma) on each side: all ASE's
+    coordinate transform and box commands read (no copy of the atoms). LAMMPS shrink-wraps the non-periodic box
+    around the atoms (``boundary m m m``), wherever they are."""
     if atoms.cell.rank == 3 or atoms.pbc.any():
         return atoms
-    boxed = atoms.copy()
-    boxed.cell = np.ptp(atoms.positions, axis=0) + 2.0 * NO_CELL_MARGIN
-    return boxed
+    return Atoms(cell=np.ptp(atoms.positions, axis=0) + 2.0 * NO_CELL_MARGIN, pbc=False)
 
 
 class LJCalculator(LAMMPSlib):

@@ -15,7 +15,7 @@ from ase import Atoms
 from ase.calculators.singlepoint import SinglePointCalculator
 
 from ..contact import sticking_velocity
-from ..dump import DEM_NOTE, append_frame, check_trajectory, frame_times, write_twin
+from ..dump import DEM_NOTE, check_trajectory, close_dump, frame_times, write_twin
 from ..errors import ParameterError, check_int, check_real
 from ..progress import DEFAULT_OBSERVE_EVERY, Observer, Progress
 from .contact_energy import ContactEnergy, contact_energy
@@ -461,10 +461,7 @@ def _twin(eng, trajectory, every: int | None, start: Atoms, steps: int, plan: "_
     """
     if trajectory is None:
         return {}
-    if steps % every:
-        append_frame(eng, "traj", trajectory, DUMP_COLUMNS, DUMP_MODIFY)
-    else:
-        eng.command("undump traj")  # closes the file: all frames are on disk
+    close_dump(eng, "traj", trajectory, every, steps, DUMP_COLUMNS, DUMP_MODIFY)
     history = [(0, 0.0, plan.ts.dt), *plan.history]
     path, times = write_twin(trajectory, start, lambda s: frame_times(s, history),
                              info={"units": "dem_reduced", "units_note": DEM_NOTE})
