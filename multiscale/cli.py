@@ -35,7 +35,8 @@ from .lammps import engine_info, lammps_path
 from .mesoscale.aggregate import (DEFAULT_FRACTAL_DIMENSION, DEFAULT_METHOD, DEFAULT_PREFACTOR, METHODS, generate,
                                   write_aggregate)
 from .mesoscale.campaign import MAX_IMPACT_SPEED, load_params, run_campaign
-from .mesoscale.contact_model import NORMAL_MODELS, bond_overlap, contact_from, damping_table, from_handoff
+from .laws import runnable_models
+from .mesoscale.contact_law import bond_overlap, contact_from, damping_table, from_handoff
 from .mesoscale.equilibrium import check_equilibrium
 from .mesoscale.dem import read_spheres
 from .mesoscale.fragments import TOUCH_TOLERANCE, find_fragments
@@ -420,7 +421,7 @@ def _atomistic_verbs(sub) -> None:
 
 def _contact_verbs(sub) -> None:
     v = _parser(sub, "validate-contact", "two-body LAMMPS GRANULAR runs against Hertz/JKR/DMT theory (SI in)")
-    v.add_argument("--model", choices=list(NORMAL_MODELS), default="jkr", help="normal contact model")
+    v.add_argument("--model", choices=list(runnable_models("normal")), default="jkr", help="normal contact model")
     v.add_argument("--youngs-modulus", type=float, help="Young's modulus, Pa")
     v.add_argument("--poisson", type=float, help="Poisson's ratio")
     v.add_argument("--surface-energy", type=float, default=0.0, help="J/m^2, per surface (work of adhesion / 2)")

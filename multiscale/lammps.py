@@ -248,6 +248,17 @@ class Engine:
     def __init__(self, lmp, context: str = ""):
         self.lmp, self.context = lmp, context
 
+    def close(self) -> None:
+        """Close the LAMMPS instance (a second call does nothing)."""
+        with lammps_errors(self.context):
+            self.lmp.close()
+
+    def __enter__(self) -> Engine:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
     def command(self, *cmds: str) -> None:
         """Run LAMMPS input commands, one after the other.
 

@@ -148,7 +148,7 @@ def _run_in(scene: Scene, out: Path, workers, progress) -> dict:
                       thermostat_steps=a.thermostat_steps, progress=progress, plots=plots)
     t_sweep = time.perf_counter() - t0
     doc = fit_dissipation(out / "atomistic", out / "handoff.json", max_impact_speed=max(m.velocities),
-                          friction=p.friction, rolling=p.rolling, twisting=p.twisting, plots=plots,
+                          friction=p.friction, **p.sub_models(), plots=plots,
                           target=scene.bridge.target, report_speeds=m.velocities)
     t_bridge = time.perf_counter() - t0 - t_sweep
     camp = run_campaign(m.spheres, m.clusters, m.velocities, out / "campaign", params=doc, workers=workers,

@@ -18,8 +18,10 @@ from .bridge.chain import DEFAULT_TARGET, TARGETS
 from .errors import ParameterError, check_int, check_real, check_reals
 from .mesoscale.aggregate import DEFAULT_FRACTAL_DIMENSION, DEFAULT_METHOD, DEFAULT_PREFACTOR, MAX_SPHERES, METHODS
 from .mesoscale.campaign import MAX_CLUSTERS, MAX_IMPACT_SPEED
-from .mesoscale.contact_model import Rolling, Twisting
+from .laws import lookup
 
+#: The sub-model a scene's ``physics.rolling`` / ``physics.twisting`` table fills (its keys: that class's parameters).
+SCENE_MODELS = {"rolling": "sds", "twisting": "sds"}
 #: The shipped scenes, by name.
 SCENE_DIR = Path(__file__).resolve().parent / "scenes"
 DEFAULT_SCENE = SCENE_DIR / "default.toml"
@@ -181,16 +183,14 @@ class PhysicsScene:
         _bool("physics.wall_adhesion", self.wall_adhesion)
         if self.friction is not None:
             check_real("physics.friction", self.friction, 0.0, None)
-        for name, model in (("rolling", Rolling), ("twisting", Twisting)):  # checked now, built by the bridge
-            value = getattr(self, name)
-            if value is None:
-                continue
-            if not isinstance(value, dict) or set(value) != {"stiffness", "damping", "friction"}:
-                raise ParameterError(f"physics.{name}", value, "a table {stiffness, damping, friction}")
-            if model is Rolling:
-                Rolling(**value)
-            else:
-                Twisting("sds", **value)
+        for slot in ("rolling", "twisting"):  # checked now, built by the bridge
+            if getattr(self, slot) is not None:
+                lookup(slot, SCENE_MODELS[slot]).from_mapping(getattr(self, slot), f"physics.{slot}")
+
+    def sub_models(self) -> dict:
+        """``{slot: sub-model or None}`` of the rolling and twisting tables (:data:`SCENE_MODELS`)."""
+        return {slot: None if getattr(self, slot) is None else lookup(slot, SCENE_MODELS[slot])(**getattr(self, slot))
+                for slot in SCENE_MODELS}
 
 
 @dataclass(frozen=True)
@@ -323,6 +323,7 @@ def load_scene(path: str | Path | None = None) -> Scene:
         raise ParameterError("--scene", str(path), f"well-typed values ({err})") from None
 
 
-__all__ = ["SCENE_DIR", "DEFAULT_SCENE", "DEFAULT_SPHERES", "DEFAULT_CLUSTERS", "DEFAULT_IMPACT_SPEEDS", "REMOVED_KEYS",
+__all__ = ["SCENE_MODELS",
+           "SCENE_DIR", "DEFAULT_SCENE", "DEFAULT_SPHERES", "DEFAULT_CLUSTERS", "DEFAULT_IMPACT_SPEEDS", "REMOVED_KEYS",
            "AtomisticScene", "BridgeScene", "MesoscaleScene", "PhysicsScene", "OutputsScene", "Scene", "load_scene",
            "scene_path", "shipped_scenes"]

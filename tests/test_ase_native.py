@@ -25,7 +25,7 @@ from multiscale.contact import jkr_equilibrium
 from multiscale.bridge import fit_dissipation, load_handoff
 from multiscale.errors import ParameterError
 from multiscale.mesoscale import find_fragments, generate, run_campaign, throw, write_aggregate
-from multiscale.mesoscale.contact_model import ContactModel
+from multiscale.laws import ContactModel
 from multiscale.mesoscale.material import REPORT_REGIME as M
 from multiscale.progress import Observer, Progress, TerminalBar
 

@@ -12,7 +12,7 @@ from multiscale.bridge.chain import provenance
 from multiscale.bridge.dissipation import FitError, fit_restitution, plateau_power, thornton
 from multiscale.provenance.records import Store, canonical_json, content_id
 from multiscale.cli import main
-from multiscale.mesoscale.contact_model import from_handoff
+from multiscale.mesoscale.contact_law import from_handoff
 from multiscale.mesoscale.material import REPORT_REGIME
 from multiscale.mesoscale.timestep import choose_timestep
 from multiscale.mesoscale.two_body import impact

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from multiscale.mesoscale.contact_model import REPORT_DAMPING, REPORT_FRICTION
+from multiscale.mesoscale.contact_law import REPORT_DAMPING, REPORT_FRICTION
 from multiscale.mesoscale.ensemble import statistics
 from multiscale.provenance import Store
 

@@ -15,7 +15,8 @@ from multiscale.contact import (dmt_energy, dmt_equilibrium_overlap, dmt_force, 
                                 sphere_sphere, sticking_velocity, thornton_ning_detach, work_to_separate)
 from multiscale.mesoscale.aggregate import generate, write_aggregate
 from multiscale.mesoscale.contact_energy import contact_energy
-from multiscale.mesoscale.contact_model import ContactModel, FlatWall, bond_overlap, contact_from
+from multiscale.laws import ContactModel, FlatWall
+from multiscale.mesoscale.contact_law import bond_overlap, contact_from
 from multiscale.mesoscale.impact import ENERGY_TOLERANCE, impact_timestep, throw
 from multiscale.mesoscale.material import REPORT_REGIME as M
 from multiscale.mesoscale.material import Material

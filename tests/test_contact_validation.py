@@ -72,7 +72,7 @@ def test_lammps_force_curve_matches_companion(model, wall):
     import numpy as np
 
     from multiscale.contact import dmt_force, hertz_force, jkr_equilibrium, jkr_force_at_overlap
-    from multiscale.mesoscale.contact_model import ContactModel
+    from multiscale.laws import ContactModel
     from multiscale.mesoscale.two_body import force_at_overlap
     m = REPORT_REGIME if model != "hertz" else dataclasses.replace(REPORT_REGIME, surface_energy=0.0)
     contact = m.wall_contact() if wall else m.pair_contact()

@@ -5,8 +5,7 @@ import pytest
 
 from multiscale.errors import ParameterError
 from multiscale.lammps import Engine, new_instance
-from multiscale.mesoscale.contact_model import (ContactModel, Damping, FlatWall, Normal, Rolling, Tangential,
-                                                Twisting)
+from multiscale.laws import ContactModel, Damping, FlatWall, Normal, Rolling, Tangential, Twisting
 from multiscale.mesoscale.material import REPORT_REGIME, Material
 
 M = REPORT_REGIME

@@ -5,7 +5,7 @@ from ase import Atoms
 
 from multiscale.contact import jkr_equilibrium, lammps_detach
 from multiscale.errors import ParameterError
-from multiscale.mesoscale.contact_model import ContactModel, FlatWall
+from multiscale.laws import ContactModel, FlatWall
 from multiscale.mesoscale.dem import start_dem
 from multiscale.mesoscale.material import REPORT_REGIME
 from multiscale.mesoscale.timestep import choose_timestep

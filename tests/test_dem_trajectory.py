@@ -12,7 +12,7 @@ from multiscale.dump import dump_index
 from multiscale.errors import ParameterError
 from multiscale.io import write_json
 from multiscale.mesoscale.aggregate import generate, write_aggregate
-from multiscale.mesoscale.contact_model import ContactModel
+from multiscale.laws import ContactModel
 from multiscale.mesoscale.impact import throw
 from multiscale.mesoscale.material import REPORT_REGIME as M
 from multiscale.mesoscale.trajectory import to_universe

@@ -6,7 +6,7 @@ import pytest
 
 from multiscale.contact import hertz_contact_time, sticking_velocity
 from multiscale.errors import ParameterError
-from multiscale.mesoscale.contact_model import ContactModel
+from multiscale.laws import ContactModel
 from multiscale.mesoscale.material import REPORT_REGIME, SILICA_SI, from_si, soften, softened_speed
 from multiscale.mesoscale.timestep import choose_timestep
 from multiscale.mesoscale.two_body import impact

@@ -8,7 +8,7 @@ from ase import Atoms
 
 from multiscale.contact import jkr_equilibrium, sticking_velocity
 from multiscale.mesoscale.aggregate import generate
-from multiscale.mesoscale.contact_model import ContactModel
+from multiscale.laws import ContactModel
 from multiscale.mesoscale.impact import throw
 from multiscale.mesoscale.material import REPORT_REGIME as M
 from multiscale.mesoscale.material import SILICA_SI, from_si

@@ -11,7 +11,7 @@ from multiscale.cli import main
 from multiscale.contact import jkr_equilibrium, sticking_velocity
 from multiscale.errors import ParameterError
 from multiscale.mesoscale.aggregate import generate, write_aggregate
-from multiscale.mesoscale.contact_model import ContactModel
+from multiscale.laws import ContactModel
 from multiscale.mesoscale.impact import throw
 from multiscale.mesoscale.settle import on_collision_course
 from multiscale.mesoscale.material import REPORT_REGIME as M

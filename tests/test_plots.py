@@ -9,7 +9,7 @@ from multiscale.bridge.dissipation import fit_restitution, plateau_power, plot_f
 from multiscale.contact import jkr_equilibrium
 from multiscale.errors import ParameterError
 from multiscale.mesoscale.aggregate import generate
-from multiscale.mesoscale.contact_model import ContactModel
+from multiscale.laws import ContactModel
 from multiscale.mesoscale.impact import throw
 from multiscale.mesoscale.material import REPORT_REGIME as M
 from multiscale.plots import (FRAGMENT_COLOURS, MONOMER_COLOUR, canvas, plot_alpha, plot_impact, plot_restitution,

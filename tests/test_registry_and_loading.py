@@ -11,7 +11,7 @@ from multiscale.atomistic.collision import thermalize
 from multiscale.atomistic.loading import loading_fit
 from multiscale.atomistic.registry import registry
 from multiscale.errors import ParameterError
-from multiscale.mesoscale.contact_model import DampingTable
+from multiscale.laws import DampingTable
 
 
 def test_the_thermostat_holds_each_particle_still_and_unturned():

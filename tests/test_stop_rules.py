@@ -5,7 +5,7 @@ import pytest
 
 from multiscale.atomistic.collision import StopRule
 from multiscale.contact import sticking_velocity
-from multiscale.mesoscale.contact_model import contact_from
+from multiscale.mesoscale.contact_law import contact_from
 from multiscale.mesoscale.settle import REST_SPEED, WINDOW, SettleRule
 
 # ---------------------------------------------------------------- atomistic: bounce, stick, shatter, undecided

@@ -13,7 +13,8 @@ from multiscale.errors import ParameterError
 from multiscale.io import read_json
 from multiscale.mesoscale.aggregate import generate, write_aggregate
 from multiscale.mesoscale.campaign import run_campaign
-from multiscale.mesoscale.contact_model import ContactModel, bond_overlap
+from multiscale.laws import ContactModel
+from multiscale.mesoscale.contact_law import bond_overlap
 from multiscale.mesoscale.departure import departed
 from multiscale.mesoscale.fragments import find_fragments
 from multiscale.mesoscale.impact import impact_timestep, throw

@@ -73,7 +73,7 @@ def test_bad_plans_refused_before_any_run(tmp_path, change, name):
 
 def test_softening_with_scaled_damping_keeps_a_binary_impact():
     """E/s, gamma s^-2/5, eta s^-3/5 at the same speed: the same e (a stretched copy of the stiff impact)."""
-    from multiscale.mesoscale.contact_model import ContactModel
+    from multiscale.laws import ContactModel
     from multiscale.mesoscale.timestep import choose_timestep
     from multiscale.mesoscale.two_body import impact
     e = []

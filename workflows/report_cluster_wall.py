@@ -34,8 +34,8 @@ from scipy.stats import ks_2samp
 
 from multiscale.mesoscale.aggregate import generate
 from multiscale.mesoscale.campaign import run_campaign
-from multiscale.mesoscale.contact_model import REPORT_DAMPING, REPORT_FRICTION, ContactModel, Rolling, Twisting, \
-    bond_overlap
+from multiscale.laws import ContactModel, Rolling, Twisting
+from multiscale.mesoscale.contact_law import REPORT_DAMPING, REPORT_FRICTION, bond_overlap
 from multiscale.mesoscale.ensemble import ALPHA_BOOTSTRAP_SEED, fit_alpha, speed_statistics
 from multiscale.mesoscale.impact import throw
 from multiscale.mesoscale.material import REPORT_REGIME

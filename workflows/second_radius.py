@@ -25,7 +25,8 @@ from multiscale.bridge.calibration import law_restitution
 from multiscale.bridge.chain import fit_dissipation
 from multiscale.bridge.dissipation import fit_restitution
 from multiscale.bridge.scale import measure_scale
-from multiscale.mesoscale.contact_model import ContactModel, DampingTable, from_handoff
+from multiscale.laws import ContactModel, DampingTable
+from multiscale.mesoscale.contact_law import from_handoff
 from multiscale.mesoscale.material import REPORT_REGIME
 
 DEFAULT_VELOCITIES = "0.1,0.2,0.3,0.5,0.7,1.0,1.5,2.0,3.3"

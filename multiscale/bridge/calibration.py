@@ -4,7 +4,7 @@ v_i, mapped onto the DEM by the measured scale (:mod:`multiscale.bridge.scale`),
 whose real two-sphere LAMMPS impact gives the atomistic mean e_i. One constant eta cannot follow the atomistic e(v)
 (viscoelastic Hertz damping makes 1 - e grow only as v^(1/5), Brilliantov et al., Phys. Rev. E 53 (1996) 5382,
 while the LJ particles go from e ~ 0.96 to 0.5 between 0.7 and 1 sigma/tau), so the contact carries the table
-eta(v) (:class:`multiscale.mesoscale.contact_model.DampingTable`). LAMMPS refuses ``damping coeff_restitution`` with
+eta(v) (:class:`multiscale.laws.DampingTable`). LAMMPS refuses ``damping coeff_restitution`` with
 ``jkr``.
 
 Background: ``docs/bridge.md``.
@@ -15,9 +15,9 @@ from dataclasses import asdict, dataclass
 
 from scipy.optimize import brentq
 
-from ..contact import hertz_contact_time, sticking_velocity
+from ..contact import hertz_contact_time
 from ..errors import MultiscaleError, ParameterError, check_real
-from ..mesoscale.contact_model import ContactModel
+from ..laws import ContactModel
 from ..mesoscale.material import Material
 from ..mesoscale.two_body import impact
 
@@ -88,8 +88,9 @@ class Calibration:
         return asdict(self)
 
 
-def simulated_restitution(material: Material, eta: float, velocity: float, friction: float | None = None) -> float:
-    """Coefficient of restitution of a head-on two-sphere JKR impact in LAMMPS with viscoelastic damping.
+def simulated_restitution(material: Material, eta: float, velocity: float, friction: float | None = None,
+                          normal: str = "jkr") -> float:
+    """Coefficient of restitution of a head-on two-sphere impact in LAMMPS with viscoelastic damping.
 
     Parameters
     ----------
@@ -101,6 +102,8 @@ def simulated_restitution(material: Material, eta: float, velocity: float, frict
         Relative impact velocity > 0, in d/sqrt(d/g).
     friction : float, optional
         Mindlin friction coefficient mu (dimensionless); None: no tangential model.
+    normal : str, optional
+        Normal model, a name of ``multiscale.laws.REGISTRY['normal']`` (``hertz`` whenever gamma = 0).
 
     Returns
     -------
@@ -121,9 +124,13 @@ def simulated_restitution(material: Material, eta: float, velocity: float, frict
     Time step t_c / :data:`STEPS_PER_CONTACT`, run length :data:`RUN_CONTACT_TIMES` t_c, with t_c the Hertz contact
     time at ``velocity``.
     """
-    law = ContactModel.from_material(material, damping=eta, friction=friction)
+    return _restitution(material, ContactModel.from_material(material, normal, friction=friction), eta, velocity)
+
+
+def _restitution(material: Material, undamped: ContactModel, eta: float, velocity: float) -> float:
+    """e of the two-sphere impact at ``velocity`` (d/sqrt(d/g)) with ``undamped`` given damping ``eta``; 0 stuck."""
     t_c = hertz_contact_time(material.pair_contact(), velocity)
-    res = impact(material, law, velocity, t_c / STEPS_PER_CONTACT, RUN_CONTACT_TIMES * t_c)
+    res = impact(material, undamped.with_damping(eta), velocity, t_c / STEPS_PER_CONTACT, RUN_CONTACT_TIMES * t_c)
     return 0.0 if res.stuck else res.restitution
 
 
@@ -138,13 +145,13 @@ def law_restitution(material: Material, law: ContactModel, velocity: float, wall
     return (0.0, "stick") if res.stuck else (res.restitution, "bounce")
 
 
-def _damping_bracket(material: Material, target: float, v_ref: float, friction: float | None) -> tuple[float, int]:
+def _damping_bracket(material: Material, target: float, v_ref: float, law: ContactModel) -> tuple[float, int]:
     """The smallest eta = 1/(t_c R*) x BRACKET_GROWTH^k whose e at ``v_ref`` is below ``target`` (the upper end
     of the brentq bracket), and the LAMMPS runs it took; CalibrationError beyond MAX_DAMPING_SCALE x 1/(t_c R*)."""
     scale = 1.0 / (hertz_contact_time(material.pair_contact(), v_ref) * material.pair_contact().radius)
     hi, runs = scale, 0
     while True:
-        e_hi = simulated_restitution(material, hi, v_ref, friction)
+        e_hi = _restitution(material, law, hi, v_ref)
         runs += 1
         if e_hi < target:
             return hi, runs
@@ -154,41 +161,41 @@ def _damping_bracket(material: Material, target: float, v_ref: float, friction: 
         hi *= BRACKET_GROWTH
 
 
-def _calibrate_one(material: Material, v: float, target: float, friction: float | None) -> tuple[float, bool, int]:
-    """eta whose two-sphere impact at ``v`` (d/sqrt(d/g)) gives ``target``, whether the target lies above the
-    undamped e (eta = 0 then), and the LAMMPS runs it took."""
+def _calibrate_one(material: Material, v: float, target: float, law: ContactModel) -> tuple[float, bool, int]:
+    """eta whose two-sphere impact at ``v`` (d/sqrt(d/g)) with ``law`` gives ``target``, whether the target lies
+    above the undamped e (eta = 0 then), and the LAMMPS runs it took."""
     if not target > 0.0:
         raise CalibrationError(f"target e = {target:.4g} at v = {v:g} d/tau is not positive: a contact that sticks "
                                f"cannot be calibrated by damping")
-    e_undamped = simulated_restitution(material, 0.0, v, friction)
+    e_undamped = _restitution(material, law, 0.0, v)
     if e_undamped == 0.0:
-        v_s = sticking_velocity(material.pair_contact())
-        raise CalibrationError(f"target e = {target:.4g} at v = {v:g} d/tau: the undamped JKR contact already sticks "
+        v_s = law.normal.sticking_velocity(material.pair_contact())
+        raise CalibrationError(f"target e = {target:.4g} at v = {v:g} d/tau: the undamped {law.normal.model} contact "
+                               f"already sticks "
                                f"there (adhesion alone, V_s = {v_s:.4g} d/tau): no damping can reach it")
     if target >= e_undamped:  # thermal kicks can give a small MD particle e > 1: the best a DEM contact does is eta=0
         return 0.0, True, 1
-    hi, runs = _damping_bracket(material, target, v, friction)
+    hi, runs = _damping_bracket(material, target, v, law)
     calls = [0]
 
     def f(eta):
         calls[0] += 1
-        return simulated_restitution(material, eta, v, friction) - target
+        return _restitution(material, law, eta, v) - target
 
     eta = brentq(f, 0.0, hi, xtol=BRENTQ_XTOL * hi, rtol=BRENTQ_RTOL, maxiter=BRENTQ_MAXITER)
     return float(eta), False, 1 + runs + calls[0]
 
 
-def _eta_uncertainty(material: Material, eta: float, v: float, sigma_e: float, friction: float | None) -> float | None:
+def _eta_uncertainty(material: Material, eta: float, v: float, sigma_e: float, law: ContactModel) -> float | None:
     """sigma_e / |de/deta| at ``v`` (d/sqrt(d/g)), the slope from eta +- :data:`_DAMPING_STEP` eta in LAMMPS;
     None where e does not move with eta."""
     h = _DAMPING_STEP * eta if eta > 0 else 1.0
-    slope = (simulated_restitution(material, eta + h, v, friction)
-             - simulated_restitution(material, max(eta - h, 0.0), v, friction)) / (2 * h)
+    slope = (_restitution(material, law, eta + h, v) - _restitution(material, law, max(eta - h, 0.0), v)) / (2 * h)
     return abs(sigma_e / slope) if slope else None
 
 
 def calibrate(speeds_atomistic, targets, target_sems, speed_factor: float, material: Material,
-              friction: float | None = None) -> Calibration:
+              friction: float | None = None, normal: str = "jkr") -> Calibration:
     """The damping table: at each atomistic speed, the eta whose LAMMPS e equals the atomistic mean.
 
     Parameters
@@ -205,6 +212,8 @@ def calibrate(speeds_atomistic, targets, target_sems, speed_factor: float, mater
         The spheres' material, in DEM reduced units (Young's modulus in m g/d^2, surface energy in m g/d).
     friction : float, optional
         Mindlin friction coefficient mu (dimensionless); None: no tangential model.
+    normal : str, optional
+        Normal model, a name of ``multiscale.laws.REGISTRY['normal']`` (``hertz`` whenever gamma = 0).
 
     Returns
     -------
@@ -233,15 +242,16 @@ def calibrate(speeds_atomistic, targets, target_sems, speed_factor: float, mater
     if any(b <= a for a, b in zip(v_atom[:-1], v_atom[1:], strict=True)):
         raise ParameterError("speeds", v_atom, "strictly increasing speeds")
     sems = [None if s is None or s != s else float(s) for s in target_sems]
+    law = ContactModel.from_material(material, normal, friction=friction)
     speeds, damping, sigma, simulated, undamped, runs = [], [], [], [], [], 0
     for v, target, sem in zip(v_atom, targets, sems, strict=True):
         v_dem = factor * v
-        eta, above, n = _calibrate_one(material, v_dem, float(target), friction)
+        eta, above, n = _calibrate_one(material, v_dem, float(target), law)
         undamped.append(above)
         speeds.append(v_dem)
         damping.append(eta)
-        sigma.append(None if above or sem is None else _eta_uncertainty(material, eta, v_dem, sem, friction))
-        simulated.append(simulated_restitution(material, eta, v_dem, friction))
+        sigma.append(None if above or sem is None else _eta_uncertainty(material, eta, v_dem, sem, law))
+        simulated.append(_restitution(material, law, eta, v_dem))
         runs += n + (1 if above or sem is None else 3)
     return Calibration(v_atom, speeds, [float(t) for t in targets], sems, damping, sigma, simulated,
                        [s - float(t) for s, t in zip(simulated, targets, strict=True)], undamped, runs)

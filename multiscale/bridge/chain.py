@@ -9,7 +9,7 @@ from ..atomistic.sweep import summary_from_record
 from ..errors import ParameterError, check_real
 from ..io import read_json
 from ..contact import hertz_max_overlap
-from ..mesoscale.contact_model import ContactModel, DampingTable, Rolling, Twisting
+from ..laws import ContactModel, DampingTable, SubModel, lookup
 from ..mesoscale.material import REPORT_REGIME, Material
 from ..mesoscale.timestep import MAX_SPEED, choose_timestep
 from ..provenance import RecordError, Store, handoff, quantity
@@ -21,10 +21,19 @@ from .scale import ELASTIC_FRACTION, SCALE_METHODS, SCALE_UNITS, ScaleMap, measu
 TARGETS = {"normal": "restitution_cm", "budget": "restitution"}
 DEFAULT_TARGET = "normal"
 
-#: The contact law handed over, in words.
-CONTACT_LAW = ("JKR (LAMMPS pair granular jkr) with viscoelastic damping whose coefficient follows the impact speed: "
-               "eta(v) calibrated at each swept speed; LAMMPS applies one eta per run, a cluster run the eta of its "
-               "impact speed")
+#: The normal model the bridge hands over unless told otherwise (the report's).
+DEFAULT_NORMAL = "jkr"
+
+
+def contact_law(normal: str = DEFAULT_NORMAL) -> str:
+    """The contact law handed over with the normal model ``normal``, in words."""
+    return (f"{normal.upper()} (LAMMPS pair granular {lookup('normal', normal).model}) with viscoelastic damping "
+            f"whose coefficient follows the impact speed: eta(v) calibrated at each swept speed; LAMMPS applies one "
+            f"eta per run, a cluster run the eta of its impact speed")
+
+
+#: The contact law handed over by default, in words.
+CONTACT_LAW = contact_law()
 #: Default top impact speed (for the recommended dt), d/sqrt(d/g), and the speeds the notes report the law at.
 DEFAULT_MAX_IMPACT_SPEED = 100.0
 DEFAULT_REPORT_SPEEDS = (0.1, 1.0, 3.0, 10.0, 100.0)
@@ -83,17 +92,20 @@ def _scale_record(store: Store, sweep: dict, scale: ScaleMap, material: Material
 
 
 def _calibration_record(store: Store, fit_rec: dict, scale_rec: dict, chosen: DissipationFit, material: Material,
-                        friction: float | None) -> dict:
+                        friction: float | None, normal: str) -> dict:
     """The damping-table record for these inputs: reused from the store, or calibrated in LAMMPS now."""
     speed = scale_rec["outputs"]["speed"]["value"]
     inputs = {"fit": fit_rec["id"], "scale": scale_rec["id"], "material": asdict(material), "friction": friction,
               "speeds_atomistic": chosen.speeds, "targets": chosen.means,
               "target_sems": [None if s != s else s for s in chosen.stderrs],
               "units": "atomistic lj (sigma/tau) -> DEM reduced (d/sqrt(d/g)) by the measured speed factor"}
+    if normal != DEFAULT_NORMAL:  # named only when not the default, so that earlier records keep their ids
+        inputs["normal_model"] = normal
     old = store.lookup("bridge.calibration", inputs)
     if old is not None:
         return old
-    cal = calibrate(chosen.speeds, chosen.means, inputs["target_sems"], speed, material, friction=friction)
+    cal = calibrate(chosen.speeds, chosen.means, inputs["target_sems"], speed, material, friction=friction,
+                    normal=normal)
     return store.write("bridge.calibration", inputs,
                        {"damping": quantity(cal.damping[0], handoff.FIELD_UNITS["damping"],
                                             cal.damping_uncertainty[0]),
@@ -114,7 +126,7 @@ def handoff_dem_velocity(doc: dict, v_atom: float) -> float:
 
 
 def restitution_check(fit: DissipationFit, material: Material, table: DampingTable, friction: float | None,
-                      speed_factor: float) -> list[dict]:
+                      speed_factor: float, normal: str = DEFAULT_NORMAL) -> list[dict]:
     """The DEM contact against the atomistic data, speed by speed: a real two-sphere LAMMPS impact with the
     handed-off law (its damping at that speed, :meth:`DampingTable.at`) at each fitted atomistic speed, mapped by
     the measured ``speed_factor`` ((d/sqrt(d/g)) per (sigma/tau)).
@@ -130,7 +142,7 @@ def restitution_check(fit: DissipationFit, material: Material, table: DampingTab
     rows = []
     for v, e, sem in zip(fit.speeds, fit.means, fit.stderrs, strict=True):
         v_dem = speed_factor * v
-        law = ContactModel.from_material(material, damping=table.at(v_dem), friction=friction)
+        law = ContactModel.from_material(material, normal, damping=table.at(v_dem), friction=friction)
         e_dem, _ = law_restitution(material, law, v_dem)
         contact = material.pair_contact()
         rows.append({"velocity_atomistic": v, "velocity_dem": v_dem, "e_atomistic": e,
@@ -140,7 +152,7 @@ def restitution_check(fit: DissipationFit, material: Material, table: DampingTab
 
 
 def beyond_range(material: Material, table: DampingTable, friction: float | None, speed_factor: float,
-                 speeds) -> list[dict]:
+                 speeds, normal: str = DEFAULT_NORMAL) -> list[dict]:
     """What the handed-off law gives at DEM speeds outside the calibrated ones (eta held at the end value there):
     a real two-sphere and a real sphere-wall LAMMPS impact at each of ``speeds`` (d/sqrt(d/g)).
 
@@ -152,7 +164,7 @@ def beyond_range(material: Material, table: DampingTable, friction: float | None
     """
     rows = []
     for v in sorted(speeds):
-        law = ContactModel.from_material(material, damping=table.at(v), friction=friction)
+        law = ContactModel.from_material(material, normal, damping=table.at(v), friction=friction)
         e_pair, out_pair = law_restitution(material, law, v)
         e_wall, out_wall = law_restitution(material, law, v, wall=True)
         rows.append({"velocity_dem": v, "velocity_atomistic": v / speed_factor, "in_fitted_range": table.covers(v),
@@ -161,16 +173,18 @@ def beyond_range(material: Material, table: DampingTable, friction: float | None
     return rows
 
 
-def _inputs_record(store: Store, cal_rec: dict, friction: float | None, rolling: dict | None,
-                   twisting: dict | None) -> dict:
-    """The record of what the hand-off takes as given (normal model, friction, rolling, twisting): the source that
-    those parameters re-derive from."""
-    return store.write("bridge.handoff_inputs", {"calibration": cal_rec["id"], "normal_model": "jkr",
-                                                 "friction": friction, "rolling": rolling, "twisting": twisting},
-                       {}, [cal_rec["id"]])
+def _inputs_record(store: Store, cal_rec: dict, normal: str, friction: float | None, rolling: SubModel | None,
+                   twisting: SubModel | None) -> dict:
+    """The record of what the hand-off takes as given (normal model, friction, rolling, twisting: the sub-models'
+    parameter tables): the source that those parameters re-derive from."""
+    return store.write("bridge.handoff_inputs",
+                       {"calibration": cal_rec["id"], "normal_model": normal, "friction": friction,
+                        "rolling": None if rolling is None else rolling.to_dict(),
+                        "twisting": None if twisting is None else twisting.to_dict()}, {}, [cal_rec["id"]])
 
 
-def _handoff_parameters(material: Material, cal_rec: dict, inputs_rec: dict) -> dict:
+def _handoff_parameters(material: Material, cal_rec: dict, inputs_rec: dict,
+                        sub_models: dict[str, SubModel | None]) -> dict:
     """Every hand-off parameter with the record field it comes from (``source``, re-derived on every load)."""
     cal, given = cal_rec["id"], inputs_rec["id"]
     source = "from SI via DEMUnits" if material.si.get("units") else "input material (DEM reduced units)"
@@ -181,8 +195,11 @@ def _handoff_parameters(material: Material, cal_rec: dict, inputs_rec: dict) -> 
     def from_table(name, method):
         q = cal_rec["outputs"][name]
         return handoff.parameter(q["value"], q["unit"], method, [cal], q["uncertainty"], source=f"{cal}:outputs.{name}")
+    taken = inputs_rec["inputs"]
+    normal = taken["normal_model"]
+    why = "the report's model" if normal == DEFAULT_NORMAL else "the scene's"
     params = {
-        "normal_model": handoff.parameter("jkr", "-", "chosen: JKR adhesion (the report's model)", [given],
+        "normal_model": handoff.parameter(normal, "-", f"chosen: {lookup('normal', normal).title} ({why})", [given],
                                           source=f"{given}:inputs.normal_model"),
         "youngs_modulus": from_material("youngs_modulus", "m g/d^2"), "poisson": from_material("poisson", "1"),
         "surface_energy": from_material("surface_energy", "m g/d"),
@@ -195,14 +212,14 @@ def _handoff_parameters(material: Material, cal_rec: dict, inputs_rec: dict) -> 
             "damping_coefficients", "brentq at each speed on two-sphere LAMMPS JKR impacts to the atomistic mean "
                                     "normal e; eta(v) log-linear between speeds, held at the end values outside"),
     }
-    taken = inputs_rec["inputs"]
     if taken["friction"] is not None:
         params["friction"] = handoff.parameter(taken["friction"], "1", "input", [given],
                                                source=f"{given}:inputs.friction")
-    for name in ("rolling", "twisting"):
-        for key, value in (taken[name] or {}).items():
-            params[f"{name}_{key}"] = handoff.parameter(value, handoff.FIELD_UNITS[f"{name}_{key}"], "input (scene)",
-                                                        [given], source=f"{given}:inputs.{name}.{key}")
+    for slot, sub in sub_models.items():
+        for p in () if sub is None else sub.parameters:
+            if p.field:
+                params[p.field] = handoff.parameter(taken[slot][p.name], p.unit, "input (scene)", [given],
+                                                    source=f"{given}:inputs.{slot}.{p.name}")
     return params
 
 
@@ -217,17 +234,17 @@ def _scale_section(scale_rec: dict) -> dict:
     return out
 
 
-def _check_inputs(max_impact_speed, friction, rolling, twisting, target, report_speeds) -> None:
+def _check_inputs(max_impact_speed, normal, friction, rolling, twisting, target, report_speeds) -> None:
     """Every input of :func:`fit_dissipation` that is not the sweep, checked before anything is read or run."""
     check_real("max_impact_speed", max_impact_speed, 0.0, MAX_SPEED, lo_open=True)
     for v in report_speeds:
         check_real("report_speeds", v, 0.0, max_impact_speed, lo_open=True)
+    lookup("normal", normal, "normal")
     if friction is not None:
         check_real("friction", friction, 0.0, None)
-    if rolling is not None:
-        Rolling(**rolling)
-    if twisting is not None:
-        Twisting("sds", **twisting)
+    for slot, sub in (("rolling", rolling), ("twisting", twisting)):
+        if sub is not None and (not isinstance(sub, SubModel) or sub.slot != slot):
+            raise ParameterError(slot, sub, f"a {slot} sub-model of multiscale.laws (e.g. laws.Rolling(k, g, mu))")
     if target not in TARGETS:
         raise ParameterError("target", target, f"one of {', '.join(TARGETS)}")
 
@@ -240,13 +257,13 @@ def _timestep_note(material: Material, max_impact_speed: float) -> dict:
             "governed_by": ts.governed_by}
 
 
-def _notes(chosen, fit_rec, cal_rec, scale_rec, target, plot_path, timestep, material, beyond) -> dict:
+def _notes(chosen, fit_rec, cal_rec, scale_rec, target, plot_path, timestep, material, beyond, normal) -> dict:
     cal = cal_rec["outputs"]["calibration"]
     return {"fit": {"form": chosen.form, "target": TARGETS[target],
                     "parameters": dict(zip(chosen.names, chosen.values, strict=True)),
                     "speed_range_sigma_tau": list(chosen.speed_range), "record": fit_rec["id"],
                     "plot": None if plot_path is None else str(plot_path)},
-            "calibration": {"record": cal_rec["id"], "scale_record": scale_rec["id"], "law": CONTACT_LAW,
+            "calibration": {"record": cal_rec["id"], "scale_record": scale_rec["id"], "law": contact_law(normal),
                             "residuals": cal["residuals"], "speeds": cal["speeds"],
                             "lammps_runs": cal_rec["outputs"]["lammps_runs"]},
             "beyond_fitted_range": beyond, "timestep": timestep, "softening": material.softening}
@@ -254,8 +271,8 @@ def _notes(chosen, fit_rec, cal_rec, scale_rec, target, plot_path, timestep, mat
 
 def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material = REPORT_REGIME,
                     max_impact_speed: float = DEFAULT_MAX_IMPACT_SPEED, friction: float | None = None,
-                    rolling: dict | None = None, twisting: dict | None = None, plots: bool = True,
-                    target: str = DEFAULT_TARGET, report_speeds=None) -> dict:
+                    rolling: SubModel | None = None, twisting: SubModel | None = None, plots: bool = True,
+                    target: str = DEFAULT_TARGET, report_speeds=None, normal: str = DEFAULT_NORMAL) -> dict:
     """Fit a sweep's e(v), measure the scale mapping, calibrate the damping table and write the hand-off file.
 
     Parameters
@@ -271,8 +288,9 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
         there goes into the notes, for information (the DEM stage chooses its step per impact speed).
     friction : float, optional
         Mindlin friction coefficient, handed over as given.
-    rolling, twisting : dict, optional
-        ``stiffness``, ``damping``, ``friction`` of the sds rolling / twisting sub-models, handed over as given.
+    rolling, twisting : SubModel, optional
+        Rolling / twisting sub-models (:mod:`multiscale.laws`, e.g. ``laws.Rolling(k, g, mu)``, DEM reduced units),
+        handed over as given.
     plots : bool
         Write ``<out>.fit.png``.
     target : {"normal", "budget"}
@@ -282,6 +300,9 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
     report_speeds : sequence of float, optional
         DEM speeds, d/sqrt(d/g), in (0, max_impact_speed], at which the notes report the law's pair and wall e
         (:func:`beyond_range`). Default: :data:`DEFAULT_REPORT_SPEEDS` up to ``max_impact_speed``, and that.
+    normal : str
+        The normal model handed over and calibrated, a name of ``multiscale.laws.REGISTRY['normal']`` (default
+        :data:`DEFAULT_NORMAL`, the report's JKR).
 
     Returns
     -------
@@ -299,7 +320,7 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
     if report_speeds is None:
         report_speeds = sorted({v for v in DEFAULT_REPORT_SPEEDS if v <= max_impact_speed} | {max_impact_speed})
     report_speeds = list(report_speeds)
-    _check_inputs(max_impact_speed, friction, rolling, twisting, target, report_speeds)
+    _check_inputs(max_impact_speed, normal, friction, rolling, twisting, target, report_speeds)
     timestep = _timestep_note(material, max_impact_speed)  # a top speed the contact cannot take: refused now
     store, sweep, runs = _sweep_runs(Path(sweep_dir))
     chosen, fits = fit_restitution(runs, key=TARGETS[target])
@@ -308,15 +329,15 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
     Path(out).parent.mkdir(parents=True, exist_ok=True)
     fit_rec = _fit_record(store, sweep, chosen, fits, target)
     scale_rec = _scale_record(store, sweep, scale, material)
-    cal_rec = _calibration_record(store, fit_rec, scale_rec, chosen, material, friction)
-    inputs_rec = _inputs_record(store, cal_rec, friction, rolling, twisting)
-    params = _handoff_parameters(material, cal_rec, inputs_rec)
-    table = DampingTable(tuple(params["damping_speeds"]["value"]), tuple(params["damping_coefficients"]["value"]))
-    check = restitution_check(chosen, material, table, friction, scale.speed)
-    beyond = beyond_range(material, table, friction, scale.speed, report_speeds)
+    cal_rec = _calibration_record(store, fit_rec, scale_rec, chosen, material, friction, normal)
+    inputs_rec = _inputs_record(store, cal_rec, normal, friction, rolling, twisting)
+    params = _handoff_parameters(material, cal_rec, inputs_rec, {"rolling": rolling, "twisting": twisting})
+    table = DampingTable.from_handoff({k: v["value"] for k, v in params.items()})
+    check = restitution_check(chosen, material, table, friction, scale.speed, normal)
+    beyond = beyond_range(material, table, friction, scale.speed, report_speeds, normal)
     if plots:  # the atomistic points, the fit and what the DEM contact does at the same speeds
         plot_fit(chosen, fits, plot_path, dem=check)
-    notes = _notes(chosen, fit_rec, cal_rec, scale_rec, target, plot_path, timestep, material, beyond)
+    notes = _notes(chosen, fit_rec, cal_rec, scale_rec, target, plot_path, timestep, material, beyond, normal)
     doc = handoff.build(params, store.path, restitution_check=check, notes=notes, scale=_scale_section(scale_rec))
     handoff.write(doc, out)
     store.write("bridge.handoff", {"handoff_id": doc["id"]},
@@ -427,5 +448,6 @@ def prov_json(doc_id: str, lineage: dict) -> dict:
     return out
 
 
-__all__ = ["TARGETS", "DEFAULT_TARGET", "CONTACT_LAW", "DEFAULT_MAX_IMPACT_SPEED", "DEFAULT_REPORT_SPEEDS",
+__all__ = ["TARGETS", "DEFAULT_TARGET", "DEFAULT_NORMAL", "CONTACT_LAW", "contact_law", "DEFAULT_MAX_IMPACT_SPEED",
+           "DEFAULT_REPORT_SPEEDS",
            "restitution_check", "beyond_range", "handoff_dem_velocity", "fit_dissipation", "provenance", "prov_json"]

@@ -3,8 +3,8 @@
 wall impacts and campaigns."""
 from .aggregate import AggregationError, generate, write_aggregate
 from .campaign import CampaignResult, run_campaign
-from .contact_model import (ContactModel, Damping, DampingTable, FlatWall, Normal, Rolling, Tangential, Twisting,
-                            bond_overlap, contact_from, from_handoff)
+from ..laws import ContactModel, Damping, DampingTable, FlatWall, Normal, Rolling, Tangential, Twisting
+from .contact_law import bond_overlap, contact_from, from_handoff
 from .dem import read_spheres, start_dem
 from .ensemble import fit_alpha, statistics
 from .fragments import Fragments, find_fragments, link_pairs, size_distribution

@@ -22,7 +22,7 @@ from ..runner import DASK_TIMEOUT, MAX_WORKERS, Runner, dask_client, default_wor
 from .aggregate import (DEFAULT_FRACTAL_DIMENSION, DEFAULT_METHOD, DEFAULT_PREFACTOR, MAX_SPHERES,
                         AggregationError, generate)
 from .campaign_report import write_report
-from .contact_model import bond_overlap, contact_from
+from .contact_law import bond_overlap, contact_from
 from .ensemble import fit_alpha, statistics
 from .impact import DOWN, check_direction, check_steps, default_max_time, impact_timestep, throw
 from .timestep import CONTACT_FRACTION, CONTACT_LIMIT, choose_timestep

@@ -22,14 +22,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..contact import Contact, dmt_energy, hertz_energy, jkr_energy, lammps_detach, sphere_sphere, sphere_wall
+from ..contact import Contact, sphere_sphere, sphere_wall
 from ..errors import ParameterError
-from .contact_model import ContactModel, FlatWall, Normal
+from ..laws import ContactModel, FlatWall, NormalModel
 from .fragments import link_pairs, pair_overlaps
-
-#: Energy U(contact, overlap) of each LAMMPS normal model (:mod:`multiscale.contact`), zero at first contact.
-ENERGY_FUNCTIONS = {"hertz": hertz_energy, "jkr": jkr_energy, "dmt": dmt_energy}
-
 
 @dataclass(frozen=True)
 class ContactEnergy:
@@ -66,55 +62,27 @@ class ContactEnergy:
         return self.pairs + self.wall
 
 
-def normal_energy(model: str, contact: Contact, overlap):
-    """Energy of contacts of one LAMMPS normal model at the given overlaps (dispatch to :data:`ENERGY_FUNCTIONS`).
-
-    Parameters
-    ----------
-    model : {"hertz", "jkr", "dmt"}
-        LAMMPS normal model.
-    contact : multiscale.contact.Contact
-        Effective properties of the contacts, DEM reduced units (R* in d, E* in m g/d^2, gamma in m g/d).
-    overlap : float or array_like
-        Overlaps delta, positive in compression, d.
-
-    Returns
-    -------
-    float or numpy.ndarray
-        U(delta), m g d (formulas and sources: :func:`multiscale.contact.hertz_energy`,
-        :func:`multiscale.contact.jkr_energy`, :func:`multiscale.contact.dmt_energy`).
-
-    Raises
-    ------
-    multiscale.errors.ParameterError
-        An unknown ``model``.
-    """
-    if model not in ENERGY_FUNCTIONS:
-        raise ParameterError("normal", model, f"one of {', '.join(ENERGY_FUNCTIONS)}")
-    return ENERGY_FUNCTIONS[model](contact, overlap)
-
-
-def _bonded_energy(normal: Normal, contact: Contact, overlap: np.ndarray, tension: bool) -> tuple:
+def _bonded_energy(normal: NormalModel, contact: Contact, overlap: np.ndarray, tension: bool) -> tuple:
     """(energy, count, energy in tension, count in tension) of the contacts bonded among ``overlap`` (d), m g d."""
-    floor = lammps_detach(contact).overlap if tension and normal.model == "jkr" else 0.0
+    floor = normal.detach_overlap(contact) if tension else 0.0
     d = overlap[overlap > floor]
     if not len(d):
         return 0.0, 0, 0.0, 0
-    u = np.asarray(normal_energy(normal.model, contact, d), dtype=float)
+    u = np.asarray(normal.energy(contact, d), dtype=float)
     pulled = d <= 0
     return float(u.sum()), len(d), float(u[pulled].sum()), int(pulled.sum())
 
 
-def _pair_contact(normal: Normal, r1: float, r2: float) -> Contact:
+def _pair_contact(normal: NormalModel, r1: float, r2: float) -> Contact:
     """Sphere-sphere contact of radii r1, r2 (d) under ``normal``; the mass (1 m) does not enter the energy."""
     return sphere_sphere(normal.youngs_modulus, normal.poisson, r1, 1.0, normal.surface_energy, radius2=r2)
 
 
-def _pair_energies(x: np.ndarray, r: np.ndarray, normal: Normal, tension: bool) -> tuple:
+def _pair_energies(x: np.ndarray, r: np.ndarray, normal: NormalModel, tension: bool) -> tuple:
     """Sphere-sphere part of :func:`contact_energy`: pairs found by :func:`link_pairs`, grouped by radii."""
     reach = 0.0
-    if tension and normal.model == "jkr":  # the detachment distance grows with R*: search at the largest one
-        reach = -lammps_detach(_pair_contact(normal, r.max(), r.max())).overlap
+    if tension:  # the detachment distance grows with R*: search at the largest one
+        reach = normal.link_distance(_pair_contact(normal, r.max(), r.max()))
     pairs = link_pairs(x, r, reach)
     if not len(pairs):
         return 0.0, 0, 0.0, 0
@@ -127,7 +95,7 @@ def _pair_energies(x: np.ndarray, r: np.ndarray, normal: Normal, tension: bool) 
 
 def _wall_energies(x: np.ndarray, r: np.ndarray, wall: FlatWall, tension: bool) -> tuple:
     """Sphere-wall part of :func:`contact_energy`, grouped by radius (the wall's law as :class:`FlatWall` emits it)."""
-    normal = (wall.contact if wall.adhesive else wall.contact.without_adhesion()).normal
+    normal = wall.law.normal
     overlap = wall.z + r - x[:, 2]
     radii, group = np.unique(r, return_inverse=True)
     parts = [_bonded_energy(normal, sphere_wall(normal.youngs_modulus, normal.poisson, radius, 1.0,
@@ -185,4 +153,4 @@ def contact_energy(positions, radii, law: ContactModel, wall: FlatWall | None = 
     return ContactEnergy(pair[0], on_wall[0], pair[1], on_wall[1], pair[2] + on_wall[2], pair[3] + on_wall[3])
 
 
-__all__ = ["ENERGY_FUNCTIONS", "ContactEnergy", "contact_energy", "normal_energy"]
+__all__ = ["ContactEnergy", "contact_energy"]

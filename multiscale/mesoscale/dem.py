@@ -18,7 +18,7 @@ from scipy.spatial import cKDTree
 
 from ..errors import ParameterError
 from ..lammps import Engine, lammps_errors, new_instance, number
-from .contact_model import ContactModel, FlatWall
+from ..laws import ContactModel, FlatWall
 from .material import Material
 from .timestep import TimeStep
 

@@ -4,7 +4,7 @@ An aggregate built at zero overlap and thrown with a JKR law snaps every bond in
 first, releasing stored energy before the impact; one built at delta0 starts at rest. The two give different
 outcomes (a 300-sphere aggregate at v = 0.05: 14 fragments from the zero-overlap file, one bouncing piece from the
 equilibrium one), so ``multiscale impact`` refuses a file whose bonded pairs are not at the law's delta0
-(:func:`~multiscale.mesoscale.contact_model.bond_overlap`) unless told to throw it as it is.
+(:func:`~multiscale.mesoscale.contact_law.bond_overlap`) unless told to throw it as it is.
 """
 from __future__ import annotations
 
@@ -12,7 +12,8 @@ import numpy as np
 from ase import Atoms
 
 from ..errors import ParameterError
-from .contact_model import ContactModel, bond_overlap
+from ..laws import ContactModel
+from .contact_law import bond_overlap
 from .fragments import TOUCH_TOLERANCE, link_pairs, pair_overlaps
 from .material import Material
 

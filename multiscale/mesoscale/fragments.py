@@ -15,8 +15,8 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from ..contact import lammps_detach
 from ..errors import ParameterError, check_real
+from ..laws import lookup
 
 
 #: Default link distance: touching, within the precision of an extxyz file (ASE writes positions with 8 decimals,
@@ -32,33 +32,30 @@ def contact_link_distance(material, normal: str = "jkr") -> float:
     material : multiscale.mesoscale.material.Material
         The spheres' material, in DEM reduced units (lengths in d, Young's modulus in m g/d^2, surface energy in
         m g/d).
-    normal : {"jkr", "dmt", "hertz"}, default "jkr"
-        LAMMPS normal contact model.
+    normal : str, default "jkr"
+        LAMMPS normal contact model, a name of ``multiscale.laws.REGISTRY['normal']``.
 
     Returns
     -------
     float
-        Link distance, in d: the JKR pull-off separation |delta_c| for ``jkr`` (with a surface energy > 0), touching
-        (:data:`TOUCH_TOLERANCE`) for ``dmt`` and ``hertz``, whose contacts end at zero overlap.
+        Link distance, in d: the model's :meth:`~multiscale.laws.NormalModel.link_distance` (the JKR pull-off
+        separation |delta_c|), or touching (:data:`TOUCH_TOLERANCE`) for a model whose contacts end at zero overlap
+        (``dmt``, ``hertz``, or ``jkr`` without surface energy).
 
     Raises
     ------
     ParameterError
-        ``normal`` is not one of the three models.
+        ``normal`` is not a registered normal model.
 
     Notes
     -----
     The link distance is the largest surface gap (centre distance minus the sum of radii) at which two spheres
     still count as bonded. For LAMMPS JKR that is the pull-off separation
     |delta_c| = (3 pi^2 gamma^2 R*/(16 E*^2))^(1/3) (:func:`multiscale.contact.lammps_detach`): a pair further apart
-    has no contact force and cannot regain one without a new collision. For non-adhesive contacts it is 0 (touching
-    or overlapping), i.e. :data:`TOUCH_TOLERANCE`.
+    has no contact force and cannot regain one without a new collision.
     """
-    if normal not in ("jkr", "dmt", "hertz"):
-        raise ParameterError("normal", normal, "one of jkr, dmt, hertz")
-    if normal == "jkr" and material.surface_energy > 0:
-        return -lammps_detach(material.pair_contact()).overlap
-    return TOUCH_TOLERANCE
+    gap = lookup("normal", normal).link_distance(material.pair_contact())
+    return gap if gap > 0 else TOUCH_TOLERANCE
 
 
 def link_pairs(positions: np.ndarray, radii, link_distance: float = TOUCH_TOLERANCE) -> np.ndarray:

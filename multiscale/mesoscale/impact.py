@@ -14,12 +14,11 @@ import numpy as np
 from ase import Atoms
 from ase.calculators.singlepoint import SinglePointCalculator
 
-from ..contact import sticking_velocity
 from ..dump import DEM_NOTE, check_trajectory, close_dump, frame_times, write_twin
 from ..errors import ParameterError, check_int, check_real
 from ..progress import DEFAULT_OBSERVE_EVERY, Observer, Progress
 from .contact_energy import ContactEnergy, contact_energy
-from .contact_model import ContactModel, FlatWall
+from ..laws import ContactModel, FlatWall
 from .dem import sphere_radii, start_dem
 from .departure import Departures, departed
 from .fragments import link_pairs
@@ -119,8 +118,9 @@ def default_max_time(material: Material, law: ContactModel, velocity: float, con
     """Default time limit of a wall impact.
 
     :data:`MAX_TIME_DIAMETERS` d / min(v0, V_s) + :data:`MAX_TIME_CONTACT_TIMES` t_c, in sqrt(d/g). V_s is the
-    elastic pair sticking speed of a cohesive law (:func:`multiscale.contact.sticking_velocity` of the sphere-sphere
-    contact, energy balance of Thornton & Ning 1998), v0 alone otherwise.
+    elastic pair sticking speed of a law whose cycle loses energy (its normal model's
+    :meth:`~multiscale.laws.NormalModel.sticking_velocity` of the sphere-sphere contact, energy balance of Thornton &
+    Ning 1998: JKR), v0 alone otherwise.
 
     Parameters
     ----------
@@ -138,7 +138,8 @@ def default_max_time(material: Material, law: ContactModel, velocity: float, con
     float
         The time limit, sqrt(d/g).
     """
-    slow = min(velocity, sticking_velocity(material.pair_contact())) if law.normal.cohesive else velocity
+    v_s = law.normal.sticking_velocity(material.pair_contact())
+    slow = min(velocity, v_s) if v_s > 0 else velocity
     return MAX_TIME_DIAMETERS * material.diameter / slow + MAX_TIME_CONTACT_TIMES * contact_time
 
 

@@ -12,6 +12,7 @@ from dataclasses import asdict, dataclass, field, replace
 
 from ..contact import Contact, sphere_sphere, sphere_wall
 from ..errors import ParameterError, check_real
+from ..laws import MATERIAL_PARAMETERS
 from ..units import DEMUnits
 
 
@@ -55,11 +56,8 @@ class Material:
     si: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        check_real("youngs_modulus", self.youngs_modulus, 0.0, None, lo_open=True)
-        check_real("poisson", self.poisson, -1.0, 0.5, lo_open=True, hi_open=True)
-        check_real("surface_energy", self.surface_energy, 0.0, None)
-        check_real("diameter", self.diameter, 0.0, None, lo_open=True)
-        check_real("mass", self.mass, 0.0, None, lo_open=True)
+        for p in MATERIAL_PARAMETERS:  # declared once (multiscale.laws), with the hand-off's units and ranges
+            p.check(getattr(self, p.name))
 
     @property
     def radius(self) -> float:

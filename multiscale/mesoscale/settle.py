@@ -6,9 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..contact import lammps_detach, sticking_velocity, work_to_separate
 from ..errors import check_int, check_real
-from .contact_model import ContactModel
+from ..laws import ContactModel
 from .fragments import TOUCH_TOLERANCE, Fragments, contact_link_distance, find_fragments
 from .material import Material
 
@@ -202,10 +201,10 @@ class SettleRule:
         self.rest_speed = check_real("rest_speed", rest_speed, 0.0, 1.0)
         self.window = check_int("window", window, 1, 10_000)
         self.link = contact_link_distance(material, law.normal.model)
-        cohesive_wall = wall_adhesion and law.normal.cohesive
-        self.wall_link = -lammps_detach(material.wall_contact()).overlap if cohesive_wall else 0.0
-        self.v_stick = sticking_velocity(material.wall_contact()) if self.wall_link > 0 else 0.0
-        self.bond_work = work_to_separate(material.pair_contact()) if law.normal.cohesive else 0.0
+        wall = law.normal if wall_adhesion else law.without_adhesion().normal
+        self.wall_link = wall.link_distance(material.wall_contact())
+        self.v_stick = wall.sticking_velocity(material.wall_contact()) if self.wall_link > 0 else 0.0
+        self.bond_work = law.normal.work_to_separate(material.pair_contact())
         self.history: list = []
         self.last: SettleState | None = None  # the state of the last update
         self._witness: tuple | None = None  # the last pair of spheres found on collision course

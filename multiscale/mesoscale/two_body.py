@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import SimulationError, check_int, check_real
 from ..lammps import Engine, new_instance, number
-from .contact_model import ContactModel, FlatWall
+from ..laws import ContactModel, FlatWall
 from .material import Material
 from .timestep import MAX_SPEED
 

@@ -9,10 +9,9 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, replace
 
-from ..contact import (dmt_equilibrium_overlap, dmt_pulloff_force, hertz_contact_time, jkr_equilibrium,
-                       jkr_pulloff_force, lammps_detach, sticking_velocity)
+from ..contact import hertz_contact_time
 from ..errors import ParameterError
-from .contact_model import ContactModel, Tangential
+from ..laws import ContactModel, Tangential, lookup
 from .material import Material
 from ..units import DEMUnits
 from .timestep import choose_timestep
@@ -90,30 +89,24 @@ def _check(name, simulated, analytic, tolerance, scale=None, note="", quantity="
 
 
 def _pull_off_checks(material: Material, model: str, friction: float | None) -> list[Check]:
-    checks = []
-    pair = material.pair_contact()
+    """Pull-off force, detachment overlap (a model that holds contacts in tension) and zero force at the bond
+    overlap, for two spheres and a sphere on the wall: the normal model's own companions against LAMMPS."""
+    normal = lookup("normal", model)
     law = ContactModel.from_material(material, normal=model, friction=friction)
-    if model == "jkr":
-        for wall, contact, label in ((False, pair, "two spheres"), (True, material.wall_contact(), "sphere-wall")):
-            eq, detach = jkr_equilibrium(contact), lammps_detach(contact)
-            res = pull_off(material, law, eq.overlap, 1.5 * detach.overlap, wall=wall)
-            checks.append(_check(f"jkr pull-off force, {label}", res.max_tension, jkr_pulloff_force(contact), 0.01,
-                                 note="quasi-static, displacement-controlled; analytic 3 pi gamma R*",
-                                 quantity="force"))
-            checks.append(_check(f"jkr detachment overlap, {label}", res.detach_overlap, detach.overlap, 0.01,
-                                 note="LAMMPS drops the contact at -(3 pi^2 gamma^2 R*/(16 E*^2))^(1/3)",
-                                 quantity="length"))
-            f0 = force_at_overlap(material, law, eq.overlap, wall=wall)
-            checks.append(_check(f"jkr zero force at equilibrium overlap, {label}", f0, 0.0, 1e-6,
-                                 scale=jkr_pulloff_force(contact), note="error relative to the pull-off force",
-                                 quantity="force"))
-    elif model == "dmt":
-        d0 = dmt_equilibrium_overlap(pair)
-        res = pull_off(material, law, d0, -0.5 * d0)
-        checks.append(_check("dmt pull-off force, two spheres", res.max_tension, dmt_pulloff_force(pair), 0.01,
-                             note="analytic 4 pi gamma R*", quantity="force"))
-        checks.append(_check("dmt zero force at equilibrium overlap, two spheres",
-                             force_at_overlap(material, law, d0), 0.0, 1e-6, scale=dmt_pulloff_force(pair),
+    checks = []
+    for wall, contact, label in ((False, material.pair_contact(), "two spheres"),
+                                 (True, material.wall_contact(), "sphere-wall")):
+        eq, detach, f_c = normal.bond_overlap(contact), normal.detach_overlap(contact), normal.pulloff_force(contact)
+        res = pull_off(material, law, eq, 1.5 * detach if detach < 0 else -0.5 * eq, wall=wall)
+        checks.append(_check(f"{model} pull-off force, {label}", res.max_tension, f_c, 0.01,
+                             note=f"quasi-static, displacement-controlled; analytic {normal.pulloff_formula}",
+                             quantity="force"))
+        if detach < 0:
+            checks.append(_check(f"{model} detachment overlap, {label}", res.detach_overlap, detach, 0.01,
+                                 note="LAMMPS drops the contact at the model's detachment overlap "
+                                      "(jkr: -(3 pi^2 gamma^2 R*/(16 E*^2))^(1/3))", quantity="length"))
+        checks.append(_check(f"{model} zero force at equilibrium overlap, {label}",
+                             force_at_overlap(material, law, eq, wall=wall), 0.0, 1e-6, scale=f_c,
                              note="error relative to the pull-off force", quantity="force"))
     return checks
 
@@ -127,10 +120,12 @@ def _hertz_contact_time_check(material: Material, speed: float, friction: float 
                   note="t_c = 2.868 (m*^2/(R* E*^2 v))^(1/5), dt = t_c/1000", quantity="time")
 
 
-def _jkr_impact_checks(material: Material, friction: float | None, wall: bool = False) -> list[Check]:
+def _sticking_checks(material: Material, model: str, friction: float | None, wall: bool = False) -> list[Check]:
+    """Elastic sticking below V_s and e = sqrt(1 - (V_s/v)^2) above it, for a model whose cycle loses W > 0."""
+    normal = lookup("normal", model)
     contact = material.wall_contact() if wall else material.pair_contact()
-    law = ContactModel.from_material(material, friction=friction)
-    v_s = sticking_velocity(contact, "lammps")
+    law = ContactModel.from_material(material, normal=model, friction=friction)
+    v_s = normal.sticking_velocity(contact)
     label = "sphere-wall" if wall else "two spheres"
     checks = []
     for k in (0.5, 0.9, 1.5, 2.0, 4.0):
@@ -138,25 +133,30 @@ def _jkr_impact_checks(material: Material, friction: float | None, wall: bool = 
         t_c = hertz_contact_time(contact, v)
         res = impact(material, law, v, t_c / 2000, 40 * t_c, wall=wall)
         if k < 1:
-            checks.append(Check(f"jkr elastic impact sticks, {label}, v = {k:g} V_s", float(res.stuck), 1.0,
+            checks.append(Check(f"{model} elastic impact sticks, {label}, v = {k:g} V_s", float(res.stuck), 1.0,
                                 0.0 if res.stuck else 1.0, 0.0, res.stuck,
                                 "1 = still in contact after 40 contact times"))
         else:
-            checks.append(_check(f"jkr elastic restitution, {label}, v = {k:g} V_s", res.restitution,
+            checks.append(_check(f"{model} elastic restitution, {label}, v = {k:g} V_s", res.restitution,
                                  (1 - (1 / k) ** 2) ** 0.5, 0.02,
                                  note=f"e = sqrt(1 - (V_s/v)^2), LAMMPS V_s = {v_s:.6g}"))
     return checks
 
 
-def _damping_check(material: Material, friction: float | None) -> Check:
+def _damping_check(material: Material, model: str, friction: float | None) -> Check:
     contact = material.pair_contact()
-    v = 3.0 * sticking_velocity(contact) if material.surface_energy > 0 else 1.0
+    normal = lookup("normal", model)
+    # well above what adhesion alone holds: 3 V_s for a hysteretic model, else 3 x the speed whose kinetic energy
+    # fills the adhesive well U(delta0) < 0 (DMT), else 1
+    well = -float(normal.energy(contact, normal.bond_overlap(contact)))
+    v_s = normal.sticking_velocity(contact) or (2.0 * max(well, 0.0) / contact.mass) ** 0.5
+    v = 3.0 * v_s if v_s > 0 else 1.0
     t_c = hertz_contact_time(contact, v)
     scale = 1.0 / (t_c * contact.radius)  # eta ~ 1/(length time): F_d / F_el ~ eta m* v / (E* delta)
     etas = [0.0, 0.03 * scale, 0.1 * scale, 0.3 * scale, 1.0 * scale]
     es = []
     for eta in etas:
-        law = ContactModel.from_material(material, damping=eta, friction=friction)
+        law = ContactModel.from_material(material, normal=model, damping=eta, friction=friction)
         es.append(impact(material, law, v, t_c / 2000, 40 * t_c).restitution)
     drops = [a - b for a, b in zip(es, es[1:], strict=False)]
     monotonic = all(x > 0 for x in drops)
@@ -183,8 +183,9 @@ def validate_contact(material: Material, model: str = "jkr", impact_speed: float
     ----------
     material : Material
         The spheres' material, in DEM reduced units (Young's modulus in m g/d^2, surface energy in m g/d).
-    model : {"jkr", "dmt", "hertz"}, default "jkr"
-        Normal contact model; ``jkr`` and ``dmt`` need a surface energy > 0.
+    model : str, default "jkr"
+        Normal contact model, a name of ``multiscale.laws.REGISTRY['normal']``; a cohesive one (``jkr``, ``dmt``)
+        needs a surface energy > 0.
     impact_speed : float, default 1.0
         Relative speed of the Hertz contact-time check, in d/sqrt(d/g).
     friction : float, optional
@@ -195,33 +196,31 @@ def validate_contact(material: Material, model: str = "jkr", impact_speed: float
     -------
     list of Check
         Always: the Hertz contact time at ``impact_speed`` and the elastic Hertz restitution at v = 100 with the
-        automatic step, and the monotonic drop of e with viscoelastic damping. ``jkr`` and ``dmt``: the pull-off
-        force and zero force at the equilibrium overlap (``jkr``: also the detachment overlap; for two spheres and
-        on the wall). ``jkr``: elastic sticking at 0.5 and 0.9 V_s and restitution e = sqrt(1 - (V_s/v)^2) at 1.5,
-        2 and 4 V_s, for two spheres and on the wall.
+        automatic step, and the monotonic drop of e with viscoelastic damping under ``model``. A cohesive model:
+        its pull-off force and zero force at its bond overlap, and, where it holds contacts in tension (``jkr``),
+        its detachment overlap, for two spheres and on the wall. A model whose elastic cycle loses energy
+        (``jkr``): elastic sticking at 0.5 and 0.9 V_s and restitution e = sqrt(1 - (V_s/v)^2) at 1.5, 2 and 4 V_s,
+        for two spheres and on the wall. Each model's analytic values are its registry class's companions.
 
     Raises
     ------
     ParameterError
-        ``model`` is unknown, ``jkr`` or ``dmt`` is asked for with no surface energy, or ``friction`` is invalid.
+        ``model`` is unknown, a cohesive model is asked for with no surface energy, or ``friction`` is invalid.
     multiscale.errors.LammpsError
         LAMMPS failed during a run.
     """
-    if model not in ("jkr", "dmt", "hertz"):
-        raise ParameterError("model", model, "one of jkr, dmt, hertz")
-    if model != "hertz" and material.surface_energy <= 0:
+    normal = lookup("normal", model, "model")
+    if normal.cohesive and material.surface_energy <= 0:
         raise ParameterError("surface_energy", material.surface_energy, f"> 0 for model {model}")
     if friction is not None:
         Tangential(friction)  # checked before any run
     f = friction
     checks = [_hertz_contact_time_check(material, impact_speed, f), _hertz_fast_check(material, f)]
-    if model in ("jkr", "dmt"):
+    if normal.cohesive:
         checks += _pull_off_checks(material, model, f)
-    if model == "jkr":
-        checks += _jkr_impact_checks(material, f) + _jkr_impact_checks(material, f, wall=True)
-        checks.append(_damping_check(material, f))
-    else:
-        checks.append(_damping_check(replace(material, surface_energy=0.0) if model == "hertz" else material, f))
+        if normal.work_to_separate(material.pair_contact()) > 0:
+            checks += _sticking_checks(material, model, f) + _sticking_checks(material, model, f, wall=True)
+    checks.append(_damping_check(material if normal.cohesive else replace(material, surface_energy=0.0), model, f))
     return checks
 
 

@@ -1,5 +1,6 @@
-"""Parameter hand-off files (schema ``multiscale.handoff/3``): the mesoscale contact parameters, each with value,
-unit, uncertainty, method and parent record ids, the measured scale mapping from the atomistic units (the ``scale``
+"""Parameter hand-off files (schema ``multiscale.handoff/3``): the mesoscale contact parameters (fields, units and
+ranges declared by the material and the sub-models of :mod:`multiscale.laws`), each with value, unit, uncertainty,
+method and parent record ids, the measured scale mapping from the atomistic units (the ``scale``
 section, each factor with the same provenance), plus the content id of the whole file. Parameter units are DEM
 reduced units (:class:`multiscale.units.DEMUnits`: d, m, sqrt(d/g)). Background: ``docs/provenance.md``.
 """
@@ -9,31 +10,25 @@ import json
 import math
 from pathlib import Path
 
-from ..errors import MultiscaleError
+from .. import laws
+from ..errors import MultiscaleError, ParameterError
 from ..io import write_atomic
 from .records import RecordError, Store, canonical_json, content_id
 
 SCHEMA = "multiscale.handoff/3"
 
-#: The unit each field must carry.
-FIELD_UNITS = {"youngs_modulus": "m g/d^2", "poisson": "1", "surface_energy": "m g/d", "diameter": "d",
-               "mass": "m", "damping": "1/(d sqrt(d/g))", "friction": "1", "rolling_stiffness": "m g/d",
-               "rolling_damping": "m sqrt(g/d)", "rolling_friction": "1", "twisting_stiffness": "m g d",
-               "twisting_damping": "m d sqrt(g d)", "twisting_friction": "1", "normal_model": "-",
-               "damping_speeds": "d/sqrt(d/g)", "damping_coefficients": "1/(d sqrt(d/g))"}
+_SCHEMA = laws.handoff_schema()
+#: The unit each field must carry (declared by the material and the sub-models, :mod:`multiscale.laws`).
+FIELD_UNITS = _SCHEMA["units"]
 #: Fields whose value is a list of numbers, each inside the field's range (a damping table: speeds, coefficients).
-LIST_FIELDS = ("damping_speeds", "damping_coefficients")
-REQUIRED = ("youngs_modulus", "poisson", "surface_energy", "diameter", "mass", "damping", "normal_model")
+LIST_FIELDS = _SCHEMA["lists"]
+#: The material, its normal model and its damping: what every hand-off names.
+REQUIRED = tuple(p.field for p in laws.MATERIAL_PARAMETERS if p.field) + ("damping", "normal_model")
 #: Physical range of each numeric field: (low, high, low open); a value outside is refused, never clipped.
-FIELD_RANGES = {"youngs_modulus": (0.0, None, True), "poisson": (-1.0, 0.5, True), "surface_energy": (0.0, None, False),
-                "diameter": (0.0, None, True), "mass": (0.0, None, True), "damping": (0.0, None, False),
-                "friction": (0.0, None, False), "rolling_stiffness": (0.0, None, False),
-                "rolling_damping": (0.0, None, False), "rolling_friction": (0.0, None, False),
-                "twisting_stiffness": (0.0, None, False), "twisting_damping": (0.0, None, False),
-                "twisting_friction": (0.0, None, False), "damping_speeds": (0.0, None, True),
-                "damping_coefficients": (0.0, None, False)}
-#: The normal models a hand-off may name.
-NORMAL_MODELS = ("hertz", "jkr", "dmt")
+FIELD_RANGES = _SCHEMA["ranges"]
+#: Fields that name a sub-model, with the names the registry allows (``normal_model``).
+MODEL_FIELDS = _SCHEMA["model_fields"]
+NORMAL_MODELS = MODEL_FIELDS["normal_model"]
 
 
 class HandoffError(MultiscaleError, ValueError):
@@ -168,33 +163,37 @@ def _check(body: dict) -> None:  # noqa: C901 (one check per rule, in the order 
     params = body.get("parameters")
     if not isinstance(params, dict):
         raise HandoffError("field 'parameters' is missing")
+    schema = laws.handoff_schema()  # read at every check: a sub-model registered since import counts too
+    units, ranges, lists, model_fields = schema["units"], schema["ranges"], schema["lists"], schema["model_fields"]
     for name in REQUIRED:
         if name not in params:
             raise HandoffError(f"parameter {name!r} is missing")
     for name, p in params.items():
-        if name not in FIELD_UNITS:
-            raise HandoffError(f"parameter {name!r} is not a known field ({', '.join(FIELD_UNITS)})")
-        if not isinstance(p, dict) or p.get("unit") != FIELD_UNITS[name]:
+        if name not in units:
+            raise HandoffError(f"parameter {name!r} is not a known field ({', '.join(units)})")
+        if not isinstance(p, dict) or p.get("unit") != units[name]:
             raise HandoffError(f"parameter {name!r} has unit {p.get('unit') if isinstance(p, dict) else None!r}; "
-                               f"the field needs {FIELD_UNITS[name]!r}")
+                               f"the field needs {units[name]!r}")
         _check_provenance(name, p)
         v = p.get("value")
-        if name == "normal_model":
-            if v not in NORMAL_MODELS:
-                raise HandoffError(f"parameter 'normal_model' is {v!r}; it must be one of {', '.join(NORMAL_MODELS)}")
+        if name in model_fields:
+            if v not in model_fields[name]:
+                raise HandoffError(f"parameter {name!r} is {v!r}; it must be one of {', '.join(model_fields[name])}")
             continue
-        if name in LIST_FIELDS:
+        if name in lists:
             if not isinstance(v, list) or not v:
                 raise HandoffError(f"parameter {name!r} must be a non-empty list of numbers, not {v!r}")
             for x in v:
-                _check_number(name, x, *FIELD_RANGES[name])
+                _check_number(name, x, *ranges[name])
             continue
-        _check_number(name, v, *FIELD_RANGES[name])
-    if ("damping_speeds" in params) != ("damping_coefficients" in params) or (
-            "damping_speeds" in params
-            and len(params["damping_speeds"]["value"]) != len(params["damping_coefficients"]["value"])):
-        raise HandoffError("parameters 'damping_speeds' and 'damping_coefficients' come together, one coefficient "
-                           "per speed")
+        _check_number(name, v, *ranges[name])
+    values = {k: p["value"] for k, p in params.items()}
+    for slot in laws.SLOTS:  # each sub-model's fields together, and as its class accepts them
+        try:
+            laws.from_handoff(slot, values)
+        except ParameterError as err:
+            raise HandoffError(f"the {slot} sub-model's parameters: {err} (its fields come together, as "
+                               f"multiscale.laws declares them)") from None
 
 
 def verify(doc: dict, source: str = "hand-off document") -> dict:
@@ -323,5 +322,5 @@ def values(doc: dict) -> dict:
     return {k: v["value"] for k, v in doc["parameters"].items()}
 
 
-__all__ = ["SCHEMA", "FIELD_UNITS", "LIST_FIELDS", "REQUIRED", "HandoffError", "FIELD_RANGES", "NORMAL_MODELS",
-           "parameter", "build", "write", "load", "verify", "values", "parent_errors", "check_parents"]
+__all__ = ["SCHEMA", "FIELD_UNITS", "LIST_FIELDS", "REQUIRED", "HandoffError", "FIELD_RANGES", "MODEL_FIELDS",
+           "NORMAL_MODELS", "parameter", "build", "write", "load", "verify", "values", "parent_errors", "check_parents"]

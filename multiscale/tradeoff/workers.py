@@ -9,7 +9,8 @@ from ..atomistic.build import colliding_pair
 from ..atomistic.collision import DEFAULT_TEMPERATURE, collide, run_collision, thermalize
 from ..errors import ParameterError
 from ..mesoscale.aggregate import generate
-from ..mesoscale.contact_model import REPORT_DAMPING, REPORT_FRICTION, ContactModel, bond_overlap
+from ..laws import ContactModel
+from ..mesoscale.contact_law import REPORT_DAMPING, REPORT_FRICTION, bond_overlap
 from ..mesoscale.impact import throw
 from ..mesoscale.material import REPORT_REGIME, soften_at_fixed_speed
 from ..mesoscale.timestep import choose_timestep

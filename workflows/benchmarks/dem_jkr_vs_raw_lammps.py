@@ -23,7 +23,7 @@ from ase import Atoms
 
 from multiscale.contact import jkr_equilibrium
 from multiscale.lammps import lammps_errors, new_instance
-from multiscale.mesoscale.contact_model import ContactModel, FlatWall, Rolling, Twisting
+from multiscale.laws import ContactModel, FlatWall, Rolling, Twisting
 from multiscale.mesoscale.dem import start_dem
 from multiscale.mesoscale.material import REPORT_REGIME
 from multiscale.mesoscale.timestep import choose_timestep

@@ -1,0 +1,148 @@
+"""Damping sub-models: LAMMPS ``damping <model>``, whose coefficient the normal model carries in its eta_n0 slot,
+and :class:`DampingTable`, a viscoelastic coefficient per impact speed handed over by the bridge. Units: DEM
+reduced (per model below, LAMMPS ``pair_style granular`` documentation)."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from ..errors import ParameterError, check_real
+from .base import Parameter, SubModel
+
+
+@dataclass(frozen=True)
+class DampingModel(SubModel):
+    """Base of the damping models: one coefficient eta_n0 >= 0 in the model's unit.
+
+    ``refused_with_cohesive``: LAMMPS refuses the model with a cohesive normal model (jkr, dmt).
+    """
+    coefficient: float = 0.0
+    slot: ClassVar[str] = "damping"
+    refused_with_cohesive: ClassVar[bool] = False
+
+    def words(self) -> list[str]:
+        """``damping <model>`` (the coefficient goes into the normal model's words)."""
+        return ["damping", self.keyword or self.model]
+
+
+@dataclass(frozen=True)
+class Viscoelastic(DampingModel):
+    """F = -eta m* a v_n (a the contact radius), eta in 1/(d sqrt(d/g)); the one damping a hand-off names."""
+    model: ClassVar[str] = "viscoelastic"
+    parameters: ClassVar[tuple] = (Parameter("coefficient", "1/(d sqrt(d/g))", 0.0, None, field="damping",
+                                             label="damping_coefficient"),)
+    summary: ClassVar[str] = "viscoelastic, F = -eta m* a v_n"
+
+
+@dataclass(frozen=True)
+class Velocity(DampingModel):
+    """F = -eta v_n, eta in m/sqrt(d/g)."""
+    model: ClassVar[str] = "velocity"
+    parameters: ClassVar[tuple] = (Parameter("coefficient", "m/sqrt(d/g)", 0.0, None, label="damping_coefficient"),)
+    summary: ClassVar[str] = "linear in the normal speed, F = -eta v_n"
+
+
+@dataclass(frozen=True)
+class MassVelocity(DampingModel):
+    """F = -eta m* v_n, eta in 1/sqrt(d/g)."""
+    model: ClassVar[str] = "mass_velocity"
+    parameters: ClassVar[tuple] = (Parameter("coefficient", "1/sqrt(d/g)", 0.0, None, label="damping_coefficient"),)
+    summary: ClassVar[str] = "F = -eta m* v_n"
+
+
+@dataclass(frozen=True)
+class Tsuji(DampingModel):
+    """Tsuji et al. (1992): the coefficient is a restitution coefficient in [0, 1]; refused with jkr and dmt."""
+    model: ClassVar[str] = "tsuji"
+    parameters: ClassVar[tuple] = (Parameter("coefficient", "1", 0.0, 1.0, label="damping_coefficient"),)
+    refused_with_cohesive: ClassVar[bool] = True
+    summary: ClassVar[str] = "Tsuji 1992, from a restitution coefficient"
+
+
+@dataclass(frozen=True)
+class CoeffRestitution(DampingModel):
+    """A constant restitution coefficient in [0, 1] (LAMMPS ``coeff_restitution``); refused with jkr and dmt."""
+    model: ClassVar[str] = "coeff_restitution"
+    parameters: ClassVar[tuple] = (Parameter("coefficient", "1", 0.0, 1.0, label="damping_coefficient"),)
+    refused_with_cohesive: ClassVar[bool] = True
+    summary: ClassVar[str] = "a constant restitution coefficient"
+
+
+#: The damping table's hand-off fields: speeds v_i (d/sqrt(d/g)) and viscoelastic coefficients eta_i.
+TABLE_SPEEDS = Parameter("speeds", "d/sqrt(d/g)", 0.0, None, lo_open=True, field="damping_speeds")
+TABLE_COEFFICIENTS = Parameter("coefficients", "1/(d sqrt(d/g))", 0.0, None, field="damping_coefficients")
+
+
+@dataclass(frozen=True)
+class DampingTable(SubModel):
+    """A viscoelastic damping coefficient that follows the impact speed: eta_i calibrated at speeds v_i.
+
+    Between the speeds eta is interpolated linearly in log v; below the first and above the last speed it is held at
+    the end value (the extrapolation rule, stated in every hand-off; what the contact then gives is reported there).
+    Not a LAMMPS sub-model: a run takes :class:`Viscoelastic` at its impact speed (:meth:`at`).
+
+    Attributes
+    ----------
+    speeds : tuple of float
+        v_i, strictly increasing, > 0, in d/sqrt(d/g).
+    coefficients : tuple of float
+        eta_i >= 0, in 1/(d sqrt(d/g)), one per speed.
+    """
+    speeds: tuple
+    coefficients: tuple
+    slot: ClassVar[str] = "damping"
+    model: ClassVar[str] = "viscoelastic_table"
+    list_parameters: ClassVar[tuple] = (TABLE_SPEEDS, TABLE_COEFFICIENTS)
+    summary: ClassVar[str] = "viscoelastic eta(v) by impact speed, log-linear, held at the ends"
+
+    def __post_init__(self):
+        v = [TABLE_SPEEDS.check(x) for x in self.speeds]
+        c = [TABLE_COEFFICIENTS.check(x) for x in self.coefficients]
+        if not v or len(v) != len(c):
+            raise ParameterError("damping_coefficients", len(c), f"one coefficient per speed ({len(v)} speeds)")
+        if any(b <= a for a, b in zip(v[:-1], v[1:], strict=True)):
+            raise ParameterError("damping_speeds", list(v), "strictly increasing speeds")
+        object.__setattr__(self, "speeds", tuple(v))
+        object.__setattr__(self, "coefficients", tuple(c))
+
+    def words(self) -> list[str]:
+        """Refused: LAMMPS takes one coefficient per run; resolve the table at a speed first (:meth:`at`)."""
+        raise ParameterError("damping", self.model, "one coefficient: take DampingTable.resolve(velocity) for a run")
+
+    def to_dict(self) -> dict:
+        """``{"speeds": [...], "coefficients": [...]}`` (d/sqrt(d/g), 1/(d sqrt(d/g)))."""
+        return {"speeds": list(self.speeds), "coefficients": list(self.coefficients)}
+
+    def handoff_values(self) -> dict:
+        """``{"damping_speeds": [...], "damping_coefficients": [...]}``."""
+        return {"damping_speeds": list(self.speeds), "damping_coefficients": list(self.coefficients)}
+
+    @classmethod
+    def handoff_fields(cls) -> tuple:
+        """``("damping_speeds", "damping_coefficients")``."""
+        return tuple(p.field for p in cls.list_parameters)
+
+    @classmethod
+    def from_handoff(cls, values: dict) -> DampingTable:
+        """The table from a hand-off's ``damping_speeds`` and ``damping_coefficients``."""
+        return cls(tuple(values["damping_speeds"]), tuple(values["damping_coefficients"]))
+
+    def at(self, velocity: float) -> float:
+        """eta at the impact speed ``velocity`` (> 0, d/sqrt(d/g)), in 1/(d sqrt(d/g)) (class docstring)."""
+        v = check_real("velocity", velocity, 0.0, None, lo_open=True)
+        return float(np.interp(math.log(v), np.log(self.speeds), self.coefficients))
+
+    def resolve(self, velocity: float) -> Viscoelastic:
+        """The :class:`Viscoelastic` sub-model at the impact speed ``velocity`` (d/sqrt(d/g))."""
+        return Viscoelastic(self.at(velocity))
+
+    def covers(self, velocity: float) -> bool:
+        """Whether ``velocity`` (d/sqrt(d/g)) lies within the calibrated speeds (no extrapolation)."""
+        return self.speeds[0] <= velocity <= self.speeds[-1]
+
+
+__all__ = ["DampingModel", "Viscoelastic", "Velocity", "MassVelocity", "Tsuji", "CoeffRestitution", "DampingTable",
+           "TABLE_SPEEDS", "TABLE_COEFFICIENTS"]
