@@ -348,6 +348,67 @@ class Engine:
             return np.array([[self.lmp.extract_fix(fix_id, 0, 2, i, j) for j in range(n_cols)]
                              for i in range(first, stop)], dtype=float).reshape(-1, n_cols)
 
+    def gather_concat(self, name: str, width: int = 3, integer: bool = False):
+        """Per-atom quantity of the atoms that exist now, in LAMMPS's own order (gather ``id`` alongside to map
+        them: after atoms were deleted ids are no longer 1..N).
+
+        Parameters
+        ----------
+        name : str
+            LAMMPS per-atom property (``id``, ``x``, ``v``, ``f``, ``omega``...).
+        width : int, optional
+            Values per atom.
+        integer : bool, optional
+            An integer property (``id``, ``type``).
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (N, width) (or (N,) for width 1), int or float, in the engine's units.
+        """
+        with lammps_errors(self.context):
+            raw = self.lmp.gather_atoms_concat(name, 0 if integer else 1, width)
+        out = np.asarray(raw, dtype=int if integer else float)
+        return out if width == 1 else out.reshape(-1, width)
+
+    def gather_compute(self, compute_id: str, width: int = 1):
+        """Per-atom values of compute ``compute_id`` of all atoms, ordered by atom id (width 1: shape (N,))."""
+        with lammps_errors(self.context):
+            return np.asarray(self.lmp.gather(f"c_{compute_id}", 1, width), dtype=float)
+
+    def scatter(self, name: str, values, width: int = 1, integer: bool = False) -> None:
+        """Set a per-atom quantity of all atoms, ordered by atom id (``values`` of shape (N,) or (N, width), in the
+        engine's units)."""
+        v = np.ascontiguousarray(values, dtype=np.int32 if integer else float).ravel()
+        kind = ctypes.c_int if integer else ctypes.c_double
+        with lammps_errors(self.context):
+            self.lmp.scatter_atoms(name, 0 if integer else 1, width, (kind * v.size)(*v.tolist()))
+
+    def create_atoms(self, positions, velocities) -> int:
+        """Create one type-1 atom per row of ``positions`` (ids 1..N) with ``velocities`` (engine units); returns
+        how many LAMMPS created (those outside the box are not)."""
+        x = np.ascontiguousarray(positions, dtype=float)
+        n = len(x)
+        with lammps_errors(self.context):
+            return int(self.lmp.create_atoms(n, list(range(1, n + 1)), [1] * n, x.ravel().tolist(),
+                                             np.ascontiguousarray(velocities, dtype=float).ravel().tolist()))
+
+    def natoms(self) -> int:
+        """How many atoms the instance holds now."""
+        with lammps_errors(self.context):
+            return int(self.lmp.get_natoms())
+
+    def thermo(self, keyword: str) -> float:
+        """The current value of a thermo keyword (e.g. ``pe``), engine units."""
+        with lammps_errors(self.context):
+            return float(self.lmp.get_thermo(keyword))
+
+    def box(self) -> tuple:
+        """(lower corner, upper corner) of the simulation box, engine units."""
+        with lammps_errors(self.context):
+            lo, hi = self.lmp.extract_box()[:2]
+        return tuple(lo), tuple(hi)
+
     def run(self, n_steps: int, first: bool = True) -> None:
         """``run n_steps`` (subsequent chunks skip the set-up with ``pre no``).
 

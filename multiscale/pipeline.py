@@ -20,7 +20,7 @@ from .errors import ParameterError, check_int
 from .runner import MAX_WORKERS, default_workers
 from .scene import Scene, load_scene
 
-#: Measured cost rates (this 2-core x86_64 VM, one core each, README "Benchmarks" and "The pipeline"): LJ
+#: Measured cost rates (this 2-core x86_64 VM, one core each, docs/benchmarks.md and docs/pipeline.md): LJ
 #: atom-steps per core-second in multiscale.atomistic.cost.ATOM_STEPS_PER_SECOND (imported here);
 #: core-seconds of the bridge per swept speed (~15 two-sphere LAMMPS calibration runs each, plus the check; 10 s
 #: measured for the default scene's 9 speeds);

@@ -186,6 +186,9 @@ class PhysicsScene:
         for slot in ("rolling", "twisting"):  # checked now, built by the bridge
             if getattr(self, slot) is not None:
                 lookup(slot, SCENE_MODELS[slot]).from_mapping(getattr(self, slot), f"physics.{slot}")
+                if self.friction is None:  # LAMMPS's rolling and twisting ride on the tangential model
+                    raise ParameterError("physics.friction", None, f"a friction coefficient when physics.{slot} "
+                                                                   f"is listed (rolling and twisting need sliding)")
 
     def sub_models(self) -> dict:
         """``{slot: sub-model or None}`` of the rolling and twisting tables (:data:`SCENE_MODELS`)."""

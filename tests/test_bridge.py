@@ -4,6 +4,7 @@ import json
 import math
 
 import pytest
+from conftest import R3_SWEEP
 
 from multiscale.provenance import handoff
 from multiscale.bridge.calibration import CalibrationError, calibrate, simulated_restitution
@@ -18,16 +19,10 @@ from multiscale.mesoscale.timestep import choose_timestep
 from multiscale.mesoscale.two_body import impact
 
 
-@pytest.fixture(scope="module")
-def chain(tmp_path_factory):
-    """A small real chain: R = 3 sweep (6 speeds x 2 seeds, 300 NVT steps), fit, calibration, hand-off."""
-    root = tmp_path_factory.mktemp("chain")
-    sweep = root / "sweep"
-    assert main(["sweep", "--radius", "3", "--velocities", "0.1,0.4,0.8,1.2,1.8,2.5", "--seeds", "2",
-                 "--thermostat-steps", "300", "--workers", "2", "--out", str(sweep), "--json"]) == 0
-    out = root / "handoff.json"
-    assert main(["fit-dissipation", str(sweep), "--out", str(out), "--json"]) == 0
-    return root, sweep, out
+@pytest.fixture
+def chain(r3_chain):
+    """The session's R = 3 chain (conftest): sweep (6 speeds x 2 seeds, 300 NVT steps), fit, calibration, hand-off."""
+    return r3_chain.root, r3_chain.sweep, r3_chain.handoff
 
 
 def test_chain_verifies_and_writes_prov_json(chain, capsys):
@@ -83,8 +78,7 @@ def test_changing_one_digit_in_a_record_is_caught_and_named(chain, capsys):
 def test_rerunning_the_sweep_reuses_every_record(chain, capsys):
     _, sweep, _ = chain
     capsys.readouterr()
-    assert main(["sweep", "--radius", "3", "--velocities", "0.1,0.4,0.8,1.2,1.8,2.5", "--seeds", "2",
-                 "--thermostat-steps", "300", "--out", str(sweep), "--json"]) == 0
+    assert main([*R3_SWEEP, "--out", str(sweep), "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)
     assert summary["reused"] == 12 and summary["ran"] == 0
 

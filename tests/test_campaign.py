@@ -34,6 +34,7 @@ def test_campaign_statistics_and_report(tmp_path):
     assert again.ran == 0 and again.reused == 9 and again.stats == res.stats
 
 
+@pytest.mark.slow  # campaigns killed and rerun, ~20 s: CI's second step
 def test_sigkill_and_restart_keeps_every_run_exactly_once(tmp_path):
     out = tmp_path / "camp"
     cmd = [sys.executable, "-m", "multiscale", "campaign", "--n", "60", "--clusters", "4", "--velocities",
@@ -89,6 +90,7 @@ def test_oblique_campaign_and_changed_settings_refused(tmp_path, capsys):
                  "--direction", "1,0,1"]) == 2
 
 
+@pytest.mark.slow  # campaigns killed and rerun, ~20 s: CI's second step
 def test_failed_runs_are_retried_once_and_recorded(tmp_path):
     """cca at Df = 2.3 and N = 2,048 cannot join its subclusters at the JKR overlap (a failure inside the worker,
     not foreseeable)."""

@@ -72,4 +72,4 @@ def test_lammps_accepts_every_emitted_combination():
                         *law.pair_commands(), *FlatWall(law).commands(), "fix i all nve/sphere",
                         "timestep 1e-4", "run 10")
         finally:
-            eng.lmp.close()
+            eng.close()

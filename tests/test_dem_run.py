@@ -29,7 +29,7 @@ def test_chain_on_adhesive_wall_sticks_and_keeps_its_bonds():
         v = np.array(eng.lmp.gather_atoms("v", 1, 3)).reshape(-1, 3)
         r = np.array(eng.lmp.gather_atoms("radius", 1, 1))
     finally:
-        eng.lmp.close()
+        eng.close()
     assert np.allclose(r, 0.5)
     # 0.3 is below the wall's sticking speed 0.73: every sphere is still within the JKR contact range of the wall
     # (it rings in the adhesive well, so its instantaneous velocity is not small; its position is)

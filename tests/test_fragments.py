@@ -5,7 +5,7 @@ import pytest
 from multiscale.errors import ParameterError
 from multiscale.mesoscale.aggregate import generate
 from multiscale.mesoscale.fragments import find_fragments, link_pairs, size_distribution
-from multiscale.mesoscale.powerlaw import fit_power_law
+from multiscale.statistics import fit_power_law
 
 
 def chain(n, start, direction=(1.0, 0.0, 0.0), spacing=1.0):

@@ -65,6 +65,24 @@ def test_every_module_declares_all_and_it_names_real_things(path):
 
 
 @pytest.mark.parametrize("path", MODULES, ids=lambda p: str(p.relative_to(PACKAGE)))
+def test_module_docstrings_are_short(path):
+    """A module says what it holds in at most 15 lines; narratives belong in docs/."""
+    doc = ast.get_docstring(_tree(path), clean=False)
+    assert path.name == "__main__.py" or (doc and len(doc.splitlines()) <= 15)
+
+
+@pytest.mark.parametrize("path", MODULES, ids=lambda p: str(p.relative_to(PACKAGE)))
+def test_only_the_engine_module_reaches_into_lammps(path):
+    """Outside multiscale/lammps.py no code calls a LAMMPS instance (``x.lmp.method``): it goes through Engine
+    (an ASE calculator's instance is wrapped, ``Engine(calc.lmp)``, or handed to it, ``calc.lmp = ...``)."""
+    if path == PACKAGE / "lammps.py":
+        return
+    reach = [n.lineno for n in ast.walk(_tree(path))
+             if isinstance(n, ast.Attribute) and isinstance(n.value, ast.Attribute) and n.value.attr == "lmp"]
+    assert not reach, f"lines {reach} call the LAMMPS instance directly"
+
+
+@pytest.mark.parametrize("path", MODULES, ids=lambda p: str(p.relative_to(PACKAGE)))
 def test_no_private_names_imported_across_modules(path):
     bad = [(n.module, a.name) for n in ast.walk(_tree(path)) if isinstance(n, ast.ImportFrom)
            for a in n.names if a.name.startswith("_") and a.name != "__version__"]

@@ -5,7 +5,9 @@ import pytest
 
 from multiscale.errors import ParameterError
 from multiscale.pipeline import run_pipeline
-from multiscale.scene import DEFAULT_SCENE, load_scene
+from multiscale.bridge.chain import fit_dissipation
+from multiscale.mesoscale.contact_law import from_handoff
+from multiscale.scene import DEFAULT_SCENE, Scene, load_scene
 
 TINY = """
 [atomistic]
@@ -66,16 +68,25 @@ def test_only_listed_terms_and_outputs(tiny):
         assert "rolling" not in words and "twisting" not in words and "mindlin" in words
 
 
-def test_rolling_listed_reaches_lammps(tmp_path):
-    scene = tmp_path / "roll.toml"
-    scene.write_text(TINY.format(extra_physics="rolling = {stiffness = 1000.0, damping = 10.0, friction = 0.1}")
-                     .replace("velocities = [0.1, 3.0, 30.0]", "velocities = [3.0]").replace("clusters = 2",
-                                                                                              "clusters = 1"))
-    run_pipeline(scene, tmp_path / "out", workers=2, progress=False)
-    from multiscale.provenance.records import Store
-    path = next((tmp_path / "out" / "campaign" / "runs").glob("s*_v*.json"))
-    words = Store(tmp_path / "out" / "campaign" / "store").load(json.loads(path.read_text())["record"])["inputs"]
-    assert words["contact_law"][-5:] == ["rolling", "sds", "1000.0", "10.0", "0.1"]
+def test_rolling_listed_reaches_lammps(tiny, tmp_path):
+    """A scene's rolling and twisting tables are the sub-models the bridge hands over and the DEM law renders (on the
+    tiny pipeline's own sweep and store: its calibration is reused, no second pipeline)."""
+    out, _ = tiny
+    physics = Scene.from_dict({"physics": {"friction": 0.5, "rolling": {"stiffness": 1000.0, "damping": 10.0,
+                                                                         "friction": 0.1},
+                                           "twisting": {"stiffness": 500.0, "damping": 5.0, "friction": 0.05}}})
+    doc = fit_dissipation(out / "atomistic", tmp_path / "roll.json", max_impact_speed=30.0, friction=0.5,
+                          **physics.physics.sub_models(), plots=False, report_speeds=[3.0])
+    assert doc["parameters"]["rolling_stiffness"]["value"] == 1000.0
+    assert doc["parameters"]["twisting_damping"]["unit"] == "m d sqrt(g d)"
+    words = from_handoff(doc)[1].words()
+    assert words[-10:] == ["rolling", "sds", "1000.0", "10.0", "0.1", "twisting", "sds", "500.0", "5.0", "0.05"]
+
+
+def test_rolling_without_friction_is_refused_before_anything_runs():
+    with pytest.raises(ParameterError) as err:
+        Scene.from_dict({"physics": {"rolling": {"stiffness": 1.0, "damping": 1.0, "friction": 0.1}}})
+    assert err.value.name == "physics.friction"
 
 
 @pytest.mark.parametrize("text,name", [("[physics]\ngravity = true\n", "physics.gravity"),
@@ -109,7 +120,7 @@ def test_pipeline_check_prints_the_plan_and_runs_nothing(tmp_path, monkeypatch, 
     plan = json.loads(capsys.readouterr().out)
     runs = {s["stage"]: s["runs"] for s in plan["stages"]}
     assert runs["atomistic sweep"] == 5 + 12 * 5 and runs["impact campaign"] == 300
-    # the README's measured cost of the full study: ~57 core-hours for the impacts
+    # the measured cost of the full study (docs/pipeline.md): ~57 core-hours for the impacts
     assert 40 * 3600 < plan["stages"][2]["core_seconds"] < 80 * 3600
 
 

@@ -9,7 +9,7 @@ import pytest
 
 from multiscale.errors import ParameterError
 from multiscale.mesoscale.ensemble import fit_alpha, speed_statistics, statistics
-from multiscale.mesoscale.powerlaw import MIN_NON_MONOMER, fit_power_law, fit_power_law_clauset
+from multiscale.statistics.powerlaw import MIN_NON_MONOMER, fit_power_law, fit_power_law_clauset
 
 KEYS = {"value", "ci", "x_min", "x_max", "p_value", "n_fragments_fitted", "vs_lognormal", "vs_exponential", "reason",
         "n_fragments", "n_non_monomer"}

@@ -15,6 +15,9 @@ import pytest
 from multiscale.atomistic.sweep import run_sweep
 from multiscale.provenance.records import Store
 
+#: The report's protocol at R = 6.5 (21 collisions of 10,000 NVT steps, ~45 s): CI's second step.
+pytestmark = pytest.mark.slow
+
 VELOCITIES = [0.1, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0]
 
 

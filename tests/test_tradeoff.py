@@ -18,6 +18,7 @@ def study(tmp_path_factory):
     return out, json.loads((out / "tradeoff.json").read_text())
 
 
+@pytest.mark.slow  # the whole --quick study, ~25 s: CI's second step
 def test_files_and_machine(study):
     out, res = study
     assert {p.name for p in out.iterdir()} == {"tradeoff.json", "tradeoff.md", "tradeoff.png"}
@@ -25,6 +26,7 @@ def test_files_and_machine(study):
     assert "| 3 | stop | fixed 3x (ref) |" in (out / "tradeoff.md").read_text()
 
 
+@pytest.mark.slow  # the whole --quick study, ~25 s: CI's second step
 def test_atomistic_drift_grows_like_dt_squared(study):
     rows = {r["dt"]: r for r in study[1]["tables"]["atomistic_dt"]}
     assert rows[0.002]["d_restitution_mean"] == 0.0  # the reference
@@ -36,6 +38,7 @@ def test_atomistic_drift_grows_like_dt_squared(study):
     assert rows[0.002]["particle_steps"] == pytest.approx(10 * rows[0.02]["particle_steps"], rel=0.05)
 
 
+@pytest.mark.slow  # the whole --quick study, ~25 s: CI's second step
 def test_mesoscale_references_and_adaptive_stop(study):
     plan = study[1]["plan"]
     rows = study[1]["tables"]["mesoscale"]

@@ -132,13 +132,10 @@ def test_an_intact_campaign_resumes_with_the_same_statistics(campaign, capsys):
 # ---------------------------------------------------------------- 4. a hand-off is checked against its parents
 
 
-@pytest.fixture(scope="module")
-def handoff_file(tmp_path_factory):
-    root = tmp_path_factory.mktemp("handoff")
-    assert main(["sweep", "--radius", "3", "--velocities", "0.1,0.4,0.8,1.2,1.8,2.5", "--seeds", "2",
-                 "--thermostat-steps", "300", "--out", str(root / "sweep"), "--json"]) == 0
-    assert main(["fit-dissipation", str(root / "sweep"), "--out", str(root / "handoff.json"), "--json"]) == 0
-    return root / "handoff.json"
+@pytest.fixture
+def handoff_file(r3_chain):
+    """The session's R = 3 chain's hand-off file (conftest)."""
+    return r3_chain.handoff
 
 
 def _forged(good: Path, tmp_path: Path, change) -> Path:
@@ -194,6 +191,7 @@ def test_a_handoff_whose_store_is_gone_is_refused(handoff_file, tmp_path, capsys
 # ---------------------------------------------------------------- 5. one process owns an output folder
 
 
+@pytest.mark.slow  # two campaigns racing, ~20 s: CI's second step
 def test_a_second_campaign_into_the_same_folder_is_refused_at_once(tmp_path):
     out = tmp_path / "c"
     cmd = [sys.executable, "-m", "multiscale", "campaign", "--n", "60", "--clusters", "2", "--velocities",

@@ -18,6 +18,7 @@ def _walkthrough():
     return module
 
 
+@pytest.mark.slow  # the walkthrough end to end, ~22 s: CI's second step
 def test_walkthrough_runs_every_section(tmp_path, capsys):
     out = tmp_path / "wt"
     result = _walkthrough().main(["--out", str(out)])

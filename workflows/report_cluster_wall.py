@@ -39,7 +39,7 @@ from multiscale.mesoscale.contact_law import REPORT_DAMPING, REPORT_FRICTION, bo
 from multiscale.mesoscale.ensemble import ALPHA_BOOTSTRAP_SEED, fit_alpha, speed_statistics
 from multiscale.mesoscale.impact import throw
 from multiscale.mesoscale.material import REPORT_REGIME
-from multiscale.mesoscale.powerlaw import fit_power_law_clauset
+from multiscale.statistics import fit_power_law_clauset
 from multiscale.plots import plot_alpha, plot_size_distribution, save
 from multiscale.runner import Runner
 

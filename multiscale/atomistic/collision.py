@@ -6,7 +6,6 @@ LAMMPS integrates every step; Python looks at the state once per ``check_every``
 """
 from __future__ import annotations
 
-import ctypes
 import math
 import time
 from dataclasses import asdict, dataclass, field, replace
@@ -253,9 +252,7 @@ def _start(atoms: Atoms, log_file, context: str) -> tuple[Atoms, Engine]:
 
 
 def _scatter_velocities(eng: Engine, velocities_lj: np.ndarray) -> None:
-    v = np.ascontiguousarray(lj_to_metal(velocities_lj, "velocity"), dtype=float).ravel()
-    with lammps_errors(eng.context):
-        eng.lmp.scatter_atoms("v", 1, 3, (ctypes.c_double * v.size)(*v))
+    eng.scatter("v", lj_to_metal(velocities_lj, "velocity"), 3)
 
 
 def _finish(atoms: Atoms, eng: Engine) -> Atoms:
@@ -265,9 +262,7 @@ def _finish(atoms: Atoms, eng: Engine) -> Atoms:
     out = atoms.copy()
     out.positions = eng.gather("x")
     out.set_velocities(metal_to_lj(eng.gather("v"), "velocity"))
-    with lammps_errors(eng.context):
-        energy = float(eng.lmp.get_thermo("pe"))
-    out.calc = SinglePointCalculator(out, energy=energy, forces=eng.gather("f"))
+    out.calc = SinglePointCalculator(out, energy=eng.thermo("pe"), forces=eng.gather("f"))
     return out
 
 

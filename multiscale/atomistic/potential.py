@@ -7,14 +7,13 @@ LJ units are mapped onto LAMMPS ``metal`` as described in :mod:`multiscale.units
 """
 from __future__ import annotations
 
-import ctypes
 
 import numpy as np
 from ase import Atoms
 from ase.calculators.lammpslib import LAMMPSlib
 
 from ..errors import ParameterError, check_real
-from ..lammps import new_instance
+from ..lammps import Engine, new_instance
 from .build import PARTICLE_SYMBOLS, WCA_CUTOFF
 from .lattice import INTRA_CUTOFF
 
@@ -130,8 +129,7 @@ class LJCalculator(LAMMPSlib):
 
     def redo_atom_types(self, atoms: Atoms) -> None:
         """Set every LAMMPS atom's type to its particle label + 1 (one scatter call, any order of labels)."""
-        types = (particle_labels(atoms) + 1).astype(np.int32)
-        self.lmp.scatter_atoms("type", 0, 1, (ctypes.c_int * types.size).from_buffer(types))
+        Engine(self.lmp, "atom types").scatter("type", particle_labels(atoms) + 1, integer=True)
         self.previous_atoms_numbers = atoms.numbers.copy()
 
     def set_cell(self, atoms: Atoms, change: bool = False) -> None:

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-from ..lammps import Engine, lammps_errors
+from ..lammps import Engine
 from .build import WCA_CUTOFF
 from .lattice import INTRA_CUTOFF, fcc_lattice_constant
 
@@ -26,8 +26,7 @@ def define_cna(eng: Engine, compute_id: str = "cna") -> None:
 def non_fcc_fraction(eng: Engine, compute_id: str = "cna") -> float:
     """Fraction of all atoms whose CNA label is not fcc now (dimensionless; surface atoms count as non-fcc, so
     compare with the value before the collision). :func:`define_cna` first."""
-    with lammps_errors(eng.context):
-        labels = np.asarray(eng.lmp.gather(f"c_{compute_id}", 1, 1), dtype=float)
+    labels = eng.gather_compute(compute_id)
     return float(np.mean(labels != FCC))
 
 

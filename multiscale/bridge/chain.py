@@ -245,6 +245,9 @@ def _check_inputs(max_impact_speed, normal, friction, rolling, twisting, target,
     for slot, sub in (("rolling", rolling), ("twisting", twisting)):
         if sub is not None and (not isinstance(sub, SubModel) or sub.slot != slot):
             raise ParameterError(slot, sub, f"a {slot} sub-model of multiscale.laws (e.g. laws.Rolling(k, g, mu))")
+        if sub is not None and friction is None:
+            raise ParameterError("friction", None, f"a friction coefficient when {slot} is handed over (rolling and "
+                                                   f"twisting ride on the tangential model)")
     if target not in TARGETS:
         raise ParameterError("target", target, f"one of {', '.join(TARGETS)}")
 

@@ -10,7 +10,7 @@ from .ensemble import fit_alpha, statistics
 from .fragments import Fragments, find_fragments, link_pairs, size_distribution
 from .impact import ImpactResult, throw
 from .material import REPORT_REGIME, Material, from_si, soften, soften_at_fixed_speed
-from .powerlaw import PowerLawFit, fit_power_law
+from ..statistics import PowerLawFit, fit_power_law
 from .settle import SettleRule
 from .timestep import TimeStep, choose_timestep
 from .trajectory import to_universe

@@ -1,20 +1,16 @@
 """Contact potential energy of a DEM configuration: the elastic and adhesive energy of every normal contact, which
-LAMMPS GRANULAR does not tally (DEM reduced units: lengths in d, energies in m g d; the wall is the plane
-z = ``wall.z``). With it the energy budget of a run closes: kinetic + contact energy only falls, by damping and by
-the JKR hysteresis W that LAMMPS loses at each detachment.
+LAMMPS GRANULAR does not tally (DEM reduced units: lengths d, energies m g d; the wall is the plane z = ``wall.z``).
+With it the energy budget of a run closes: kinetic + contact energy only falls, by damping and by the hysteresis W
+that LAMMPS's JKR loses at each detachment. Each normal model's energy is its registry class's
+(:meth:`multiscale.laws.NormalModel.energy`).
 
-Which pairs count. LAMMPS makes a contact when two surfaces overlap (delta > 0) and, for ``jkr``, keeps it in
-tension until the load-controlled pull-off overlap delta_c < 0 (:func:`multiscale.contact.lammps_detach`);
-``hertz`` and ``dmt`` contacts end at delta = 0. Whether a JKR pair at delta_c < delta <= 0 is still bonded depends
-on its history (it touched and is being pulled apart, or it is approaching and has not touched yet), which a
-configuration alone does not hold. :func:`contact_energy` therefore offers two rules: ``tension=False``, only
-overlapping pairs, which is exact for the start of a LAMMPS run (no history: nothing in tension is bonded), and
-``tension=True``, the package's link rule (:func:`multiscale.mesoscale.fragments.link_pairs` at the detachment
-distance, as the fragment analysis and the settle rule count bonds), which holds every such pair bonded. The link
-rule can only over-count: a pair it holds in tension that had in fact not touched adds its U(delta) in (0, W] too
-much; :attr:`ContactEnergy.tensile` is that uncertain part. The tangential (Mindlin), rolling and twisting springs
-also store energy, with a history that no configuration gives; it is not counted (it is >= 0, so leaving it out can
-only make a dissipated energy look larger, never negative).
+Which pairs count: a contact exists from delta > 0 down to the model's detachment overlap (JKR: delta_c < 0;
+Hertz, DMT: 0), but whether a pair at delta_c < delta <= 0 is bonded depends on its history, which a configuration
+does not hold. ``tension=False`` counts overlapping pairs only (exact at the start of a run: nothing in tension is
+bonded); ``tension=True`` is the package's link rule (:func:`multiscale.mesoscale.fragments.link_pairs` at the
+detachment distance, as fragments and the settle rule count bonds), which can only over-count: the uncertain part
+is :attr:`ContactEnergy.tensile`. Tangential, rolling and twisting springs also store energy (>= 0) with a history
+no configuration gives: not counted, so a dissipated energy can only look larger, never negative.
 """
 from __future__ import annotations
 

@@ -6,7 +6,6 @@ Background: ``docs/dem.md``.
 """
 from __future__ import annotations
 
-import ctypes
 import math
 from pathlib import Path
 
@@ -17,7 +16,7 @@ from ase.io.formats import UnknownFileTypeError
 from scipy.spatial import cKDTree
 
 from ..errors import ParameterError
-from ..lammps import Engine, lammps_errors, new_instance, number
+from ..lammps import Engine, new_instance, number
 from ..laws import ContactModel, FlatWall
 from .material import Material
 from .timestep import TimeStep
@@ -113,8 +112,8 @@ def start_dem(atoms: Atoms, material: Material, law: ContactModel, timestep: Tim
     -------
     multiscale.lammps.Engine
         The engine with the spheres, ``law`` between them, ``wall`` if given, NVE integration of translations and
-        rotations (``fix nve/sphere``) and ``timestep.dt`` / ``timestep.skin``; the caller runs it and closes
-        ``engine.lmp``.
+        rotations (``fix nve/sphere``) and ``timestep.dt`` / ``timestep.skin``; the caller runs it and closes it
+        (``with start_dem(...) as eng:`` or ``eng.close()``).
 
     Raises
     ------
@@ -134,28 +133,20 @@ def start_dem(atoms: Atoms, material: Material, law: ContactModel, timestep: Tim
                 "region box block " + " ".join(f"{number(a)} {number(b)}" for a, b in zip(lo, hi, strict=True)),
                 "create_box 1 box")
     n = len(atoms)
-    with lammps_errors(eng.context):
-        created = eng.lmp.create_atoms(n, list(range(1, n + 1)), [1] * n, x.ravel().tolist(),
-                                       np.ascontiguousarray(atoms.get_velocities(), dtype=float).ravel().tolist())
+    created = eng.create_atoms(x, atoms.get_velocities())
     if created != n:
         raise ParameterError("atoms", f"{created} of {n} created", "all spheres inside the box")
     if np.allclose(radii, radii[0], rtol=0, atol=0):
         eng.command(f"set type 1 diameter {number(2 * radii[0])}", f"set type 1 density {number(density)}")
     else:
-        _scatter(eng, "radius", radii)
-        _scatter(eng, "rmass", density * 4.0 / 3.0 * math.pi * radii ** 3)
+        eng.scatter("radius", radii)
+        eng.scatter("rmass", density * 4.0 / 3.0 * math.pi * radii ** 3)
     eng.command(*law.pair_commands(), f"neighbor {number(timestep.skin)} bin",
                 "neigh_modify delay 0 every 1 check yes")
     if wall is not None:
         eng.command(*wall.commands())
     eng.command("fix integrate all nve/sphere", f"timestep {number(timestep.dt)}")
     return eng
-
-
-def _scatter(eng: Engine, name: str, values: np.ndarray) -> None:
-    v = np.ascontiguousarray(values, dtype=float)
-    with lammps_errors(eng.context):
-        eng.lmp.scatter_atoms(name, 1, 1, (ctypes.c_double * v.size)(*v))
 
 
 __all__ = ["COINCIDENT", "sphere_radii", "read_spheres", "start_dem"]

@@ -2,19 +2,13 @@
 reduced units: d = 1, m = 1, time sqrt(d/g); the wall is the plane z = 0; no gravity).
 
 A free fragment moves ballistically: its centre of mass at constant velocity, its spheres inside a bounding sphere
-about it whatever its rotation. Such a fragment, receding from the wall, has *departed* when
-
-1. its bounding sphere never again comes within the link distance of the bounding sphere of any other receding
-   free fragment (closest approach of the two straight paths, the present included), and
-2. it lies wholly above every sphere of the rest (fragments touching the wall or moving towards it) and recedes
-   faster than any of those spheres moves now.
-
-Condition 2 assumes that no sphere of the rest will ever move faster than the fastest one does now (contacts on
-the wall dissipate; the assumption fails only where stored elastic energy throws a sphere out faster than anything
-in the run moved before it). A departed fragment's spheres are removed from LAMMPS (``delete_atoms``, ids kept); the
-run then carries them on as a rigid translation at their centre-of-mass velocity with the sphere velocities and
-spins they left with, so every later check and the final state see all spheres. Measured against keeping them in
-``workflows/benchmarks/time_to_answer.py``.
+about it. Receding from the wall, it has *departed* when (1) its bounding sphere never again comes within the link
+distance of that of any other receding free fragment (closest approach of the two straight paths, now included),
+and (2) it lies wholly above every sphere of the rest and recedes faster than any of them moves now (which assumes
+no sphere of the rest will ever move faster than the fastest does now: contacts on the wall dissipate). Its spheres
+are then removed from LAMMPS (``delete_atoms``, ids kept) and carried on as a rigid translation at the centre-of-mass
+velocity, with the velocities and spins they left with, so every later check and the final state see all spheres.
+Measured against keeping them in ``workflows/benchmarks/time_to_answer.py``.
 """
 from __future__ import annotations
 
@@ -97,9 +91,9 @@ class Departures:
             return eng.gather("x"), eng.gather("v"), eng.gather("omega")
         x, v, w = self._x.copy(), self._v.copy(), self._w.copy()
         x[self.gone] += self._drift[self.gone] * (t - self._since[self.gone])[:, None]
-        idx = np.asarray(eng.lmp.gather_atoms_concat("id", 0, 1), dtype=int) - 1
+        idx = eng.gather_concat("id", 1, integer=True) - 1
         for name, out in (("x", x), ("v", v), ("omega", w)):
-            out[idx] = np.asarray(eng.lmp.gather_atoms_concat(name, 1, 3), dtype=float).reshape(-1, 3)
+            out[idx] = eng.gather_concat(name)
         return x, v, w
 
     def forces(self, eng) -> np.ndarray:
@@ -108,8 +102,8 @@ class Departures:
         if not self.gone.any():
             return eng.gather("f")
         f = np.zeros_like(self._x)
-        idx = np.asarray(eng.lmp.gather_atoms_concat("id", 0, 1), dtype=int) - 1
-        f[idx] = np.asarray(eng.lmp.gather_atoms_concat("f", 1, 3), dtype=float).reshape(-1, 3)
+        idx = eng.gather_concat("id", 1, integer=True) - 1
+        f[idx] = eng.gather_concat("f")
         return f
 
     def remove(self, eng, members: np.ndarray, labels: np.ndarray, x: np.ndarray, v: np.ndarray, w: np.ndarray,

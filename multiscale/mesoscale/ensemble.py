@@ -11,7 +11,7 @@ from scipy.stats import chi2 as chi2_distribution
 from scipy.stats import linregress
 
 from .fragments import size_fractions
-from .powerlaw import fit_power_law_clauset
+from ..statistics.powerlaw import fit_power_law_clauset
 
 #: Outcome labels of :func:`multiscale.mesoscale.impact.throw`, in report order.
 OUTCOMES = ("stick", "bounce", "break-up")
@@ -40,8 +40,8 @@ def speed_statistics(group: list[dict]) -> dict:
         ``velocity``, ``runs``, ``outcome_probability`` (per label of :data:`OUTCOMES`), ``shattering_mean`` and
         ``shattering_std`` (fraction of spheres outside the largest fragment; std None for one run),
         ``ejected_fragments``, ``sizes`` with ``fraction_mean`` and ``fraction_std`` (zeros for one run), and
-        ``alpha``: always the dict of :meth:`~multiscale.mesoscale.powerlaw.ClausetFit.to_dict` of the pooled
-        ejected sizes (:func:`~multiscale.mesoscale.powerlaw.fit_power_law_clauset`, bootstrap seeded by
+        ``alpha``: always the dict of :meth:`~multiscale.statistics.powerlaw.ClausetFit.to_dict` of the pooled
+        ejected sizes (:func:`~multiscale.statistics.powerlaw.fit_power_law_clauset`, bootstrap seeded by
         :data:`ALPHA_BOOTSTRAP_SEED`), whose ``value`` is None with a ``reason`` where there is no fit; then
         ``alpha_note`` repeats the reason.
     """

@@ -327,9 +327,9 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
         traj = _twin(eng, trajectory, every, start, run.steps, plan)
         x, v, w, forces = _final_state(eng, plan.departures, run.time)
         state = rule.classify(x, v, w, run.time)
-        lost = len(atoms) - int(eng.lmp.get_natoms()) - (removed := plan.departures.count if drop_departed else 0)
+        lost = len(atoms) - eng.natoms() - (removed := plan.departures.count if drop_departed else 0)
     finally:
-        eng.lmp.close()
+        eng.close()
     settled = run.settled if adaptive else state.settled  # no rule ran: whether the last state would pass it
     frag = state.fragments
     bonds_after = {tuple(p) for p in link_pairs(x, radii, rule.link).tolist()}
@@ -564,7 +564,7 @@ def _step_rule(ts: TimeStep, dt: float | None, follow: bool) -> str:
 def _follow_box(eng, n: int, default_bin: float, current: float | None) -> tuple[float, bool]:
     """Set LAMMPS's neighbour bin size so that the box holds about ``n`` bins (never below ``default_bin``, the
     LAMMPS default of half the cutoff + skin); returns (bin size, whether it changed by more than 1.5x)."""
-    lo, hi = eng.lmp.extract_box()[:2]
+    lo, hi = eng.box()
     target = max(default_bin, float(np.prod(np.subtract(hi, lo)) / n) ** (1.0 / 3.0))
     if current is not None and current / 1.5 < target < current * 1.5:
         return current, False

@@ -82,7 +82,7 @@ def force_at_overlap(material: Material, law: ContactModel, overlap: float, wall
                     f"fix push mover move linear 0 0 {number((-speed))}", f"run {n}")
         return eng.equal("fz1" if wall else "fz2")  # on the moved body, +z = away from the other: repulsion > 0
     finally:
-        eng.lmp.close()
+        eng.close()
 
 
 @dataclass(frozen=True)
@@ -156,7 +156,7 @@ def pull_off(material: Material, law: ContactModel, start_overlap: float, end_ov
                     f"variable f equal v_{force}", "fix rec all vector 1 v_f v_gap", f"run {steps}")
         rows = eng.fix_rows("rec", 0, steps, 2)
     finally:
-        eng.lmp.close()
+        eng.close()
     f, gap = rows[:, 0], rows[:, 1]
     # force on the moved body: positive = pushed away (repulsion); tension is negative
     in_contact = f != 0.0
@@ -267,9 +267,9 @@ def impact(material: Material, law: ContactModel, velocity: float, dt: float, ma
         eng.command("fix integrate all nve/sphere", f"timestep {number(dt)}", f"variable vrel equal {rel}",
                     "variable f equal v_fz1", "fix rec all vector 1 v_vrel v_f")
         rows = _record_until_apart(eng, int(math.ceil(max_time / dt)), max(1000, int(math.ceil(g / v / dt)) * 2))
-        atoms_left = int(eng.lmp.get_natoms())
+        atoms_left = eng.natoms()
     finally:
-        eng.lmp.close()
+        eng.close()
     vrel, f = rows[:, 0], rows[:, 1]
     touching = np.nonzero(f != 0.0)[0]
     if not touching.size:

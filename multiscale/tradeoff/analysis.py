@@ -9,7 +9,7 @@ from scipy.stats import ks_2samp
 
 from ..errors import ParameterError
 from ..mesoscale.ensemble import OUTCOMES
-from ..mesoscale.powerlaw import fit_power_law
+from ..statistics import fit_power_law
 from .plan import DEFAULT_DT_FRACTION, StudyPlan
 
 KS_CRITICAL_95 = 1.358  #: c(0.05) of the asymptotic two-sample KS distribution (Smirnov 1948)

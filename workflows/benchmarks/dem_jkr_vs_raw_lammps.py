@@ -56,7 +56,7 @@ def toolkit_run(material, law, steps):
     ts = choose_timestep(material.wall_contact(), SPEED)
     eng = start_dem(cluster(spacing), material, law, ts, FlatWall(law, z=0.0))
     eng.run(steps)
-    eng.lmp.close()
+    eng.close()
     return time.perf_counter() - t0, ts, spacing
 
 

@@ -2,7 +2,7 @@
 temp file + rename but no fsync, on the folder given (default a temporary folder on this machine's disk).
 
 A campaign run makes four such writes (its record, its cache entry, its run file, its running marker) and a sweep
-collision three; the script prints the cost per write and per run, next to the run times the README measures.
+collision three; the script prints the cost per write and per run, next to the run times docs/benchmarks.md measures.
 
     python workflows/benchmarks/fsync_cost.py [--folder DIR] [--writes 300]
 """

@@ -1,0 +1,151 @@
+"""Atomistic verbs: ``info``, ``collide``, ``sweep`` (LJ reduced units: sigma, sigma/tau, tau, epsilon/kB)."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import ase
+
+from .. import __version__
+from ..atomistic.build import DEFAULT_RADIUS
+from ..atomistic.collision import DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, run_collision
+from ..atomistic.cost import estimate_collision
+from ..atomistic.sweep import (DEFAULT_SEEDS, DEFAULT_VELOCITIES, RESTITUTION_ONSET_FRACTION, STRUCTURE_ONSET_RISE,
+                               run_sweep, yield_onsets)
+from ..atomistic.trajectory import write_frames
+from ..errors import ParameterError
+from ..io import write_json
+from ..lammps import engine_info, lammps_path
+from ..progress import on_terminal, terminal_bar
+from ..units import describe_lj_mapping
+from .options import Verb, floats
+
+
+def protocol(sp) -> None:
+    """The atomistic protocol options: thermostat target (epsilon/kB), Nose-Hoover steps, time step (tau)."""
+    sp.add_argument("--temperature", type=float, default=DEFAULT_TEMPERATURE, help="thermostat target, epsilon/kB")
+    sp.add_argument("--thermostat-steps", type=int, default=DEFAULT_THERMOSTAT_STEPS,
+                    help="Nose-Hoover steps before the collision")
+    sp.add_argument("--dt", type=float, default=DEFAULT_DT, help="time step, tau")
+
+
+def add_info(sp) -> None:
+    """The options of ``info``."""
+
+
+def do_info(args) -> dict:
+    """Versions of the package and engines, LAMMPS packages, the LJ unit mapping."""
+    return {"multiscale": __version__, "ase": ase.__version__, **engine_info(), "lj_units": describe_lj_mapping()}
+
+
+def add_collide(sp) -> None:
+    """The options of ``collide``."""
+    sp.add_argument("--radius", type=float, required=True, help="particle radius, sigma")
+    sp.add_argument("--velocity", type=float, required=True, help="relative collision speed, sigma/tau")
+    sp.add_argument("--seed", type=int, default=1, help="thermal seed")
+    sp.add_argument("--out", help="folder for result.json, budget.csv, log.lammps")
+    sp.add_argument("--trajectory", action="store_true",
+                    help="also write a LAMMPS dump into --out (trajectory.lammpstrj, MDAnalysis), its ASE twin "
+                         "trajectory.extxyz and frames.csv (its per-frame analysis)")
+    sp.add_argument("--dry-run", action="store_true",
+                    help="print the atom count, memory and estimated wall time; run nothing")
+    sp.add_argument("--ranks", type=int, default=1, help="MPI ranks of the one LAMMPS run (1..cores)")
+    protocol(sp)
+
+
+def do_collide(args) -> dict:
+    """One collision (or its --dry-run estimate); result.json, budget.csv and a trajectory in --out."""
+    if args.dry_run:
+        est = estimate_collision(args.radius, args.velocity, args.thermostat_steps, args.dt, ranks=args.ranks)
+        if not args.json:
+            print(f"R = {args.radius:g} sigma: {est['n_atoms']} atoms ({est['n_per_particle']} per particle), "
+                  f"{est['thermostat_steps']} NVT + ~{est['nve_steps']} NVE steps on {est['ranks']} "
+                  f"rank{'s' if est['ranks'] > 1 else ''}: "
+                  f"~{est['estimated_seconds']:.0f} s, ~{est['memory_mib']:.0f} MiB ({est['rule']})")
+        return est
+    out = None if args.out is None else Path(args.out)
+    if args.trajectory and out is None:
+        raise ParameterError("--trajectory", True, "used together with --out DIR (the trajectory goes there)")
+    kwargs = {}
+    if out is not None:
+        lammps_path("--out", out)  # the log and trajectory paths go to LAMMPS: checked before anything is made
+        out.mkdir(parents=True, exist_ok=True)
+        kwargs["log_file"] = out / "log.lammps"
+        if args.trajectory:
+            kwargs["trajectory"] = out / "trajectory.lammpstrj"
+    with terminal_bar("collide", not args.json and args.ranks == 1) as observer:  # a bar on a terminal only
+        result = run_collision(args.radius, args.velocity, seed=args.seed, temperature=args.temperature,
+                               thermostat_steps=args.thermostat_steps, dt=args.dt, ranks=args.ranks,
+                               observer=observer, **kwargs)
+    summary = result.to_dict()
+    if out is not None:
+        write_json(out / "result.json", summary)
+        result.budget.to_csv(out / "budget.csv")
+        if args.trajectory:  # per-frame quantities of the dump, through MDAnalysis
+            write_frames(kwargs["trajectory"], out / "frames.csv", args.dt)
+        summary["files"] = sorted(str(p) for p in out.iterdir())
+    if not args.json:
+        print(f"{result.outcome}: e = {result.restitution:.4f} (budget), {result.restitution_cm:.4f} (COM); "
+              f"drift {result.energy_drift:.2e}; "
+              f"{'reliable' if result.reliable else 'UNRELIABLE: ' + '; '.join(result.warnings)}"
+              f"; {result.wall_seconds:.1f} s")
+    return summary
+
+
+def add_sweep(sp) -> None:
+    """The options of ``sweep``."""
+    sp.add_argument("--radius", type=float, default=DEFAULT_RADIUS, help="particle radius, sigma")
+    sp.add_argument("--velocities", type=floats, default=list(DEFAULT_VELOCITIES),
+                    help="comma-separated speeds, sigma/tau")
+    sp.add_argument("--seeds", type=int, default=DEFAULT_SEEDS, help="number of thermal seeds (1..K)")
+    sp.add_argument("--workers", type=int, default=None, help="worker processes (None: one per core)")
+    sp.add_argument("--out", default="results/sweep", help="output folder")
+    sp.add_argument("--force", action="store_true", help="rerun collisions even if the record store has them")
+    sp.add_argument("--independent-states", action="store_true",
+                    help="thermalise every (speed, seed) on its own instead of one state per seed")
+    sp.add_argument("--ranks", type=int, default=None,
+                    help="MPI ranks per run (None: runs in parallel, one rank each, unless fewer runs than cores)")
+    protocol(sp)
+
+
+def do_sweep(args) -> dict:
+    """The e(v) sweep: table, plot, per-run files, onsets (LJ units)."""
+    res = run_sweep(args.radius, args.velocities, args.seeds, args.out, workers=args.workers,
+                    temperature=args.temperature, thermostat_steps=args.thermostat_steps, dt=args.dt,
+                    progress=on_terminal(not args.json), force=args.force, independent_states=args.independent_states,
+                    ranks=args.ranks)
+    summary = {"out": str(res.out), "n_runs": len(res.runs), "ran": res.ran, "reused": res.reused,
+               "failed": res.failed, "table": res.table, "files": res.files,
+               "record": None if res.record is None else res.record["id"], "store": str(res.store),
+               "onsets": yield_onsets(res.table), "units": "lj"}
+    if not args.json:
+        print(f"{'v_coll':>8} {'e':>7} {'+-std':>7} {'e_cm':>7} {'+-std':>7} {'non-fcc+':>9} {'reliable':>9}")
+        for r in res.table:
+            sd, sd_cm = (f"{r[k]:7.4f}" if r[k] is not None else f"{'-':>7}" for k in ("restitution_std",
+                                                                                      "restitution_cm_std"))
+            rise = "-" if r.get("non_fcc_rise_mean") is None else f"{r['non_fcc_rise_mean']:.4f}"
+            rise += "*" if r.get("bimodal") else ""
+            print(f"{r['velocity']:8.3g} {r['restitution_mean']:7.4f} {sd} {r['restitution_cm_mean']:7.4f} {sd_cm} "
+                  f"{rise:>9} {r['n_reliable']:>4}/{r['n_runs']}")
+        if any(r.get("bimodal") for r in res.table):
+            print("* bimodal: some seeds of that speed went plastic (non-fcc rise above the onset) and others did not")
+        on = summary["onsets"]
+        print(f"onset of plasticity: from the structure (non-fcc rise > {STRUCTURE_ONSET_RISE:g}) at v = "
+              f"{on['structure']}, from e_cm (< {RESTITUTION_ONSET_FRACTION:g} x its slowest value) at v = "
+              f"{on['restitution']} sigma/tau")
+        print(f"{len(res.runs)} runs ({res.ran} run now, {res.reused} reused from {res.store}), "
+              f"{len(res.failed)} failed; files: "
+              + ", ".join(res.files.values()))
+        for f in res.failed:
+            print(f"FAILED v={f['velocity']} seed={f['seed']}: {f['error']} (see {f['run_dir']})", file=sys.stderr)
+    return summary
+
+
+#: The verbs of this group: options, handler, whether a result reports a failure (exit 1).
+COMMANDS = {
+    "info": Verb(add_info, do_info),
+    "collide": Verb(add_collide, do_collide),
+    "sweep": Verb(add_sweep, do_sweep, lambda r: bool(r.get("failed"))),
+}
+
+__all__ = ["COMMANDS"]

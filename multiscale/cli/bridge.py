@@ -1,0 +1,141 @@
+"""Bridge verbs: ``fit-dissipation``, ``restitution``, ``provenance`` (hand-off files in DEM reduced units)."""
+from __future__ import annotations
+
+import sys
+
+from ..bridge.calibration import law_restitution
+from ..bridge.chain import (DEFAULT_MAX_IMPACT_SPEED, DEFAULT_TARGET, TARGETS, fit_dissipation, handoff_dem_velocity,
+                            prov_json, provenance)
+from ..contact import hertz_max_overlap
+from ..errors import ParameterError, check_reals
+from ..io import write_json
+from ..mesoscale.campaign import MAX_IMPACT_SPEED, load_params
+from ..mesoscale.contact_law import damping_table, from_handoff
+from ..mesoscale.timestep import choose_timestep
+from ..provenance import RecordError, Store
+from .options import Verb, floats
+
+
+def _check_store(args) -> dict:
+    """``provenance --check STORE``: every record and cache entry of a store (``--repair``: removed)."""
+    if args.handoff is not None:
+        raise ParameterError("HANDOFF", args.handoff, "left out with --check STORE (one or the other)")
+    try:
+        result = Store(args.check, create=False).check(repair=args.repair)
+    except RecordError as err:
+        raise ParameterError("--check", args.check, f"a record store folder ({err})") from None
+    result["ok"] = args.repair or not (result["bad_records"] or result["bad_cache"])
+    if not args.json:
+        print(f"store {result['store']}: {result['records']} records, {len(result['bad_records'])} bad, "
+              f"{len(result['bad_cache'])} bad cache entries" + (" (removed)" if args.repair else ""))
+        for bad in result["bad_records"] + result["bad_cache"]:
+            print(f"BAD: {bad['path']}: {bad['error']}", file=sys.stderr)
+    return result
+
+
+def add_fit_dissipation(sp) -> None:
+    """The options of ``fit-dissipation``."""
+    sp.add_argument("sweep_dir", help="a folder written by 'multiscale sweep'")
+    sp.add_argument("--out", required=True, help="HANDOFF.json")
+    sp.add_argument("--max-impact-speed", type=float, default=DEFAULT_MAX_IMPACT_SPEED,
+                    help="top impact speed, d/sqrt(d/g), for the recommended dt")
+    sp.add_argument("--friction", type=float, default=None, help="Mindlin friction coefficient handed over")
+    sp.add_argument("--target", choices=list(TARGETS), default=DEFAULT_TARGET,
+                    help="atomistic e calibrated to: normal (centre-of-mass normal e) or budget (energy budget)")
+
+
+def do_fit_dissipation(args) -> dict:
+    """Sweep -> fit -> calibration -> hand-off file; the verified document."""
+    doc = fit_dissipation(args.sweep_dir, args.out, max_impact_speed=args.max_impact_speed, friction=args.friction,
+                          target=args.target)
+    if not args.json:
+        f, sc = doc["notes"]["fit"], doc["scale"]
+        print(f"fit {f['form']}: " + ", ".join(f"{k} = {v:.4g}" for k, v in f["parameters"].items())
+              + f" over v = {f['speed_range_sigma_tau'][0]:g}-{f['speed_range_sigma_tau'][1]:g} sigma/tau")
+        print(f"scale: E*_atom = {sc['modulus_atomistic']['value']:.4g} epsilon/sigma^3, 1 sigma/tau = "
+              f"{sc['speed']['value']:.4g} d/sqrt(d/g), 1 sigma = {sc['length']['value']:.4g} d")
+        print("DEM contact vs atomistic e (normal): " + ", ".join(
+            f"v {r['velocity_atomistic']:g}: {r['e_dem']:.3f}/{r['e_atomistic']:.3f}"
+            for r in doc["restitution_check"]))
+        print(f"hand-off {args.out} (id {doc['id']}); fit plot {f['plot']}")
+    return doc
+
+
+def add_restitution(sp) -> None:
+    """The options of ``restitution``."""
+    sp.add_argument("--params", required=True, help="HANDOFF.json")
+    sp.add_argument("--velocities", type=floats, required=True, help="comma-separated speeds, in --units")
+    sp.add_argument("--units", choices=["atomistic", "dem"], default="dem",
+                    help="speeds in sigma/tau (mapped to the DEM by the hand-off's measured scale) or d/sqrt(d/g)")
+    sp.add_argument("--wall", action="store_true", help="one sphere onto the flat wall instead of two spheres")
+
+
+def do_restitution(args) -> list[dict]:
+    """e(v) of the handed-off contact from real two-body impacts, one row per speed."""
+    doc = load_params(args.params)
+    material, _ = from_handoff(doc, parents=False)  # load_params checked the parents
+    velocities = check_reals("--velocities", args.velocities, 0.0, MAX_IMPACT_SPEED, lo_open=True)
+    dem = {v: handoff_dem_velocity(doc, v) if args.units == "atomistic" else v for v in velocities}
+    contact = material.wall_contact() if args.wall else material.pair_contact()
+    if args.wall:  # past the overlap rule a sphere is pushed through a LAMMPS flat wall: refused before any run
+        for v in velocities:
+            choose_timestep(contact, dem[v])
+    table = damping_table(doc)
+    rows = []
+    for v in velocities:  # each impact with the law at its own speed (the hand-off's damping table)
+        _, law = from_handoff(doc, parents=False, velocity=dem[v])
+        e, outcome = law_restitution(material, law, dem[v], wall=args.wall)
+        rows.append({"velocity": v, "units": "sigma/tau" if args.units == "atomistic" else "d/sqrt(d/g)",
+                     "velocity_dem": dem[v], "restitution": e, "outcome": outcome,
+                     "damping": law.damping.coefficient if law.damping is not None else 0.0,
+                     "in_fitted_range": None if table is None else table.covers(dem[v]),
+                     "hertz_overlap": hertz_max_overlap(contact, dem[v]) / contact.sphere_radius})
+    if not args.json:
+        for r in rows:
+            past = "; Hertz overlap past 0.5 R: a calibration, not a prediction" if r["hertz_overlap"] > 0.5 else ""
+            print(f"v = {r['velocity']:g} {r['units']} (DEM {r['velocity_dem']:.4g}): e = {r['restitution']:.4f} "
+                  f"({r['outcome']}{'' if r['in_fitted_range'] in (None, True) else ', outside the fitted speeds'}"
+                  f"{past})")
+    return rows
+
+
+def add_provenance(sp) -> None:
+    """The options of ``provenance``."""
+    sp.add_argument("handoff", nargs="?", default=None, help="HANDOFF.json")
+    sp.add_argument("--verify", action="store_true",
+                    help="check every hash and re-derive every parameter from its parents; exit 1 on any mismatch")
+    sp.add_argument("--check", metavar="STORE", default=None,
+                    help="check every record and cache entry of a store instead; exit 1 if any is bad")
+    sp.add_argument("--repair", action="store_true", help="with --check: remove the bad ones (a rerun rebuilds them)")
+    sp.add_argument("--prov-json", help="write W3C PROV-JSON here")
+
+
+def do_provenance(args) -> dict:
+    """The lineage of a hand-off file, or a check of a record store (--check)."""
+    if args.check is not None:
+        return _check_store(args)
+    if args.repair:
+        raise ParameterError("--repair", True, "used with --check STORE")
+    if args.handoff is None:
+        raise ParameterError("HANDOFF", None, "a hand-off file (or --check STORE)")
+    lineage = provenance(args.handoff, verify=args.verify)
+    if args.prov_json and lineage["handoff"]:
+        write_json(args.prov_json, prov_json(lineage["handoff"], lineage))
+    if not args.json:
+        print(f"hand-off {lineage['handoff']}")
+        for r in lineage["records"]:
+            print(f"{'  ' * (r['depth'] + 1)}{r['id'][:16]} {r['kind']} {r.get('key_inputs', '')}"
+                  + ("" if r["ok"] else "  HASH MISMATCH"))
+        for e in lineage["errors"]:
+            print(f"ERROR: {e}", file=sys.stderr)
+    return lineage
+
+
+#: The verbs of this group: options, handler, whether a result reports a failure (exit 1).
+COMMANDS = {
+    "fit-dissipation": Verb(add_fit_dissipation, do_fit_dissipation),
+    "restitution": Verb(add_restitution, do_restitution),
+    "provenance": Verb(add_provenance, do_provenance, lambda r: not r["ok"]),
+}
+
+__all__ = ["COMMANDS"]

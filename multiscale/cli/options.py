@@ -1,0 +1,27 @@
+"""What every verb group shares: the :class:`Verb` its ``COMMANDS`` table holds and comma-separated numbers. No stage
+is imported here: a verb's group module is imported only when that verb runs."""
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+from typing import NamedTuple
+
+
+
+class Verb(NamedTuple):
+    """One ``multiscale`` verb: ``add(parser)`` adds its options, ``run(args)`` returns its JSON-ready result,
+    ``failed(result)`` says whether that result reports a failed run or check (exit 1)."""
+    add: Callable
+    run: Callable
+    failed: Callable = lambda result: False  # noqa: E731
+
+
+def floats(text: str) -> list[float]:
+    """A comma-separated list of numbers (an argparse ``type``), in the option's units."""
+    try:
+        return [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of numbers") from None
+
+
+__all__ = ["Verb", "floats"]

@@ -1,0 +1,6 @@
+"""Statistics that no stage owns: discrete power-law fits of sizes (Clauset, Shalizi & Newman 2009) with their
+bootstrap and likelihood-ratio tests (:mod:`.powerlaw`). Inputs are dimensionless counts; nothing here knows about
+spheres, walls or LAMMPS."""
+from .powerlaw import ClausetFit, LikelihoodRatio, PowerLawFit, fit_power_law, fit_power_law_clauset
+
+__all__ = ["ClausetFit", "LikelihoodRatio", "PowerLawFit", "fit_power_law", "fit_power_law_clauset"]
