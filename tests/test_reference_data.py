@@ -1,4 +1,4 @@
-"""The committed reference collisions (data/reference, made by workflows/reference_sizes.py) hold what the README
+"""The committed reference collisions (data/reference, made by workflows/reference_sizes.py) hold what docs/atomistic.md
 says of them: R = 11.4 over the report's speeds with >= 5 seeds, the size series, and the trends stated."""
 import csv
 import json

@@ -1,6 +1,6 @@
 """What one collision will cost, before it runs (LJ units in: radius sigma, speed sigma/tau, dt tau; seconds and
 MiB out): atoms from the builder, steps from the protocol, wall time from a measured rate of atom-steps per
-core-second, memory from a measured per-atom footprint. Estimates, checked against measured runs in the README.
+core-second, memory from a measured per-atom footprint. Estimates, checked against measured runs in docs/atomistic.md.
 """
 from __future__ import annotations
 

@@ -8,7 +8,7 @@ time scale with it), so the speed factor is the ratio of the two elastic speeds 
 modulus of the loading curves of collisions on the elastic plateau (:func:`multiscale.atomistic.loading.loading_fit`),
 rho_atom = N m_atom / (4/3 pi R^3); E*_dem and rho_dem are the DEM material's. The assumption, stated: the
 dissipation depends on the impact speed only through v / sqrt(E*/rho) (no length scale of its own, such as a
-dislocation spacing or surface layer), which a second radius tests (README).
+dislocation spacing or surface layer), which a second radius tests (docs/bridge.md).
 """
 from __future__ import annotations
 
