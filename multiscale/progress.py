@@ -1,6 +1,6 @@
 """Progress of long runs: observers in ASE's ``dyn.attach(fn, interval)`` convention, and a terminal bar.
 
-:func:`~multiscale.atomistic.collision.thermalize`, :func:`~multiscale.atomistic.collision.collide` and
+:func:`~multiscale.atomistic.thermalization.thermalize`, :func:`~multiscale.atomistic.collision.collide` and
 :func:`~multiscale.mesoscale.impact.throw` take ``observer=fn`` and ``observe_every=k``: ``fn`` is called with a
 :class:`Progress` every ``k`` steps (at the end of the first LAMMPS chunk at or after each multiple of ``k``: the
 runs stop only between chunks; thermalize cuts its run into chunks of ``k``, collide and throw call at their stop

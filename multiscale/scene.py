@@ -12,7 +12,7 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 from .atomistic.build import DEFAULT_RADIUS, MAX_RADIUS, MIN_RADIUS
-from .atomistic.collision import DEFAULT_THERMOSTAT_STEPS, MAX_THERMOSTAT_STEPS, MAX_VELOCITY
+from .atomistic.protocol import DEFAULT_THERMOSTAT_STEPS, MAX_THERMOSTAT_STEPS, MAX_VELOCITY
 from .atomistic.sweep import DEFAULT_SEEDS, DEFAULT_VELOCITIES, MAX_SEEDS
 from .bridge.chain import DEFAULT_TARGET, TARGETS
 from .errors import ParameterError, check_int, check_real, check_reals

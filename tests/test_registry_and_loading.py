@@ -7,7 +7,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from multiscale.atomistic.build import colliding_pair
-from multiscale.atomistic.collision import thermalize
+from multiscale.atomistic.thermalization import thermalize
 from multiscale.atomistic.loading import loading_fit
 from multiscale.atomistic.registry import registry
 from multiscale.errors import ParameterError

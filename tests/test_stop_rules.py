@@ -3,8 +3,9 @@ branch of the wall-impact SettleRule is reached by a case built by hand."""
 import numpy as np
 import pytest
 
-from multiscale.atomistic.collision import StopRule
+from multiscale.atomistic.collision import StopRule, collide
 from multiscale.contact import sticking_velocity
+from multiscale.errors import ParameterError
 from multiscale.mesoscale.contact_law import contact_from
 from multiscale.mesoscale.settle import REST_SPEED, WINDOW, SettleRule
 
@@ -117,3 +118,21 @@ def test_an_unsettled_check_restarts_the_window(law):
     up, down = np.array([[0, 0, 0.3]]), np.array([[0, 0, -0.5]])
     answers = [rule.update(x, v, w, 10.0) for v in (up, down, up, up, up)]
     assert answers == [False, False, False, False, True] and WINDOW == 3
+
+
+class _FirstContact(StopRule):
+    """A rule of one's own: the run ends at the first check in contact (called 'stick' here)."""
+
+    def __call__(self, inter, v_rel, spread):
+        verdict = super().__call__(inter, v_rel, spread)
+        return verdict or (("stick", "first contact") if (inter > 0).any() else None)
+
+
+def test_collide_takes_a_stop_rule_of_ones_own(small_hot_pair):
+    rule = _FirstContact(0.8, 10.0, 0.02, 0.005, 20)
+    res = collide(small_hot_pair, 0.8, stop_rule=rule)
+    assert res.outcome == "stick" and res.stop_reason == "first contact" and rule.touched
+    full = collide(small_hot_pair, 0.8)
+    assert full.outcome == "bounce" and res.stop_time < full.stop_time
+    with pytest.raises(ParameterError, match="stop_rule"):
+        collide(small_hot_pair, 0.5, stop_rule=rule)  # made for another speed

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 from ..errors import check_int, check_real
 from .build import DEFAULT_GAP, MAX_RADIUS, MIN_RADIUS, WCA_CUTOFF, colliding_pair
-from .collision import (DEFAULT_DT, DEFAULT_THERMOSTAT_STEPS, MAX_DT, MAX_THERMOSTAT_STEPS, MAX_VELOCITY,
-                        STICK_WINDOW_MIN, STICK_WINDOW_RADII)
+from .protocol import (DEFAULT_DT, DEFAULT_THERMOSTAT_STEPS, MAX_DT, MAX_THERMOSTAT_STEPS, MAX_VELOCITY,
+                       STICK_WINDOW_MIN, STICK_WINDOW_RADII)
 from .ranks import checked_ranks
 
 #: LJ atom-steps per core-second of the collision protocol on this 2-core x86_64 VM (LAMMPS 22Jul2025, one rank):

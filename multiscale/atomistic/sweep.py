@@ -23,8 +23,10 @@ from ..plots import plot_restitution
 from ..provenance import Store, atoms_hash, quantity
 from ..runner import MAX_WORKERS, Runner
 from .build import MAX_RADIUS, MIN_RADIUS, colliding_pair
-from .collision import (DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, MAX_SEED, MAX_VELOCITY,
-                        NVESettings, checked_protocol, collide, thermalize)
+from .collision import collide
+from .protocol import (DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, MAX_SEED, MAX_VELOCITY, NVESettings,
+                       checked_protocol)
+from .thermalization import thermalize
 from .ranks import on_ranks, share_cores
 
 #: Default speeds (sigma/tau): the report's range 0.03-3.3, denser around the onset of plasticity near 0.4.

@@ -23,7 +23,7 @@ from ..dump import run_trajectory
 from ..errors import ParameterError, check_real
 from ..io import atomic_target
 from ..units import lj_to_metal, metal_to_lj
-from .collision import DEFAULT_DT, MAX_DT
+from .protocol import DEFAULT_DT, MAX_DT
 from .structure import neck_radius
 
 #: Per-frame results of :class:`CollisionFrames` and their units.

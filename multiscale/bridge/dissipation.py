@@ -13,7 +13,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy.optimize import curve_fit
 
-from ..atomistic.collision import DEFAULT_MAX_BUDGET_ERROR
+from ..atomistic.protocol import DEFAULT_MAX_BUDGET_ERROR
 from ..errors import MultiscaleError, ParameterError
 from ..plots import canvas, save
 

@@ -8,7 +8,8 @@ import ase
 
 from .. import __version__
 from ..atomistic.build import DEFAULT_RADIUS
-from ..atomistic.collision import DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, run_collision
+from ..atomistic.collision import run_collision
+from ..atomistic.protocol import DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS
 from ..atomistic.cost import estimate_collision
 from ..atomistic.sweep import (DEFAULT_SEEDS, DEFAULT_VELOCITIES, RESTITUTION_ONSET_FRACTION, STRUCTURE_ONSET_RISE,
                                run_sweep, yield_onsets)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..atomistic.collision import MAX_DT
+from ..atomistic.protocol import MAX_DT
 from ..errors import ParameterError, check_int
 from ..mesoscale.timestep import CONTACT_FRACTION, CONTACT_LIMIT
 

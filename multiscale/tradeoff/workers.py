@@ -6,7 +6,9 @@ from __future__ import annotations
 import time
 
 from ..atomistic.build import colliding_pair
-from ..atomistic.collision import DEFAULT_TEMPERATURE, collide, run_collision, thermalize
+from ..atomistic.collision import collide, run_collision
+from ..atomistic.protocol import DEFAULT_TEMPERATURE
+from ..atomistic.thermalization import thermalize
 from ..errors import ParameterError
 from ..mesoscale.aggregate import generate
 from ..laws import ContactModel

@@ -26,7 +26,7 @@ from pathlib import Path
 import ase.io
 
 from multiscale.atomistic import colliding_pair, run_collision
-from multiscale.atomistic.collision import thermalize
+from multiscale.atomistic.thermalization import thermalize
 from multiscale.atomistic.ranks import mpiexec, on_ranks
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
