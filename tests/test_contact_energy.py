@@ -17,7 +17,8 @@ from multiscale.mesoscale.aggregate import generate, write_aggregate
 from multiscale.mesoscale.contact_energy import contact_energy
 from multiscale.laws import ContactModel, FlatWall
 from multiscale.mesoscale.contact_law import bond_overlap, contact_from
-from multiscale.mesoscale.impact import ENERGY_TOLERANCE, impact_timestep, throw
+from multiscale.mesoscale.impact import ENERGY_TOLERANCE, throw
+from multiscale.mesoscale.timestep import impact_timestep
 from multiscale.mesoscale.material import REPORT_REGIME as M
 from multiscale.mesoscale.material import Material
 

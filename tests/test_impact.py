@@ -13,6 +13,7 @@ from multiscale.errors import ParameterError
 from multiscale.mesoscale.aggregate import generate, write_aggregate
 from multiscale.laws import ContactModel
 from multiscale.mesoscale.impact import throw
+from multiscale.mesoscale.impact_settings import ImpactSettings
 from multiscale.mesoscale.settle import on_collision_course
 from multiscale.mesoscale.material import REPORT_REGIME as M
 
@@ -147,3 +148,27 @@ def test_impact_refuses_an_aggregate_off_its_laws_equilibrium_and_aggregate_buil
     capsys.readouterr()
     assert main(["aggregate", "--n", "12", "--equilibrium", "--overlap", "0.01"]) == 2  # both: refused
     assert main(["aggregate", "--n", "12", "--params", str(zero)]) == 2  # --params only with --equilibrium
+
+
+def test_a_settings_object_is_the_same_throw_as_its_keywords():
+    small = generate(30, 2.05, 1.3, "pca", seed=4, overlap=OVERLAP)
+    cfg = ImpactSettings(wall_adhesion=False, max_time=2.0, direction=(0.2, 0.0, -1.0))
+    a, b = throw(small, M, LAW, 3.0, cfg), throw(small, M, LAW, 3.0, wall_adhesion=False, max_time=2.0,
+                                                  direction=(0.2, 0.0, -1.0))
+    assert a.fragment_sizes == b.fragment_sizes and a.steps == b.steps
+    assert np.array_equal(a.atoms.positions, b.atoms.positions)  # the same LAMMPS run, bit for bit
+
+
+@pytest.mark.parametrize("build,name", [
+    (lambda: ImpactSettings(follow_contacts=True, dt=1e-4), "follow_contacts"),
+    (lambda: ImpactSettings(gap=0.0), "gap"),
+    (lambda: ImpactSettings(window=0), "window"),
+    (lambda: ImpactSettings(contact_fraction=0.5), "contact_fraction"),
+    (lambda: ImpactSettings(drop_departed="yes"), "drop_departed"),
+    (lambda: throw(generate(5, seed=1), M, LAW, 1.0, ImpactSettings(), max_time=1.0), "settings"),
+    (lambda: throw(generate(5, seed=1), M, LAW, 1.0, max_tme=1.0), "max_tme"),
+])
+def test_impact_settings_are_checked_once_when_made(build, name):
+    with pytest.raises(ParameterError) as err:
+        build()
+    assert err.value.name == name

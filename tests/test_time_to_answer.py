@@ -17,7 +17,8 @@ from multiscale.laws import ContactModel
 from multiscale.mesoscale.contact_law import bond_overlap
 from multiscale.mesoscale.departure import departed
 from multiscale.mesoscale.fragments import find_fragments
-from multiscale.mesoscale.impact import impact_timestep, throw
+from multiscale.mesoscale.impact import throw
+from multiscale.mesoscale.timestep import impact_timestep
 from multiscale.mesoscale.material import REPORT_REGIME as M
 from multiscale.mesoscale.settle import SettleRule, collision_witness, kinetic_energy
 from multiscale.mesoscale.step_follower import CLOSING_SAFETY, closing_speed, follow_step

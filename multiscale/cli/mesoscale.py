@@ -15,8 +15,9 @@ from ..mesoscale.campaign import run_campaign
 from ..mesoscale.contact_law import contact_from
 from ..mesoscale.dem import read_spheres
 from ..mesoscale.equilibrium import check_equilibrium
-from ..mesoscale.impact import DEFAULT_MAX_STEPS, DOWN, throw
-from ..mesoscale.timestep import CONTACT_FRACTION
+from ..mesoscale.impact import throw
+from ..mesoscale.impact_settings import DOWN
+from ..mesoscale.timestep import CONTACT_FRACTION, DEFAULT_MAX_STEPS
 from ..plots import plot_impact
 from ..progress import on_terminal, terminal_bar
 from ..runner import DASK_TIMEOUT

@@ -10,7 +10,7 @@ in progress holds ``runs/s<seed>_v<speed>.running`` (its pid).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
 
@@ -24,8 +24,9 @@ from .aggregate import (DEFAULT_FRACTAL_DIMENSION, DEFAULT_METHOD, DEFAULT_PREFA
 from .campaign_report import write_report
 from .contact_law import bond_overlap, contact_from
 from .ensemble import fit_alpha, statistics
-from .impact import DOWN, check_direction, check_steps, default_max_time, impact_timestep, throw
-from .timestep import CONTACT_FRACTION, CONTACT_LIMIT, choose_timestep
+from .impact import default_max_time, throw
+from .impact_settings import ImpactSettings
+from .timestep import CONTACT_FRACTION, check_steps, choose_timestep, impact_timestep
 
 #: Largest ensemble and impact speed (d/sqrt(d/g)) accepted (the largest aggregate: aggregate.MAX_SPHERES).
 MAX_CLUSTERS, MAX_IMPACT_SPEED = 1_000_000, 1e4
@@ -33,9 +34,9 @@ MAX_CLUSTERS, MAX_IMPACT_SPEED = 1_000_000, 1e4
 RETRIES = 1
 #: Spheres of the aggregate built up front to check that (Df, kf) is reachable.
 FEASIBILITY_PROBE_SPHERES = 64
-#: The integration levers of :func:`~multiscale.mesoscale.impact.throw` and their defaults; a run's spec (and
-#: identity) carries only those set otherwise, so folders made before the levers existed are resumed.
-INTEGRATION_DEFAULTS = {"contact_fraction": CONTACT_FRACTION, "follow_contacts": False, "drop_departed": False}
+#: Impact settings every run's spec carries (the others only when set otherwise than their defaults, so that folders
+#: made before they could be set are resumed; ``max_steps`` is a budget, not part of a run's identity).
+SPEC_IMPACT_FIELDS = ("direction", "wall_adhesion", "max_steps")
 
 
 def _run_file(out: Path, seed: int, v: float) -> Path:
@@ -50,9 +51,8 @@ def _simulate(spec: dict) -> dict:
     atoms = generate(spec["n"], spec["fractal_dimension"], spec["prefactor"], spec["method"], spec["seed"],
                      overlap=bond_overlap(material, law))
     trajectory = Path(spec["file"]).with_suffix(".lammpstrj") if spec.get("trajectory") else None
-    res = throw(atoms, material, law, spec["velocity"], direction=spec["direction"],
-                wall_adhesion=spec["wall_adhesion"], trajectory=trajectory, max_steps=spec.get("max_steps"),
-                **{k: spec.get(k, v) for k, v in INTEGRATION_DEFAULTS.items()})
+    settings = ImpactSettings(**{f.name: spec[f.name] for f in fields(ImpactSettings) if f.name in spec})
+    res = throw(atoms, material, law, spec["velocity"], settings, trajectory=trajectory)
     summary = res.to_dict() | {"seed": spec["seed"], "spec": _identity(spec) | {"file": spec["file"]}}
     inputs = _identity(spec) | {"aggregate_atoms_sha256": atoms_hash(atoms), "contact_law": law.words(),
                                 "units": "dem_reduced"}
@@ -130,15 +130,74 @@ def load_params(params: dict | str | Path | None) -> dict | None:
     return handoff.check_parents(doc)
 
 
+@dataclass(frozen=True)
+class CampaignSettings:
+    """How a campaign runs, besides what it throws (validated on construction; DEM reduced units).
+
+    Attributes
+    ----------
+    impact : ImpactSettings, default ImpactSettings()
+        How each aggregate is thrown (:class:`~multiscale.mesoscale.impact_settings.ImpactSettings`: direction,
+        wall adhesion, step budget, integration levers...).
+    fractal_dimension, prefactor, method
+        The aggregates (:func:`multiscale.mesoscale.aggregate.generate`; defaults Df 2.05, kf 1.3, pca).
+    seed_offset : int, default 0
+        Aggregates are seeds ``seed_offset + 1`` ... (>= 0).
+    workers, dask_scheduler, dask_timeout
+        Local worker processes (1 to MAX_WORKERS; None: one per core), or a Dask scheduler address and the seconds
+        to wait for it (see :class:`multiscale.runner.Runner`).
+    progress, plots, trajectories : bool
+        Progress bar; figures; a LAMMPS dump per run (not with Dask).
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        A bad value, or trajectories with a Dask scheduler.
+    """
+    impact: ImpactSettings = field(default_factory=ImpactSettings)
+    fractal_dimension: float = DEFAULT_FRACTAL_DIMENSION
+    prefactor: float = DEFAULT_PREFACTOR
+    method: str = DEFAULT_METHOD
+    seed_offset: int = 0
+    workers: int | None = None
+    dask_scheduler: str | None = None
+    dask_timeout: float = DASK_TIMEOUT
+    progress: bool = True
+    plots: bool = True
+    trajectories: bool = False
+
+    def __post_init__(self):
+        if not isinstance(self.impact, ImpactSettings):
+            raise ParameterError("impact", self.impact, "an ImpactSettings")
+        check_int("seed_offset", self.seed_offset, 0, None)
+        if self.workers is not None:
+            check_int("workers", self.workers, 1, MAX_WORKERS)
+        check_real("dask_timeout", self.dask_timeout, 0.0, None, lo_open=True)
+        if self.trajectories and self.dask_scheduler:
+            raise ParameterError("trajectories", True, "off with a Dask scheduler (its workers may not share this "
+                                                      "machine's file system)")
+
+
+def campaign_settings(settings: CampaignSettings | None, given: dict) -> CampaignSettings:
+    """``settings``, or one built from keywords: fields of :class:`CampaignSettings` and of
+    :class:`~multiscale.mesoscale.impact_settings.ImpactSettings` (routed to ``impact``); both at once is refused."""
+    if settings is not None and given:
+        raise ParameterError("settings", sorted(given), "given alone: pass CampaignSettings or its fields as "
+                                                        "keywords, not both")
+    if settings is not None:
+        return settings
+    impact_names = {f.name for f in fields(ImpactSettings)}
+    own = {f.name for f in fields(CampaignSettings)} - {"impact"}
+    unknown = sorted(set(given) - impact_names - own - {"impact"})
+    if unknown:
+        raise ParameterError(unknown[0], given[unknown[0]], "a field of CampaignSettings or ImpactSettings")
+    impact = given.get("impact") or ImpactSettings(**{k: v for k, v in given.items() if k in impact_names})
+    return CampaignSettings(impact=impact, **{k: v for k, v in given.items() if k in own})
+
+
 def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: dict | str | Path | None = None,
-                 workers: int | None = None, dask_scheduler: str | None = None,
-                 fractal_dimension: float = DEFAULT_FRACTAL_DIMENSION, prefactor: float = DEFAULT_PREFACTOR,
-                 method: str = DEFAULT_METHOD, wall_adhesion: bool = True, progress: bool = True,
-                 seed_offset: int = 0, plots: bool = True, trajectories: bool = False,
-                 direction=DOWN, dask_timeout: float = DASK_TIMEOUT, max_steps: int | None = None,
-                 contact_fraction: float = CONTACT_FRACTION, follow_contacts: bool = False,
-                 drop_departed: bool = False) -> CampaignResult:
-    """Throw ``clusters`` random aggregates of ``n`` spheres at each speed along ``direction``.
+                 settings: CampaignSettings | None = None, **settings_kwargs) -> CampaignResult:
+    """Throw ``clusters`` random aggregates of ``n`` spheres at each speed.
 
     Parameters
     ----------
@@ -150,24 +209,11 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
         Campaign folder (runs, store, statistics, report).
     params : dict or path, optional
         Hand-off document or file (default: the report regime, damping 50, friction 0.5); verified once.
-    workers, dask_scheduler
-        Local worker processes, or a Dask scheduler address (see :class:`multiscale.runner.Runner`).
-    fractal_dimension, prefactor, method
-        Aggregates (:func:`multiscale.mesoscale.aggregate.generate`).
-    wall_adhesion : bool
-        JKR wall (True) or Hertz wall.
-    direction : 3 floats
-        Impact direction, towards the wall (z < 0); normalised.
-    progress, plots, trajectories : bool
-        Progress bar; figures; a LAMMPS dump per run (not with Dask).
-    dask_timeout : float
-        Seconds to wait for the Dask scheduler to answer.
-    max_steps : int, optional
-        Most steps a run may take (default :data:`~multiscale.mesoscale.impact.DEFAULT_MAX_STEPS`); the slowest
-        speed's estimate is checked before any run.
-    contact_fraction, follow_contacts, drop_departed
-        The integration levers of :func:`~multiscale.mesoscale.impact.throw` (defaults
-        :data:`INTEGRATION_DEFAULTS`; their effect on cost and statistics: ``workflows/benchmarks/time_to_answer.py``).
+    settings : CampaignSettings, optional
+        How the campaign and each throw run (aggregates, impact settings, workers, outputs).
+    **settings_kwargs
+        Fields of :class:`CampaignSettings` or of :class:`~multiscale.mesoscale.impact_settings.ImpactSettings`,
+        when ``settings`` is not given (``run_campaign(60, 3, [1.0], out, workers=2, wall_adhesion=False)``).
 
     Returns
     -------
@@ -177,61 +223,47 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
     ------
     multiscale.errors.ParameterError
         Before any run: bad values, a top speed the contact cannot take, an unreachable (Df, kf), a folder whose
-        runs were made with other settings, trajectories with Dask.
+        runs were made with other settings, trajectories with Dask, an unreachable Dask scheduler.
     """
     n = check_int("n", n, 1, MAX_SPHERES)
     clusters = check_int("clusters", clusters, 1, MAX_CLUSTERS)
     velocities = check_reals("velocities", velocities, 0.0, MAX_IMPACT_SPEED, lo_open=True)
-    if workers is not None:
-        check_int("workers", workers, 1, MAX_WORKERS)
+    cfg = campaign_settings(settings, settings_kwargs)
     doc = load_params(params)
-    direction = check_direction(direction)
-    if trajectories and dask_scheduler:
-        raise ParameterError("trajectories", True, "off with a Dask scheduler (its workers may not share this "
-                                                  "machine's file system)")
-    if dask_scheduler:  # refuse an unreachable scheduler before anything is made
-        dask_client(dask_scheduler, dask_timeout).close()
-    levers = _levers(contact_fraction, follow_contacts, drop_departed)
-    check_feasible(n, velocities, doc, fractal_dimension, prefactor, method, seed_offset + 1, max_steps,
-                   levers.get("contact_fraction", CONTACT_FRACTION))
+    if cfg.dask_scheduler:  # refuse an unreachable scheduler before anything is made
+        dask_client(cfg.dask_scheduler, cfg.dask_timeout).close()
+    check_feasible(n, velocities, doc, cfg.fractal_dimension, cfg.prefactor, cfg.method, cfg.seed_offset + 1,
+                   cfg.impact.max_steps, cfg.impact.contact_fraction)
     out = Path(out)
     with FolderLock(out, "multiscale campaign"):
-        return _run_in(out, n, clusters, velocities, doc, direction, fractal_dimension, prefactor, method,
-                       wall_adhesion, trajectories, seed_offset, max_steps, levers,
-                       dict(workers=workers, dask_scheduler=dask_scheduler, dask_timeout=dask_timeout,
-                            progress=progress, plots=plots))
+        return _run_in(out, n, clusters, velocities, doc, cfg)
 
 
-def _levers(contact_fraction, follow_contacts, drop_departed) -> dict:
-    """The integration levers set otherwise than :data:`INTEGRATION_DEFAULTS`, checked."""
-    given = dict(contact_fraction=check_real("contact_fraction", contact_fraction, 0.0, CONTACT_LIMIT, lo_open=True),
-                 follow_contacts=follow_contacts, drop_departed=drop_departed)
-    for name in ("follow_contacts", "drop_departed"):
-        if not isinstance(given[name], bool):
-            raise ParameterError(name, given[name], "true or false")
-    return {k: v for k, v in given.items() if v != INTEGRATION_DEFAULTS[k]}
+def _spec_base(n: int, doc: dict | None, cfg: CampaignSettings, store: Store) -> dict:
+    """What every run of the campaign shares: its spec without seed, speed and file."""
+    impact, default = cfg.impact.to_dict(), ImpactSettings().to_dict()
+    changed = {k: v for k, v in impact.items() if k not in SPEC_IMPACT_FIELDS and v != default[k]}
+    return dict(n=n, direction=impact["direction"], handoff_id=None if doc is None else doc["id"],
+                fractal_dimension=cfg.fractal_dimension, prefactor=cfg.prefactor, method=cfg.method,
+                wall_adhesion=cfg.impact.wall_adhesion, store=str(store.path), trajectory=bool(cfg.trajectories),
+                params_doc=doc, max_steps=cfg.impact.max_steps) | changed
 
 
-def _run_in(out: Path, n, clusters, velocities, doc, direction, fractal_dimension, prefactor, method, wall_adhesion,
-            trajectories, seed_offset, max_steps, levers, run) -> CampaignResult:
+def _run_in(out: Path, n, clusters, velocities, doc, cfg: CampaignSettings) -> CampaignResult:
     """The campaign inside its locked folder (arguments as :func:`run_campaign`, checked)."""
     (out / "runs").mkdir(parents=True, exist_ok=True)
     remove_temporaries(out)
     store = Store(out / "store")
-    base = dict(n=n, direction=direction, handoff_id=None if doc is None else doc["id"],
-                fractal_dimension=fractal_dimension, prefactor=prefactor, method=method,
-                wall_adhesion=wall_adhesion, store=str(store.path), trajectory=bool(trajectories), params_doc=doc,
-                max_steps=max_steps) | levers
+    base = _spec_base(n, doc, cfg, store)
     specs = [base | dict(seed=seed, velocity=v, file=str(_run_file(out, seed, v)))
-             for seed in range(seed_offset + 1, seed_offset + clusters + 1) for v in velocities]
+             for seed in range(cfg.seed_offset + 1, cfg.seed_offset + clusters + 1) for v in velocities]
     runs = _finished_runs(specs, out, store)
     todo = [s for s in specs if not Path(s["file"]).is_file()]
     for stale in (out / "runs").glob("*.running"):  # left by workers of a killed campaign: only dead ones
         pid = stale.read_text().strip()
         if not pid.isdigit() or process_start(int(pid)) is None:
             stale.unlink(missing_ok=True)
-    done, failed, retried = _execute(todo, run["workers"], run["dask_scheduler"], run["dask_timeout"],
-                                     run["progress"])
+    done, failed, retried = _execute(todo, cfg.workers, cfg.dask_scheduler, cfg.dask_timeout, cfg.progress)
     for spec in done_specs(todo, done):  # a run that failed once and now succeeded leaves no error file
         Path(spec["file"]).with_suffix(".error.json").unlink(missing_ok=True)
     all_runs = sorted(runs + done, key=lambda r: (r["velocity"], r["seed"]))
@@ -245,7 +277,7 @@ def _run_in(out: Path, n, clusters, velocities, doc, direction, fractal_dimensio
                              {"stats": stats, "alpha_fit": alpha}, [r["record"] for r in all_runs if "record" in r])
     result = CampaignResult(out, all_runs, stats, len(done), len(runs), failed, retried, alpha, record=record)
     with rescued("campaign", {"runs": all_runs, "stats": stats, "alpha_fit": alpha}):
-        return replace(result, files=write_report(result, run["plots"]))
+        return replace(result, files=write_report(result, cfg.plots))
 
 
 def done_specs(specs: list[dict], done: list[dict]) -> list[dict]:
@@ -339,6 +371,6 @@ def check_feasible(n: int, velocities: list, doc: dict | None, fractal_dimension
                                                      f"{method} aggregation reaches ({err})") from err
 
 
-__all__ = ["MAX_CLUSTERS", "MAX_IMPACT_SPEED", "RETRIES", "FEASIBILITY_PROBE_SPHERES", "INTEGRATION_DEFAULTS",
-           "CampaignResult",
+__all__ = ["MAX_CLUSTERS", "MAX_IMPACT_SPEED", "RETRIES", "FEASIBILITY_PROBE_SPHERES", "SPEC_IMPACT_FIELDS",
+           "CampaignSettings", "campaign_settings", "CampaignResult",
            "check_feasible", "done_specs", "load_params", "run_campaign"]

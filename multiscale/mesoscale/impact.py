@@ -15,7 +15,7 @@ from ase import Atoms
 from ase.calculators.singlepoint import SinglePointCalculator
 
 from ..dump import DEM_NOTE, check_trajectory, close_dump, frame_times, write_twin
-from ..errors import ParameterError, check_int, check_real
+from ..errors import check_real
 from ..progress import DEFAULT_OBSERVE_EVERY, Observer, Progress
 from .contact_energy import ContactEnergy, contact_energy
 from ..laws import ContactModel, FlatWall
@@ -23,19 +23,14 @@ from .dem import sphere_radii, start_dem
 from .departure import Departures, departed
 from .fragments import link_pairs
 from .material import Material
-from .settle import REST_SPEED, WINDOW, SettleRule, kinetic_energy
+from .impact_settings import ImpactSettings, impact_settings
+from .settle import SettleRule, kinetic_energy
 from .step_follower import CHANGE_THRESHOLD, CLOSING_SAFETY, follow_step
-from .timestep import CONTACT_FRACTION, MAX_SPEED, TimeStep, choose_timestep
+from .timestep import MAX_SPEED, TimeStep, check_steps, impact_timestep
 
-#: Gap between the aggregate's lowest sphere and the wall at the start, d.
-START_GAP = 0.05
-#: Contact times between two settle checks.
-CHECK_INTERVAL = 5.0
 #: Default ``max_time`` = MAX_TIME_DIAMETERS d / min(v0, V_s) + MAX_TIME_CONTACT_TIMES t_c: returning debris moves
 #: at speeds of order the pair sticking speed V_s whatever the impact speed.
 MAX_TIME_DIAMETERS, MAX_TIME_CONTACT_TIMES = 200.0, 500.0
-#: Default impact direction: straight down onto the wall.
-DOWN = (0.0, 0.0, -1.0)
 #: A throw warns when energy_dissipated < -(ENERGY_TOLERANCE x (kinetic_before + |potential_before| +
 #: |potential_after|) + the energy of the stop's contacts in tension, which the link rule may hold bonded wrongly).
 #: Between contact events kinetic + contact energy can only fall (damping, friction, the JKR hysteresis W lost at
@@ -45,73 +40,6 @@ DOWN = (0.0, 0.0, -1.0)
 #: is twice kinetic_before; an elastic JKR sphere oscillating on the wall through tension, to 1e-3 of the scale; a
 #: 300-sphere JKR aggregate over 5 time units, to 3e-6 of it.
 ENERGY_TOLERANCE = 0.01
-
-
-def check_direction(direction) -> list[float]:
-    """A unit 3-vector towards the wall (z < 0) as a list, rounded to 12 digits so that it keys runs stably.
-
-    Raises
-    ------
-    multiscale.errors.ParameterError
-        Not a finite 3-vector with z < 0.
-    """
-    u = np.asarray(direction, dtype=float)
-    if u.shape != (3,) or not np.all(np.isfinite(u)) or u[2] >= 0:
-        raise ParameterError("direction", direction, "a finite 3-vector pointing towards the wall (z < 0)")
-    scaled = u / np.max(np.abs(u))  # no overflow of the length for huge components
-    unit = scaled / np.linalg.norm(scaled)
-    if not np.all(np.isfinite(unit)) or unit[2] >= 0:
-        raise ParameterError("direction", direction, "a finite 3-vector pointing towards the wall (z < 0)")
-    return [round(float(c), 12) + 0.0 for c in unit]
-
-
-def impact_timestep(material: Material, velocity: float, dt: float | None = None,
-                    contact_fraction: float = CONTACT_FRACTION) -> TimeStep:
-    """The smaller of the sphere-sphere and sphere-wall time steps of :func:`choose_timestep` at ``velocity``.
-
-    Parameters
-    ----------
-    material : Material
-        The spheres, DEM reduced units.
-    velocity : float
-        Impact speed v0, in (0, 1e6], d/sqrt(d/g).
-    dt : float, optional
-        A time step chosen by the user, sqrt(d/g), checked against the limits of both contacts; default the
-        automatic step.
-    contact_fraction : float, optional
-        The automatic step as a fraction of the contact time (default 1/50; :func:`choose_timestep`).
-
-    Returns
-    -------
-    TimeStep
-        The one with the smaller ``dt`` (sqrt(d/g)), with its limit, contact and Rayleigh times (sqrt(d/g)) and skin
-        (d).
-
-    Raises
-    ------
-    multiscale.errors.ParameterError
-        ``velocity`` out of range or too fast for the overlap rule, or ``dt`` not positive or above the stability
-        limit of either contact (see :func:`choose_timestep`).
-    """
-    return min((choose_timestep(c, velocity, dt=dt, contact_fraction=contact_fraction)
-                for c in (material.pair_contact(), material.wall_contact())), key=lambda t: t.dt)
-
-
-#: Runs estimated to need more steps than this are refused unless ``max_steps`` allows them (E = 1e12 would ask
-#: for 3.6e10 steps for 50 spheres; the report's 4,096-sphere impacts need 0.2-1 million).
-DEFAULT_MAX_STEPS = 100_000_000
-
-
-def check_steps(max_time: float, ts: TimeStep, max_steps: int | None = None) -> int:
-    """The step count ``max_time / dt`` of a run, refused (ParameterError naming ``--max-steps``) above
-    ``max_steps`` (default :data:`DEFAULT_MAX_STEPS`); times in sqrt(d/g)."""
-    limit = DEFAULT_MAX_STEPS if max_steps is None else check_int("max_steps", max_steps, 1, None)
-    steps = int(math.ceil(max_time / ts.dt))
-    if steps > limit:
-        raise ParameterError("max_steps", limit, f"at least the {steps:.3g} steps this run may need (max_time "
-                             f"{max_time:.4g} / dt {ts.dt:.3g}, {ts.governed_by}): raise --max-steps to allow it, or "
-                             f"soften the material")
-    return steps
 
 
 def default_max_time(material: Material, law: ContactModel, velocity: float, contact_time: float) -> float:
@@ -264,12 +192,9 @@ class ImpactResult:
         return d
 
 
-def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, direction=DOWN,
-          wall_adhesion: bool = True, gap: float = START_GAP, max_time: float | None = None, window: int = WINDOW,
-          check_interval: float = CHECK_INTERVAL, rest_speed: float = REST_SPEED, trajectory: str | None = None,
-          adaptive: bool = True, dt: float | None = None, max_steps: int | None = None,
-          contact_fraction: float = CONTACT_FRACTION, follow_contacts: bool = False,
-          drop_departed: bool = False, observer=None, observe_every: int = DEFAULT_OBSERVE_EVERY) -> ImpactResult:
+def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float,
+          settings: ImpactSettings | None = None, *, trajectory: str | None = None, observer=None,
+          observe_every: int = DEFAULT_OBSERVE_EVERY, **settings_kwargs) -> ImpactResult:
     """Throw an aggregate at the wall and run LAMMPS until its outcome settles.
 
     Parameters
@@ -279,26 +204,17 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
     material, law, velocity
         Spheres and contact law (DEM reduced units; the wall uses the law, without adhesion if asked); the impact
         speed v0, d/sqrt(d/g).
-    direction, wall_adhesion
-        Towards the wall (3 floats, z < 0; normalised); JKR wall (True) or the law's Hertz version.
-    gap, max_time
-        Start height of the lowest sphere above the wall, d; time limit, sqrt(d/g) (:func:`default_max_time`).
-    window, check_interval, rest_speed
-        The stop rule (:class:`SettleRule`); checks every ``check_interval`` contact times.
+    settings : ImpactSettings, optional
+        How the impact is run: direction, wall adhesion, start gap, time limit, stop rule, time step and its
+        levers, step budget (:class:`~multiscale.mesoscale.impact_settings.ImpactSettings`, checked when made).
     trajectory : path, optional
         LAMMPS dump (folder created) and its ``.extxyz`` twin, once per contact time and at the stop (:func:`_twin`).
-    adaptive, dt, max_steps
-        False runs the whole ``max_time`` (``settled`` then says whether the final state passes the test once);
-        a time step (sqrt(d/g)) instead of the automatic one, refused above the stability limit; the most steps
-        allowed (default :data:`DEFAULT_MAX_STEPS`), a run that may need more being refused up front.
-    contact_fraction, follow_contacts, drop_departed
-        Levers of the cost (``workflows/benchmarks/time_to_answer.py``): the automatic step as a fraction of the
-        Hertz contact time (default 1/50; :func:`choose_timestep`); re-choose the step at each check for the
-        fastest closing contact (:func:`.step_follower.follow_step`; not with ``dt``); remove the fragments that
-        have left for good from LAMMPS and carry them on ballistically (:mod:`.departure`).
     observer, observe_every : callable, int, optional
         ``observer(progress)`` (:class:`multiscale.progress.Progress`, time sqrt(d/g)) at the first check after
         every ``observe_every`` steps, and at the end.
+    **settings_kwargs
+        Fields of :class:`~multiscale.mesoscale.impact_settings.ImpactSettings`, when ``settings`` is not given
+        (``throw(atoms, m, law, 1.0, wall_adhesion=False)``).
 
     Returns
     -------
@@ -307,30 +223,31 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
     Raises
     ------
     multiscale.errors.ParameterError
-        Before LAMMPS starts, for any bad value.
+        Before LAMMPS starts, for any bad value (a setting, the speed, a time step above the stability limit, a
+        run that would need more than ``max_steps`` steps).
     """
     t0, radii = time.perf_counter(), sphere_radii(atoms)
-    v0, u = check_real("velocity", velocity, 0.0, MAX_SPEED, lo_open=True), np.asarray(check_direction(direction))
-    gap = check_real("gap", gap, 0.0, None, lo_open=True)
-    ts, max_time, interval = _checked_steps(material, law, v0, dt, contact_fraction, follow_contacts, max_time,
-                                            check_interval, max_steps)
-    rule = SettleRule(material, law, radii, v0, wall_adhesion, max_time, rest_speed, window)
-    start = _at_start(atoms, radii, gap, v0 * u)
+    cfg = impact_settings(settings, settings_kwargs)
+    v0, u = check_real("velocity", velocity, 0.0, MAX_SPEED, lo_open=True), np.asarray(cfg.direction)
+    ts, max_time = _checked_steps(material, law, v0, cfg)
+    rule = SettleRule(material, law, radii, v0, cfg.wall_adhesion, max_time, cfg.rest_speed, cfg.window)
+    start = _at_start(atoms, radii, cfg.gap, v0 * u)
     bonds_before = {tuple(p) for p in link_pairs(start.positions, radii, rule.link).tolist()}
-    wall = FlatWall(law, z=0.0, adhesive=wall_adhesion)
+    wall = FlatWall(law, z=0.0, adhesive=cfg.wall_adhesion)
     before = contact_energy(start.positions, radii, law, wall, tension=False)  # no history yet: overlaps only
-    plan = _Plan(ts, interval * ts.contact_time, max_time, adaptive, contact_fraction if follow_contacts else None,
-                 Departures(len(atoms)) if drop_departed else None, Observer(observer, observe_every))
+    plan = _Plan(ts, cfg.check_interval * ts.contact_time, max_time, cfg.adaptive,
+                 cfg.contact_fraction if cfg.follow_contacts else None,
+                 Departures(len(atoms)) if cfg.drop_departed else None, Observer(observer, observe_every))
     eng = start_dem(start, material, law, ts, wall)
     try:
         every, run = _dump(eng, trajectory, ts), _run(eng, rule, material, radii, plan)  # the dump before the run
         traj = _twin(eng, trajectory, every, start, run.steps, plan)
         x, v, w, forces = _final_state(eng, plan.departures, run.time)
         state = rule.classify(x, v, w, run.time)
-        lost = len(atoms) - eng.natoms() - (removed := plan.departures.count if drop_departed else 0)
+        lost = len(atoms) - eng.natoms() - (removed := plan.departures.count if cfg.drop_departed else 0)
     finally:
         eng.close()
-    settled = run.settled if adaptive else state.settled  # no rule ran: whether the last state would pass it
+    settled = run.settled if cfg.adaptive else state.settled  # no rule ran: whether the last state would pass it
     frag = state.fragments
     bonds_after = {tuple(p) for p in link_pairs(x, radii, rule.link).tolist()}
     budget = _energy_budget(material.mass, radii, v0, v, w, before, after := contact_energy(x, radii, law, wall))
@@ -338,26 +255,21 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float, 
     return ImpactResult(outcome=outcome, fragment_sizes=frag.sizes.tolist(),
                         ejected_sizes=sorted(state.ejected, reverse=True), largest_fragment=frag.largest,
                         monomers=frag.monomers, stop_time=run.time,
-                        stop_reason=_stop_reason(rule, adaptive, settled, max_time, interval), settled=settled,
-                        velocity=v0, n_spheres=len(atoms), dt=ts.dt, dt_max=run.dt_max,
-                        timestep_rule=_step_rule(ts, dt, follow_contacts), steps=run.steps, **budget,
+                        stop_reason=_stop_reason(rule, cfg.adaptive, settled, max_time, cfg.check_interval),
+                        settled=settled, velocity=v0, n_spheres=len(atoms), dt=ts.dt, dt_max=run.dt_max,
+                        timestep_rule=_step_rule(ts, cfg.dt, cfg.follow_contacts), steps=run.steps, **budget,
                         contacts_before=len(bonds_before), contacts_broken=len(bonds_before - bonds_after),
                         atoms_lost=lost, spheres_removed=removed, wall_seconds=time.perf_counter() - t0, **traj,
                         atoms=_at_end(start, material.mass, (x, v, forces), frag.labels, after.total))
 
 
-def _checked_steps(material: Material, law: ContactModel, v0: float, dt, contact_fraction: float,
-                   follow_contacts: bool, max_time, check_interval, max_steps) -> tuple[TimeStep, float, float]:
-    """The time step, time limit and check interval of a throw (arguments as :func:`throw`), checked."""
-    ts = impact_timestep(material, v0, dt, contact_fraction)
-    if follow_contacts and dt is not None:
-        raise ParameterError("follow_contacts", True, "off when a time step dt is given (the followed step is "
-                                                      "chosen automatically)")
-    max_time = check_real("max_time", default_max_time(material, law, v0, ts.contact_time)
-                          if max_time is None else max_time, 0.0, None, lo_open=True)
-    interval = check_real("check_interval", check_interval, 0.0, None, lo_open=True)
-    check_steps(max_time, ts, max_steps)
-    return ts, max_time, interval
+def _checked_steps(material: Material, law: ContactModel, v0: float, cfg: ImpactSettings) -> tuple[TimeStep, float]:
+    """The time step and time limit (sqrt(d/g)) of a throw at ``v0`` under ``cfg``: the step checked against both
+    contacts, the step count against ``cfg.max_steps``."""
+    ts = impact_timestep(material, v0, cfg.dt, cfg.contact_fraction)
+    max_time = default_max_time(material, law, v0, ts.contact_time) if cfg.max_time is None else cfg.max_time
+    check_steps(max_time, ts, cfg.max_steps)
+    return ts, max_time
 
 
 def _state(eng, book: Departures | None, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -572,6 +484,5 @@ def _follow_box(eng, n: int, default_bin: float, current: float | None) -> tuple
     return target, current is not None
 
 
-__all__ = ["DEFAULT_MAX_STEPS", "check_steps", "START_GAP", "CHECK_INTERVAL", "MAX_TIME_DIAMETERS",
-           "MAX_TIME_CONTACT_TIMES", "DOWN", "ENERGY_TOLERANCE", "ImpactResult", "check_direction",
-           "default_max_time", "impact_timestep", "throw", "DUMP_COLUMNS", "DUMP_MODIFY"]
+__all__ = ["MAX_TIME_DIAMETERS", "MAX_TIME_CONTACT_TIMES", "ENERGY_TOLERANCE", "ImpactResult",
+           "default_max_time", "throw", "DUMP_COLUMNS", "DUMP_MODIFY"]

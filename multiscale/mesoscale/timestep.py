@@ -1,16 +1,19 @@
 """Time step and neighbour skin for DEM runs, from the Hertz contact time of the fastest impact and the Rayleigh
 time of a sphere (DEM reduced units: time in sqrt(d/g), lengths in d). LAMMPS has no time-step check for granular
 contacts: :func:`choose_timestep` picks dt = min(t_c(v_max) / 50, 0.2 t_R) (or another fraction of t_c) and refuses
-steps beyond min(t_c(v_max) / 10, 0.5 t_R).
+steps beyond min(t_c(v_max) / 10, 0.5 t_R); :func:`impact_timestep` takes the smaller of a wall impact's two
+contacts and :func:`check_steps` refuses a run that would need too many steps.
 
 Background: ``docs/dem.md``.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from ..contact import Contact, hertz_contact_time, hertz_max_overlap, rayleigh_time
-from ..errors import ParameterError, check_real
+from ..errors import ParameterError, check_int, check_real
+from .material import Material
 
 #: Default step dt = min(CONTACT_FRACTION t_c(v_max), RAYLEIGH_FRACTION t_R): fifty steps per Hertz contact keep the
 #: elastic rebound exact to ~1e-4 in e (tested at v = 100).
@@ -130,5 +133,55 @@ def choose_timestep(contact: Contact, max_speed: float, dt: float | None = None,
     return TimeStep(dt, limit, t_c, t_r, governed, skin, v)
 
 
-__all__ = ["MIN_SKIN", "MAX_SPEED", "CONTACT_FRACTION", "RAYLEIGH_FRACTION", "CONTACT_LIMIT", "RAYLEIGH_LIMIT",
-           "REBUILD_STEPS", "MAX_OVERLAP_FRACTION", "TimeStep", "choose_timestep", "rayleigh_cap"]
+def impact_timestep(material: Material, velocity: float, dt: float | None = None,
+                    contact_fraction: float = CONTACT_FRACTION) -> TimeStep:
+    """The smaller of the sphere-sphere and sphere-wall time steps of :func:`choose_timestep` at ``velocity``.
+
+    Parameters
+    ----------
+    material : Material
+        The spheres, DEM reduced units.
+    velocity : float
+        Impact speed v0, in (0, 1e6], d/sqrt(d/g).
+    dt : float, optional
+        A time step chosen by the user, sqrt(d/g), checked against the limits of both contacts; default the
+        automatic step.
+    contact_fraction : float, optional
+        The automatic step as a fraction of the contact time (default 1/50; :func:`choose_timestep`).
+
+    Returns
+    -------
+    TimeStep
+        The one with the smaller ``dt`` (sqrt(d/g)), with its limit, contact and Rayleigh times (sqrt(d/g)) and skin
+        (d).
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        ``velocity`` out of range or too fast for the overlap rule, or ``dt`` not positive or above the stability
+        limit of either contact (see :func:`choose_timestep`).
+    """
+    return min((choose_timestep(c, velocity, dt=dt, contact_fraction=contact_fraction)
+                for c in (material.pair_contact(), material.wall_contact())), key=lambda t: t.dt)
+
+
+#: Runs estimated to need more steps than this are refused unless ``max_steps`` allows them (E = 1e12 would ask
+#: for 3.6e10 steps for 50 spheres; the report's 4,096-sphere impacts need 0.2-1 million).
+DEFAULT_MAX_STEPS = 100_000_000
+
+
+def check_steps(max_time: float, ts: TimeStep, max_steps: int | None = None) -> int:
+    """The step count ``max_time / dt`` of a run, refused (ParameterError naming ``--max-steps``) above
+    ``max_steps`` (default :data:`DEFAULT_MAX_STEPS`); times in sqrt(d/g)."""
+    limit = DEFAULT_MAX_STEPS if max_steps is None else check_int("max_steps", max_steps, 1, None)
+    steps = int(math.ceil(max_time / ts.dt))
+    if steps > limit:
+        raise ParameterError("max_steps", limit, f"at least the {steps:.3g} steps this run may need (max_time "
+                             f"{max_time:.4g} / dt {ts.dt:.3g}, {ts.governed_by}): raise --max-steps to allow it, or "
+                             f"soften the material")
+    return steps
+
+
+__all__ = ["DEFAULT_MAX_STEPS", "check_steps", "impact_timestep", "MIN_SKIN", "MAX_SPEED", "CONTACT_FRACTION",
+           "RAYLEIGH_FRACTION", "CONTACT_LIMIT", "RAYLEIGH_LIMIT", "REBUILD_STEPS", "MAX_OVERLAP_FRACTION", "TimeStep",
+           "choose_timestep", "rayleigh_cap"]
