@@ -13,8 +13,8 @@ from pathlib import Path
 from .atomistic.cost import ATOM_STEPS_PER_SECOND, estimate_collision
 from .atomistic.sweep import run_sweep
 from .bridge.chain import fit_dissipation
-from .io import remove_temporaries, rescued, write_atomic, write_json
-from .lock import FolderLock
+from .io import write_atomic, write_json
+from .study import Study
 from .mesoscale.campaign import check_feasible, run_campaign
 from .errors import ParameterError, check_int
 from .runner import MAX_WORKERS, default_workers
@@ -134,14 +134,13 @@ def run_pipeline(scene: Scene | str | Path | None = None, out: str | Path = "res
     """
     scene = scene if isinstance(scene, Scene) else load_scene(scene)
     check_scene(scene, workers)
-    out = Path(out)
-    with FolderLock(out, "multiscale pipeline"):
-        remove_temporaries(out)
-        return _run_in(scene, out, workers, progress)
+    with Study(out, "multiscale pipeline") as study:
+        return _run_in(scene, study, workers, progress)
 
 
-def _run_in(scene: Scene, out: Path, workers, progress) -> dict:
-    """The pipeline inside its locked folder (arguments as :func:`run_pipeline`)."""
+def _run_in(scene: Scene, study: Study, workers, progress) -> dict:
+    """The pipeline inside its held folder (arguments as :func:`run_pipeline`)."""
+    out = study.out
     a, m, p, plots = scene.atomistic, scene.mesoscale, scene.physics, scene.outputs.plots
     t0 = time.perf_counter()
     sweep = run_sweep(a.radius, a.velocities, a.seeds, out / "atomistic", workers=workers,
@@ -164,7 +163,7 @@ def _run_in(scene: Scene, out: Path, workers, progress) -> dict:
                "shattering": {r["velocity"]: r["shattering_mean"] for r in camp.stats},
                "alpha_fit": camp.alpha_fit, "failed": len(sweep.failed) + len(camp.failed),
                "units": {"atomistic": "lj", "mesoscale": "dem_reduced", "seconds": "s (wall clock)"}}
-    with rescued("pipeline", summary):
+    with study.rescue("pipeline", summary):
         write_json(out / "pipeline.json", summary)
         _report(out, scene, sweep, doc, camp, summary, plots)
     return summary

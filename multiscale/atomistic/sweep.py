@@ -17,11 +17,11 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ParameterError, check_int, check_real, check_reals
-from ..io import atomic_target, read_json, remove_temporaries, rescued, write_json
-from ..lock import FolderLock
+from ..io import atomic_target, read_json, write_json
 from ..plots import plot_restitution
 from ..provenance import Store, atoms_hash, quantity
-from ..runner import MAX_WORKERS, Runner
+from ..runner import MAX_WORKERS
+from ..study import Job, More, Study
 from .build import MAX_RADIUS, MIN_RADIUS, colliding_pair
 from .collision import collide
 from .protocol import (DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, MAX_SEED, MAX_VELOCITY, NVESettings,
@@ -181,54 +181,54 @@ def _plan(out: Path, store: Store, params: dict, velocities: list, seed_list: li
     return todo, runs, run_ids
 
 
-def _fail(failed: list, v: float, seed: int, error: str, run_dir: Path) -> None:
-    failed.append(dict(velocity=v, seed=seed, error=error, run_dir=str(run_dir), units="lj"))
-    write_json(Path(run_dir) / "error.json", failed[-1])
+def _thermal_job(state: tuple, runs: list, protocol: dict, ranks: int) -> Job:
+    """The thermalisation of ``state``; its failure fails every run waiting for it (``runs``: (v, run dir, inputs))."""
+    fails = tuple((Path(run_dir) / "error.json", dict(velocity=v, seed=state[0], run_dir=str(run_dir), units="lj"))
+                  for v, run_dir, _ in runs)
+    args = (protocol["radius"], protocol["temperature"], protocol["thermostat_steps"], _lammps_seed(state),
+            protocol["dt"], ranks)
+    return Job(("thermalize", state), _thermalize_task, args, fails=fails, data=runs)
 
 
-def _execute(todo: dict, store: Store, pair_id: str, protocol: dict, settings: NVESettings, cores: tuple,
-             progress: bool) -> tuple[list, list, list]:
-    """Thermalise each seed of ``todo`` once, then collide its pair at each speed, in fresh processes (``cores``:
+def _collision_job(hot, state: tuple, v: float, run_dir: Path, inputs: dict, dt: float, settings: NVESettings,
+                   ranks: int) -> Job:
+    """One collision of the thermalised pair ``hot``; a failure leaves ``run_dir/error.json``, a success removes it."""
+    error = Path(run_dir) / "error.json"
+    return Job(("collide", v, state), _collide_task, (hot, v, dt, settings, run_dir, ranks),
+               fails=((error, dict(velocity=v, seed=state[0], run_dir=str(run_dir), units="lj")),), clears=(error,),
+               data=(state, run_dir, inputs))
+
+
+def _execute(study: Study, todo: dict, store: Store, pair_id: str, protocol: dict, settings: NVESettings,
+             cores: tuple, progress: bool) -> tuple[list, list, list]:
+    """Thermalise each state of ``todo`` once, then collide its pair at each speed, in fresh processes (``cores``:
     workers, ranks per run); record every run as it finishes. Returns (summaries, record ids, failures)."""
-    radius, temperature, steps, dt = (protocol[k] for k in ("radius", "temperature", "thermostat_steps", "dt"))
     workers, ranks, thermal_ranks = cores
-    runs, run_ids, failed, thermal_ids = [], [], [], {}
-    with Runner(workers, retries=RETRIES, progress=progress and bool(todo), desc="sweep (thermalise + collide)") \
-            as runner:
-        for state in todo:
-            runner.submit(("thermalize", state), _thermalize_task, radius, temperature, steps, _lammps_seed(state),
-                          dt, thermal_ranks)
-        for outcome in runner:
-            kind, *key = outcome.key
-            if kind == "thermalize":
-                state = key[0]
-                if not outcome.ok:
-                    for v, run_dir, _ in todo[state]:
-                        _fail(failed, v, state[0], outcome.error, run_dir)
-                    continue
-                th = outcome.value.info["thermalization"]
-                rec = store.write("atomistic.thermalization",
-                                  dict(radius=radius, pair_atoms_sha256=pair_id, **th, units="lj"),
-                                  {"state_atoms_sha256": atoms_hash(outcome.value),
-                                   "registry": outcome.value.info["registry"]})
-                thermal_ids[state] = rec["id"]
-                for v, run_dir, inputs in todo[state]:
-                    runner.submit(("collide", v, state, run_dir, inputs), _collide_task, outcome.value, v, dt,
-                                  settings, run_dir, ranks)
-                continue
-            v, state, run_dir, inputs = key
-            if not outcome.ok:
-                _fail(failed, v, state[0], outcome.error, run_dir)
-                continue
-            summary = outcome.value
-            rec = store.write("atomistic.collision", inputs, _collision_outputs(summary), [thermal_ids[state]],
-                              timings={"wall_seconds": summary["wall_seconds"], "ranks": ranks})
-            summary["record"] = rec["id"]
-            write_json(Path(run_dir) / "result.json", summary)
-            (Path(run_dir) / "error.json").unlink(missing_ok=True)  # an earlier failure of this run is over
-            runs.append(summary)
-            run_ids.append(rec["id"])
-    return runs, run_ids, failed
+    thermal_ids = {}
+
+    def then(job: Job, value):
+        if job.key[0] == "thermalize":  # the state's record, then its collisions
+            state = job.key[1]
+            th = value.info["thermalization"]
+            thermal_ids[state] = store.write("atomistic.thermalization",
+                                             dict(radius=protocol["radius"], pair_atoms_sha256=pair_id, **th,
+                                                  units="lj"),
+                                             {"state_atoms_sha256": atoms_hash(value),
+                                              "registry": value.info["registry"]})["id"]
+            return More(_collision_job(value, state, v, run_dir, inputs, protocol["dt"], settings, ranks)
+                        for v, run_dir, inputs in job.data)
+        state, run_dir, inputs = job.data
+        rec = store.write("atomistic.collision", inputs, _collision_outputs(value), [thermal_ids[state]],
+                          timings={"wall_seconds": value["wall_seconds"], "ranks": ranks})
+        value["record"] = rec["id"]
+        write_json(Path(run_dir) / "result.json", value)
+        return value
+
+    run = study.execute([_thermal_job(state, runs, protocol, thermal_ranks) for state, runs in todo.items()],
+                        then=then, workers=workers, retries=RETRIES, progress=progress and bool(todo),
+                        desc="sweep (thermalise + collide)")
+    runs = [value for _, value in run.done]
+    return runs, [r["record"] for r in runs], run.failed
 
 
 def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS, out: str | Path = "sweep", *,
@@ -289,21 +289,20 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
                   nve=asdict(settings), pair_atoms_sha256=pair_id, units="lj")
     if independent_states:  # only then a key of the inputs: shared-state sweeps keep their records
         params["independent_states"] = True
-    with FolderLock(out, "multiscale sweep"):
-        remove_temporaries(out)
-        _check_settings(out, params)
+    with Study(out, "multiscale sweep") as study:
+        _check_settings(study, params)
         store = Store(out / "store" if store is None else store)
         todo, runs, run_ids = _plan(out, store, params, velocities, seed_list, force)
         reused = len(runs)
         cores = _share(todo, len(pair) // 2, ranks, workers)
-        new_runs, new_ids, failed = _execute(todo, store, pair_id, params, settings, cores[:3], progress)
+        new_runs, new_ids, failed = _execute(study, todo, store, pair_id, params, settings, cores[:3], progress)
         runs = sorted(runs + new_runs, key=lambda r: (r["velocity"], r["seed"]))
         table = summarize(runs)
         record = None if failed else store.write("atomistic.sweep", dict(params, velocities=velocities,
                                                                         seeds=seed_list),
                                                  {"table": table, "onsets": yield_onsets(table)},
                                                  run_ids + new_ids)
-        with rescued("sweep", {"runs": runs, "table": table, "record": record and record["id"]}):
+        with study.rescue("sweep", {"runs": runs, "table": table, "record": record and record["id"]}):
             files = write_tables(out, runs, table, plots)
             write_json(out / SWEEP_FILE, {"record": None if record is None else record["id"], "settings": params,
                                           "store": str(store.path.resolve()), "files": files,
@@ -322,9 +321,10 @@ def _share(todo: dict, n_per_particle: int, ranks: int | None, workers: int | No
     return workers, run_ranks, thermal_ranks, why
 
 
-def _check_settings(out: Path, params: dict) -> None:
+def _check_settings(study: Study, params: dict) -> None:
     """Refuse a folder whose sweep (``sweep.json``) or runs (``runs/*/result.json``) were made with other settings
     (radius, temperature, thermostat, dt, NVE settings), naming them: speeds and seeds may be added."""
+    out = study.out
     old = {}
     if (out / SWEEP_FILE).is_file():
         try:
@@ -340,10 +340,8 @@ def _check_settings(out: Path, params: dict) -> None:
             except (OSError, ValueError):
                 continue  # an interrupted run: it is rerun
             found.append({k: run.get(k) for k in ("radius", "temperature", "thermostat_steps", "dt")})
-    changed = sorted({k for f in found for k in f if k in params and f[k] != params[k]})
-    if changed:
-        raise ParameterError("--out", str(out), f"a folder whose sweep was made with the same settings (it differs "
-                             f"in {', '.join(changed)}); use another --out")
+    for settings in found:
+        study.refuse_changed(settings, params, "runs")
 
 
 def summarize(runs: list[dict]) -> list[dict]:

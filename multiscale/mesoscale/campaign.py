@@ -15,10 +15,10 @@ from pathlib import Path
 
 
 from ..errors import ParameterError, check_int, check_real, check_reals
-from ..io import read_json, remove_temporaries, rescued, write_json
-from ..lock import FolderLock, process_start
+from ..io import read_json, write_json
 from ..provenance import RecordError, Store, atoms_hash, canonical_json, handoff
-from ..runner import DASK_TIMEOUT, MAX_WORKERS, Runner, dask_client, default_workers
+from ..runner import DASK_TIMEOUT, MAX_WORKERS, dask_client
+from ..study import Job, Study
 from .aggregate import (DEFAULT_FRACTAL_DIMENSION, DEFAULT_METHOD, DEFAULT_PREFACTOR, MAX_SPHERES,
                         AggregationError, generate)
 from .campaign_report import write_report
@@ -234,9 +234,8 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
         dask_client(cfg.dask_scheduler, cfg.dask_timeout).close()
     check_feasible(n, velocities, doc, cfg.fractal_dimension, cfg.prefactor, cfg.method, cfg.seed_offset + 1,
                    cfg.impact.max_steps, cfg.impact.contact_fraction)
-    out = Path(out)
-    with FolderLock(out, "multiscale campaign"):
-        return _run_in(out, n, clusters, velocities, doc, cfg)
+    with Study(out, "multiscale campaign") as study:
+        return _run_in(study, n, clusters, velocities, doc, cfg)
 
 
 def _spec_base(n: int, doc: dict | None, cfg: CampaignSettings, store: Store) -> dict:
@@ -249,23 +248,22 @@ def _spec_base(n: int, doc: dict | None, cfg: CampaignSettings, store: Store) ->
                 params_doc=doc, max_steps=cfg.impact.max_steps) | changed
 
 
-def _run_in(out: Path, n, clusters, velocities, doc, cfg: CampaignSettings) -> CampaignResult:
-    """The campaign inside its locked folder (arguments as :func:`run_campaign`, checked)."""
+def _run_in(study: Study, n, clusters, velocities, doc, cfg: CampaignSettings) -> CampaignResult:
+    """The campaign inside its held folder (arguments as :func:`run_campaign`, checked)."""
+    out = study.out
     (out / "runs").mkdir(parents=True, exist_ok=True)
-    remove_temporaries(out)
     store = Store(out / "store")
     base = _spec_base(n, doc, cfg, store)
     specs = [base | dict(seed=seed, velocity=v, file=str(_run_file(out, seed, v)))
              for seed in range(cfg.seed_offset + 1, cfg.seed_offset + clusters + 1) for v in velocities]
-    runs = _finished_runs(specs, out, store)
+    runs = _finished_runs(study, specs, store)
+    study.remove_dead_markers("runs/*.running")  # left by the workers of a killed campaign
     todo = [s for s in specs if not Path(s["file"]).is_file()]
-    for stale in (out / "runs").glob("*.running"):  # left by workers of a killed campaign: only dead ones
-        pid = stale.read_text().strip()
-        if not pid.isdigit() or process_start(int(pid)) is None:
-            stale.unlink(missing_ok=True)
-    done, failed, retried = _execute(todo, cfg.workers, cfg.dask_scheduler, cfg.dask_timeout, cfg.progress)
-    for spec in done_specs(todo, done):  # a run that failed once and now succeeded leaves no error file
-        Path(spec["file"]).with_suffix(".error.json").unlink(missing_ok=True)
+    dask = bool(cfg.dask_scheduler)  # remote workers only simulate; this process commits
+    run = study.execute(_jobs(todo, dask), then=(lambda job, done: _commit(job.args[0], done)) if dask else None,
+                        workers=cfg.workers, retries=RETRIES, progress=cfg.progress, desc="campaign",
+                        dask_scheduler=cfg.dask_scheduler, dask_timeout=cfg.dask_timeout)
+    done, failed, retried = [value for _, value in run.done], run.failed, run.retried
     all_runs = sorted(runs + done, key=lambda r: (r["velocity"], r["seed"]))
     stats = statistics(all_runs)
     alpha = fit_alpha(stats)
@@ -276,18 +274,26 @@ def _run_in(out: Path, n, clusters, velocities, doc, cfg: CampaignSettings) -> C
                                                                   units="dem_reduced"),
                              {"stats": stats, "alpha_fit": alpha}, [r["record"] for r in all_runs if "record" in r])
     result = CampaignResult(out, all_runs, stats, len(done), len(runs), failed, retried, alpha, record=record)
-    with rescued("campaign", {"runs": all_runs, "stats": stats, "alpha_fit": alpha}):
+    with study.rescue("campaign", {"runs": all_runs, "stats": stats, "alpha_fit": alpha}):
         return replace(result, files=write_report(result, cfg.plots))
 
 
-def done_specs(specs: list[dict], done: list[dict]) -> list[dict]:
-    """The specs of ``specs`` whose run is among the summaries ``done`` (matched by seed and speed)."""
-    keys = {(r["seed"], r["velocity"]) for r in done}
-    return [s for s in specs if (s["seed"], s["velocity"]) in keys]
+def _jobs(specs: list[dict], dask: bool) -> list[Job]:
+    """One job per run: simulate and commit in the worker (local), or only simulate (Dask: this process commits);
+    a failure leaves ``runs/s<seed>_v<speed>.error.json``, a success removes an earlier one."""
+    jobs = []
+    for spec in specs:
+        result = Path(spec["file"])
+        error = result.with_suffix(".error.json")
+        jobs.append(Job((spec["seed"], spec["velocity"]), _simulate if dask else _task, (spec,),
+                        marker=result.with_suffix(".running"),
+                        fails=((error, dict(seed=spec["seed"], velocity=spec["velocity"], units="dem_reduced")),),
+                        clears=(error,)))
+    return jobs
 
 
-def _finished_runs(specs: list[dict], out: Path, store: Store) -> list[dict]:
-    """The run files already in ``out`` for ``specs``, each verified against its record in ``store``.
+def _finished_runs(study: Study, specs: list[dict], store: Store) -> list[dict]:
+    """The run files already in the study's folder for ``specs``, each verified against its record in ``store``.
 
     Raises
     ------
@@ -306,11 +312,8 @@ def _finished_runs(specs: list[dict], out: Path, store: Store) -> list[dict]:
             run = read_json(f)
         except (OSError, ValueError) as err:
             raise RecordError(f"run file {f} is not valid JSON ({err}); delete it to rerun that run") from err
-        old = run.get("spec", {}) if isinstance(run, dict) else {}
-        if _identity(old) != _identity(spec):
-            changed = sorted(k for k in _identity(spec) if old.get(k) != spec[k])
-            raise ParameterError("out", str(out), f"a folder whose finished runs were made with the same settings "
-                                 f"({f.name} differs in {', '.join(changed)}); use another --out")
+        old = _identity(run.get("spec", {}) if isinstance(run, dict) else {})
+        study.refuse_changed(old, _identity(spec), f"finished runs ({f.name})", keys=set(old) | set(_identity(spec)))
         try:
             record = store.load(str(run.get("record")))
         except RecordError as err:
@@ -323,33 +326,6 @@ def _finished_runs(specs: list[dict], out: Path, store: Store) -> list[dict]:
                               f"delete the run file to rerun it")
         runs.append(run)
     return runs
-
-
-def _execute(specs: list[dict], workers, dask_scheduler, dask_timeout, progress) -> tuple[list, list, int]:
-    """Run ``specs`` through one :class:`Runner`; returns (summaries, failures, retried attempts)."""
-    done, failed = [], []
-    if not specs:
-        return done, failed, 0
-    with Runner(workers or default_workers(len(specs)), retries=RETRIES, dask_scheduler=dask_scheduler,
-                dask_timeout=dask_timeout,
-                progress=progress, desc="campaign") as runner:
-        by_key = {}
-        for spec in specs:
-            key = (spec["seed"], spec["velocity"])
-            by_key[key] = spec
-            if dask_scheduler:  # remote workers only simulate; this process commits
-                runner.submit(key, _simulate, spec)
-            else:
-                runner.submit(key, _task, spec, marker=Path(spec["file"]).with_suffix(".running"))
-        for outcome in runner:
-            spec = by_key[outcome.key]
-            if outcome.ok:
-                done.append(_commit(spec, outcome.value) if dask_scheduler else outcome.value)
-            else:
-                failed.append(dict(seed=spec["seed"], velocity=spec["velocity"], attempts=outcome.attempts,
-                                   error=outcome.error, units="dem_reduced"))
-                write_json(Path(spec["file"]).with_suffix(".error.json"), failed[-1])
-        return done, failed, runner.retried
 
 
 def check_feasible(n: int, velocities: list, doc: dict | None, fractal_dimension: float, prefactor: float,
@@ -373,4 +349,4 @@ def check_feasible(n: int, velocities: list, doc: dict | None, fractal_dimension
 
 __all__ = ["MAX_CLUSTERS", "MAX_IMPACT_SPEED", "RETRIES", "FEASIBILITY_PROBE_SPHERES", "SPEC_IMPACT_FIELDS",
            "CampaignSettings", "campaign_settings", "CampaignResult",
-           "check_feasible", "done_specs", "load_params", "run_campaign"]
+           "check_feasible", "load_params", "run_campaign"]

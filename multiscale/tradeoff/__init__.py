@@ -8,32 +8,24 @@ from dataclasses import asdict
 from pathlib import Path
 
 from ..errors import MultiscaleError, check_int
-from ..io import remove_temporaries, write_json
-from ..lock import FolderLock
-from ..runner import MAX_WORKERS, Runner, default_workers
+from ..io import write_json
+from ..runner import MAX_WORKERS
+from ..study import Job, Study
 from .analysis import KS_CRITICAL_95, analyze
 from .plan import DEFAULT_DT_FRACTION, QUICK, StudyPlan, meso_spec, specs, validate_plan
 from .report import machine_info, write_tables
 from .workers import task
 
 
-def _run_all(run_specs: list, workers: int | None, progress: bool, desc: str, done: list) -> None:
+def _run_all(study: Study, run_specs: list, workers: int | None, progress: bool, desc: str, done: list) -> None:
     """Run ``run_specs`` in fresh worker processes and append their rows to ``done`` in the order of the specs;
     rows of finished runs are kept when another fails, which then raises :class:`MultiscaleError`."""
-    if not run_specs:
-        return
-    out, errors = [None] * len(run_specs), []
-    with Runner(workers or default_workers(len(run_specs)), progress=progress, desc=desc) as runner:
-        for i, spec in enumerate(run_specs):
-            runner.submit(i, task, spec)
-        for outcome in runner:
-            if outcome.ok:
-                out[outcome.key] = outcome.value
-            else:
-                errors.append(outcome.error)
-    done.extend(row for rows in out if rows is not None for row in rows)
-    if errors:
-        raise MultiscaleError(f"{len(errors)} of {len(run_specs)} runs failed; the first: {errors[0]}")
+    run = study.execute([Job(i, task, (spec,)) for i, spec in enumerate(run_specs)], workers=workers,
+                        progress=progress, desc=desc)
+    done.extend(row for _, rows in sorted(run.done, key=lambda jv: jv[0].key) for row in rows)
+    if run.failed:
+        raise MultiscaleError(f"{len(run.failed)} of {len(run_specs)} runs failed; the first: "
+                              f"{run.failed[0]['error']}")
 
 
 def run_tradeoff(out: str | Path, plan: StudyPlan | None = None, *, workers: int | None = None,
@@ -78,23 +70,21 @@ def run_tradeoff(out: str | Path, plan: StudyPlan | None = None, *, workers: int
     plan = validate_plan(plan or StudyPlan())
     if workers is not None:
         check_int("workers", workers, 1, MAX_WORKERS)
-    out = Path(out)
-    with FolderLock(out, command):
-        remove_temporaries(out)
-        return _study(out, plan, workers, progress, plots, command)
+    with Study(out, command) as study:
+        return _study(study, plan, workers, progress, plots, command)
 
 
-def _study(out: Path, plan: StudyPlan, workers, progress, plots, command) -> dict:
-    """The study inside its locked folder (arguments as :func:`run_tradeoff`)."""
-    t0 = time.perf_counter()
+def _study(study: Study, plan: StudyPlan, workers, progress, plots, command) -> dict:
+    """The study inside its held folder (arguments as :func:`run_tradeoff`)."""
+    out, t0 = study.out, time.perf_counter()
     rows = []
     try:
-        _run_all(specs(plan), workers, progress, "trade-off", rows)
+        _run_all(study, specs(plan), workers, progress, "trade-off", rows)
         # phase 2: fixed runs three times as long as each default run's adaptive stop, same aggregates
         base = [r for r in rows if r["knob"] == "baseline" and r["seed"] <= plan.clusters and "refused" not in r]
         fixed = [meso_spec(plan, "fixed_stop", f"fixed {plan.fixed_factor:g}x", r["seed"], r["velocity"],
                             adaptive=False, max_time=plan.fixed_factor * r["stop_time"]) for r in base]
-        _run_all(fixed, workers, progress, "fixed runs", rows)
+        _run_all(study, fixed, workers, progress, "fixed runs", rows)
     except (MultiscaleError, RuntimeError, OSError) as err:
         partial = write_json(out / "tradeoff_partial.json", {"plan": asdict(plan), "rows": rows,
                                                               "units": {"atomistic": "lj", "mesoscale": "dem_reduced"}})

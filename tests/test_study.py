@@ -1,0 +1,60 @@
+"""The one study scaffold on its own (no engine): the folder held once, leftovers removed, other settings refused,
+jobs run in fresh processes whose failures leave error files and whose successes can make more jobs."""
+import os
+
+import pytest
+
+from multiscale.errors import ParameterError
+from multiscale.io import write_json
+from multiscale.study import Job, More, Study
+
+
+def square(x):
+    """A worker task: x squared, or a failure for a negative x."""
+    if x < 0:
+        raise ValueError(f"negative {x}")
+    return x * x
+
+
+def test_the_folder_is_held_once_and_cleaned_when_taken(tmp_path):
+    leftover = tmp_path / ".result.json.multiscale-123.tmp"
+    tmp_path.mkdir(exist_ok=True)
+    leftover.write_text("half a file")
+    dead, alive = tmp_path / "runs" / "a.running", tmp_path / "runs" / "b.running"
+    dead.parent.mkdir()
+    dead.write_text("999999999")
+    alive.write_text(str(os.getpid()))
+    with Study(tmp_path, "test study") as study:
+        assert not leftover.exists()
+        with pytest.raises(ParameterError, match="no other process"), Study(tmp_path, "second"):
+            pass
+        assert study.remove_dead_markers("runs/*.running") == [dead] and alive.exists()
+    with Study(tmp_path, "again"):  # released at the end of the block
+        pass
+
+
+def test_other_settings_are_refused_naming_the_keys(tmp_path):
+    study = Study(tmp_path, "test study")
+    study.refuse_changed({"radius": 3.0, "dt": 0.005}, {"radius": 3.0, "dt": 0.005, "new": 1}, "runs")
+    with pytest.raises(ParameterError, match="differ in dt") as err:
+        study.refuse_changed({"radius": 3.0, "dt": 0.005}, {"radius": 3.0, "dt": 0.002}, "runs")
+    assert err.value.name == "--out"
+    with pytest.raises(ParameterError, match="differ in new"):
+        study.refuse_changed({"radius": 3.0}, {"radius": 3.0, "new": 1}, "runs", keys=["radius", "new"])
+
+
+def test_jobs_fail_into_their_error_files_succeed_clearing_them_and_make_more(tmp_path):
+    stale = tmp_path / "b.error.json"
+    write_json(stale, {"error": "from an earlier try"})
+    jobs = [Job("a", square, (-1,), fails=((tmp_path / "a.error.json", {"run": "a"}),)),
+            Job("b", square, (3,), clears=(stale,))]
+
+    def then(job, value):
+        return More([Job("c", square, (value,))]) if job.key == "b" else value
+
+    with Study(tmp_path, "test study") as study:
+        run = study.execute(jobs, then=then, workers=2, retries=1, progress=False)
+    assert [(job.key, value) for job, value in run.done] == [("c", 81)]
+    assert run.failed == [{"run": "a", "error": run.failed[0]["error"], "attempts": 2}]
+    assert "negative -1" in run.failed[0]["error"] and run.retried == 1
+    assert (tmp_path / "a.error.json").is_file() and not stale.exists()
