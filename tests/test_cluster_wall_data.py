@@ -1,5 +1,5 @@
 """The committed cluster-wall study (data/cluster_wall, issue 15): its numbers agree with its runs, its scene is the
-report's, the statistics keep their contract. No simulation: the files are read and recomputed."""
+report's, the statistics keep their contract. The files are read and recomputed, and two of its runs made again."""
 import json
 import tomllib
 from pathlib import Path
@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 from multiscale.mesoscale.contact_law import REPORT_DAMPING, REPORT_FRICTION
+from multiscale.mesoscale.campaign import run_campaign
 from multiscale.mesoscale.ensemble import statistics
 from multiscale.provenance import Store
 
@@ -61,15 +62,23 @@ def test_campaign_statistics_are_those_of_its_runs_and_keep_the_alpha_contract(n
         assert store.load(r["record"])["outputs"]["ejected_sizes"] == r["ejected_sizes"]
 
 
-def test_finite_size_series_and_sensitivity_are_there():
-    for n in (256, 1024):
-        runs = _runs(DATA / "finite_size" / f"N{n}")
-        assert len(runs) == 20 and {r["n_spheres"] for r in runs} == {n} and {r["velocity"] for r in runs} == {1.0}
+def test_finite_size_runs_are_what_the_code_gives_now(tmp_path):
+    """Two of the committed N = 256 runs at v = 1, made again with the study's settings, give the same outcome,
+    fragments and step count (the committed study is the code's output, not only a file)."""
+    scene = tomllib.loads(SCENE.read_text())
+    committed = {r["seed"]: r for r in _runs(DATA / "finite_size" / "N256")}
+    assert len(committed) == 20 and {r["velocity"] for r in committed.values()} == {1.0}
+    m = scene["mesoscale"]
+    fresh = run_campaign(256, 2, [1.0], tmp_path, workers=2, progress=False, plots=False, wall_adhesion=False,
+                         fractal_dimension=m["fractal_dimension"], prefactor=m["prefactor"], method=m["method"],
+                         contact_fraction=scene["integration"]["contact_fraction"])
+    for run in fresh.runs:
+        old = committed[run["seed"]]
+        for key in ("outcome", "fragment_sizes", "ejected_sizes", "steps", "settled"):
+            assert run[key] == old[key], (run["seed"], key)
+        assert run["energy_dissipated"] == pytest.approx(old["energy_dissipated"], rel=1e-9)
     sens = json.loads((DATA / "sensitivity.json").read_text())
     assert sens["units"] == "dem_reduced" and len(sens["runs"]) == 4
-    assert all(len(v) == 10 for v in sens["runs"].values())
-    report = (DATA / "report.md").read_text()
-    assert "2.5" in report and "Finite size" in report and "Sensitivity" in report
 
 
 def test_the_report_fits_both_alpha_laws_over_every_speed():

@@ -1,6 +1,7 @@
 """The speed-accuracy study on its small plan: files, the physics its tables must show, refusals."""
 import json
 import math
+from pathlib import Path
 
 import pytest
 
@@ -9,6 +10,8 @@ from multiscale.contact import hertz_contact_time, sticking_velocity
 from multiscale.errors import ParameterError
 from multiscale.mesoscale.material import REPORT_REGIME, soften, soften_at_fixed_speed
 from multiscale.tradeoff import StudyPlan, run_tradeoff
+from multiscale.tradeoff.plan import meso_spec
+from multiscale.tradeoff.workers import atom_dt, meso
 
 
 @pytest.fixture(scope="module")
@@ -86,3 +89,34 @@ def test_softening_with_scaled_damping_keeps_a_binary_impact():
         # the same start in contact-time units: e depends on where the JKR jump-in falls in the step grid
         e.append(impact(m, law, 1.0, ts.dt, 100 * ts.contact_time, gap=20 * ts.dt).restitution)
     assert 0.5 < e[0] < 0.9 and e[1] == pytest.approx(e[0], abs=1e-9)
+
+
+DATA = Path(__file__).resolve().parents[1] / "data" / "tradeoff"
+
+
+def _committed():
+    doc = json.loads((DATA / "tradeoff.json").read_text())
+    return StudyPlan(**doc["plan"]), doc["rows"]
+
+
+def test_a_committed_mesoscale_run_of_the_study_is_what_the_code_gives_now():
+    """data/tradeoff is the code's output, not only a file: its baseline run at v = 0.4 (seed 1) made again."""
+    plan, rows = _committed()
+    old = next(r for r in rows if r["knob"] == "baseline" and r["seed"] == 1 and r["velocity"] == 0.4)
+    new = meso(meso_spec(plan, "baseline", "default", 1, 0.4))[0]
+    for key in ("outcome", "ejected_sizes", "fragment_sizes", "steps", "settled", "atoms_lost"):
+        assert new[key] == old[key], key
+    assert new["energy_dissipated"] == pytest.approx(old["energy_dissipated"], rel=1e-9)
+
+
+@pytest.mark.slow  # a thermalised R = 6.5 pair collided at 2 speeds x 4 time steps, ~40 s: CI's second step
+def test_committed_atomistic_rows_of_the_study_are_what_the_code_gives_now():
+    plan, rows = _committed()
+    old = {(r["velocity"], r["dt"]): r for r in rows if r["knob"] == "atomistic_dt" and r["seed"] == 1}
+    new = atom_dt(dict(kind="atom_dt", radius=plan.dt_radius, seed=1, speeds=list(plan.dt_speeds),
+                       dts=sorted(plan.dt_values), thermostat_steps=plan.thermostat_steps))
+    assert len(new) == len(old)
+    for row in new:
+        ref = old[(row["velocity"], row["dt"])]
+        assert (row["outcome"], row["steps"]) == (ref["outcome"], ref["steps"])
+        assert row["restitution"] == pytest.approx(ref["restitution"], rel=1e-9)
