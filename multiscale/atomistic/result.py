@@ -4,8 +4,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field
+from pathlib import Path
 
 from ase import Atoms
+
+from ..io import write_json
 
 from .budget import EnergyBudget
 from .loading import loading_fit
@@ -150,6 +153,15 @@ class CollisionResult:
         d.pop("budget"), d.pop("atoms")
         d["units"] = "lj"
         return d
+
+    def save(self, folder: str | Path, summary: dict | None = None) -> dict[str, Path]:
+        """Write ``budget.csv`` (with a budget), then ``result.json`` (``summary``, default :meth:`to_dict`) into
+        ``folder`` (made if needed), atomically; returns ``{name: path}``. LJ units, as the fields."""
+        folder = Path(folder)
+        folder.mkdir(parents=True, exist_ok=True)
+        files = {} if self.budget is None else {"budget": self.budget.to_csv(folder / "budget.csv")}
+        files["result"] = write_json(folder / "result.json", self.to_dict() if summary is None else summary)
+        return files  # the result last: a folder with result.json holds the whole run
 
 
 def assemble_result(budget: EnergyBudget, final: Atoms, thermalized: Atoms, radius: float, velocity: float, dt: float,

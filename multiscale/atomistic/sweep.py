@@ -141,10 +141,8 @@ def _collide_task(hot, velocity, dt, settings, run_dir, ranks=1):
     """Worker: one collision (on ``ranks`` MPI ranks); writes result.json and budget.csv into ``run_dir`` as soon
     as it is done."""
     result = on_ranks(ranks, collide, hot, velocity, dt, settings=settings)
-    summary = result.to_dict()
-    result.budget.to_csv(Path(run_dir) / "budget.csv")
-    write_json(Path(run_dir) / "result.json", summary)
-    return summary
+    result.save(run_dir)
+    return result.to_dict()
 
 
 def thermal_seed(seed: int, velocity: float) -> int:

@@ -15,7 +15,6 @@ from ..atomistic.sweep import (DEFAULT_SEEDS, DEFAULT_VELOCITIES, RESTITUTION_ON
                                run_sweep, yield_onsets)
 from ..atomistic.trajectory import write_frames
 from ..errors import ParameterError
-from ..io import write_json
 from ..lammps import engine_info, lammps_path
 from ..progress import on_terminal, terminal_bar
 from ..units import describe_lj_mapping
@@ -80,8 +79,7 @@ def do_collide(args) -> dict:
                                observer=observer, **kwargs)
     summary = result.to_dict()
     if out is not None:
-        write_json(out / "result.json", summary)
-        result.budget.to_csv(out / "budget.csv")
+        result.save(out, summary)
         if args.trajectory:  # per-frame quantities of the dump, through MDAnalysis
             write_frames(kwargs["trajectory"], out / "frames.csv", args.dt)
         summary["files"] = sorted(str(p) for p in out.iterdir())

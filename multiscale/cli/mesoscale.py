@@ -8,7 +8,6 @@ from pathlib import Path
 import ase.io
 
 from ..errors import ParameterError, check_reals
-from ..io import write_json
 from ..lammps import lammps_path
 from ..mesoscale.aggregate import DEFAULT_FRACTAL_DIMENSION, DEFAULT_METHOD, DEFAULT_PREFACTOR, METHODS
 from ..mesoscale.campaign import run_campaign
@@ -92,8 +91,7 @@ def do_impact(args) -> dict:
                     **integration(args))
     summary = res.to_dict()
     if out is not None:
-        write_json(out / "result.json", summary)
-        ase.io.write(out / "final.extxyz", res.atoms, format="extxyz")
+        res.save(out, summary)
         if traj is not None and (args.figures or args.figure_times is not None):
             plot_impact(ase.io.read(res.trajectory_extxyz, ":"), labels=res.atoms.arrays["fragment"],
                         times=args.figure_times, path=out / "impact.png")

@@ -10,12 +10,14 @@ import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+import ase.io
 import numpy as np
 from ase import Atoms
 from ase.calculators.singlepoint import SinglePointCalculator
 
 from ..dump import DEM_NOTE, check_trajectory, close_dump, frame_times, write_twin
 from ..errors import check_real
+from ..io import write_json
 from ..progress import DEFAULT_OBSERVE_EVERY, Observer, Progress
 from .contact_energy import ContactEnergy, contact_energy
 from ..laws import ContactModel, FlatWall
@@ -190,6 +192,19 @@ class ImpactResult:
                 d.pop(key)
         d["units"] = "dem_reduced"
         return d
+
+    def save(self, folder: str | Path, summary: dict | None = None) -> dict[str, Path]:
+        """Write the final state ``final.extxyz`` (ASE extended XYZ: positions d, radii, fragments, velocities),
+        then ``result.json`` (``summary``, default :meth:`to_dict`) into ``folder`` (made if needed); returns
+        ``{name: path}``."""
+        folder = Path(folder)
+        folder.mkdir(parents=True, exist_ok=True)
+        files = {}
+        if self.atoms is not None:
+            files["final"] = folder / "final.extxyz"
+            ase.io.write(files["final"], self.atoms, format="extxyz")
+        files["result"] = write_json(folder / "result.json", self.to_dict() if summary is None else summary)
+        return files
 
 
 def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float,
