@@ -54,20 +54,23 @@ class MassVelocity(DampingModel):
 
 
 @dataclass(frozen=True)
-class Tsuji(DampingModel):
-    """Tsuji et al. (1992): the coefficient is a restitution coefficient in [0, 1]; refused with jkr and dmt."""
-    model: ClassVar[str] = "tsuji"
+class _FromRestitution(DampingModel):
+    """A damping whose coefficient is a restitution coefficient in [0, 1]; LAMMPS refuses it with jkr and dmt."""
     parameters: ClassVar[tuple] = (Parameter("coefficient", "1", 0.0, 1.0, label="damping_coefficient"),)
     refused_with_cohesive: ClassVar[bool] = True
+
+
+@dataclass(frozen=True)
+class Tsuji(_FromRestitution):
+    """Tsuji et al., Powder Technol. 71 (1992) 239: the damping of a Hertz contact from a restitution coefficient."""
+    model: ClassVar[str] = "tsuji"
     summary: ClassVar[str] = "Tsuji 1992, from a restitution coefficient"
 
 
 @dataclass(frozen=True)
-class CoeffRestitution(DampingModel):
-    """A constant restitution coefficient in [0, 1] (LAMMPS ``coeff_restitution``); refused with jkr and dmt."""
+class CoeffRestitution(_FromRestitution):
+    """A constant restitution coefficient (LAMMPS ``coeff_restitution``)."""
     model: ClassVar[str] = "coeff_restitution"
-    parameters: ClassVar[tuple] = (Parameter("coefficient", "1", 0.0, 1.0, label="damping_coefficient"),)
-    refused_with_cohesive: ClassVar[bool] = True
     summary: ClassVar[str] = "a constant restitution coefficient"
 
 
