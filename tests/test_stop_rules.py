@@ -6,6 +6,7 @@ import pytest
 from multiscale.atomistic.collision import StopRule, collide
 from multiscale.contact import sticking_velocity
 from multiscale.errors import ParameterError
+from multiscale.mesoscale import generate, throw
 from multiscale.mesoscale.contact_law import contact_from
 from multiscale.mesoscale.settle import REST_SPEED, WINDOW, SettleRule
 
@@ -136,3 +137,21 @@ def test_collide_takes_a_stop_rule_of_ones_own(small_hot_pair):
     assert full.outcome == "bounce" and res.stop_time < full.stop_time
     with pytest.raises(ParameterError, match="stop_rule"):
         collide(small_hot_pair, 0.5, stop_rule=rule)  # made for another speed
+
+
+class _FirstCheck(SettleRule):
+    """A settle rule of one's own: the run ends at the first check, whatever the state."""
+
+    def update(self, x, v, w, t):
+        super().update(x, v, w, t)
+        return True
+
+
+def test_throw_takes_a_settle_rule_of_ones_own(law):
+    material, contact = law
+    one = generate(1, seed=1)
+    res = throw(one, material, contact, 1.0, settle_rule=_FirstCheck)
+    full = throw(one, material, contact, 1.0)
+    assert res.settled and res.stop_time < full.stop_time
+    with pytest.raises(ParameterError, match="settle_rule"):
+        throw(one, material, contact, 1.0, settle_rule=object)

@@ -16,7 +16,7 @@ from ase import Atoms
 from ase.calculators.singlepoint import SinglePointCalculator
 
 from ..dump import DEM_NOTE, check_trajectory, close_dump, frame_times, write_twin
-from ..errors import check_real
+from ..errors import ParameterError, check_real
 from ..io import write_json
 from ..progress import DEFAULT_OBSERVE_EVERY, Observer, Progress
 from .contact_energy import ContactEnergy, contact_energy
@@ -209,7 +209,8 @@ class ImpactResult:
 
 def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float,
           settings: ImpactSettings | None = None, *, trajectory: str | None = None, observer=None,
-          observe_every: int = DEFAULT_OBSERVE_EVERY, **settings_kwargs) -> ImpactResult:
+          observe_every: int = DEFAULT_OBSERVE_EVERY, settle_rule: type = SettleRule,
+          **settings_kwargs) -> ImpactResult:
     """Throw an aggregate at the wall and run LAMMPS until its outcome settles.
 
     Parameters
@@ -227,6 +228,9 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float,
     observer, observe_every : callable, int, optional
         ``observer(progress)`` (:class:`multiscale.progress.Progress`, time sqrt(d/g)) at the first check after
         every ``observe_every`` steps, and at the end.
+    settle_rule : type, optional
+        The stop rule's class: :class:`~multiscale.mesoscale.settle.SettleRule` or a subclass of it (made here
+        with the throw's material, law, radii, speed and settings).
     **settings_kwargs
         Fields of :class:`~multiscale.mesoscale.impact_settings.ImpactSettings`, when ``settings`` is not given
         (``throw(atoms, m, law, 1.0, wall_adhesion=False)``).
@@ -245,7 +249,9 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float,
     cfg = impact_settings(settings, settings_kwargs)
     v0, u = check_real("velocity", velocity, 0.0, MAX_SPEED, lo_open=True), np.asarray(cfg.direction)
     ts, max_time = _checked_steps(material, law, v0, cfg)
-    rule = SettleRule(material, law, radii, v0, cfg.wall_adhesion, max_time, cfg.rest_speed, cfg.window)
+    if not (isinstance(settle_rule, type) and issubclass(settle_rule, SettleRule)):
+        raise ParameterError("settle_rule", settle_rule, "SettleRule or a subclass of it")
+    rule = settle_rule(material, law, radii, v0, cfg.wall_adhesion, max_time, cfg.rest_speed, cfg.window)
     start = _at_start(atoms, radii, cfg.gap, v0 * u)
     bonds_before = {tuple(p) for p in link_pairs(start.positions, radii, rule.link).tolist()}
     wall = FlatWall(law, z=0.0, adhesive=cfg.wall_adhesion)
