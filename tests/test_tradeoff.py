@@ -10,7 +10,7 @@ from multiscale.contact import hertz_contact_time, sticking_velocity
 from multiscale.errors import ParameterError
 from multiscale.mesoscale.material import REPORT_REGIME, soften, soften_at_fixed_speed
 from multiscale.tradeoff import StudyPlan, run_tradeoff
-from multiscale.tradeoff.plan import meso_spec
+from multiscale.tradeoff.plan import AtomDtRun, meso_spec
 from multiscale.tradeoff.workers import atom_dt, meso
 
 
@@ -113,8 +113,8 @@ def test_a_committed_mesoscale_run_of_the_study_is_what_the_code_gives_now():
 def test_committed_atomistic_rows_of_the_study_are_what_the_code_gives_now():
     plan, rows = _committed()
     old = {(r["velocity"], r["dt"]): r for r in rows if r["knob"] == "atomistic_dt" and r["seed"] == 1}
-    new = atom_dt(dict(kind="atom_dt", radius=plan.dt_radius, seed=1, speeds=list(plan.dt_speeds),
-                       dts=sorted(plan.dt_values), thermostat_steps=plan.thermostat_steps))
+    new = atom_dt(AtomDtRun(plan.dt_radius, 1, tuple(plan.dt_speeds), tuple(sorted(plan.dt_values)),
+                            plan.thermostat_steps))
     assert len(new) == len(old)
     for row in new:
         ref = old[(row["velocity"], row["dt"])]

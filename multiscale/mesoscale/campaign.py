@@ -43,44 +43,83 @@ def _run_file(out: Path, seed: int, v: float) -> Path:
     return out / "runs" / f"s{seed}_v{v:.6g}.json"
 
 
-def _simulate(spec: dict) -> dict:
-    """Worker: build aggregate ``spec['seed']`` and throw it at ``spec['velocity']``; return the run's summary and
-    the inputs of its record (nothing written)."""
+@dataclass(frozen=True)
+class ImpactRun:
+    """One run of a campaign (DEM reduced units): the aggregate (``n`` spheres, seed, Df, kf, method), the impact
+    (speed, direction, wall, the impact settings set otherwise than their defaults in ``changed``), the hand-off it
+    uses and where it is written. A run file and its record carry its :meth:`identity`."""
+    seed: int
+    velocity: float
+    file: str
+    n: int
+    direction: tuple
+    handoff_id: str | None
+    fractal_dimension: float
+    prefactor: float
+    method: str
+    wall_adhesion: bool
+    store: str
+    trajectory: bool
+    max_steps: int | None = None
+    changed: tuple = ()
+    params_doc: dict | None = field(default=None, repr=False, compare=False)
+
+    def identity(self) -> dict:
+        """What makes the run the run it is: everything but the file locations, the hand-off document (its id is
+        in) and the step budget."""
+        return dict(n=self.n, direction=list(self.direction), handoff_id=self.handoff_id,
+                    fractal_dimension=self.fractal_dimension, prefactor=self.prefactor, method=self.method,
+                    wall_adhesion=self.wall_adhesion, trajectory=self.trajectory, seed=self.seed,
+                    velocity=self.velocity) | dict(self.changed)
+
+    def settings(self) -> ImpactSettings:
+        """How the run throws its aggregate."""
+        return ImpactSettings(direction=self.direction, wall_adhesion=self.wall_adhesion, max_steps=self.max_steps,
+                              **dict(self.changed))
+
+    @property
+    def error_file(self) -> Path:
+        """``runs/s<seed>_v<speed>.error.json``: the last failure of the run."""
+        return Path(self.file).with_suffix(".error.json")
+
+
+def _simulate(run: ImpactRun) -> dict:
+    """Worker: build the run's aggregate and throw it; return its summary and the inputs of its record (nothing
+    written)."""
     # checked once, by the campaign; a damping table gives the law its coefficient at this impact speed
-    material, law = contact_from(spec["params_doc"], parents=False, velocity=spec["velocity"])
-    atoms = generate(spec["n"], spec["fractal_dimension"], spec["prefactor"], spec["method"], spec["seed"],
+    material, law = contact_from(run.params_doc, parents=False, velocity=run.velocity)
+    atoms = generate(run.n, run.fractal_dimension, run.prefactor, run.method, run.seed,
                      overlap=bond_overlap(material, law))
-    trajectory = Path(spec["file"]).with_suffix(".lammpstrj") if spec.get("trajectory") else None
-    settings = ImpactSettings(**{f.name: spec[f.name] for f in fields(ImpactSettings) if f.name in spec})
-    res = throw(atoms, material, law, spec["velocity"], settings, trajectory=trajectory)
-    summary = res.to_dict() | {"seed": spec["seed"], "spec": _identity(spec) | {"file": spec["file"]}}
-    inputs = _identity(spec) | {"aggregate_atoms_sha256": atoms_hash(atoms), "contact_law": law.words(),
-                                "units": "dem_reduced"}
+    trajectory = Path(run.file).with_suffix(".lammpstrj") if run.trajectory else None
+    res = throw(atoms, material, law, run.velocity, run.settings(), trajectory=trajectory)
+    summary = res.to_dict() | {"seed": run.seed, "spec": run.identity() | {"file": run.file}}
+    inputs = run.identity() | {"aggregate_atoms_sha256": atoms_hash(atoms), "contact_law": law.words(),
+                               "units": "dem_reduced"}
     return {"summary": summary, "inputs": inputs}
 
 
-def _commit(spec: dict, done: dict) -> dict:
-    """Write the run's record into the store and its summary to ``spec['file']`` (atomically); return the summary."""
+def _commit(run: ImpactRun, done: dict) -> dict:
+    """Write the run's record into the store and its summary to its file (atomically); return the summary."""
     summary = done["summary"]
-    record = Store(spec["store"]).write("mesoscale.impact", done["inputs"],
-                                        {k: v for k, v in summary.items() if k not in ("spec", "wall_seconds")},
-                                        timings={"wall_seconds": summary["wall_seconds"]})
+    record = Store(run.store).write("mesoscale.impact", done["inputs"],
+                                    {k: v for k, v in summary.items() if k not in ("spec", "wall_seconds")},
+                                    timings={"wall_seconds": summary["wall_seconds"]})
     summary["record"] = record["id"]
-    write_json(spec["file"], summary)
+    write_json(run.file, summary)
     return summary
 
 
-def _task(spec: dict) -> dict:
+def _task(run: ImpactRun) -> dict:
     """Local worker process: simulate and commit (a finished run is on disk even if the parent is killed)."""
-    return _commit(spec, _simulate(spec))
+    return _commit(run, _simulate(run))
 
 
-#: Record inputs that a run adds to its spec's identity.
+#: Record inputs that a run adds to its identity.
 _RUN_EXTRAS = ("aggregate_atoms_sha256", "contact_law", "units")
 
 
 def _identity(spec: dict) -> dict:
-    """What makes a run the run it is: its spec without the file locations and the hand-off document."""
+    """The identity of a run as a run file or record holds it (a dict): without locations, document and budget."""
     return {k: v for k, v in spec.items() if k not in ("file", "store", "params_doc", "max_steps")}
 
 
@@ -238,14 +277,16 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
         return _run_in(study, n, clusters, velocities, doc, cfg)
 
 
-def _spec_base(n: int, doc: dict | None, cfg: CampaignSettings, store: Store) -> dict:
-    """What every run of the campaign shares: its spec without seed, speed and file."""
+def _runs(out: Path, n: int, clusters: int, velocities: list, doc: dict | None, cfg: CampaignSettings,
+          store: Store) -> list[ImpactRun]:
+    """Every run of the campaign, by seed then speed."""
     impact, default = cfg.impact.to_dict(), ImpactSettings().to_dict()
-    changed = {k: v for k, v in impact.items() if k not in SPEC_IMPACT_FIELDS and v != default[k]}
-    return dict(n=n, direction=impact["direction"], handoff_id=None if doc is None else doc["id"],
-                fractal_dimension=cfg.fractal_dimension, prefactor=cfg.prefactor, method=cfg.method,
-                wall_adhesion=cfg.impact.wall_adhesion, store=str(store.path), trajectory=bool(cfg.trajectories),
-                params_doc=doc, max_steps=cfg.impact.max_steps) | changed
+    changed = tuple((k, v) for k, v in impact.items() if k not in SPEC_IMPACT_FIELDS and v != default[k])
+    return [ImpactRun(seed, v, str(_run_file(out, seed, v)), n, cfg.impact.direction,
+                      None if doc is None else doc["id"], cfg.fractal_dimension, cfg.prefactor, cfg.method,
+                      cfg.impact.wall_adhesion, str(store.path), bool(cfg.trajectories), cfg.impact.max_steps,
+                      changed, doc)
+            for seed in range(cfg.seed_offset + 1, cfg.seed_offset + clusters + 1) for v in velocities]
 
 
 def _run_in(study: Study, n, clusters, velocities, doc, cfg: CampaignSettings) -> CampaignResult:
@@ -253,12 +294,10 @@ def _run_in(study: Study, n, clusters, velocities, doc, cfg: CampaignSettings) -
     out = study.out
     (out / "runs").mkdir(parents=True, exist_ok=True)
     store = Store(out / "store")
-    base = _spec_base(n, doc, cfg, store)
-    specs = [base | dict(seed=seed, velocity=v, file=str(_run_file(out, seed, v)))
-             for seed in range(cfg.seed_offset + 1, cfg.seed_offset + clusters + 1) for v in velocities]
+    specs = _runs(out, n, clusters, velocities, doc, cfg, store)
     runs = _finished_runs(study, specs, store)
     study.remove_dead_markers("runs/*.running")  # left by the workers of a killed campaign
-    todo = [s for s in specs if not Path(s["file"]).is_file()]
+    todo = [s for s in specs if not Path(s.file).is_file()]
     dask = bool(cfg.dask_scheduler)  # remote workers only simulate; this process commits
     run = study.execute(_jobs(todo, dask), then=(lambda job, done: _commit(job.args[0], done)) if dask else None,
                         workers=cfg.workers, retries=RETRIES, progress=cfg.progress, desc="campaign",
@@ -269,7 +308,7 @@ def _run_in(study: Study, n, clusters, velocities, doc, cfg: CampaignSettings) -
     alpha = fit_alpha(stats)
     record = None
     if not failed:
-        inputs = {k: v for k, v in base.items() if k not in ("store", "trajectory", "params_doc", "max_steps")}
+        inputs = {k: v for k, v in specs[0].identity().items() if k not in ("trajectory", "seed", "velocity")}
         record = store.write("mesoscale.campaign", inputs | dict(clusters=clusters, velocities=velocities,
                                                                   units="dem_reduced"),
                              {"stats": stats, "alpha_fit": alpha}, [r["record"] for r in all_runs if "record" in r])
@@ -278,21 +317,15 @@ def _run_in(study: Study, n, clusters, velocities, doc, cfg: CampaignSettings) -
         return replace(result, files=write_report(result, cfg.plots))
 
 
-def _jobs(specs: list[dict], dask: bool) -> list[Job]:
+def _jobs(runs: list[ImpactRun], dask: bool) -> list[Job]:
     """One job per run: simulate and commit in the worker (local), or only simulate (Dask: this process commits);
     a failure leaves ``runs/s<seed>_v<speed>.error.json``, a success removes an earlier one."""
-    jobs = []
-    for spec in specs:
-        result = Path(spec["file"])
-        error = result.with_suffix(".error.json")
-        jobs.append(Job((spec["seed"], spec["velocity"]), _simulate if dask else _task, (spec,),
-                        marker=result.with_suffix(".running"),
-                        fails=((error, dict(seed=spec["seed"], velocity=spec["velocity"], units="dem_reduced")),),
-                        clears=(error,)))
-    return jobs
+    return [Job((r.seed, r.velocity), _simulate if dask else _task, (r,), marker=Path(r.file).with_suffix(".running"),
+                fails=((r.error_file, dict(seed=r.seed, velocity=r.velocity, units="dem_reduced")),),
+                clears=(r.error_file,)) for r in runs]
 
 
-def _finished_runs(study: Study, specs: list[dict], store: Store) -> list[dict]:
+def _finished_runs(study: Study, specs: list[ImpactRun], store: Store) -> list[dict]:
     """The run files already in the study's folder for ``specs``, each verified against its record in ``store``.
 
     Raises
@@ -305,7 +338,7 @@ def _finished_runs(study: Study, specs: list[dict], store: Store) -> list[dict]:
     """
     runs = []
     for spec in specs:
-        f = Path(spec["file"])
+        f = Path(spec.file)
         if not f.is_file():
             continue
         try:
@@ -313,7 +346,7 @@ def _finished_runs(study: Study, specs: list[dict], store: Store) -> list[dict]:
         except (OSError, ValueError) as err:
             raise RecordError(f"run file {f} is not valid JSON ({err}); delete it to rerun that run") from err
         old = _identity(run.get("spec", {}) if isinstance(run, dict) else {})
-        study.refuse_changed(old, _identity(spec), f"finished runs ({f.name})", keys=set(old) | set(_identity(spec)))
+        study.refuse_changed(old, spec.identity(), f"finished runs ({f.name})", keys=set(old) | set(spec.identity()))
         try:
             record = store.load(str(run.get("record")))
         except RecordError as err:
@@ -321,7 +354,7 @@ def _finished_runs(study: Study, specs: list[dict], store: Store) -> list[dict]:
                               f"file to rerun it") from err
         content = {k: v for k, v in run.items() if k not in ("spec", "record", "wall_seconds")}
         if canonical_json(content) != canonical_json(record["outputs"]) or \
-                _identity(record["inputs"]) != _identity(spec) | {k: record["inputs"][k] for k in _RUN_EXTRAS}:
+                _identity(record["inputs"]) != spec.identity() | {k: record["inputs"][k] for k in _RUN_EXTRAS}:
             raise RecordError(f"run file {f} differs from its record {record['id']} (it was edited after the run); "
                               f"delete the run file to rerun it")
         runs.append(run)
@@ -348,5 +381,5 @@ def check_feasible(n: int, velocities: list, doc: dict | None, fractal_dimension
 
 
 __all__ = ["MAX_CLUSTERS", "MAX_IMPACT_SPEED", "RETRIES", "FEASIBILITY_PROBE_SPHERES", "SPEC_IMPACT_FIELDS",
-           "CampaignSettings", "campaign_settings", "CampaignResult",
+           "ImpactRun", "CampaignSettings", "campaign_settings", "CampaignResult",
            "check_feasible", "load_params", "run_campaign"]

@@ -96,64 +96,86 @@ def validate_plan(plan: StudyPlan) -> StudyPlan:
 
 
 
-def meso_spec(plan, knob, setting, seed, v, softening=1.0, dt_fraction=None, adaptive=True, max_time=None):
-    """The spec of one mesoscale run of ``plan``: aggregate ``seed`` at speed ``v``, knob ``knob`` at ``setting``.
+@dataclass(frozen=True)
+class AtomDtRun:
+    """One seed thermalised once (dt 0.005) and collided at every speed and time step: radius sigma, speeds
+    sigma/tau, time steps tau."""
+    radius: float
+    seed: int
+    speeds: tuple
+    dts: tuple
+    thermostat_steps: int
 
-    Parameters
+
+@dataclass(frozen=True)
+class AtomRadiusRun:
+    """One collision with the standard protocol: radius sigma, speed sigma/tau."""
+    radius: float
+    seed: int
+    velocity: float
+    thermostat_steps: int
+
+
+@dataclass(frozen=True)
+class BinaryRun:
+    """Sphere-wall and sphere-sphere impacts at ``velocity`` (d/sqrt(d/g)) for each time-step fraction of t_c."""
+    velocity: float
+    fractions: tuple
+
+
+@dataclass(frozen=True)
+class MesoRun:
+    """One aggregate (``n`` spheres, ``seed``) thrown at ``velocity`` (d/sqrt(d/g)) with one knob set.
+
+    Attributes
     ----------
-    plan : StudyPlan
-        The plan (its ``n``, spheres per aggregate, is used).
-    knob : str
-        The knob varied: ``"baseline"``, ``"dt_fraction"``, ``"softening"`` or ``"fixed_stop"``.
-    setting : str or float
-        The knob's setting as reported (``"default"``, a fraction, a factor, ``"fixed 3x"``).
-    seed : int
-        Aggregate seed.
-    v : float
-        Impact speed, d/sqrt(d/g).
-    softening : float, optional
-        Stiffness softening factor at fixed impact speed, dimensionless (1.0: none).
-    dt_fraction : float or None, optional
-        Time step as a fraction of the Hertz contact time t_c, dimensionless; None: the automatic step.
-    adaptive : bool, optional
-        Stop when the outcome settles (True) or run the whole ``max_time``.
-    max_time : float or None, optional
-        Time limit, sqrt(d/g); None: the default of :func:`~multiscale.mesoscale.impact.default_max_time`.
-
-    Returns
-    -------
-    dict
-        The spec for :func:`multiscale.tradeoff.workers.task`, ``kind`` = ``"meso"``; nothing is checked here.
+    knob, setting : str, str or float
+        The knob varied (``baseline``, ``dt_fraction``, ``softening``, ``fixed_stop``) and its setting as reported.
+    softening : float
+        Stiffness softening factor at fixed impact speed (1.0: none), dimensionless.
+    dt_fraction : float or None
+        Time step as a fraction of the Hertz contact time (None: the automatic step), dimensionless.
+    adaptive, max_time : bool, float or None
+        Stop when the outcome settles, or run the whole ``max_time`` (sqrt(d/g); None: the default limit).
     """
-    return dict(kind="meso", knob=knob, setting=setting, n=plan.n, seed=seed, velocity=v, softening=softening,
-                dt_fraction=dt_fraction, adaptive=adaptive, max_time=max_time)
+    knob: str
+    setting: object
+    n: int
+    seed: int
+    velocity: float
+    softening: float = 1.0
+    dt_fraction: float | None = None
+    adaptive: bool = True
+    max_time: float | None = None
+
+
+def meso_spec(plan, knob, setting, seed, v, softening=1.0, dt_fraction=None, adaptive=True, max_time=None) -> MesoRun:
+    """The :class:`MesoRun` of ``plan`` (its ``n`` spheres): aggregate ``seed`` at speed ``v`` (d/sqrt(d/g)), knob
+    ``knob`` at ``setting``; the other arguments as :class:`MesoRun`'s fields. Nothing is checked here."""
+    return MesoRun(knob, setting, plan.n, seed, v, softening, dt_fraction, adaptive, max_time)
 
 
 def specs(plan: StudyPlan) -> list:
-    """Every run of ``plan`` as a spec for :func:`multiscale.tradeoff.workers.task` (the fixed-length runs come
-    later: they need the adaptive stop times)."""
-    specs = [dict(kind="atom_dt", radius=plan.dt_radius, seed=s, speeds=list(plan.dt_speeds),
-                  dts=sorted(plan.dt_values), thermostat_steps=plan.thermostat_steps)
-             for s in range(1, plan.seeds + 1)]
-    specs += [dict(kind="atom_radius", radius=r, seed=s, velocity=plan.radius_speed,
-                   thermostat_steps=plan.thermostat_steps)
-              for r in sorted(plan.radii, reverse=True) for s in range(1, plan.seeds + 1)]
-    specs += [dict(kind="binary_dt", velocity=v, fractions=sorted(plan.dt_fractions)) for v in plan.speeds]
+    """Every run of ``plan`` (:class:`AtomDtRun`, :class:`AtomRadiusRun`, :class:`BinaryRun`, :class:`MesoRun`);
+    the fixed-length runs come later: they need the adaptive stop times."""
+    runs = [AtomDtRun(plan.dt_radius, s, tuple(plan.dt_speeds), tuple(sorted(plan.dt_values)), plan.thermostat_steps)
+            for s in range(1, plan.seeds + 1)]
+    runs += [AtomRadiusRun(r, s, plan.radius_speed, plan.thermostat_steps)
+             for r in sorted(plan.radii, reverse=True) for s in range(1, plan.seeds + 1)]
+    runs += [BinaryRun(v, tuple(sorted(plan.dt_fractions))) for v in plan.speeds]
     m = max(plan.ensemble_sizes)
     baseline_seeds = range(1, max(2 * m, 2 * plan.clusters) + 1)
     for v in plan.speeds:
-        specs += [meso_spec(plan, "baseline", "default", s, v) for s in baseline_seeds]
+        runs += [meso_spec(plan, "baseline", "default", s, v) for s in baseline_seeds]
         for f in plan.dt_fractions:
             if f != DEFAULT_DT_FRACTION:
-                specs += [meso_spec(plan, "dt_fraction", f, s, v, dt_fraction=f)
-                          for s in range(1, plan.clusters + 1)]
+                runs += [meso_spec(plan, "dt_fraction", f, s, v, dt_fraction=f) for s in range(1, plan.clusters + 1)]
         for s_factor in plan.softening:
             if s_factor != 1.0:
-                specs += [meso_spec(plan, "softening", s_factor, s, v, softening=s_factor)
-                          for s in range(1, plan.clusters + 1)]
-    return specs
+                runs += [meso_spec(plan, "softening", s_factor, s, v, softening=s_factor)
+                         for s in range(1, plan.clusters + 1)]
+    return runs
 
 
-
-
-__all__ = ["StudyPlan", "QUICK", "DEFAULT_DT_FRACTION", "validate_plan", "meso_spec", "specs"]
+__all__ = ["StudyPlan", "QUICK", "DEFAULT_DT_FRACTION", "validate_plan", "AtomDtRun", "AtomRadiusRun", "BinaryRun",
+           "MesoRun", "meso_spec", "specs"]
