@@ -9,6 +9,7 @@ from multiscale.errors import ParameterError
 from multiscale.mesoscale import generate, throw
 from multiscale.mesoscale.contact_law import contact_from
 from multiscale.mesoscale.settle import REST_SPEED, WINDOW, SettleRule
+from multiscale.mesoscale.state import SphereState
 
 # ---------------------------------------------------------------- atomistic: bounce, stick, shatter, undecided
 
@@ -65,14 +66,15 @@ def _settle(law, radii, adhesive=True, v0=1.0):
 
 def _state(rule, x, v, t=10.0):
     x, v = np.asarray(x, dtype=float), np.asarray(v, dtype=float)
-    return rule.classify(x, v, np.zeros_like(v), t)
+    return rule.classify(SphereState(x, v, np.zeros_like(v), t))
 
 
 def test_a_sphere_at_rest_on_the_wall_rests_and_the_window_ends_the_run(law):
     rule = _settle(law, [0.5])
     state = _state(rule, [[0, 0, 0.5]], [[0, 0, 0]])
     assert state.settled and state.ejected == () and state.on_wall == 1
-    answers = [rule.update(np.array([[0, 0, 0.5]]), np.zeros((1, 3)), np.zeros((1, 3)), t) for t in range(WINDOW)]
+    answers = [rule.update(SphereState(np.array([[0, 0, 0.5]]), np.zeros((1, 3)), np.zeros((1, 3)), t))
+               for t in range(WINDOW)]
     assert answers == [False] * (WINDOW - 1) + [True]
 
 
@@ -117,7 +119,7 @@ def test_an_unsettled_check_restarts_the_window(law):
     rule = _settle(law, [0.5])
     x, w = np.array([[0, 0, 5.0]]), np.zeros((1, 3))
     up, down = np.array([[0, 0, 0.3]]), np.array([[0, 0, -0.5]])
-    answers = [rule.update(x, v, w, 10.0) for v in (up, down, up, up, up)]
+    answers = [rule.update(SphereState(x, v, w, 10.0)) for v in (up, down, up, up, up)]
     assert answers == [False, False, False, False, True] and WINDOW == 3
 
 
@@ -142,8 +144,8 @@ def test_collide_takes_a_stop_rule_of_ones_own(small_hot_pair):
 class _FirstCheck(SettleRule):
     """A settle rule of one's own: the run ends at the first check, whatever the state."""
 
-    def update(self, x, v, w, t):
-        super().update(x, v, w, t)
+    def update(self, state):
+        super().update(state)
         return True
 
 

@@ -21,6 +21,7 @@ from multiscale.mesoscale.impact import throw
 from multiscale.mesoscale.timestep import impact_timestep
 from multiscale.mesoscale.material import REPORT_REGIME as M
 from multiscale.mesoscale.settle import SettleRule, collision_witness, kinetic_energy
+from multiscale.mesoscale.state import SphereState
 from multiscale.mesoscale.step_follower import CLOSING_SAFETY, closing_speed, follow_step
 from multiscale.plots import plot_size_distribution
 from multiscale.mesoscale.timestep import CONTACT_LIMIT, RAYLEIGH_FRACTION, RAYLEIGH_LIMIT
@@ -58,7 +59,7 @@ def test_vectorised_settle_classes_equal_the_fragment_by_fragment_ones(wall_adhe
     assert 20 < frag.n_fragments < n  # monomers and clusters, some on the wall
     for scale in (0.001, 0.03, 1.0):  # slow drifts (the returning / landing branches) to fast motion
         v, w = scale * rng.normal(size=(n, 3)), scale * rng.normal(size=(n, 3))
-        got = rule._classes(x, v, w, frag)
+        got = rule._classes(SphereState(x, v, w), frag)
         want = _loop_classes(rule, x, v, w, frag)
         for a, b in zip(got, want, strict=True):
             assert np.array_equal(a, b)

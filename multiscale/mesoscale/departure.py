@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from .settle import fragment_motion, paths_meet
+from .state import SphereState
 
 #: Candidates tested at once against every receding fragment (bounds the pair arrays).
 _BLOCK = 256
@@ -84,17 +85,17 @@ class Departures:
         """Spheres removed so far."""
         return int(self.gone.sum())
 
-    def state(self, eng, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(x, v, omega) of all n spheres at time ``t`` (sqrt(d/g)): those in LAMMPS from it, ordered by id, the
-        removed ones translated at their fragment's centre-of-mass velocity since their removal."""
+    def state(self, eng, t: float) -> SphereState:
+        """All n spheres at time ``t`` (sqrt(d/g)): those in LAMMPS from it, ordered by id, the removed ones
+        translated at their fragment's centre-of-mass velocity since their removal."""
         if not self.gone.any():
-            return eng.gather("x"), eng.gather("v"), eng.gather("omega")
+            return SphereState.of(eng, t)
         x, v, w = self._x.copy(), self._v.copy(), self._w.copy()
         x[self.gone] += self._drift[self.gone] * (t - self._since[self.gone])[:, None]
         idx = eng.gather_concat("id", 1, integer=True) - 1
         for name, out in (("x", x), ("v", v), ("omega", w)):
             out[idx] = eng.gather_concat(name)
-        return x, v, w
+        return SphereState(x, v, w, t)
 
     def forces(self, eng) -> np.ndarray:
         """Force on each of the n spheres (m g): from LAMMPS by id, zero on the removed ones (nothing touches
@@ -106,17 +107,17 @@ class Departures:
         f[idx] = eng.gather_concat("f")
         return f
 
-    def remove(self, eng, members: np.ndarray, labels: np.ndarray, x: np.ndarray, v: np.ndarray, w: np.ndarray,
-               t: float) -> None:
-        """Remove the spheres ``members`` (bool, shape (n,), of whole fragments ``labels``) from LAMMPS at time
-        ``t``, keeping their state (d, d/sqrt(d/g), 1/sqrt(d/g)) to carry on."""
+    def remove(self, eng, members: np.ndarray, labels: np.ndarray, state: SphereState) -> None:
+        """Remove the spheres ``members`` (bool, shape (n,), of whole fragments ``labels``) from LAMMPS at the
+        time of ``state``, keeping their state to carry on."""
         new = np.flatnonzero(members & ~self.gone)
         if not new.size:
             return
+        x, v, w = state.positions, state.velocities, state.omegas
         for k in np.unique(labels[new]):
             part = new[labels[new] == k]
             self._drift[part] = v[part].mean(axis=0)
-        self._x[new], self._v[new], self._w[new], self._since[new] = x[new], v[new], w[new], t
+        self._x[new], self._v[new], self._w[new], self._since[new] = x[new], v[new], w[new], state.time
         self.gone[new] = True
         for lo in range(0, new.size, _IDS_PER_COMMAND):
             eng.command("group departed id " + " ".join(str(int(i) + 1) for i in new[lo:lo + _IDS_PER_COMMAND]))

@@ -27,6 +27,7 @@ from .fragments import link_pairs
 from .material import Material
 from .impact_settings import ImpactSettings, impact_settings
 from .settle import SettleRule, kinetic_energy
+from .state import SphereState
 from .step_follower import CHANGE_THRESHOLD, CLOSING_SAFETY, follow_step
 from .timestep import MAX_SPEED, TimeStep, check_steps, impact_timestep
 
@@ -263,13 +264,13 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float,
     try:
         every, run = _dump(eng, trajectory, ts), _run(eng, rule, material, radii, plan)  # the dump before the run
         traj = _twin(eng, trajectory, every, start, run.steps, plan)
-        x, v, w, forces = _final_state(eng, plan.departures, run.time)
-        state = rule.classify(x, v, w, run.time)
+        end, forces = _final_state(eng, plan.departures, run.time)
+        state = rule.classify(end)
         lost = len(atoms) - eng.natoms() - (removed := plan.departures.count if cfg.drop_departed else 0)
     finally:
         eng.close()
     settled = run.settled if cfg.adaptive else state.settled  # no rule ran: whether the last state would pass it
-    frag = state.fragments
+    frag, (x, v, w) = state.fragments, (end.positions, end.velocities, end.omegas)
     bonds_after = {tuple(p) for p in link_pairs(x, radii, rule.link).tolist()}
     budget = _energy_budget(material.mass, radii, v0, v, w, before, after := contact_energy(x, radii, law, wall))
     outcome = "break-up" if frag.n_fragments > 1 else "stick" if rule.touching(x) else "bounce"
@@ -293,16 +294,15 @@ def _checked_steps(material: Material, law: ContactModel, v0: float, cfg: Impact
     return ts, max_time
 
 
-def _state(eng, book: Departures | None, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(x, v, omega) of every sphere at time ``t``: from LAMMPS, plus the removed ones of ``book`` if any."""
-    return book.state(eng, t) if book is not None else (eng.gather("x"), eng.gather("v"), eng.gather("omega"))
+def _state(eng, book: Departures | None, t: float) -> SphereState:
+    """Every sphere at time ``t``: from LAMMPS, plus the removed ones of ``book`` if any."""
+    return book.state(eng, t) if book is not None else SphereState.of(eng, t)
 
 
-def _final_state(eng, book: Departures | None, t: float) -> tuple[np.ndarray, ...]:
-    """(x, v, omega, force) of every sphere at the stop, time ``t``: :func:`_state` and the force (m g; zero on
-    removed spheres)."""
-    x, v, w = _state(eng, book, t)
-    return x, v, w, book.forces(eng) if book is not None else eng.gather("f")
+def _final_state(eng, book: Departures | None, t: float) -> tuple[SphereState, np.ndarray]:
+    """Every sphere at the stop, time ``t`` (:func:`_state`), and the force on each (m g; zero on removed
+    spheres)."""
+    return _state(eng, book, t), book.forces(eng) if book is not None else eng.gather("f")
 
 
 def _at_start(atoms: Atoms, radii: np.ndarray, gap: float, velocity: np.ndarray) -> Atoms:
@@ -452,14 +452,15 @@ def _run(eng, rule: SettleRule, material: Material, radii: np.ndarray, plan: _Pl
         plan.observer(Progress("throw", steps, t, plan.max_time, "dem_reduced"))
         if not (plan.adaptive or plan.follow or book):
             continue
-        x, v, w = _state(eng, book, t)
-        if plan.adaptive and rule.update(x, v, w, t):
+        state = _state(eng, book, t)
+        if plan.adaptive and rule.update(state):
             plan.observer(Progress("throw", steps, t, plan.max_time, "dem_reduced", True))
             return _Ran(steps, t, True, dt_max)
-        removed = book is not None and _drop(eng, rule, book, x, v, w, t)
+        removed = book is not None and _drop(eng, rule, book, state)
         if plan.follow is not None:
             keep = ~book.gone if book else slice(None)
-            step = follow_step(material, x[keep], v[keep], radii[keep], plan.period, plan.follow)
+            part = state.select(keep)
+            step = follow_step(material, part.positions, part.velocities, radii[keep], plan.period, plan.follow)
             new_step = abs(step.dt - dt) > CHANGE_THRESHOLD * dt
             if new_step:
                 base_steps, base_time = steps, t
@@ -470,15 +471,16 @@ def _run(eng, rule: SettleRule, material: Material, radii: np.ndarray, plan: _Pl
     return _Ran(steps, t, False, dt_max)
 
 
-def _drop(eng, rule: SettleRule, book: Departures, x: np.ndarray, v: np.ndarray, w: np.ndarray, t: float) -> bool:
+def _drop(eng, rule: SettleRule, book: Departures, state: SphereState) -> bool:
     """Remove from LAMMPS the spheres of the fragments of the rule's last state (or of this one) that departed;
     whether any were (the next run then needs LAMMPS's set-up: neighbour lists of the remaining atoms)."""
-    frag = rule.last.fragments if rule.last is not None else rule.classify(x, v, w, t).fragments
+    frag = rule.last.fragments if rule.last is not None else rule.classify(state).fragments
+    x = state.positions
     touching = np.bincount(frag.labels, weights=rule.touching_spheres(x), minlength=frag.n_fragments) > 0
     known = np.bincount(frag.labels, weights=~book.gone, minlength=frag.n_fragments) == 0  # every sphere gone
-    gone = departed(x, v, rule.radii, frag.labels, touching, rule.link, known)
+    gone = departed(x, state.velocities, rule.radii, frag.labels, touching, rule.link, known)
     if gone.any():
-        book.remove(eng, gone[frag.labels], frag.labels, x, v, w, t)
+        book.remove(eng, gone[frag.labels], frag.labels, state)
     return bool(gone.any())
 
 

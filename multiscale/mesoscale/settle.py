@@ -10,6 +10,7 @@ from ..errors import check_int, check_real
 from ..laws import ContactModel
 from .fragments import TOUCH_TOLERANCE, Fragments, contact_link_distance, find_fragments
 from .material import Material
+from .state import SphereState
 
 #: A fragment touching the wall rests when its normal centre-of-mass speed is below this fraction of v0.
 REST_SPEED = 0.05
@@ -232,9 +233,10 @@ class SettleRule:
         :meth:`touching`)."""
         return x[members, 2] - self.radii[members] <= self.wall_link + TOUCH_TOLERANCE
 
-    def _classes(self, x, v, w, frag: Fragments) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _classes(self, state: SphereState, frag: Fragments) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(leaving, resting, free): boolean arrays over the fragments of ``frag`` (class docstring), per-fragment
         sums by ``np.bincount``."""
+        x, v, w = state.positions, state.velocities, state.omegas
         labels, k = frag.labels, frag.n_fragments
         size = frag.sizes.astype(float)
         vel = np.stack([np.bincount(labels, v[:, i], k) for i in range(3)], axis=1) / size[:, None]
@@ -254,27 +256,23 @@ class SettleRule:
         resting = (touching & (np.abs(vz) <= self.rest_speed * self.v0)) | landing
         return ((vz > 0) & ~touching) | returning, resting, ~touching
 
-    def classify(self, x: np.ndarray, v: np.ndarray, w: np.ndarray, t: float) -> SettleState:
+    def classify(self, state: SphereState) -> SettleState:
         """The settle test on one state.
 
         Parameters
         ----------
-        x : ndarray, shape (N, 3)
-            Sphere positions, d.
-        v : ndarray, shape (N, 3)
-            Velocities, d/sqrt(d/g).
-        w : ndarray, shape (N, 3)
-            Angular velocities, 1/sqrt(d/g).
-        t : float
-            Elapsed time, sqrt(d/g) (sets the collision-course horizon min(max_time - t, HORIZON_FACTOR t)).
+        state : SphereState
+            Positions (d), velocities (d/sqrt(d/g)), angular velocities (1/sqrt(d/g)) of every sphere and the
+            elapsed time (sqrt(d/g): it sets the collision-course horizon min(max_time - t, HORIZON_FACTOR t)).
 
         Returns
         -------
         SettleState
             The state's verdict, ejected sizes, spheres on the wall and fragments.
         """
+        x, v, t = state.positions, state.velocities, state.time
         frag = find_fragments(x, self.radii, self.link)
-        leaving, resting, free = self._classes(x, v, w, frag)
+        leaving, resting, free = self._classes(state, frag)
         settled = bool(np.all(leaving | resting))
         if settled and frag.n_fragments > 1:
             horizon = min(self.max_time - t, HORIZON_FACTOR * t)
@@ -285,27 +283,11 @@ class SettleRule:
         on_wall = int(frag.sizes[resting].sum())
         return SettleState(settled, ejected, on_wall, frag)
 
-    def update(self, x: np.ndarray, v: np.ndarray, w: np.ndarray, t: float) -> bool:
-        """Record one check in ``history``; True once the last ``window`` checks are settled and equal.
-
-        Parameters
-        ----------
-        x : ndarray, shape (N, 3)
-            Sphere positions, d.
-        v : ndarray, shape (N, 3)
-            Velocities, d/sqrt(d/g).
-        w : ndarray, shape (N, 3)
-            Angular velocities, 1/sqrt(d/g).
-        t : float
-            Elapsed time, sqrt(d/g).
-
-        Returns
-        -------
-        bool
-            True when the last ``window`` checks are all settled with the same (ejected sizes, spheres on the wall).
-        """
-        state = self.last = self.classify(x, v, w, t)
-        self.history.append((state.ejected, state.on_wall) if state.settled else None)
+    def update(self, state: SphereState) -> bool:
+        """Record one check (:meth:`classify` of ``state``) in ``history``; True once the last ``window`` checks
+        are settled and equal (the same ejected sizes and spheres on the wall)."""
+        verdict = self.last = self.classify(state)
+        self.history.append((verdict.ejected, verdict.on_wall) if verdict.settled else None)
         last = self.history[-self.window:]
         return len(last) == self.window and last[-1] is not None and all(h == last[-1] for h in last)
 
