@@ -32,8 +32,7 @@ class DampingModel(SubModel):
 class Viscoelastic(DampingModel):
     """F = -eta m* a v_n (a the contact radius), eta in 1/(d sqrt(d/g)); the one damping a hand-off names."""
     model: ClassVar[str] = "viscoelastic"
-    parameters: ClassVar[tuple] = (Parameter("coefficient", "1/(d sqrt(d/g))", 0.0, None, field="damping",
-                                             label="damping_coefficient"),)
+    parameters: ClassVar[tuple] = (Parameter("coefficient", "1/(d sqrt(d/g))", 0.0, None, field="damping"),)
     summary: ClassVar[str] = "viscoelastic, F = -eta m* a v_n"
 
 

@@ -110,8 +110,8 @@ class ContactModel:
 
     def with_damping(self, coefficient: float) -> ContactModel:
         """The same law with viscoelastic damping ``coefficient`` >= 0 (1/(d sqrt(d/g))); 0: no damping sub-model."""
-        check_real("damping", coefficient, 0.0, None)
-        return replace(self, damping=Viscoelastic(coefficient) if coefficient > 0 else None)
+        damping = Viscoelastic(coefficient)  # checked here, once: a negative coefficient is refused, never dropped
+        return replace(self, damping=damping if damping.coefficient > 0 else None)
 
     def describe(self) -> dict:
         """``{slot: {"model": name, parameter: value, ...}}`` of the filled slots (DEM reduced units)."""
@@ -157,12 +157,11 @@ class ContactModel:
             A negative ``damping`` (refused, never dropped), an unknown ``normal`` model, a bad ``friction`` or
             ratio, or a combination :meth:`validate` refuses (rolling or twisting without friction).
         """
-        check_real("damping", damping, 0.0, None)  # a negative coefficient is refused, never dropped
         model = lookup("normal", "hertz" if material.surface_energy == 0.0 else normal, "normal")
         e, nu = material.youngs_modulus, material.poisson
-        return cls(model(e, nu) if not model.cohesive else model(e, nu, material.surface_energy),
-                   Viscoelastic(damping) if damping > 0 else None,
-                   None if friction is None else Mindlin(friction, tangential_damping_ratio), rolling, twisting)
+        law = cls(model(e, nu) if not model.cohesive else model(e, nu, material.surface_energy), None,
+                  None if friction is None else Mindlin(friction, tangential_damping_ratio), rolling, twisting)
+        return law.with_damping(damping)
 
 
 @dataclass(frozen=True)
