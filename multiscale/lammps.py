@@ -409,6 +409,12 @@ class Engine:
             lo, hi = self.lmp.extract_box()[:2]
         return tuple(lo), tuple(hi)
 
+    def has_style(self, kind: str, name: str) -> bool:
+        """Whether the instance knows style ``name`` of ``kind`` (``pair``, ``fix``, ...): built in or loaded by a
+        plugin (a failed ``plugin load`` raises nothing: ask this after it)."""
+        with lammps_errors(self.context):
+            return bool(self.lmp.has_style(kind, name))
+
     def run(self, n_steps: int, first: bool = True) -> None:
         """``run n_steps`` (subsequent chunks skip the set-up with ``pre no``).
 
