@@ -1,9 +1,10 @@
-"""One process owns an output folder: a lock file with its pid, process start time, host and command, taken with
-``O_EXCL``; a second process is refused at once, naming the holder; a stale lock left by a dead process is taken
-over, and says so (Snakemake-style directory locks)."""
+"""One process owns an output folder: a lock file with its pid, process start time, host and command, held with an
+exclusive ``flock`` (released by the kernel when its process dies); a second process is refused at once, naming the
+holder; a stale lock left by a dead process is taken over, and says so (Snakemake-style directory locks)."""
 from __future__ import annotations
 
 import datetime
+import fcntl
 import json
 import os
 import socket
@@ -37,6 +38,12 @@ def alive(holder: dict) -> bool:
 class FolderLock:
     """Hold ``folder`` for this process while the ``with`` block runs.
 
+    The lock file holds its owner (pid, process start, host, command, since) and an exclusive ``flock`` on it while
+    it is held: the kernel gives that to one open file at a time and takes it back when its process dies, so two
+    owners at once are impossible (a second process is refused at once, naming the holder), a lock file being
+    written is never mistaken for a stale one, and a lock left by a dead process is taken over, and says so.
+    Content naming a live process on this host that holds no ``flock`` (a writer of an older version) is refused too.
+
     Parameters
     ----------
     folder : path
@@ -49,67 +56,93 @@ class FolderLock:
     Raises
     ------
     multiscale.errors.ParameterError
-        Another live process holds the folder (its pid, command and start are named).
+        Another live process holds the folder (its pid, command and start are named), or the folder cannot be
+        created or written.
     """
 
     def __init__(self, folder: str | Path, command: str, flag: str = "--out"):
         self.folder, self.command, self.flag = Path(folder), command, flag
         self.path = self.folder / LOCK_NAME
         self.took_over: dict | None = None
+        self._fd: int | None = None
 
     def _mine(self) -> dict:
         return {"pid": os.getpid(), "start": process_start(os.getpid()), "host": socket.gethostname(),
                 "command": self.command,
                 "since": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")}
 
-    def _holder(self) -> dict:
+    @staticmethod
+    def _read(fd: int) -> dict:
+        os.lseek(fd, 0, os.SEEK_SET)
         try:
-            holder = json.loads(self.path.read_text())
-        except (OSError, ValueError):
-            return {}  # unreadable: a writer killed between create and write; nobody can hold it
+            holder = json.loads(os.read(fd, 1 << 16).decode("utf-8", "replace") or "{}")
+        except ValueError:
+            return {}
         return holder if isinstance(holder, dict) else {}
+
+    def _refuse(self, holder: dict) -> ParameterError:
+        return ParameterError(self.flag, str(self.folder), f"a folder no other process is writing (held by pid "
+                              f"{holder.get('pid')} on {holder.get('host')}, '{holder.get('command')}' since "
+                              f"{holder.get('since')}; lock file {self.path})")
+
+    def _open(self) -> int:
+        try:
+            self.folder.mkdir(parents=True, exist_ok=True)
+            return os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as err:  # a file there or above it, no permission, a read-only folder, a full disk
+            raise ParameterError(self.flag, str(self.folder), f"a folder this process can create and write in "
+                                 f"({err.strerror})") from None
 
     def acquire(self) -> FolderLock:
         """Take the lock (see the class docstring); returns self."""
-        try:
-            self.folder.mkdir(parents=True, exist_ok=True)
-        except OSError as err:  # a file there or above it, no permission, a full disk
-            raise ParameterError(self.flag, str(self.folder), f"a folder this process can create ({err.strerror})") \
-                from None
         for _ in range(3):
+            fd = self._open()
             try:
-                fd = os.open(self.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
-            except FileExistsError:
-                holder = self._holder()
-                if holder and alive(holder):
-                    raise ParameterError(self.flag, str(self.folder), f"a folder no other process is writing (held by "
-                                         f"pid {holder.get('pid')} on {holder.get('host')}, '{holder.get('command')}' "
-                                         f"since {holder.get('since')}; lock file {self.path})") from None
-                self.took_over = holder
-                print(f"multiscale: taking over the stale lock of {self.folder} (pid {holder.get('pid')}, "
-                      f"'{holder.get('command')}' since {holder.get('since')}, no longer running)", file=sys.stderr)
-                self.path.unlink(missing_ok=True)
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                holder = self._read(fd)
+                os.close(fd)
+                raise self._refuse(holder) from None
+            try:
+                same = os.fstat(fd).st_ino == os.stat(self.path).st_ino
+            except FileNotFoundError:
+                same = False
+            if not same:  # the previous owner removed the file between our open and our lock: open it anew
+                os.close(fd)
                 continue
-            except OSError as err:  # read-only folder, full disk
-                raise ParameterError(self.flag, str(self.folder), f"a folder this process can write in "
-                                     f"({err.strerror})") from None
-            try:
-                with os.fdopen(fd, "w") as fh:
-                    json.dump(self._mine(), fh)
-                    fh.flush()
-                    os.fsync(fh.fileno())
-            except OSError as err:
-                self.path.unlink(missing_ok=True)
-                raise ParameterError(self.flag, str(self.folder), f"a folder this process can write in "
-                                     f"({err.strerror})") from None
-            return self
+            holder = self._read(fd)
+            if holder and alive(holder) and holder.get("pid") != os.getpid():
+                os.close(fd)
+                raise self._refuse(holder)
+            return self._write(fd, holder)
         raise ParameterError(self.flag, str(self.folder), "a folder whose lock can be taken (it was re-created "
                                                           "three times while this process tried)")
 
+    def _write(self, fd: int, holder: dict) -> FolderLock:
+        """Write this process as the owner into the locked file ``fd``; say so if a dead owner's lock was there."""
+        if holder:
+            self.took_over = holder
+            print(f"multiscale: taking over the stale lock of {self.folder} (pid {holder.get('pid')}, "
+                  f"'{holder.get('command')}' since {holder.get('since')}, no longer running)", file=sys.stderr)
+        try:
+            os.ftruncate(fd, 0)
+            os.lseek(fd, 0, os.SEEK_SET)
+            os.write(fd, json.dumps(self._mine()).encode())
+            os.fsync(fd)
+        except OSError as err:
+            os.close(fd)
+            raise ParameterError(self.flag, str(self.folder), f"a folder this process can write in "
+                                 f"({err.strerror})") from None
+        self._fd = fd
+        return self
+
     def release(self) -> None:
         """Give the folder up (only a lock this process holds is removed)."""
-        if self._holder().get("pid") == os.getpid():
-            self.path.unlink(missing_ok=True)
+        if self._fd is None:
+            return
+        self.path.unlink(missing_ok=True)  # while still locked: a waiter that opened it sees another inode
+        os.close(self._fd)
+        self._fd = None
 
     def __enter__(self) -> FolderLock:
         return self.acquire()

@@ -58,3 +58,36 @@ def test_jobs_fail_into_their_error_files_succeed_clearing_them_and_make_more(tm
     assert run.failed == [{"run": "a", "error": run.failed[0]["error"], "attempts": 2}]
     assert "negative -1" in run.failed[0]["error"] and run.retried == 1
     assert (tmp_path / "a.error.json").is_file() and not stale.exists()
+
+
+_CONTENDER = """
+import sys, time
+from multiscale.errors import ParameterError
+from multiscale.lock import FolderLock
+start = float(sys.argv[2])
+while time.time() < start:
+    pass
+try:
+    lock = FolderLock(sys.argv[1], "contender").acquire()
+except ParameterError:
+    print("refused")
+else:
+    print("owner")
+    time.sleep(1.5)
+    lock.release()
+"""
+
+
+def test_one_owner_even_when_many_try_in_the_same_instant(tmp_path):
+    """Eight processes released at the same instant on a fresh folder, five times: exactly one owns it each time
+    (a lock file created but not yet written is no stale lock; a stale one is taken over by one only)."""
+    import subprocess
+    import sys
+    import time
+    for trial in range(5):
+        folder = tmp_path / f"t{trial}"
+        start = time.time() + 1.0
+        procs = [subprocess.Popen([sys.executable, "-c", _CONTENDER, str(folder), repr(start)], stdout=subprocess.PIPE,
+                                  text=True) for _ in range(8)]
+        said = [p.communicate(timeout=60)[0].strip() for p in procs]
+        assert said.count("owner") == 1, (trial, said)
