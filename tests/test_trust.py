@@ -88,6 +88,28 @@ def test_a_damaged_record_is_rewritten_when_the_same_run_is_made_again(tmp_path)
     assert store.load(rec["id"])["outputs"] == {"y": 2}  # ... and its record rewritten
 
 
+def test_bad_bytes_and_strange_entries_in_a_store_are_named_and_repaired_without_a_traceback(tmp_path, capsys):
+    store = Store(tmp_path)
+    good = store.write("test.kind", {"x": 1}, {"y": 2}, engines=False)
+    bad = store.write("test.kind", {"x": 2}, {"y": 3}, engines=False)
+    (tmp_path / bad["id"] / "record.json").write_bytes(b'{"id": "\xff\xfe"}')  # not UTF-8
+    entry = next(e for e in (tmp_path / "cache").iterdir() if e.read_text().strip() == good["id"])
+    entry.write_bytes(b"\xff" * 64)  # a cache entry of bad bytes
+    (tmp_path / "cache" / "a-folder").mkdir()
+    with pytest.raises(RecordError, match="not valid JSON"):
+        store.load(bad["id"])
+    assert store.lookup("test.kind", {"x": 1}) is None  # a damaged entry is a miss: a rerun rewrites it
+    assert main(["provenance", "--check", str(tmp_path), "--json"]) == 1
+    report = json.loads(capsys.readouterr().out)
+    assert [Path(x["path"]).parent.name for x in report["bad_records"]] == [bad["id"]]
+    named = {Path(x["path"]).name for x in report["bad_cache"]}  # also the entry of the damaged record
+    assert {"a-folder", entry.name} < named and len(named) == 3
+    assert main(["provenance", "--check", str(tmp_path), "--repair", "--json"]) == 0
+    capsys.readouterr()
+    assert main(["provenance", "--check", str(tmp_path), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["records"] == 1
+
+
 def test_timings_stay_outside_the_hash(tmp_path):
     store = Store(tmp_path)
     a = store.write("test.kind", {"x": 1}, {"y": 2}, timings={"wall_seconds": 1.5})

@@ -196,7 +196,7 @@ class Store:
         index = self.path / "cache" / self.cache_key(kind, inputs)
         if not index.is_file():
             return None
-        rid = index.read_text().strip()
+        rid = _read_entry(index)
         try:
             record = self.load(rid)
         except RecordError:
@@ -264,9 +264,9 @@ class Store:
         if not path.is_file():
             raise RecordError(f"record {record_id} is not in the store {self.path}")
         try:
-            record = json.loads(path.read_text())
-        except json.JSONDecodeError as err:
-            raise RecordError(f"record {record_id} is not valid JSON: {err}") from err
+            record = json.loads(path.read_bytes().decode("utf-8"))
+        except (ValueError, OSError) as err:  # not JSON, not UTF-8 (a bad byte), unreadable
+            raise RecordError(f"record {record_id} is not valid JSON ({path}): {err}") from err
         body = {k: v for k, v in record.items() if k not in UNHASHED} if isinstance(record, dict) else None
         if body is None or record.get("id") != record_id or content_id(body) != record_id:
             kind = record.get("kind", "?") if isinstance(record, dict) else "?"
@@ -293,8 +293,9 @@ class Store:
                 good[path.parent.name] = self.load(path.parent.name)
             except RecordError as err:
                 bad_records.append({"path": str(path), "error": str(err)})
-        for entry in sorted((self.path / "cache").iterdir()):
-            rid = entry.read_text().strip() if entry.is_file() else ""
+        cache = self.path / "cache"
+        for entry in sorted(cache.iterdir()) if cache.is_dir() else ():
+            rid = _read_entry(entry) if entry.is_file() else ""
             rec = good.get(rid)
             if rec is None:
                 bad_cache.append({"path": str(entry), "error": f"names {rid!r}, not an intact record of the store"})
@@ -303,10 +304,23 @@ class Store:
         if repair:
             for bad in bad_records:
                 shutil.rmtree(Path(bad["path"]).parent)
-            for bad in bad_cache:
-                Path(bad["path"]).unlink()
+            for bad in bad_cache:  # a file, or anything else found there (a folder)
+                entry = Path(bad["path"])
+                if entry.is_dir() and not entry.is_symlink():
+                    shutil.rmtree(entry)
+                else:
+                    entry.unlink()
         return {"store": str(self.path), "records": len(good) + len(bad_records), "bad_records": bad_records,
                 "bad_cache": bad_cache, "repaired": repair}
+
+
+def _read_entry(path: Path) -> str:
+    """The record id a cache entry names ("" for content that is not one: bad bytes, not ASCII hex)."""
+    try:
+        text = path.read_bytes().decode("ascii").strip()
+    except (OSError, UnicodeDecodeError):
+        return ""
+    return text if len(text) == 64 and all(c in "0123456789abcdef" for c in text) else ""
 
 
 def atoms_hash(atoms) -> str:
