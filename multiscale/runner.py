@@ -133,6 +133,8 @@ class Runner:
         self.retried = 0
         self._pending: dict = {}
         self._ready: deque[Outcome] = deque()
+        self._backlog: deque[_Task] = deque()  # tasks held back while the pool runs one at a time
+        self._isolate = False
         self._count = 0
         self._client = self._pool = None
         if dask_scheduler:
@@ -167,6 +169,9 @@ class Runner:
         self._start(_Task(key, fn, args, marker))
 
     def _start(self, task: _Task) -> None:
+        if self._isolate and self._pending:  # one task in the pool at a time: a death then names its task
+            self._backlog.append(task)
+            return
         if self._client is not None:
             # pure=False: a retried task must run again, not come back as the cached failed future
             fut = self._client.submit(task.fn, *task.args, pure=False)
@@ -179,7 +184,9 @@ class Runner:
 
     # ------------------------------------------------------------------------------------------------ completion
     def __iter__(self) -> Iterator[Outcome]:
-        while self._pending or self._ready:
+        while self._pending or self._ready or self._backlog:
+            if not self._pending and self._backlog:
+                self._start(self._backlog.popleft())
             if not self._ready:
                 self._collect(self._next_done())
             while self._ready:
@@ -212,7 +219,10 @@ class Runner:
 
     def _rebuild(self, first: _Task, err: BaseException) -> None:
         """A worker died and the pool failed every future: keep what had finished, count an attempt for each task
-        that was in a worker (its marker is left), resubmit the rest as they were."""
+        that was in a worker (its marker is left), resubmit the rest as they were. A worker that died before it
+        wrote its marker (while starting: a module that no longer imports) leaves none: the pool then runs one
+        task at a time from here on, so that the next such death names its task (which pays an attempt) and a pool
+        that keeps dying ends when every such task has run out of retries."""
         lost = [first]
         for fut, task in list(self._pending.items()):
             if fut.done() and not fut.cancelled() and fut.exception() is None:
@@ -222,9 +232,13 @@ class Runner:
         self._pending.clear()
         self._pool.shutdown(wait=True, cancel_futures=True)  # the terminated workers have removed their markers
         self._pool = None
+        dead = {id(task) for task in lost if task.marker.is_file()}
+        if not dead and self._isolate:  # one task in flight: it is the one whose worker died
+            dead = {id(task) for task in lost}
+        self._isolate = self._isolate or not dead
         for task in lost:
-            if task.marker.is_file():
-                task.marker.unlink()
+            if id(task) in dead:
+                task.marker.unlink(missing_ok=True)
                 self._failed(task, f"its worker process died ({err})")
             else:
                 self._start(task)

@@ -118,3 +118,23 @@ def test_only_the_run_in_the_dead_worker_pays_for_it():
         outcomes = {o.key: o for o in runner}
     assert not outcomes["victim"].ok and "worker process died" in outcomes["victim"].error
     assert outcomes["busy"].ok and outcomes["busy"].value == "done" and outcomes["busy"].attempts == 1
+
+
+class _DiesWhenUnpickled:
+    """An argument whose unpickling ends the worker process (os._exit) before the task starts: no marker is ever
+    written, as when a module breaks between the parent's start and a worker's import."""
+
+    def __reduce__(self):
+        return os._exit, (3,)
+
+
+def test_workers_that_die_before_their_marker_still_count_attempts():
+    """Every worker for this task dies while starting: the runner runs one task at a time from then on, charges
+    the one whose worker died and does not resubmit it for ever (nor charge the task beside it)."""
+    with Runner(1, retries=2, progress=False) as runner:
+        runner.submit("doomed", square, _DiesWhenUnpickled())
+        runner.submit("fine", square, 3)
+        outcomes = {o.key: o for o in runner}
+    assert not outcomes["doomed"].ok and outcomes["doomed"].attempts == 3
+    assert "worker process died" in outcomes["doomed"].error
+    assert outcomes["fine"].ok and outcomes["fine"].value == 9 and outcomes["fine"].attempts == 1  # not charged
