@@ -289,8 +289,9 @@ def test_every_result_file_is_written_atomically(tmp_path, monkeypatch):
     def broken_fsync(fd):
         raise OSError(28, "No space left on device")
     monkeypatch.setattr(os, "fsync", broken_fsync)
-    with pytest.raises(OSError, match="No space"):
+    with pytest.raises(OSError, match="No space") as err:
         write_atomic(target, "new\n")
+    assert err.value.filename == str(target)  # a failed fsync names no file: the write names the one it wrote
     assert target.read_text() == "old\n" and [p.name for p in tmp_path.iterdir()] == ["runs.csv"]
 
 
