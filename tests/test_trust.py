@@ -48,6 +48,11 @@ def test_other_code_or_engines_miss_the_cache(tmp_path, monkeypatch):
     other_lammps = dict(records.engine_versions(), lammps_version=20990101)
     monkeypatch.setattr(records, "engine_versions", lambda: other_lammps)
     assert store.lookup("test.kind", {"x": 1}) is None
+    monkeypatch.undo()
+    assert {"numpy_version", "scipy_version"} <= set(rec["engines"])  # fits and statistics run on them
+    other_scipy = dict(records.engine_versions(), scipy_version="0.1")
+    monkeypatch.setattr(records, "engine_versions", lambda: other_scipy)
+    assert store.lookup("test.kind", {"x": 1}) is None
 
 
 # ---------------------------------------------------------------- 2. a cache hit is checked against the request

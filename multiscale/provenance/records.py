@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 import ase
+import scipy
 
 from .. import __version__
 from ..errors import MultiscaleError
@@ -107,10 +108,12 @@ def code_info() -> dict:
 
 @functools.cache
 def engine_versions() -> dict:
-    """LAMMPS version, wheel and packages, and the ASE version, as recorded in every record."""
+    """LAMMPS version, wheel and packages, and the ASE, NumPy and SciPy versions (fits, statistics and the fragment
+    analysis run on them), as recorded in every record and in its cache key."""
     info = engine_info()
     return {"lammps_version": info["lammps_version"], "lammps_wheel": info.get("lammps_wheel"),
-            "lammps_packages": info["packages"], "ase_version": ase.__version__}
+            "lammps_packages": info["packages"], "ase_version": ase.__version__, "numpy_version": np.__version__,
+            "scipy_version": scipy.__version__}
 
 
 def quantity(value, unit: str, uncertainty=None) -> dict:
