@@ -30,11 +30,16 @@ CACHE_VERSION = 1
 UNHASHED = ("id", "timings")
 
 
+#: The engine versions a cache key covers (besides the code): the engines and the numerical libraries.
+ENGINE_KEYS = ("lammps_version", "lammps_wheel", "ase_version", "numpy_version", "scipy_version")
+
+
 def _key(kind: str, inputs: dict, code: dict, engines: dict) -> str:
     """Cache key from a request and the code and engines that answer it (see :meth:`Store.cache_key`)."""
     return content_id({"kind": kind, "inputs": inputs,
                        "code": {k: code.get(k) for k in ("source_sha256", "cache_version")},
-                       "engines": {k: engines.get(k) for k in ("lammps_version", "lammps_wheel", "ase_version")}})
+                       "engines": {k: engines.get(k) for k in ENGINE_KEYS[:3]}
+                       | {k: engines[k] for k in ENGINE_KEYS[3:] if k in engines}})  # records before them keep keys
 
 
 class RecordError(MultiscaleError, ValueError):
@@ -158,7 +163,8 @@ class Store:
         """The cache key of (``kind``, ``inputs``) made by this code on these engines.
 
         The key covers the package sources (:func:`source_hash`, so any edit, committed or not, misses the cache),
-        :data:`CACHE_VERSION`, and the LAMMPS and ASE versions (starts LAMMPS once per process to ask it).
+        :data:`CACHE_VERSION`, and the LAMMPS, ASE, NumPy and SciPy versions (:data:`ENGINE_KEYS`; starts LAMMPS
+        once per process to ask it).
 
         Parameters
         ----------
@@ -352,5 +358,5 @@ def atoms_hash(atoms) -> str:
     return h.hexdigest()
 
 
-__all__ = ["SCHEMA", "CACHE_VERSION", "UNHASHED", "source_hash", "RecordError", "Store", "atoms_hash", "canonical_json",
-           "code_info", "content_id", "engine_versions", "quantity"]
+__all__ = ["SCHEMA", "CACHE_VERSION", "UNHASHED", "ENGINE_KEYS", "source_hash", "RecordError", "Store", "atoms_hash",
+           "canonical_json", "code_info", "content_id", "engine_versions", "quantity"]
