@@ -14,7 +14,7 @@ import pytest
 from multiscale.cli import main
 from multiscale.errors import ParameterError
 from multiscale.lock import LOCK_NAME, FolderLock
-from multiscale.provenance import RecordError, Store, content_id, records
+from multiscale.provenance import RecordError, Store, content_id, handoff, records
 
 TINY_SWEEP = ["sweep", "--radius", "2", "--velocities", "0.5,1.0", "--seeds", "1", "--thermostat-steps", "50",
               "--workers", "2"]
@@ -173,6 +173,36 @@ def _forged(good: Path, tmp_path: Path, change) -> Path:
     path = tmp_path / "forged.json"
     path.write_text(json.dumps(doc))
     return path
+
+
+@pytest.mark.parametrize("field,to", [
+    ("damping_coefficients", "outputs.damping_speeds"),  # another table of the same record
+    ("youngs_modulus", "inputs.material.surface_energy"),
+    ("damping", "outputs.lammps_runs"),
+])
+def test_a_source_is_bound_to_its_field(handoff_file, field, to):
+    """A parameter re-pointed at another field of its record (and given that field's value, so that the value
+    'matches') is refused: each field has its one source (handoff.SOURCES)."""
+    doc = json.loads(handoff_file.read_text())
+    p = doc["parameters"][field]
+    rid = p["source"].split(":", 1)[0]
+    record = Store(doc["store"]).load(rid)
+    node = record
+    for key in to.split("."):
+        node = node[key]
+    p["source"], p["value"] = f"{rid}:{to}", node["value"] if isinstance(node, dict) else node
+    if isinstance(node, dict):
+        p["unit"], p["uncertainty"] = node.get("unit", p["unit"]), node.get("uncertainty")
+    errors = handoff.parent_errors(doc)
+    assert any(field in e and "must come from" in e for e in errors), errors
+
+
+def test_a_scale_factor_needs_its_own_unit(handoff_file):
+    doc = json.loads(handoff_file.read_text())
+    doc["scale"]["speed"]["unit"] = doc["scale"]["length"]["unit"]
+    doc.pop("id")
+    with pytest.raises(handoff.HandoffError, match="scale factor 'speed' has unit"):
+        handoff.build(doc["parameters"], doc["store"], scale=doc["scale"])
 
 
 @pytest.mark.parametrize("change,field", [

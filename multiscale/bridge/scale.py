@@ -19,6 +19,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..mesoscale.material import Material
+from ..provenance import handoff
 
 #: Collisions at or below this fraction of the fitted yield speed v_y give the modulus (the elastic plateau).
 ELASTIC_FRACTION = 0.5
@@ -130,9 +131,7 @@ def measure_scale(runs: list[dict], yield_speed: float, material: Material) -> S
 
 
 #: Units of the ScaleMap factors as the hand-off states them.
-SCALE_UNITS = {"length": "d/sigma", "mass": "m/m_atom", "time": "sqrt(d/g)/tau", "speed": "(d/sqrt(d/g))/(sigma/tau)",
-               "modulus_atomistic": "epsilon/sigma^3", "density_atomistic": "m_atom/sigma^3",
-               "modulus_dem": "m g/d^2", "density_dem": "m/d^3"}
+SCALE_UNITS = handoff.SCALE_UNITS  # declared with the hand-off schema, which checks them
 SCALE_METHODS = {"length": "DEM diameter d = the MD particle's diameter 2R (builder radius)",
                  "mass": "DEM sphere mass m = the MD particle's N atoms",
                  "time": "length / speed",

@@ -31,6 +31,40 @@ MODEL_FIELDS = _SCHEMA["model_fields"]
 NORMAL_MODELS = MODEL_FIELDS["normal_model"]
 
 
+#: The unit of each factor of the ``scale`` section (atomistic LJ units to DEM reduced units).
+SCALE_UNITS = {"length": "d/sigma", "mass": "m/m_atom", "time": "sqrt(d/g)/tau", "speed": "(d/sqrt(d/g))/(sigma/tau)",
+               "modulus_atomistic": "epsilon/sigma^3", "density_atomistic": "m_atom/sigma^3",
+               "modulus_dem": "m g/d^2", "density_dem": "m/d^3"}
+#: Where each kind of hand-off value must come from: (record kind, path in it); ``{name}`` is the field's name
+#: (for rolling and twisting fields: the sub-model's parameter name). Any other source is refused.
+SOURCES = {"material": ("bridge.calibration", "inputs.material.{name}"),
+           "damping": ("bridge.calibration", "outputs.{name}"),
+           "normal_model": ("bridge.handoff_inputs", "inputs.normal_model"),
+           "friction": ("bridge.handoff_inputs", "inputs.friction"),
+           "rolling": ("bridge.handoff_inputs", "inputs.rolling.{name}"),
+           "twisting": ("bridge.handoff_inputs", "inputs.twisting.{name}"),
+           "scale": ("bridge.scale", "outputs.{name}")}
+
+
+def expected_source(field: str) -> tuple[str, str]:
+    """(record kind, path) that hand-off field ``field`` (``scale.<factor>`` for the scale section) must name as
+    its source (:data:`SOURCES`)."""
+    if field.startswith("scale."):
+        kind, path = SOURCES["scale"]
+        return kind, path.format(name=field[len("scale."):])
+    if field in ("youngs_modulus", "poisson", "surface_energy", "diameter", "mass"):
+        kind, path = SOURCES["material"]
+    elif field.startswith("damping"):
+        kind, path = SOURCES["damping"]
+    elif field.startswith(("rolling_", "twisting_")):
+        slot, name = field.split("_", 1)
+        kind, path = SOURCES[slot]
+        return kind, path.format(name=name)
+    else:
+        kind, path = SOURCES[field]
+    return kind, path.format(name=field)
+
+
 class HandoffError(MultiscaleError, ValueError):
     """A hand-off file was changed, is of an unknown version, or has a parameter without unit or provenance."""
 
@@ -148,8 +182,11 @@ def _check_scale(scale) -> None:
     if not isinstance(scale, dict):
         raise HandoffError("field 'scale' is not an object of factors")
     for name, p in scale.items():
-        if not isinstance(p, dict) or not isinstance(p.get("unit"), str) or not p["unit"]:
-            raise HandoffError(f"scale factor {name!r} has no unit")
+        if name not in SCALE_UNITS:
+            raise HandoffError(f"scale factor {name!r} is not a known factor ({', '.join(SCALE_UNITS)})")
+        if not isinstance(p, dict) or p.get("unit") != SCALE_UNITS[name]:
+            raise HandoffError(f"scale factor {name!r} has unit {p.get('unit') if isinstance(p, dict) else None!r}; "
+                               f"the factor needs {SCALE_UNITS[name]!r}")
         _check_provenance(f"scale.{name}", p)
         _check_number(f"scale.{name}", p.get("value"), 0.0, None, True)
 
@@ -279,6 +316,11 @@ def parent_errors(doc: dict) -> list[str]:
         rid, path = p["source"].split(":", 1)
         if rid not in records:
             continue
+        kind, where = expected_source(name)
+        if (records[rid].get("kind"), path) != (kind, where):
+            errors.append(f"parameter {name!r} names the source {records[rid].get('kind')}:{path}; it must come from "
+                          f"{kind}:{where}")
+            continue
         try:
             expected = _at(records[rid], path)
         except KeyError:
@@ -322,5 +364,6 @@ def values(doc: dict) -> dict:
     return {k: v["value"] for k, v in doc["parameters"].items()}
 
 
-__all__ = ["SCHEMA", "FIELD_UNITS", "LIST_FIELDS", "REQUIRED", "HandoffError", "FIELD_RANGES", "MODEL_FIELDS",
+__all__ = ["SCALE_UNITS", "SOURCES", "expected_source", "SCHEMA", "FIELD_UNITS", "LIST_FIELDS", "REQUIRED",
+           "HandoffError", "FIELD_RANGES", "MODEL_FIELDS",
            "NORMAL_MODELS", "parameter", "build", "write", "load", "verify", "values", "parent_errors", "check_parents"]
