@@ -14,7 +14,13 @@ from pathlib import Path
 from .errors import ParameterError
 from .io import remove_temporaries, rescued, write_json
 from .lock import FolderLock, process_start
-from .runner import DASK_TIMEOUT, Runner, default_workers
+from .provenance.records import source_hash
+from .runner import DASK_TIMEOUT, Outcome, Runner, default_workers
+
+
+def _coded(fn: Callable, *args):
+    """Worker side: ``fn(*args)`` with the sha256 of the package sources this very process runs."""
+    return source_hash(), fn(*args)
 
 
 @dataclass(frozen=True)
@@ -84,6 +90,7 @@ class Study:
         self._lock = FolderLock(self.out, command, flag)
 
     def __enter__(self) -> Study:
+        self.code = source_hash()  # the sources this process runs: its workers must run the same
         self._lock.acquire()
         remove_temporaries(self.out)
         return self
@@ -124,9 +131,10 @@ class Study:
 
         ``then(job, value)``, if given, is called in this process as each job succeeds: it returns the value kept in
         ``done`` (a summary after committing the run's record), or :class:`More` jobs to run (a thermalised pair's
-        collisions). A job that
-        fails every attempt writes each of its ``fails`` as ``{... , error, attempts}`` to its error file; one that
-        succeeds removes its ``clears``. Local markers only (none with Dask).
+        collisions). A job that fails every attempt writes each of its ``fails`` as ``{... , error, attempts}`` to its
+        error file; one that succeeds removes its ``clears``. A job whose worker ran other package sources than this
+        process (they were edited while the study ran) fails: its result is not taken. Local markers only (none with
+        Dask).
         """
         jobs = list(jobs)
         run = Execution()
@@ -137,19 +145,25 @@ class Study:
             waiting = {}
             for job in jobs:
                 waiting[job.key] = job
-                runner.submit(job.key, job.fn, *job.args, marker=None if dask_scheduler else job.marker)
+                runner.submit(job.key, _coded, job.fn, *job.args, marker=None if dask_scheduler else job.marker)
             for outcome in runner:
                 job = waiting.pop(outcome.key)
+                if outcome.ok and outcome.value[0] != getattr(self, "code", outcome.value[0]):
+                    outcome = Outcome(outcome.key, error="its worker ran other package sources than this study "
+                                                         "(they were edited while it ran): not taken; run again",
+                                      attempts=outcome.attempts)
                 if not outcome.ok:
                     self._fail(job, outcome, run)
                     continue
+                outcome.value = outcome.value[1]
                 for path in job.clears:
                     Path(path).unlink(missing_ok=True)
                 value = then(job, outcome.value) if then is not None else outcome.value
                 if isinstance(value, More):
                     for new in value:
                         waiting[new.key] = new
-                        runner.submit(new.key, new.fn, *new.args, marker=None if dask_scheduler else new.marker)
+                        runner.submit(new.key, _coded, new.fn, *new.args,
+                                      marker=None if dask_scheduler else new.marker)
                     continue
                 run.done.append((job, value))
             run.retried = runner.retried

@@ -91,3 +91,15 @@ def test_one_owner_even_when_many_try_in_the_same_instant(tmp_path):
                                   text=True) for _ in range(8)]
         said = [p.communicate(timeout=60)[0].strip() for p in procs]
         assert said.count("owner") == 1, (trial, said)
+
+
+def test_a_worker_that_runs_other_sources_is_not_believed(tmp_path):
+    """The package edited while a study runs: a worker imports what is on disk, the parent runs what it imported;
+    the worker's result is then refused, not recorded under the parent's code."""
+    with Study(tmp_path, "test study") as study:
+        ok = study.execute([Job("same", square, (2,))], workers=1, progress=False)
+        study.code = "0" * 64  # as if this process had imported other sources than its workers find on disk
+        other = study.execute([Job("edited", square, (3,), fails=((tmp_path / "edited.error.json", {}),))],
+                              workers=1, progress=False)
+    assert [v for _, v in ok.done] == [4] and not other.done
+    assert "other package sources" in other.failed[0]["error"] and (tmp_path / "edited.error.json").is_file()

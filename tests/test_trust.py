@@ -32,8 +32,9 @@ def _run(args, capsys):
 
 def test_the_source_hash_covers_every_package_source():
     root = Path(records.__file__).resolve().parents[1]
-    files = sorted(p for p in root.rglob("*") if p.suffix in (".py", ".toml") and "__pycache__" not in p.parts)
+    files = sorted(p for p in root.rglob("*") if p.suffix in records.SOURCE_SUFFIXES and "__pycache__" not in p.parts)
     assert root / "atomistic" / "potential.py" in files and root / "scenes" / "default.toml" in files
+    assert {".cpp", ".h"} <= set(records.SOURCE_SUFFIXES)  # the plugin's sources make results too
     assert records.code_info()["source_sha256"] == records.source_hash() and len(records.source_hash()) == 64
 
 

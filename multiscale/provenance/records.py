@@ -72,13 +72,19 @@ def content_id(obj) -> str:
     return hashlib.sha256(canonical_json(obj).encode()).hexdigest()
 
 
+#: The files whose bytes make the package's source hash.
+SOURCE_SUFFIXES = (".py", ".toml", ".cpp", ".h")
+
+
 @functools.cache
 def source_hash() -> str:
-    """sha256 of the package's own sources: every ``*.py`` and ``*.toml`` under ``multiscale/``, path and bytes,
-    in sorted order (computed once per process). Any edit, committed or not, changes it."""
+    """sha256 of the package's own sources: every ``*.py``, ``*.toml`` and plugin source (``*.cpp``, ``*.h``) under
+    ``multiscale/``, path and bytes, in sorted order (computed once per process). Any edit, committed or not,
+    changes it."""
     root = Path(__file__).resolve().parents[1]
     h = hashlib.sha256()
-    for path in sorted(p for p in root.rglob("*") if p.suffix in (".py", ".toml") and "__pycache__" not in p.parts):
+    for path in sorted(p for p in root.rglob("*")
+                       if p.suffix in SOURCE_SUFFIXES and "__pycache__" not in p.parts):
         h.update(path.relative_to(root).as_posix().encode() + b"\0")
         h.update(path.read_bytes() + b"\0")
     return h.hexdigest()
@@ -358,5 +364,6 @@ def atoms_hash(atoms) -> str:
     return h.hexdigest()
 
 
-__all__ = ["SCHEMA", "CACHE_VERSION", "UNHASHED", "ENGINE_KEYS", "source_hash", "RecordError", "Store", "atoms_hash",
+__all__ = ["SCHEMA", "CACHE_VERSION", "UNHASHED", "ENGINE_KEYS", "SOURCE_SUFFIXES", "source_hash", "RecordError",
+           "Store", "atoms_hash",
            "canonical_json", "code_info", "content_id", "engine_versions", "quantity"]
