@@ -11,7 +11,9 @@ import pytest
 
 from multiscale.cli import main
 from multiscale.errors import ParameterError
-from multiscale.mesoscale.campaign import run_campaign
+from multiscale.mesoscale.campaign import _finished_runs, _runs, campaign_settings, run_campaign
+from multiscale.provenance import Store
+from multiscale.study import Study
 
 SPEEDS = [0.3, 3.0, 10.0]
 
@@ -141,3 +143,18 @@ def test_a_worker_killed_mid_run_is_retried_and_the_campaign_finishes(tmp_path):
         "s1_v10.json", "s1_v3.json", "s2_v10.json", "s2_v3.json"]
     assert not list((tmp_path / "runs").glob("*.running"))
     assert f"{res.retried} retried" in (tmp_path / "report.md").read_text()
+
+
+def test_a_resumed_campaign_reuses_only_runs_of_its_own_code(tmp_path):
+    """Reuse goes by the code too: runs whose records other package sources made are made again, unless asked
+    to analyse them as they are (reuse_other_code, as the committed study's workflow does)."""
+    done = run_campaign(20, 2, [1.0], tmp_path, workers=2, progress=False, plots=False)
+    assert done.ran == 2
+    cfg = campaign_settings(None, {})
+    with Study(tmp_path, "test") as study:
+        store = Store(tmp_path / "store")
+        specs = _runs(tmp_path, 20, 2, [1.0], None, cfg, store)
+        assert len(_finished_runs(study, specs, store, False)) == 2  # the same sources: reused
+        study.code = "0" * 64  # as after an edit of the package
+        assert _finished_runs(study, specs, store, False) == []  # made again
+        assert len(_finished_runs(study, specs, store, True)) == 2

@@ -72,7 +72,9 @@ def load_study_scene(path: Path = SCENE) -> dict:
 
 
 def _campaign(scene: dict, n: int, clusters: int, velocities: list, out: Path, workers: int):
+    # the committed runs were made by earlier code: analysed as they are (new runs use the code of today)
     return run_campaign(n, clusters, velocities, out, workers=workers, wall_adhesion=False, progress=False,
+                        reuse_other_code=True,
                         fractal_dimension=scene["fractal_dimension"], prefactor=scene["prefactor"],
                         method=scene["method"], contact_fraction=scene["contact_fraction"])
 

@@ -187,6 +187,9 @@ class CampaignSettings:
         to wait for it (see :class:`multiscale.runner.Runner`).
     progress, plots, trajectories : bool
         Progress bar; figures; a LAMMPS dump per run (not with Dask).
+    reuse_other_code : bool, default False
+        Reuse finished runs whose records were made by other package sources (to analyse a committed study made
+        by earlier code, saying so); off: such runs are made again, as a sweep's are.
 
     Raises
     ------
@@ -204,6 +207,7 @@ class CampaignSettings:
     progress: bool = True
     plots: bool = True
     trajectories: bool = False
+    reuse_other_code: bool = False
 
     def __post_init__(self):
         if not isinstance(self.impact, ImpactSettings):
@@ -212,6 +216,9 @@ class CampaignSettings:
         if self.workers is not None:
             check_int("workers", self.workers, 1, MAX_WORKERS)
         check_real("dask_timeout", self.dask_timeout, 0.0, None, lo_open=True)
+        for name in ("progress", "plots", "trajectories", "reuse_other_code"):
+            if not isinstance(getattr(self, name), bool):
+                raise ParameterError(name, getattr(self, name), "true or false")
         if self.trajectories and self.dask_scheduler:
             raise ParameterError("trajectories", True, "off with a Dask scheduler (its workers may not share this "
                                                       "machine's file system)")
@@ -295,9 +302,10 @@ def _run_in(study: Study, n, clusters, velocities, doc, cfg: CampaignSettings) -
     (out / "runs").mkdir(parents=True, exist_ok=True)
     store = Store(out / "store")
     specs = _runs(out, n, clusters, velocities, doc, cfg, store)
-    runs = _finished_runs(study, specs, store)
+    runs = _finished_runs(study, specs, store, cfg.reuse_other_code)
     study.remove_dead_markers("runs/*.running")  # left by the workers of a killed campaign
-    todo = [s for s in specs if not Path(s.file).is_file()]
+    finished = {(r["seed"], r["velocity"]) for r in runs}
+    todo = [s for s in specs if (s.seed, s.velocity) not in finished]
     dask = bool(cfg.dask_scheduler)  # remote workers only simulate; this process commits
     run = study.execute(_jobs(todo, dask), then=(lambda job, done: _commit(job.args[0], done)) if dask else None,
                         workers=cfg.workers, retries=RETRIES, progress=cfg.progress, desc="campaign",
@@ -325,8 +333,10 @@ def _jobs(runs: list[ImpactRun], dask: bool) -> list[Job]:
                 clears=(r.error_file,)) for r in runs]
 
 
-def _finished_runs(study: Study, specs: list[ImpactRun], store: Store) -> list[dict]:
-    """The run files already in the study's folder for ``specs``, each verified against its record in ``store``.
+def _finished_runs(study: Study, specs: list[ImpactRun], store: Store, reuse_other_code: bool) -> list[dict]:
+    """The run files already in the study's folder for ``specs``, each verified against its record in ``store``;
+    a run whose record was made by other package sources than the study's is left out (made again) unless
+    ``reuse_other_code``.
 
     Raises
     ------
@@ -357,7 +367,8 @@ def _finished_runs(study: Study, specs: list[ImpactRun], store: Store) -> list[d
                 _identity(record["inputs"]) != spec.identity() | {k: record["inputs"][k] for k in _RUN_EXTRAS}:
             raise RecordError(f"run file {f} differs from its record {record['id']} (it was edited after the run); "
                               f"delete the run file to rerun it")
-        runs.append(run)
+        if reuse_other_code or (record.get("code") or {}).get("source_sha256") == study.code:
+            runs.append(run)
     return runs
 
 
