@@ -48,7 +48,6 @@
 #include "modify.h"
 #include "neigh_list.h"
 #include "neighbor.h"
-#include "update.h"
 #include "utils.h"
 
 #include <mpi.h>
@@ -337,9 +336,10 @@ void PairMSGranular::compute(int eflag, int vflag)
       const double nx = dx * rinv, ny = dy * rinv, nz = dz * rinv;
       const double delta = radsum - r;
 
-      // normal component of the relative velocity (along the full-step normal, as the LAMMPS wheel does)
+      // normal component of the relative velocity, < 0 while the spheres close. Projected on the current
+      // normal, as LAMMPS 22 Jul 2025 (the wheel) does and as the tests check; newer LAMMPS sources project on
+      // the normal at the half step, x - v dt/2 (it differs only for oblique contacts): follow them here.
       const double vn = (v[i][0] - v[j][0]) * nx + (v[i][1] - v[j][1]) * ny + (v[i][2] - v[j][2]) * nz;
-      // vn < 0 while the spheres close
 
       // eta: chosen at the first step of contact from the closing speed, then kept
       const double eta = (slot >= 0) ? old[VALUES_PER_SLOT * slot + 1] : eta_at(std::fabs(vn));
