@@ -22,7 +22,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from .errors import ParameterError, check_int, check_real
+from .errors import ParameterError, SimulationError, check_int, check_real
 from .io import write_atomic
 
 
@@ -119,6 +119,9 @@ class Runner:
         process); no markers there, and a task's function must not rely on this machine's files.
     progress : bool
         Show a tqdm progress bar (``desc`` its label).
+    dask_timeout : float
+        Seconds (> 0) to wait for the Dask scheduler to answer, and for a worker to appear while runs wait: a
+        scheduler without workers for that long fails the iteration with a SimulationError.
 
     Notes
     -----
@@ -137,9 +140,9 @@ class Runner:
         self._isolate = False
         self._count = 0
         self._client = self._pool = None
+        self._dask_timeout = check_real("dask_timeout", dask_timeout, 0.0, None, lo_open=True)
         if dask_scheduler:
-            self._client = dask_client(dask_scheduler, check_real("dask_timeout", dask_timeout, 0.0, None,
-                                                                   lo_open=True))
+            self._client = dask_client(dask_scheduler, self._dask_timeout)
         self._marker_dir = Path(tempfile.mkdtemp(prefix="multiscale-runner-"))
         self._bar = tqdm(total=0, desc=desc, unit="run", disable=not progress)
 
@@ -196,9 +199,25 @@ class Runner:
 
     def _next_done(self):
         if self._client is not None:
-            from dask.distributed import wait as dask_wait  # only reached when dask was imported above
-            return next(iter(dask_wait(list(self._pending), return_when="FIRST_COMPLETED").done))
+            return self._next_dask_done()
         return next(iter(wait(list(self._pending), return_when=FIRST_COMPLETED).done))
+
+    def _next_dask_done(self):
+        """The next finished Dask future; waits as long as the scheduler has workers, and fails with a message
+        once it has had none for ``dask_timeout`` seconds (a cluster whose only worker died never finishes)."""
+        from dask.distributed import wait as dask_wait  # only reached when dask was imported above
+        while True:
+            try:
+                done = dask_wait(list(self._pending), timeout=self._dask_timeout, return_when="FIRST_COMPLETED").done
+            except TimeoutError:
+                done = set()
+            if done:
+                return next(iter(done))
+            if not self._client.scheduler_info().get("workers"):
+                raise SimulationError(f"the Dask scheduler {self._client.scheduler.address} has had no worker for "
+                                      f"{self._dask_timeout:g} s (--dask-timeout) with {len(self._pending)} runs "
+                                      f"waiting: start workers (dask worker <address> --nthreads 1) and run again "
+                                      f"(finished runs are kept)")
 
     def _collect(self, fut) -> None:
         task = self._pending.pop(fut)

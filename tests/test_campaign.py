@@ -79,6 +79,18 @@ def test_dask_campaign_equals_local_processes(tmp_path):
     assert len(list((tmp_path / "dask" / "runs").glob("s*_v*.json"))) == 4
 
 
+def test_dask_campaign_without_workers_fails_after_the_timeout(tmp_path, capsys):
+    """A scheduler with no worker (its only worker died) ends the campaign with a message, not a silent wait."""
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(n_workers=0, processes=False, dashboard_address=None) as lc:
+        start = time.monotonic()
+        code = main(["campaign", "--n", "10", "--clusters", "1", "--velocities", "1", "--dask-scheduler",
+                     lc.scheduler_address, "--dask-timeout", "2", "--out", str(tmp_path / "c")])
+        elapsed = time.monotonic() - start
+    assert code == 1 and "no worker for 2 s" in capsys.readouterr().err
+    assert elapsed < 30
+
+
 def test_oblique_campaign_and_changed_settings_refused(tmp_path, capsys):
     out = str(tmp_path / "c")
     args = ["campaign", "--n", "20", "--clusters", "1", "--velocities", "3", "--out", out, "--json"]
