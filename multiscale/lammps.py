@@ -371,6 +371,15 @@ class Engine:
         out = np.asarray(raw, dtype=int if integer else float)
         return out if width == 1 else out.reshape(-1, width)
 
+    def gather_custom(self, name: str, width: int):
+        """A per-atom array of a ``fix property/atom`` (``d2_<name>``, ``width`` columns) of the atoms that exist
+        now, with their ids, in LAMMPS's own order: (ids shape (N,), values shape (N, width)), engine units."""
+        name = lammps_word("name", name)
+        with lammps_errors(self.context):
+            ids = np.asarray(self.lmp.gather_atoms_concat("id", 0, 1), dtype=int)
+            raw = self.lmp.gather_concat(f"d2_{name}", 1, width)
+        return ids, np.asarray(raw, dtype=float).reshape(-1, width)
+
     def gather_compute(self, compute_id: str, width: int = 1):
         """Per-atom values of compute ``compute_id`` of all atoms, ordered by atom id (width 1: shape (N,))."""
         with lammps_errors(self.context):

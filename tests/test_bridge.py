@@ -87,11 +87,12 @@ def test_handoff_feeds_the_dem_stage(chain):
     _, _, out = chain
     material, law = from_handoff(out)
     p = handoff.load(out)["parameters"]
-    def eta(law):
-        return law.damping.coefficient if law.damping is not None else 0.0  # no damping keyword for eta = 0
-    assert law.normal.model == "jkr" and eta(law) == p["damping"]["value"]
+    # one law for every run: the table itself, applied per contact by each contact's closing speed (msgran)
+    assert law.normal.model == "jkr" and law.plugin and p["damping_rule"]["value"] == "per_contact_table"
+    assert law.damping.speeds == tuple(p["damping_speeds"]["value"])
     for v, coefficient in zip(p["damping_speeds"]["value"], p["damping_coefficients"]["value"], strict=True):
-        assert eta(from_handoff(out, velocity=v)[1]) == pytest.approx(coefficient, rel=1e-12)
+        assert law.damping.at(v) == pytest.approx(coefficient, rel=1e-12)
+    assert "pair_style msgran" in law.pair_commands()
     ts = choose_timestep(material.pair_contact(), 3.0)
     res = impact(material, law, 3.0, ts.dt, 0.5)
     assert 0.0 <= res.restitution < 1.0 and res.atoms_left == 2
@@ -169,7 +170,7 @@ def test_a_target_above_the_undamped_contact_gets_no_damping_and_says_so():
 
 
 def test_handoff_load_refusals(tmp_path):
-    values = {"normal_model": "jkr", "poisson": 0.3}
+    values = {"normal_model": "jkr", "damping_rule": "constant", "poisson": 0.3}
     params = {n: handoff.parameter(values.get(n, 1.0), u, "test", ["0" * 64], source="0" * 64 + f":inputs.{n}")
               for n, u in handoff.FIELD_UNITS.items() if n in handoff.REQUIRED}
     doc = handoff.build(params, tmp_path)
@@ -181,7 +182,7 @@ def test_handoff_load_refusals(tmp_path):
         body = json.loads(good.read_text())
         change(body)
         body.pop("id")
-        body["id"] = content_id(body)  # a consistent hash: the check itself must refuse it
+        body["id"] = handoff.handoff_id(body)  # a consistent hash: the check itself must refuse it
         p = tmp_path / "v.json"
         p.write_text(json.dumps(body))
         with pytest.raises(handoff.HandoffError, match=match):
@@ -289,7 +290,7 @@ def test_the_scale_section_is_measured_consistent_and_rederived(chain, tmp_path)
     forged = json.loads(out.read_text())
     forged["scale"]["speed"]["value"] *= 2
     forged.pop("id")
-    forged["id"] = content_id(forged)
+    forged["id"] = handoff.handoff_id(forged)
     with pytest.raises(handoff.HandoffError, match="scale.speed"):
         handoff.check_parents(handoff.verify(forged))
 
@@ -308,7 +309,7 @@ def test_the_handoff_reports_the_law_outside_the_fitted_speeds(chain):
 
 def test_a_handoff_without_a_scale_maps_no_atomistic_speed(tmp_path):
     from multiscale.bridge.chain import handoff_dem_velocity
-    values = {"normal_model": "jkr", "poisson": 0.3}
+    values = {"normal_model": "jkr", "damping_rule": "constant", "poisson": 0.3}
     params = {n: handoff.parameter(values.get(n, 1.0), u, "test", ["0" * 64], source="0" * 64 + f":inputs.{n}")
               for n, u in handoff.FIELD_UNITS.items() if n in handoff.REQUIRED}
     doc = handoff.build(params, tmp_path)

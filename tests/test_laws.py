@@ -21,12 +21,12 @@ from multiscale.scene import Scene
 
 M = REPORT_REGIME
 PAIR = M.pair_contact()
-#: Schema multiscale.handoff/3, field by field: changing it needs a schema bump (and old files refused).
-SCHEMA_3 = {"youngs_modulus": "m g/d^2", "poisson": "1", "surface_energy": "m g/d", "diameter": "d", "mass": "m",
+#: Schema multiscale.handoff/4, field by field: changing it needs a schema bump (and old files refused).
+SCHEMA_4 = {"youngs_modulus": "m g/d^2", "poisson": "1", "surface_energy": "m g/d", "diameter": "d", "mass": "m",
             "damping": "1/(d sqrt(d/g))", "friction": "1", "rolling_stiffness": "m g/d",
             "rolling_damping": "m sqrt(g/d)", "rolling_friction": "1", "twisting_stiffness": "m g d",
             "twisting_damping": "m d sqrt(g d)", "twisting_friction": "1", "normal_model": "-",
-            "damping_speeds": "d/sqrt(d/g)", "damping_coefficients": "1/(d sqrt(d/g))"}
+            "damping_speeds": "d/sqrt(d/g)", "damping_coefficients": "1/(d sqrt(d/g))", "damping_rule": "-"}
 
 
 def test_every_registered_class_sits_under_its_own_slot_and_name():
@@ -38,9 +38,9 @@ def test_every_registered_class_sits_under_its_own_slot_and_name():
             assert cls.summary, cls
 
 
-def test_the_handoff_schema_is_the_registrys_and_still_schema_3():
+def test_the_handoff_schema_is_the_registrys_and_still_schema_4():
     schema = laws.handoff_schema()
-    assert schema["units"] == SCHEMA_3 and handoff.FIELD_UNITS == SCHEMA_3
+    assert schema["units"] == SCHEMA_4 and handoff.FIELD_UNITS == SCHEMA_4 and handoff.SCHEMA.endswith("/4")
     assert handoff.NORMAL_MODELS == laws.models("normal") == ("hertz", "jkr", "dmt")
     assert handoff.FIELD_RANGES["poisson"] == (-1.0, 0.5, True) and handoff.LIST_FIELDS == ("damping_speeds",
                                                                                           "damping_coefficients")
@@ -127,7 +127,8 @@ def test_a_new_sub_model_is_one_class_and_one_registry_entry(monkeypatch):
                          **{n: handoff.parameter(v, handoff.FIELD_UNITS[n], "test", ["r"], source="r:x")
                             for n, v in (("youngs_modulus", 1e6), ("poisson", 0.3), ("surface_energy", 1.0),
                                          ("diameter", 1.0), ("mass", 1.0), ("damping", 10.0), ("friction", 0.3),
-                                         ("normal_model", "jkr"))}}, "/tmp/unused-store")
+                                         ("normal_model", "jkr"), ("damping_rule", "constant"))}},
+                        "/tmp/unused-store")
     assert handoff.verify(doc) is doc
     with Engine(new_instance(), "registered sub-model") as eng:  # LAMMPS takes the words the class renders
         eng.command("units lj", "atom_style sphere", "boundary m m m", "region b block -2 2 -2 2 -1 4",

@@ -14,7 +14,7 @@ import pytest
 from multiscale.cli import main
 from multiscale.errors import ParameterError
 from multiscale.lock import LOCK_NAME, FolderLock
-from multiscale.provenance import RecordError, Store, content_id, handoff, records
+from multiscale.provenance import RecordError, Store, handoff, records
 
 TINY_SWEEP = ["sweep", "--radius", "2", "--velocities", "0.5,1.0", "--seeds", "1", "--thermostat-steps", "50",
               "--workers", "2"]
@@ -170,7 +170,7 @@ def _forged(good: Path, tmp_path: Path, change) -> Path:
     doc = json.loads(good.read_text())
     change(doc["parameters"])
     doc.pop("id")
-    doc["id"] = content_id(doc)  # a consistent id: only the parents can tell
+    doc["id"] = handoff.handoff_id(doc)  # a consistent id: only the parents can tell
     path = tmp_path / "forged.json"
     path.write_text(json.dumps(doc))
     return path
@@ -239,11 +239,22 @@ def test_a_handoff_whose_store_is_gone_is_refused(handoff_file, tmp_path, capsys
     doc = json.loads(handoff_file.read_text())
     doc["store"] = str(tmp_path / "nowhere")
     doc.pop("id")
-    doc["id"] = content_id(doc)
+    doc["id"] = handoff.handoff_id(doc)
     moved = tmp_path / "moved.json"
     moved.write_text(json.dumps(doc))
     assert main(["provenance", str(moved), "--verify", "--json"]) == 1
     assert "nowhere" in capsys.readouterr().out and not (tmp_path / "nowhere").exists()
+    assert doc["id"] == json.loads(handoff_file.read_text())["id"]  # where the store lies is not in the id
+
+
+def test_a_handoff_with_its_store_copied_elsewhere_keeps_its_id_and_verifies(handoff_file, tmp_path, capsys):
+    doc = json.loads(handoff_file.read_text())
+    shutil.copytree(doc["store"], tmp_path / "copy")
+    moved = dict(doc, store=str(tmp_path / "copy"))
+    assert handoff.handoff_id(moved) == doc["id"]
+    (tmp_path / "moved.json").write_text(json.dumps(moved))
+    assert main(["provenance", str(tmp_path / "moved.json"), "--verify", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["handoff"] == doc["id"]
 
 
 # ---------------------------------------------------------------- 5. one process owns an output folder

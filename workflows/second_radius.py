@@ -37,12 +37,13 @@ def _floats(text: str) -> list[float]:
 
 
 def _predict(doc: dict, velocities: list[float], speed: float | None = None) -> list[float]:
-    """The hand-off's normal e at atomistic speeds (sigma/tau), each impact with the law at its own DEM speed;
-    ``speed``: the speed factor ((d/sqrt(d/g)) per (sigma/tau)) to map them with, default the hand-off's own."""
+    """The hand-off's normal e at atomistic speeds (sigma/tau), each impact with the per-contact law at its DEM
+    speed; ``speed``: the speed factor ((d/sqrt(d/g)) per (sigma/tau)) to map them with, default the hand-off's
+    own."""
     speed = doc["scale"]["speed"]["value"] if speed is None else speed
+    material, law = from_handoff(doc, parents=False)
     out = []
     for v in velocities:
-        material, law = from_handoff(doc, parents=False, velocity=speed * v)
         out.append(law_restitution(material, law, speed * v)[0])
     return out
 

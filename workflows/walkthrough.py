@@ -90,7 +90,7 @@ def handoff(sweep, out: Path) -> dict:
 
 def thrown_aggregate(doc: dict, n: int, speed: float, out: Path) -> dict:
     """Section 5: an aggregate built at the law's equilibrium overlap, thrown at the wall, drawn."""
-    material, law = contact_from(doc, velocity=speed)
+    material, law = contact_from(doc)
     aggregate = generate(n, 2.0, 1.3, "pca", seed=1, overlap=bond_overlap(material, law))
     res = throw(aggregate, material, law, speed, wall_adhesion=False, trajectory=out / "impact" /
                 "trajectory.lammpstrj")

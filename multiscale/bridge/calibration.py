@@ -19,7 +19,7 @@ from ..contact import hertz_contact_time
 from ..errors import MultiscaleError, ParameterError, check_real
 from ..laws import ContactModel
 from ..mesoscale.material import Material
-from ..mesoscale.two_body import impact
+from ..mesoscale.two_body import impact, pairs_impact
 
 
 #: Two-sphere impacts of the calibration: time step t_c / STEPS_PER_CONTACT, run length RUN_CONTACT_TIMES t_c.
@@ -145,6 +145,18 @@ def law_restitution(material: Material, law: ContactModel, velocity: float, wall
     return (0.0, "stick") if res.stuck else (res.restitution, "bounce")
 
 
+def law_restitutions(material: Material, law: ContactModel, velocities, wall: bool = False) -> list[tuple[float, str]]:
+    """:func:`law_restitution` at every speed of ``velocities`` (d/sqrt(d/g)), all pairs in ONE LAMMPS run
+    (:func:`~multiscale.mesoscale.two_body.pairs_impact`): time step the fastest pair's t_c /
+    :data:`STEPS_PER_CONTACT`, run length :data:`RUN_CONTACT_TIMES` times the slowest pair's t_c. Returns one (e,
+    outcome) per speed, in order."""
+    contact = material.wall_contact() if wall else material.pair_contact()
+    t_c = [hertz_contact_time(contact, v) for v in velocities]
+    res = pairs_impact(material, law, velocities, min(t_c) / STEPS_PER_CONTACT, RUN_CONTACT_TIMES * max(t_c),
+                       wall=wall)
+    return [(0.0, "stick") if r.stuck else (r.restitution, "bounce") for r in res]
+
+
 def _damping_bracket(material: Material, target: float, v_ref: float, law: ContactModel) -> tuple[float, int]:
     """The smallest eta = 1/(t_c R*) x BRACKET_GROWTH^k whose e at ``v_ref`` is below ``target`` (the upper end
     of the brentq bracket), and the LAMMPS runs it took; CalibrationError beyond MAX_DAMPING_SCALE x 1/(t_c R*)."""
@@ -259,4 +271,4 @@ def calibrate(speeds_atomistic, targets, target_sems, speed_factor: float, mater
 
 __all__ = ["STEPS_PER_CONTACT", "RUN_CONTACT_TIMES", "BRACKET_GROWTH", "MAX_DAMPING_SCALE", "BRENTQ_XTOL",
            "BRENTQ_RTOL", "BRENTQ_MAXITER", "CalibrationError", "Calibration", "calibrate",
-           "law_restitution", "simulated_restitution"]
+           "law_restitution", "law_restitutions", "simulated_restitution"]

@@ -27,9 +27,10 @@ DEFAULT_NORMAL = "jkr"
 
 def contact_law(normal: str = DEFAULT_NORMAL) -> str:
     """The contact law handed over with the normal model ``normal``, in words."""
-    return (f"{normal.upper()} (LAMMPS pair granular {lookup('normal', normal).model}) with viscoelastic damping "
-            f"whose coefficient follows the impact speed: eta(v) calibrated at each swept speed; LAMMPS applies one "
-            f"eta per run, a cluster run the eta of its impact speed")
+    return (f"{normal.upper()} ({lookup('normal', normal).model}, LAMMPS pair granular's law in the project's pair "
+            f"style msgran) with viscoelastic damping per contact: each contact takes eta from the table eta(v), "
+            f"calibrated at each swept speed, by its own normal closing speed at first touch and keeps it while it "
+            f"lasts (one law for every run, whatever the impact speed)")
 
 
 #: The contact law handed over by default, in words.
@@ -128,8 +129,9 @@ def handoff_dem_velocity(doc: dict, v_atom: float) -> float:
 def restitution_check(fit: DissipationFit, material: Material, table: DampingTable, friction: float | None,
                       speed_factor: float, normal: str = DEFAULT_NORMAL) -> list[dict]:
     """The DEM contact against the atomistic data, speed by speed: a real two-sphere LAMMPS impact with the
-    handed-off law (its damping at that speed, :meth:`DampingTable.at`) at each fitted atomistic speed, mapped by
-    the measured ``speed_factor`` ((d/sqrt(d/g)) per (sigma/tau)).
+    handed-off per-contact law (one law; the head-on contact closes at the impact speed and takes the table's eta
+    there, :meth:`DampingTable.at`) at each fitted atomistic speed, mapped by the measured ``speed_factor``
+    ((d/sqrt(d/g)) per (sigma/tau)).
 
     Returns
     -------
@@ -140,9 +142,9 @@ def restitution_check(fit: DissipationFit, material: Material, table: DampingTab
         is past small-strain theory: the e there is a calibration, not a prediction).
     """
     rows = []
+    law = ContactModel.from_material(material, normal, damping=table, friction=friction)
     for v, e, sem in zip(fit.speeds, fit.means, fit.stderrs, strict=True):
         v_dem = speed_factor * v
-        law = ContactModel.from_material(material, normal, damping=table.at(v_dem), friction=friction)
         e_dem, _ = law_restitution(material, law, v_dem)
         contact = material.pair_contact()
         rows.append({"velocity_atomistic": v, "velocity_dem": v_dem, "e_atomistic": e,
@@ -153,18 +155,19 @@ def restitution_check(fit: DissipationFit, material: Material, table: DampingTab
 
 def beyond_range(material: Material, table: DampingTable, friction: float | None, speed_factor: float,
                  speeds, normal: str = DEFAULT_NORMAL) -> list[dict]:
-    """What the handed-off law gives at DEM speeds outside the calibrated ones (eta held at the end value there):
-    a real two-sphere and a real sphere-wall LAMMPS impact at each of ``speeds`` (d/sqrt(d/g)).
+    """What the handed-off per-contact law gives at DEM speeds outside the calibrated ones (eta held at the end
+    value there): a real two-sphere and a real sphere-wall LAMMPS impact at each of ``speeds`` (d/sqrt(d/g)).
 
     Returns
     -------
     list of dict
-        ``velocity_dem`` (d/sqrt(d/g)), ``velocity_atomistic`` (sigma/tau), ``in_fitted_range``, ``damping``
-        (1/(d sqrt(d/g))), ``e_pair``, ``outcome_pair``, ``e_wall``, ``outcome_wall`` (e dimensionless, 0 stuck).
+        ``velocity_dem`` (d/sqrt(d/g)), ``velocity_atomistic`` (sigma/tau), ``in_fitted_range``, ``damping`` (the
+        eta a contact closing at that speed takes, 1/(d sqrt(d/g))), ``e_pair``, ``outcome_pair``, ``e_wall``,
+        ``outcome_wall`` (e dimensionless, 0 stuck).
     """
     rows = []
+    law = ContactModel.from_material(material, normal, damping=table, friction=friction)
     for v in sorted(speeds):
-        law = ContactModel.from_material(material, normal, damping=table.at(v), friction=friction)
         e_pair, out_pair = law_restitution(material, law, v)
         e_wall, out_wall = law_restitution(material, law, v, wall=True)
         rows.append({"velocity_dem": v, "velocity_atomistic": v / speed_factor, "in_fitted_range": table.covers(v),
@@ -175,10 +178,11 @@ def beyond_range(material: Material, table: DampingTable, friction: float | None
 
 def _inputs_record(store: Store, cal_rec: dict, normal: str, friction: float | None, rolling: SubModel | None,
                    twisting: SubModel | None) -> dict:
-    """The record of what the hand-off takes as given (normal model, friction, rolling, twisting: the sub-models'
-    parameter tables): the source that those parameters re-derive from."""
+    """The record of what the hand-off takes as given (normal model, damping rule, friction, rolling, twisting: the
+    sub-models' parameter tables): the source that those parameters re-derive from."""
     return store.write("bridge.handoff_inputs",
-                       {"calibration": cal_rec["id"], "normal_model": normal, "friction": friction,
+                       {"calibration": cal_rec["id"], "normal_model": normal, "damping_rule": DampingTable.rule,
+                        "friction": friction,
                         "rolling": None if rolling is None else rolling.to_dict(),
                         "twisting": None if twisting is None else twisting.to_dict()}, {}, [cal_rec["id"]])
 
@@ -205,8 +209,11 @@ def _handoff_parameters(material: Material, cal_rec: dict, inputs_rec: dict,
         "surface_energy": from_material("surface_energy", "m g/d"),
         "diameter": from_material("diameter", "d", "unit of length"),
         "mass": from_material("mass", "m", "unit of mass"),
+        "damping_rule": handoff.parameter(taken["damping_rule"], "-", "chosen: each contact takes eta from the "
+                                          "table by its own closing speed at first touch (issue 24)", [given],
+                                          source=f"{given}:inputs.damping_rule"),
         "damping": from_table("damping", "the damping table's entry at its lowest speed (the elastic plateau), for "
-                                         "runs that name no impact speed; uncertainty sigma_e / |de/deta|"),
+                                         "readers of one coefficient; uncertainty sigma_e / |de/deta|"),
         "damping_speeds": from_table("damping_speeds", "the fitted atomistic speeds x the measured speed factor"),
         "damping_coefficients": from_table(
             "damping_coefficients", "brentq at each speed on two-sphere LAMMPS JKR impacts to the atomistic mean "

@@ -3,12 +3,13 @@ from __future__ import annotations
 
 import sys
 
-from ..bridge.calibration import law_restitution
+from ..bridge.calibration import law_restitution, law_restitutions
 from ..bridge.chain import (DEFAULT_MAX_IMPACT_SPEED, DEFAULT_TARGET, TARGETS, fit_dissipation, handoff_dem_velocity,
                             prov_json, provenance)
 from ..contact import hertz_max_overlap
 from ..errors import ParameterError, check_reals
 from ..io import write_json
+from ..laws import DampingTable
 from ..mesoscale.campaign import MAX_IMPACT_SPEED, load_params
 from ..mesoscale.contact_law import damping_table, from_handoff
 from ..mesoscale.timestep import choose_timestep
@@ -64,30 +65,48 @@ def do_fit_dissipation(args) -> dict:
 def add_restitution(sp) -> None:
     """The options of ``restitution``."""
     sp.add_argument("--params", required=True, help="HANDOFF.json")
-    sp.add_argument("--velocities", type=floats, required=True, help="comma-separated speeds, in --units")
+    speeds = sp.add_mutually_exclusive_group(required=True)
+    speeds.add_argument("--velocities", type=floats, help="comma-separated speeds, in --units: one LAMMPS run each")
+    speeds.add_argument("--pairs", type=floats,
+                        help="comma-separated speeds, in --units: one pair per speed, all in ONE LAMMPS run")
     sp.add_argument("--units", choices=["atomistic", "dem"], default="dem",
                     help="speeds in sigma/tau (mapped to the DEM by the hand-off's measured scale) or d/sqrt(d/g)")
     sp.add_argument("--wall", action="store_true", help="one sphere onto the flat wall instead of two spheres")
 
 
+def _contact_damping(law, velocity: float) -> float:
+    """The eta (1/(d sqrt(d/g))) a head-on contact closing at ``velocity`` (d/sqrt(d/g)) gets from ``law``."""
+    if isinstance(law.damping, DampingTable):
+        return law.damping.at(velocity)
+    return law.damping_coefficient
+
+
 def do_restitution(args) -> list[dict]:
-    """e(v) of the handed-off contact from real two-body impacts, one row per speed."""
+    """e(v) of the handed-off contact from real two-body impacts, one row per speed: one law for every impact (a
+    damping table acts per contact, by its closing speed); ``--pairs`` runs all of them in one LAMMPS run."""
     doc = load_params(args.params)
-    material, _ = from_handoff(doc, parents=False)  # load_params checked the parents
-    velocities = check_reals("--velocities", args.velocities, 0.0, MAX_IMPACT_SPEED, lo_open=True)
+    material, law = from_handoff(doc, parents=False)  # load_params checked the parents
+    option = "--pairs" if args.pairs is not None else "--velocities"
+    velocities = check_reals(option, args.pairs if args.pairs is not None else args.velocities, 0.0,
+                             MAX_IMPACT_SPEED, lo_open=True)
+    if not velocities:
+        raise ParameterError(option, "", "at least one speed > 0")
     dem = {v: handoff_dem_velocity(doc, v) if args.units == "atomistic" else v for v in velocities}
     contact = material.wall_contact() if args.wall else material.pair_contact()
-    if args.wall:  # past the overlap rule a sphere is pushed through a LAMMPS flat wall: refused before any run
-        for v in velocities:
+    for v in velocities:  # past the overlap rule a sphere is pushed through a LAMMPS flat wall: refused before any run
+        if args.wall:
             choose_timestep(contact, dem[v])
+        check_reals(f"{option} in DEM units", [dem[v]], 0.0, MAX_IMPACT_SPEED, lo_open=True)
+    if args.pairs is not None:
+        results = law_restitutions(material, law, [dem[v] for v in velocities], wall=args.wall)
+    else:
+        results = [law_restitution(material, law, dem[v], wall=args.wall) for v in velocities]
     table = damping_table(doc)
     rows = []
-    for v in velocities:  # each impact with the law at its own speed (the hand-off's damping table)
-        _, law = from_handoff(doc, parents=False, velocity=dem[v])
-        e, outcome = law_restitution(material, law, dem[v], wall=args.wall)
+    for v, (e, outcome) in zip(velocities, results, strict=True):
         rows.append({"velocity": v, "units": "sigma/tau" if args.units == "atomistic" else "d/sqrt(d/g)",
                      "velocity_dem": dem[v], "restitution": e, "outcome": outcome,
-                     "damping": law.damping.coefficient if law.damping is not None else 0.0,
+                     "damping": _contact_damping(law, dem[v]),
                      "in_fitted_range": None if table is None else table.covers(dem[v]),
                      "hertz_overlap": hertz_max_overlap(contact, dem[v]) / contact.sphere_radius})
     if not args.json:

@@ -7,7 +7,7 @@ from pathlib import Path
 from ..contact import recommended_model, sphere_sphere, tabor_parameter
 from ..contact.tabor import DEFAULT_EQUILIBRIUM_SEPARATION
 from ..errors import ParameterError
-from ..laws import runnable_models
+from ..laws import models
 from ..mesoscale.aggregate import (DEFAULT_FRACTAL_DIMENSION, DEFAULT_METHOD, DEFAULT_PREFACTOR, METHODS, generate,
                                   write_aggregate)
 from ..mesoscale.contact_law import bond_overlap, contact_from, from_handoff
@@ -22,7 +22,7 @@ from .options import Verb
 
 def add_validate_contact(sp) -> None:
     """The options of ``validate-contact``."""
-    sp.add_argument("--model", choices=list(runnable_models("normal")), default="jkr", help="normal contact model")
+    sp.add_argument("--model", choices=list(models("normal")), default="jkr", help="normal contact model")
     sp.add_argument("--youngs-modulus", type=float, help="Young's modulus, Pa")
     sp.add_argument("--poisson", type=float, help="Poisson's ratio")
     sp.add_argument("--surface-energy", type=float, default=0.0, help="J/m^2, per surface (work of adhesion / 2)")

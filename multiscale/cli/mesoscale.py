@@ -76,7 +76,7 @@ def do_impact(args) -> dict:
         check_reals("--figure-times", args.figure_times, 0.0, None)
     args.trajectory = args.trajectory or args.figures or args.figure_times is not None  # figures draw its frames
     atoms = read_spheres(args.aggregate, "--aggregate")
-    material, law = contact_from(args.params, velocity=args.velocity)
+    material, law = contact_from(args.params)
     if not args.any_overlap:
         check_equilibrium(atoms, material, law, "--aggregate")
     out = None if args.out is None else Path(args.out)

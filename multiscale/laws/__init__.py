@@ -8,9 +8,9 @@ from ..errors import ParameterError
 from .base import MATERIAL_PARAMETERS, Parameter, SubModel
 from .damping import CoeffRestitution, DampingModel, DampingTable, MassVelocity, Tsuji, Velocity, Viscoelastic
 from .friction import NO_TANGENTIAL, Mindlin, RollingSDS, TwistingMarshall, TwistingSDS
-from .model import ContactModel, FlatWall
+from .model import DETACH_RULES, PLUGIN_MODELS, ContactModel, FlatWall
 from .normal import DMT, JKR, Hertz, NormalModel
-from .registry import REGISTRY, SLOTS, build, from_handoff, handoff_schema, lookup, models, runnable_models
+from .registry import REGISTRY, SLOTS, build, damping_rules, from_handoff, handoff_schema, lookup, models
 
 
 #: Sliding friction and rolling resistance by their slot names (one model each).
@@ -42,6 +42,6 @@ def Twisting(model: str = "sds", stiffness: float = 0.0, damping: float = 0.0, f
 
 __all__ = ["Parameter", "SubModel", "MATERIAL_PARAMETERS", "NormalModel", "Hertz", "JKR", "DMT", "DampingModel",
            "Viscoelastic", "Velocity", "MassVelocity", "Tsuji", "CoeffRestitution", "DampingTable", "Mindlin",
-           "NO_TANGENTIAL", "RollingSDS", "TwistingSDS", "TwistingMarshall", "ContactModel", "FlatWall", "REGISTRY",
-           "SLOTS", "build", "from_handoff", "handoff_schema", "lookup", "models", "runnable_models", "Normal",
-           "Damping", "Tangential", "Rolling", "Twisting"]
+           "NO_TANGENTIAL", "RollingSDS", "TwistingSDS", "TwistingMarshall", "PLUGIN_MODELS", "DETACH_RULES",
+           "ContactModel", "FlatWall", "REGISTRY", "SLOTS", "build", "from_handoff", "handoff_schema", "lookup",
+           "models", "damping_rules", "Normal", "Damping", "Tangential", "Rolling", "Twisting"]

@@ -74,8 +74,10 @@ class SubModel:
     Class attributes a sub-model declares: ``slot`` (``normal``, ``damping``, ``tangential``, ``rolling``,
     ``twisting``), ``model`` (its registry name, e.g. ``"jkr"``), ``keyword`` (the LAMMPS style word; default the
     model name), ``parameters`` (its :class:`Parameter` declarations, in LAMMPS's coefficient order) and
-    ``summary`` (one line, for tables and help texts).
+    ``summary`` (one line, for tables and help texts) and ``plugin`` (whether it runs only in the project's own
+    pair style ``msgran``, :mod:`multiscale.plugin`, not in LAMMPS's ``pair granular``).
     """
+    plugin: ClassVar[bool] = False
     slot: ClassVar[str] = ""
     model: ClassVar[str] = ""
     keyword: ClassVar[str] = ""

@@ -1,6 +1,7 @@
 """Damping sub-models: LAMMPS ``damping <model>``, whose coefficient the normal model carries in its eta_n0 slot,
-and :class:`DampingTable`, a viscoelastic coefficient per impact speed handed over by the bridge. Units: DEM
-reduced (per model below, LAMMPS ``pair_style granular`` documentation)."""
+and :class:`DampingTable`, the bridge's per-contact law: each contact takes its viscoelastic coefficient from a
+table by its own closing speed at first touch (the project's pair style ``msgran``, :mod:`multiscale.plugin`).
+Units: DEM reduced (per model below, LAMMPS ``pair_style granular`` documentation)."""
 from __future__ import annotations
 
 import math
@@ -10,6 +11,7 @@ from typing import ClassVar
 import numpy as np
 
 from ..errors import ParameterError, check_real
+from ..lammps import number
 from .base import Parameter, SubModel
 
 
@@ -22,6 +24,8 @@ class DampingModel(SubModel):
     coefficient: float = 0.0
     slot: ClassVar[str] = "damping"
     refused_with_cohesive: ClassVar[bool] = False
+    #: The damping rule a hand-off names for it (``damping_rule``); "" for models never handed over.
+    rule: ClassVar[str] = ""
 
     def words(self) -> list[str]:
         """``damping <model>`` (the coefficient goes into the normal model's words)."""
@@ -34,6 +38,7 @@ class Viscoelastic(DampingModel):
     model: ClassVar[str] = "viscoelastic"
     parameters: ClassVar[tuple] = (Parameter("coefficient", "1/(d sqrt(d/g))", 0.0, None, field="damping"),)
     summary: ClassVar[str] = "viscoelastic, F = -eta m* a v_n"
+    rule: ClassVar[str] = "constant"
 
 
 @dataclass(frozen=True)
@@ -80,11 +85,15 @@ TABLE_COEFFICIENTS = Parameter("coefficients", "1/(d sqrt(d/g))", 0.0, None, fie
 
 @dataclass(frozen=True)
 class DampingTable(SubModel):
-    """A viscoelastic damping coefficient that follows the impact speed: eta_i calibrated at speeds v_i.
+    """Per-contact viscoelastic damping: each contact takes eta from a table (eta_i calibrated at closing speeds v_i)
+    by its own normal closing speed |v_n| at its first step of contact, and keeps it while the contact lasts.
 
     Between the speeds eta is interpolated linearly in log v; below the first and above the last speed it is held at
     the end value (the extrapolation rule, stated in every hand-off; what the contact then gives is reported there).
-    Not a LAMMPS sub-model: a run takes :class:`Viscoelastic` at its impact speed (:meth:`at`).
+    LAMMPS applies one eta to every contact of a run, so the table runs in the project's own pair style
+    (``pair_style msgran`` + ``damping viscoelastic/table``, :mod:`multiscale.plugin`); a head-on two-body impact at
+    v_i closes at v_i and gets eta_i exactly. :meth:`at` and :meth:`resolve` give the one coefficient a run at an
+    impact speed would take (the rule before the per-contact law, kept for comparisons).
 
     Attributes
     ----------
@@ -97,8 +106,12 @@ class DampingTable(SubModel):
     coefficients: tuple
     slot: ClassVar[str] = "damping"
     model: ClassVar[str] = "viscoelastic_table"
+    keyword: ClassVar[str] = "viscoelastic/table"
     list_parameters: ClassVar[tuple] = (TABLE_SPEEDS, TABLE_COEFFICIENTS)
-    summary: ClassVar[str] = "viscoelastic eta(v) by impact speed, log-linear, held at the ends"
+    summary: ClassVar[str] = "viscoelastic, eta per contact from its closing speed at first touch (table, log-linear)"
+    refused_with_cohesive: ClassVar[bool] = False
+    plugin: ClassVar[bool] = True
+    rule: ClassVar[str] = "per_contact_table"
 
     def __post_init__(self):
         v = [TABLE_SPEEDS.check(x) for x in self.speeds]
@@ -111,8 +124,10 @@ class DampingTable(SubModel):
         object.__setattr__(self, "coefficients", tuple(c))
 
     def words(self) -> list[str]:
-        """Refused: LAMMPS takes one coefficient per run; resolve the table at a speed first (:meth:`at`)."""
-        raise ParameterError("damping", self.model, "one coefficient: take DampingTable.resolve(velocity) for a run")
+        """``damping viscoelastic/table N v_1 eta_1 ... v_N eta_N`` (``msgran``'s words; the normal model's eta_n0
+        is 0)."""
+        table = [number(x) for pair in zip(self.speeds, self.coefficients, strict=True) for x in pair]
+        return ["damping", self.keyword, str(len(self.speeds)), *table]
 
     def to_dict(self) -> dict:
         """``{"speeds": [...], "coefficients": [...]}`` (d/sqrt(d/g), 1/(d sqrt(d/g)))."""
@@ -133,12 +148,13 @@ class DampingTable(SubModel):
         return cls(tuple(values["damping_speeds"]), tuple(values["damping_coefficients"]))
 
     def at(self, velocity: float) -> float:
-        """eta at the impact speed ``velocity`` (> 0, d/sqrt(d/g)), in 1/(d sqrt(d/g)) (class docstring)."""
+        """eta at the closing speed ``velocity`` (> 0, d/sqrt(d/g)), in 1/(d sqrt(d/g)) (class docstring)."""
         v = check_real("velocity", velocity, 0.0, None, lo_open=True)
         return float(np.interp(math.log(v), np.log(self.speeds), self.coefficients))
 
     def resolve(self, velocity: float) -> Viscoelastic:
-        """The :class:`Viscoelastic` sub-model at the impact speed ``velocity`` (d/sqrt(d/g))."""
+        """The :class:`Viscoelastic` sub-model with the table's eta at ``velocity`` (d/sqrt(d/g)) for every contact:
+        the run-wide rule the per-contact law replaces, for comparisons."""
         return Viscoelastic(self.at(velocity))
 
     def covers(self, velocity: float) -> bool:

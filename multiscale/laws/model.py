@@ -1,5 +1,7 @@
 """A DEM contact law composed of sub-models (LAMMPS ``GranularModel``: normal + damping, tangential, rolling,
-twisting), turned into exactly the ``pair_coeff`` / ``fix wall/gran`` words it needs, and the flat wall.
+twisting), turned into exactly the ``pair_coeff`` / ``fix wall/gran`` words it needs, and the flat wall. A law
+with a sub-model LAMMPS lacks (the per-contact damping table) runs in the project's own pair style ``msgran`` and
+wall fix ``msgran/wall`` (:mod:`multiscale.plugin`), which take the same words.
 
 Each slot holds a registered sub-model (:mod:`multiscale.laws.registry`) that checks its own coefficients;
 :meth:`ContactModel.validate` is the one place that checks how they combine (the refusals LAMMPS would raise
@@ -11,13 +13,25 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 from ..errors import ParameterError, check_real
-from ..lammps import lammps_word
+from ..lammps import Engine, lammps_word
 from ..lammps import number as _num
+from ..plugin import STYLE as PLUGIN_PAIR_STYLE
+from ..plugin import load_plugin
 from .base import SubModel
 from .damping import DampingModel, DampingTable, Viscoelastic
 from .friction import NO_TANGENTIAL, Mindlin, TwistingMarshall
 from .normal import Hertz, NormalModel
 from .registry import lookup
+
+
+#: When a JKR contact breaks (:class:`ContactModel` ``detach``): LAMMPS's rule, or fixed grip (``msgran`` only).
+DETACH_RULES = ("lammps", "fixed_grip")
+#: The project's flat-wall fix style (the plugin's counterpart of ``wall/gran``).
+PLUGIN_WALL_STYLE = "msgran/wall"
+#: The sub-models the project's pair style ``msgran`` and wall ``msgran/wall`` run, by slot (an empty slot is
+#: always fine): a law that needs the plugin may hold only these.
+PLUGIN_MODELS = {"normal": ("hertz", "jkr"), "damping": ("viscoelastic", "viscoelastic_table"),
+                 "tangential": ("mindlin",), "rolling": ("sds",), "twisting": ("sds",)}
 
 
 def _slot(law: ContactModel, name: str) -> None:
@@ -45,6 +59,11 @@ class ContactModel:
         Rolling resistance; needs ``tangential``.
     twisting : TwistingSDS or None, default None
         Twisting resistance; needs ``tangential`` (``marshall`` is refused).
+    detach : str, default "lammps"
+        When a JKR contact breaks: ``"lammps"``, at the overlap -delta_c where the force reaches -F_c (LAMMPS's
+        rule), or ``"fixed_grip"``, at the end of JKR's displacement-controlled stable branch, overlap
+        -3^(2/3) delta_c, force -(5/9) F_c (Johnson 1985, sec. 5.5; the report's detachment), in the project's
+        pair style ``msgran`` (jkr only).
 
     Raises
     ------
@@ -56,6 +75,7 @@ class ContactModel:
     tangential: Mindlin | None = None
     rolling: object | None = None
     twisting: object | None = None
+    detach: str = "lammps"
 
     def __post_init__(self):
         self.validate()
@@ -66,8 +86,18 @@ class ContactModel:
             raise ParameterError("normal", self.normal, "a registered normal sub-model (Hertz, JKR, DMT)")
         for name in ("damping", "tangential", "rolling", "twisting"):
             _slot(self, name)
-        if isinstance(self.damping, DampingTable):
-            raise ParameterError("damping", self.damping.model, "one coefficient per run: DampingTable.resolve(v)")
+        if self.detach not in DETACH_RULES:
+            raise ParameterError("detach", self.detach, " or ".join(repr(r) for r in DETACH_RULES))
+        if self.detach != "lammps" and self.normal.model != "jkr":
+            raise ParameterError("detach", self.detach, f"'lammps' with the {self.normal.model} normal model "
+                                 f"(fixed_grip is JKR's displacement-controlled detachment)")
+        if self.plugin:
+            for name, allowed in PLUGIN_MODELS.items():
+                sub = getattr(self, name)
+                if sub is not None and sub.model not in allowed:
+                    raise ParameterError(name, sub.model, f"one of {', '.join(allowed)} with the per-contact "
+                                         f"{self.damping.model} damping (the project's pair style "
+                                         f"{PLUGIN_PAIR_STYLE} runs these)")
         if self.normal.cohesive and self.damping is not None and self.damping.refused_with_cohesive:
             allowed = [m for m in ("viscoelastic", "velocity", "mass_velocity")
                        if not lookup("damping", m).refused_with_cohesive]
@@ -83,9 +113,16 @@ class ContactModel:
             raise ParameterError("tangential", None, "a Tangential model when rolling or twisting is used")
 
     @property
+    def plugin(self) -> bool:
+        """Whether the law runs in the project's own pair style ``msgran`` (a sub-model LAMMPS lacks)."""
+        return self.detach != "lammps" or any(getattr(self, name) is not None and getattr(self, name).plugin
+                                              for name in ("normal", "damping", "tangential", "rolling", "twisting"))
+
+    @property
     def damping_coefficient(self) -> float:
-        """The damping coefficient the normal model carries (0 without damping), the damping model's unit."""
-        return 0.0 if self.damping is None else self.damping.coefficient
+        """The damping coefficient the normal model carries in LAMMPS's eta_n0 slot, the damping model's unit: 0
+        without damping and with the per-contact table (which sets each contact's eta itself)."""
+        return self.damping.coefficient if isinstance(self.damping, DampingModel) else 0.0
 
     def words(self) -> list[str]:
         """The sub-model words after ``pair_coeff * *`` (or after ``granular`` in ``fix wall/gran``)."""
@@ -96,11 +133,29 @@ class ContactModel:
         for slot in (self.rolling, self.twisting):
             if slot is not None:
                 w += slot.words()
-        return w
+        return w + (["detach", self.detach] if self.detach != "lammps" else [])
 
     def pair_commands(self) -> list[str]:
-        """LAMMPS commands for particle-particle contacts (``comm_modify vel yes`` is required by pair granular)."""
-        return ["pair_style granular", "pair_coeff * * " + " ".join(self.words()), "comm_modify vel yes"]
+        """LAMMPS commands for particle-particle contacts: ``pair_style granular`` (``msgran`` for a law that needs
+        the plugin, after :meth:`install` loaded it), ``pair_coeff * *`` and ``comm_modify vel yes`` (both styles
+        need the ghost atoms' velocities)."""
+        style = PLUGIN_PAIR_STYLE if self.plugin else "granular"
+        return [f"pair_style {style}", "pair_coeff * * " + " ".join(self.words()), "comm_modify vel yes"]
+
+    def install(self, eng: Engine) -> None:
+        """Give the LAMMPS instance ``eng`` this law between its spheres: load the plugin if the law needs it
+        (:func:`multiscale.plugin.load_plugin`, which builds it on first use), then :meth:`pair_commands`."""
+        if self.plugin:
+            load_plugin(eng)
+        eng.command(*self.pair_commands())
+
+    def with_run_damping(self, velocity: float) -> ContactModel:
+        """The law with one viscoelastic coefficient for every contact, the per-contact table's eta at the impact
+        speed ``velocity`` (d/sqrt(d/g)): the run-wide rule the per-contact law replaced, kept for comparisons. A
+        law without a table is returned as it is."""
+        if not isinstance(self.damping, DampingTable):
+            return self
+        return self.with_damping(self.damping.at(velocity))
 
     def without_adhesion(self) -> ContactModel:
         """The same law with the plain Hertz normal model (for a non-adhesive wall)."""
@@ -108,8 +163,13 @@ class ContactModel:
         return ContactModel(Hertz(n.youngs_modulus, n.poisson), self.damping, self.tangential, self.rolling,
                             self.twisting)
 
-    def with_damping(self, coefficient: float) -> ContactModel:
-        """The same law with viscoelastic damping ``coefficient`` >= 0 (1/(d sqrt(d/g))); 0: no damping sub-model."""
+    def with_damping(self, coefficient) -> ContactModel:
+        """The same law with viscoelastic damping ``coefficient`` >= 0 (1/(d sqrt(d/g)); 0: no damping sub-model),
+        or with ``coefficient`` itself if it is a damping sub-model (e.g. a :class:`DampingTable`)."""
+        if isinstance(coefficient, Viscoelastic):
+            coefficient = coefficient.coefficient
+        if isinstance(coefficient, (DampingModel, DampingTable)):
+            return replace(self, damping=coefficient)
         damping = Viscoelastic(coefficient)  # checked here, once: a negative coefficient is refused, never dropped
         return replace(self, damping=damping if damping.coefficient > 0 else None)
 
@@ -123,7 +183,7 @@ class ContactModel:
         return out
 
     @classmethod
-    def from_material(cls, material, normal: str = "jkr", damping: float = 0.0, friction: float | None = None,
+    def from_material(cls, material, normal: str = "jkr", damping=0.0, friction: float | None = None,
                       tangential_damping_ratio: float = 0.0, rolling=None, twisting=None) -> ContactModel:
         """Contact law for a material (anything with ``youngs_modulus``, ``poisson``, ``surface_energy``).
 
@@ -137,8 +197,9 @@ class ContactModel:
         normal : str, optional
             Normal model, a name of ``REGISTRY['normal']``, used when gamma > 0 (``hertz``, with gamma dropped,
             when gamma = 0 whatever is asked).
-        damping : float, optional
-            Viscoelastic damping coefficient eta >= 0, 1/(d sqrt(d/g)); 0 gives no damping sub-model.
+        damping : float or damping sub-model, optional
+            Viscoelastic damping coefficient eta >= 0, 1/(d sqrt(d/g)) (0 gives no damping sub-model), or a damping
+            sub-model such as the per-contact :class:`DampingTable`.
         friction : float or None, optional
             Mindlin friction coefficient mu >= 0, dimensionless; None: no tangential model.
         tangential_damping_ratio : float, optional
@@ -169,7 +230,8 @@ class FlatWall:
     """A flat wall normal to z at height ``z`` below the particles, with the particles' contact law, adhesive or not.
 
     Emits ``fix wall/gran ... granular <law> zplane z NULL`` (never a region wall: with jkr, ``wall/gran/region``
-    loses all tension beyond contact).
+    loses all tension beyond contact); a law that needs the plugin emits the project's ``fix ... msgran/wall``
+    with the same words, so each wall contact keeps its own eta too.
 
     Attributes
     ----------
@@ -210,10 +272,19 @@ class FlatWall:
         Returns
         -------
         list of str
-            One command, ``fix <fix_id> <group> wall/gran granular <law words> zplane <z> NULL`` (z in d).
+            One command, ``fix <fix_id> <group> wall/gran granular <law words> zplane <z> NULL`` (z in d;
+            ``msgran/wall`` in place of ``wall/gran`` for a law that needs the plugin).
         """
         fix_id, group = lammps_word("fix_id", fix_id), lammps_word("group", group)
-        return [f"fix {fix_id} {group} wall/gran granular {' '.join(self.law.words())} zplane {_num(self.z)} NULL"]
+        style = PLUGIN_WALL_STYLE if self.law.plugin else "wall/gran"
+        return [f"fix {fix_id} {group} {style} granular {' '.join(self.law.words())} zplane {_num(self.z)} NULL"]
+
+    def install(self, eng: Engine, fix_id: str = "wall", group: str = "all") -> None:
+        """Add the wall to the LAMMPS instance ``eng`` (loading the plugin first if its law needs it; arguments as
+        :meth:`commands`)."""
+        if self.law.plugin:
+            load_plugin(eng)
+        eng.command(*self.commands(fix_id, group))
 
 
-__all__ = ["ContactModel", "FlatWall"]
+__all__ = ["PLUGIN_MODELS", "DETACH_RULES", "ContactModel", "FlatWall"]

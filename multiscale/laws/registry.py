@@ -25,9 +25,10 @@ def models(slot: str) -> tuple[str, ...]:
     return tuple(REGISTRY[slot])
 
 
-def runnable_models(slot: str) -> tuple[str, ...]:
-    """The names of ``slot`` that LAMMPS runs as they are (the damping table resolves to one first)."""
-    return tuple(name for name, cls in REGISTRY[slot].items() if cls is not DampingTable)
+def damping_rules() -> dict[str, type]:
+    """``{rule: class}`` of the damping models a hand-off can name in ``damping_rule`` (``constant``: one eta for
+    every contact; ``per_contact_table``: each contact's eta from the table by its own closing speed)."""
+    return {cls.rule: cls for cls in REGISTRY["damping"].values() if getattr(cls, "rule", "")}
 
 
 def lookup(slot: str, model: str, name: str | None = None) -> type:
@@ -36,7 +37,7 @@ def lookup(slot: str, model: str, name: str | None = None) -> type:
     if slot not in REGISTRY:
         raise ParameterError("slot", slot, f"one of {', '.join(SLOTS)}")
     if model not in REGISTRY[slot]:
-        raise ParameterError(name or slot, model, f"one of {', '.join(runnable_models(slot))}")
+        raise ParameterError(name or slot, model, f"one of {', '.join(models(slot))}")
     return REGISTRY[slot][model]
 
 
@@ -57,7 +58,8 @@ def _declared() -> list:
 
 def handoff_schema() -> dict:
     """The hand-off fields the registry declares: ``units`` ``{field: unit}``, ``ranges`` ``{field: (low, high,
-    low open)}``, ``lists`` (list-valued fields) and ``model_fields`` ``{field: names}`` (``normal_model``).
+    low open)}``, ``lists`` (list-valued fields) and ``model_fields`` ``{field: names}`` (``normal_model`` and
+    ``damping_rule``).
 
     Raises
     ------
@@ -71,24 +73,36 @@ def handoff_schema() -> dict:
         units[field], ranges[field] = p.unit, p.handoff_range
         if is_list and field not in lists:
             lists.append(field)
-    units["normal_model"] = "-"
-    return {"units": units, "ranges": ranges, "lists": tuple(lists), "model_fields": {"normal_model": models("normal")}}
+    units["normal_model"] = units["damping_rule"] = "-"
+    return {"units": units, "ranges": ranges, "lists": tuple(lists),
+            "model_fields": {"normal_model": models("normal"), "damping_rule": tuple(damping_rules())}}
 
 
 def from_handoff(slot: str, values: dict) -> SubModel | None:
     """The sub-model of ``slot`` that a hand-off's ``{field: value}`` describes, None if it names none.
 
-    The normal model is the one ``normal_model`` names, with the material's E, nu and gamma; for the other slots,
-    the registered class whose hand-off fields are all present, the one with most fields if several are (a damping
-    table over a single coefficient).
+    The normal model is the one ``normal_model`` names, with the material's E, nu and gamma; the damping, the one
+    ``damping_rule`` names (:func:`damping_rules`) where the hand-off names one; for the other slots, the registered
+    class whose hand-off fields are all present, the one with most fields if several are.
 
     Raises
     ------
     ParameterError
-        Only some of a sub-model's fields present (a half-written slot).
+        Only some of a sub-model's fields present (a half-written slot), an unknown ``damping_rule``, or a
+        ``constant`` rule beside a damping table.
     """
     if slot == "normal":
         return lookup("normal", values["normal_model"], "normal_model").from_handoff(values)
+    if slot == "damping" and "damping_rule" in values:
+        rules = damping_rules()
+        rule = values["damping_rule"]
+        if rule not in rules:
+            raise ParameterError("damping_rule", rule, f"one of {', '.join(rules)}")
+        table = [f for f in DampingTable.handoff_fields() if f in values]
+        if rules[rule] is not DampingTable and table:
+            raise ParameterError("damping_rule", rule, f"per_contact_table when the hand-off has a damping table "
+                                                       f"({', '.join(table)})")
+        return rules[rule].from_handoff(values)
     best = None
     for cls in REGISTRY[slot].values():
         names = cls.handoff_fields()
@@ -100,4 +114,4 @@ def from_handoff(slot: str, values: dict) -> SubModel | None:
     return None if best is None else best.from_handoff(values)
 
 
-__all__ = ["SLOTS", "REGISTRY", "models", "runnable_models", "lookup", "build", "handoff_schema", "from_handoff"]
+__all__ = ["SLOTS", "REGISTRY", "models", "damping_rules", "lookup", "build", "handoff_schema", "from_handoff"]

@@ -86,8 +86,8 @@ class ImpactRun:
 def _simulate(run: ImpactRun) -> dict:
     """Worker: build the run's aggregate and throw it; return its summary and the inputs of its record (nothing
     written)."""
-    # checked once, by the campaign; a damping table gives the law its coefficient at this impact speed
-    material, law = contact_from(run.params_doc, parents=False, velocity=run.velocity)
+    # checked once, by the campaign; one law for every speed (a damping table acts per contact)
+    material, law = contact_from(run.params_doc, parents=False)
     atoms = generate(run.n, run.fractal_dimension, run.prefactor, run.method, run.seed,
                      overlap=bond_overlap(material, law))
     trajectory = Path(run.file).with_suffix(".lammpstrj") if run.trajectory else None

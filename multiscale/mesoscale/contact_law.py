@@ -8,7 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .. import laws
-from ..laws import ContactModel, DampingTable, Viscoelastic
+from ..laws import ContactModel, DampingTable
 from ..provenance import handoff
 from .material import REPORT_REGIME, Material
 
@@ -23,9 +23,9 @@ def damping_table(doc: dict) -> DampingTable | None:
     return damping if isinstance(damping, DampingTable) else None
 
 
-def from_handoff(doc_or_path: dict | str | Path, parents: bool = True,
-                 velocity: float | None = None) -> tuple[Material, ContactModel]:
-    """The material and contact law that a hand-off file describes (DEM stage entry point).
+def from_handoff(doc_or_path: dict | str | Path, parents: bool = True) -> tuple[Material, ContactModel]:
+    """The material and contact law that a hand-off file describes (DEM stage entry point): one law for every run,
+    whatever its impact speed (a damping table is applied per contact, by each contact's own closing speed).
 
     Parameters
     ----------
@@ -35,9 +35,6 @@ def from_handoff(doc_or_path: dict | str | Path, parents: bool = True,
         Also re-derive every parameter from the parent record it names (the records must be in the hand-off's
         store); False only where that was done already (a campaign checks once, its workers then take the document
         as handed over).
-    velocity : float, optional
-        The impact speed of the run, d/sqrt(d/g): a hand-off with a damping table (:class:`DampingTable`) gives
-        the law its coefficient at that speed. None: the hand-off's ``damping`` (the table's lowest-speed entry).
 
     Returns
     -------
@@ -55,24 +52,20 @@ def from_handoff(doc_or_path: dict | str | Path, parents: bool = True,
         handoff.check_parents(doc)
     p = handoff.values(doc)
     material = Material(p["youngs_modulus"], p["poisson"], p["surface_energy"], p["diameter"], p["mass"])
-    damping = laws.from_handoff("damping", p)
-    if isinstance(damping, DampingTable):
-        damping = damping.resolve(velocity) if velocity is not None else Viscoelastic.from_handoff(p)
     tangential = laws.from_handoff("tangential", p)
-    law = ContactModel.from_material(material, normal=p["normal_model"], damping=damping.coefficient,
+    law = ContactModel.from_material(material, normal=p["normal_model"], damping=laws.from_handoff("damping", p),
                                      friction=None if tangential is None else tangential.friction,
                                      rolling=laws.from_handoff("rolling", p),
                                      twisting=laws.from_handoff("twisting", p))
     return material, law
 
 
-def contact_from(params: dict | str | Path | None = None, parents: bool = True,
-                 velocity: float | None = None) -> tuple[Material, ContactModel]:
-    """(material, law) from a hand-off document or file (:func:`from_handoff`; ``parents`` and ``velocity``,
-    d/sqrt(d/g), as there), or, for None, the report regime with damping :data:`REPORT_DAMPING` and friction
-    :data:`REPORT_FRICTION` (DEM reduced units)."""
+def contact_from(params: dict | str | Path | None = None, parents: bool = True) -> tuple[Material, ContactModel]:
+    """(material, law) from a hand-off document or file (:func:`from_handoff`; ``parents`` as there), or, for
+    None, the report regime with damping :data:`REPORT_DAMPING` and friction :data:`REPORT_FRICTION` (DEM reduced
+    units)."""
     if params is not None:
-        return from_handoff(params, parents, velocity)
+        return from_handoff(params, parents)
     return REPORT_REGIME, ContactModel.from_material(REPORT_REGIME, damping=REPORT_DAMPING,
                                                      friction=REPORT_FRICTION)
 

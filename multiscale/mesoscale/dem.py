@@ -141,10 +141,10 @@ def start_dem(atoms: Atoms, material: Material, law: ContactModel, timestep: Tim
     else:
         eng.scatter("radius", radii)
         eng.scatter("rmass", density * 4.0 / 3.0 * math.pi * radii ** 3)
-    eng.command(*law.pair_commands(), f"neighbor {number(timestep.skin)} bin",
-                "neigh_modify delay 0 every 1 check yes")
+    law.install(eng)
+    eng.command(f"neighbor {number(timestep.skin)} bin", "neigh_modify delay 0 every 1 check yes")
     if wall is not None:
-        eng.command(*wall.commands())
+        wall.install(eng)
     eng.command("fix integrate all nve/sphere", f"timestep {number(timestep.dt)}")
     return eng
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import SimulationError, check_int, check_real
+from ..errors import ParameterError, SimulationError, check_int, check_real
 from ..lammps import Engine, new_instance, number
 from ..laws import ContactModel, FlatWall
 from .material import Material
@@ -32,13 +32,14 @@ def _setup(material: Material, law: ContactModel, wall: bool, z_positions: list[
                 "region box block " + " ".join(number(x) for x in (-2 * d, 2 * d, -2 * d, 2 * d, -2 * d, top)),
                 "create_box 1 box",
                 *[f"create_atoms 1 single 0 0 {number(z)} units box" for z in z_positions],
-                f"set type 1 diameter {number(d)}", f"set type 1 density {number(density)}",
-                *law.pair_commands(), f"neighbor {number(0.1 * d)} bin", "neigh_modify delay 0 every 1 check yes",
+                f"set type 1 diameter {number(d)}", f"set type 1 density {number(density)}")
+    law.install(eng)
+    eng.command(f"neighbor {number(0.1 * d)} bin", "neigh_modify delay 0 every 1 check yes",
                 "variable fz1 equal fz[1]", "variable vz1 equal vz[1]", "variable z1 equal z[1]")
     if len(z_positions) > 1:
         eng.command("variable fz2 equal fz[2]", "variable vz2 equal vz[2]", "variable z2 equal z[2]")
     if wall:
-        eng.command(*FlatWall(law, z=0.0, adhesive=law.normal.cohesive).commands())
+        FlatWall(law, z=0.0, adhesive=law.normal.cohesive).install(eng)
     return eng
 
 
@@ -280,4 +281,218 @@ def impact(material: Material, law: ContactModel, velocity: float, dt: float, ma
                         atoms_left)
 
 
-__all__ = ["PULL_OFF_STEPS", "force_at_overlap", "PullOff", "pull_off", "BinaryImpact", "impact"]
+@dataclass(frozen=True)
+class PairImpact:
+    """Outcome of one of the head-on impacts of :func:`pairs_impact`.
+
+    Attributes
+    ----------
+    velocity : float
+        Relative impact speed v, in d/sqrt(d/g).
+    restitution : float
+        Relative normal speed after / before (dimensionless); 0 when the bodies stuck.
+    stuck : bool
+        Touched and still in contact (or not yet receding) at the end of the run.
+    """
+    velocity: float
+    restitution: float
+    stuck: bool
+
+
+def _pair_states(eng: Engine, n: int, wall: bool) -> tuple[np.ndarray, np.ndarray]:
+    """(relative normal speed, in contact) of the ``n`` impacts now: z-velocities and z-forces of the atoms (ids
+    1..n on the wall; 2k-1 above 2k for two spheres), the relative speed > 0 while the bodies recede."""
+    vz, fz = eng.gather("v")[:, 2], eng.gather("f")[:, 2]
+    if wall:
+        return vz, fz != 0.0
+    return vz[1::2] - vz[0::2], (fz[0::2] != 0.0) | (fz[1::2] != 0.0)
+
+
+def _pairs_setup(material: Material, law: ContactModel, speeds: list[float], gaps: list[float],
+                 wall: bool) -> Engine:
+    """The engine of :func:`pairs_impact`: pair k at x = 4 d k (gap ``gaps[k]``, d), its spheres at +-v_k/2 along z
+    (or one sphere at -v_k above the wall z = 0), the law between them (and on the wall)."""
+    d, n, spacing = material.diameter, len(speeds), 4.0 * material.diameter
+    eng = Engine(new_instance(), "pairs of head-on granular impacts")
+    try:
+        top = 4 * d + max(gaps)
+        eng.command("units lj", "atom_style sphere", "atom_modify map array", "boundary m m m",
+                    "region box block " + " ".join(number(x) for x in (-2 * d, (n + 1) * spacing, -2 * d, 2 * d,
+                                                                       -2 * d, top)), "create_box 1 box")
+        for k, g in enumerate(gaps):
+            x = number(k * spacing)
+            if wall:
+                eng.command(f"create_atoms 1 single {x} 0 {number(0.5 * d + g)} units box")
+            else:
+                eng.command(f"create_atoms 1 single {x} 0 0 units box", f"create_atoms 1 single {x} 0 "
+                            f"{number(d + g)} units box")
+        eng.command(f"set type 1 diameter {number(d)}", f"set type 1 density {number(material.density)}")
+        law.install(eng)
+        eng.command(f"neighbor {number(0.1 * d)} bin", "neigh_modify delay 0 every 1 check yes")
+        if wall:
+            FlatWall(law, z=0.0, adhesive=law.normal.cohesive).install(eng)
+        for k, v in enumerate(speeds):
+            if wall:
+                eng.command(f"group p{k} id {k + 1}", f"velocity p{k} set 0 0 {number(-v)} units box")
+            else:
+                eng.command(f"group p{k} id {2 * k + 1}", f"velocity p{k} set 0 0 {number(0.5 * v)} units box",
+                            f"group q{k} id {2 * k + 2}", f"velocity q{k} set 0 0 {number(-0.5 * v)} units box")
+    except BaseException:
+        eng.close()
+        raise
+    return eng
+
+
+def pairs_impact(material: Material, law: ContactModel, velocities, dt: float, max_time: float,
+                 wall: bool = False) -> list[PairImpact]:
+    """Several free head-on impacts in ONE LAMMPS run: pair k (two spheres at +-v_k/2 along z, or one sphere at
+    -v_k onto the wall z = 0) sits at x = k * spacing, far beyond the reach of every other pair's contacts.
+
+    With a per-contact law each contact takes its own damping at its own closing speed, so each pair's e equals
+    the single-pair :func:`impact` at the same ``dt`` (a run-wide damping could not give that).
+
+    Parameters
+    ----------
+    material : Material
+        The spheres' material, in DEM reduced units.
+    law : ContactModel
+        Contact law (coefficients in DEM reduced units); the wall uses it too, adhesive if the law is cohesive.
+    velocities : sequence of float
+        Relative impact speeds v_k, each in (0, 1e6], in d/sqrt(d/g); one pair per speed.
+    dt : float
+        Time step > 0, in sqrt(d/g) (the same for every pair: pick it for the fastest).
+    max_time : float
+        Longest run > 0, in sqrt(d/g), counted from the slowest pair's first contact.
+    wall : bool, default False
+        Spheres onto the flat wall instead of pairs of spheres.
+
+    Returns
+    -------
+    list of PairImpact
+        One per speed, in the order given.
+
+    Raises
+    ------
+    ParameterError
+        A speed, ``dt`` or ``max_time`` out of range, or no speeds.
+    multiscale.errors.SimulationError
+        A pair never made contact within ``max_time``.
+    multiscale.errors.LammpsError
+        LAMMPS failed.
+    """
+    speeds = [check_real(f"velocities[{k}]", v, 0.0, MAX_SPEED, lo_open=True) for k, v in enumerate(velocities)]
+    if not speeds:
+        raise ParameterError("velocities", velocities, "at least one speed in (0, 1e6] d/sqrt(d/g)")
+    dt = check_real("dt", dt, 0.0, None, lo_open=True)
+    d = material.diameter
+    gaps = [min(0.01 * d, 20 * v * dt) for v in speeds]
+    max_time = check_real("max_time", max_time, 0.0, None, lo_open=True) + max(g / v for g, v in zip(gaps, speeds,
+                                                                                                     strict=True))
+    n = len(speeds)
+    eng = _pairs_setup(material, law, speeds, gaps, wall)
+    try:
+        eng.command("fix integrate all nve/sphere", f"timestep {number(dt)}")
+        rel0 = -np.asarray(speeds)  # closing: negative relative speed
+        steps, chunk = int(math.ceil(max_time / dt)), max(200, int(math.ceil(max(gaps) / min(speeds) / dt)) // 4)
+        done = 0
+        while done < steps:
+            m = min(chunk, steps - done)
+            eng.run(m, first=done == 0)
+            done += m
+            rel, touching = _pair_states(eng, n, wall)
+            touched = rel != rel0  # before contact the bodies fly free: their speed is exactly the initial one
+            if touched.all() and not touching.any() and (rel > 0).all():
+                break
+        if eng.natoms() != (n if wall else 2 * n):
+            raise SimulationError(f"{(n if wall else 2 * n) - eng.natoms()} spheres left the box during the "
+                                  f"impacts")
+    finally:
+        eng.close()
+    if not touched.all():
+        k = int(np.nonzero(~touched)[0][0])
+        raise SimulationError(f"impact at v = {speeds[k]:g} never made contact in {max_time:g} time units")
+    out = []
+    for k, v in enumerate(speeds):
+        stuck = bool(touching[k] or rel[k] <= 0)
+        out.append(PairImpact(v, 0.0 if stuck else float(rel[k] / v), stuck))
+    return out
+
+
+#: The three spheres of :func:`three_body_forces`: centres (d, times the diameter), velocities (d/sqrt(d/g), times
+#: the speed) and spins (1/sqrt(d/g), times speed / diameter): an oblique, spinning collision whose contacts load,
+#: slide, roll, twist and pull into tension, and a third sphere that joins later.
+THREE_BODY = (((0.0, 0.0, 0.0), (0.1, 0.0, -0.3), (-0.9, 0.2, 0.5)),
+              ((0.3, 0.1, 1.01), (-0.2, 0.1, -0.9), (0.8, 0.0, -0.1)),
+              ((2.0, -0.5, 0.5), (-1.0, 0.25, 0.0), (0.0, 1.5, -0.4)))
+
+
+def three_body_forces(material: Material, law: ContactModel, speed: float, dt: float, steps: int,
+                      every: int = 10, wall: bool = False) -> np.ndarray:
+    """Forces and torques of an oblique, spinning three-sphere collision (:data:`THREE_BODY`) every ``every``
+    steps: the run that compares two implementations of one law (e.g. the plugin and ``pair granular``).
+
+    Parameters
+    ----------
+    material : Material
+        The spheres' material, in DEM reduced units.
+    law : ContactModel
+        Contact law (coefficients in DEM reduced units).
+    speed : float
+        Scale of the velocities, in (0, 1e6] d/sqrt(d/g).
+    dt : float
+        Time step > 0, in sqrt(d/g).
+    steps : int
+        Steps to run, 1 to 10^7.
+    every : int, default 10
+        Steps between two samples, 1 to ``steps``.
+    wall : bool, default False
+        The spheres start 0.6 d higher and a flat wall z = 0 joins in (the law's, adhesive if it is cohesive).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (samples, 3 spheres, 6): force (m g) and torque (m g d) on each sphere, by atom id.
+
+    Raises
+    ------
+    ParameterError
+        A value out of range.
+    multiscale.errors.LammpsError
+        LAMMPS failed.
+    """
+    v = check_real("speed", speed, 0.0, MAX_SPEED, lo_open=True)
+    dt = check_real("dt", dt, 0.0, None, lo_open=True)
+    steps = check_int("steps", steps, 1, 10_000_000)
+    every = check_int("every", every, 1, steps)
+    d = material.diameter
+    lift = 0.6 * d if wall else 0.0
+    eng = Engine(new_instance(), "three-body granular run")
+    try:
+        eng.command("units lj", "atom_style sphere", "atom_modify map array", "boundary m m m",
+                    "region box block " + " ".join(number(x) for x in (-4 * d, 8 * d, -6 * d, 6 * d, -2 * d, 8 * d)),
+                    "create_box 1 box")
+        for k, (x, _, _) in enumerate(THREE_BODY):
+            eng.command(f"create_atoms 1 single {' '.join(number(c * d) for c in x[:2])} {number(x[2] * d + lift)} "
+                        f"units box", f"group s{k} id {k + 1}")
+        eng.command(f"set type 1 diameter {number(d)}", f"set type 1 density {number(material.density)}")
+        law.install(eng)
+        eng.command(f"neighbor {number(0.1 * d)} bin", "neigh_modify delay 0 every 1 check yes")
+        if wall:
+            FlatWall(law, z=0.0, adhesive=law.normal.cohesive).install(eng)
+        for k, (_, u, w) in enumerate(THREE_BODY):
+            eng.command(f"velocity s{k} set {' '.join(number(c * v) for c in u)} units box",
+                        f"set group s{k} omega {' '.join(number(c * v / d) for c in w)}")
+        eng.command("fix integrate all nve/sphere", f"timestep {number(dt)}")
+        out, done = [], 0
+        while done < steps:
+            m = min(every, steps - done)
+            eng.run(m, first=done == 0)
+            done += m
+            out.append(np.hstack([eng.gather("f"), eng.gather("torque")]))
+    finally:
+        eng.close()
+    return np.array(out)
+
+
+__all__ = ["PULL_OFF_STEPS", "force_at_overlap", "PullOff", "pull_off", "BinaryImpact", "impact", "PairImpact",
+           "pairs_impact", "THREE_BODY", "three_body_forces"]

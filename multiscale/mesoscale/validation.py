@@ -7,15 +7,18 @@ Background: ``docs/dem.md``.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, replace
 
 from ..contact import hertz_contact_time
 from ..errors import ParameterError
-from ..laws import ContactModel, Tangential, lookup
+import numpy as np
+
+from ..laws import PLUGIN_MODELS, ContactModel, DampingTable, Tangential, lookup
 from .material import Material
 from ..units import DEMUnits
 from .timestep import choose_timestep
-from .two_body import force_at_overlap, impact, pull_off
+from .two_body import force_at_overlap, impact, pull_off, three_body_forces
 
 
 #: The reduced and SI unit of each kind of quantity a check compares (DEM reduced units, :class:`DEMUnits`).
@@ -175,6 +178,38 @@ def _hertz_fast_check(material: Material, friction: float | None, speed: float =
                   note=f"dt = {ts.dt:.4g} ({ts.governed_by})")
 
 
+#: Name of the check that the project's pair style and wall (:mod:`multiscale.plugin`) give LAMMPS's forces.
+PLUGIN_CHECK = "plugin_matches_granular"
+#: Largest relative difference accepted between the plugin's and ``pair granular``'s forces and torques.
+PLUGIN_TOLERANCE = 1e-10
+
+
+def _plugin_check(material: Material, model: str, friction: float | None) -> Check:
+    """The plugin (``msgran`` + ``msgran/wall``) with a flat per-contact table against ``pair granular`` + ``fix
+    wall/gran`` with the same viscoelastic eta: forces and torques of the oblique three-sphere collision
+    (:func:`~.two_body.three_body_forces`), free and on the wall, every 25 steps; max |difference| / max |force|.
+    Its speed v makes the third sphere's approach (~1 d at ~v) last 40 contact times t_c(v) whatever the material
+    (t_c ~ v^(-1/5): v = (40 t_c(1))^(-5/4)); dt = t_c(v)/50 for 2.2 d / v."""
+    contact = material.pair_contact()
+    speed = (40.0 * hertz_contact_time(contact, 1.0)) ** -1.25
+    t_c = hertz_contact_time(contact, speed)
+    eta = 0.1 / (t_c * contact.radius)
+    granular = ContactModel.from_material(material, normal=model, damping=eta, friction=friction)
+    table = granular.with_damping(DampingTable((0.1 * speed, 10.0 * speed), (eta, eta)))
+    steps = int(math.ceil(2.2 / speed / (t_c / 50)))
+    worst, scale = 0.0, 0.0
+    for wall in (False, True):
+        ref, mine = (three_body_forces(material, law, speed, t_c / 50, steps, every=25, wall=wall)
+                     for law in (granular, table))
+        worst, scale = max(worst, float(np.abs(mine - ref).max())), max(scale, float(np.abs(ref).max()))
+    err = worst / scale if scale > 0 else float("inf")
+    return Check(PLUGIN_CHECK, worst, 0.0, err, PLUGIN_TOLERANCE, bool(err <= PLUGIN_TOLERANCE),
+                 f"max |F, T (msgran) - F, T (pair granular)| / max |F, T| = {err:.3g} over an oblique spinning "
+                 f"three-sphere collision at v = {speed:.4g}, free and on the wall ({model}, eta = {eta:.4g}, "
+                 f"friction {friction}; {steps} steps); simulated = the largest difference, m g or m g d "
+                 f"(inf: no contact formed)", "force")
+
+
 def validate_contact(material: Material, model: str = "jkr", impact_speed: float = 1.0,
                      friction: float | None = None) -> list[Check]:
     """Run all checks of a LAMMPS contact law against theory, with real two-body runs.
@@ -200,7 +235,9 @@ def validate_contact(material: Material, model: str = "jkr", impact_speed: float
         its pull-off force and zero force at its bond overlap, and, where it holds contacts in tension (``jkr``),
         its detachment overlap, for two spheres and on the wall. A model whose elastic cycle loses energy
         (``jkr``): elastic sticking at 0.5 and 0.9 V_s and restitution e = sqrt(1 - (V_s/v)^2) at 1.5, 2 and 4 V_s,
-        for two spheres and on the wall. Each model's analytic values are its registry class's companions.
+        for two spheres and on the wall. Each model's analytic values are its registry class's companions. A
+        model the project's pair style runs (``hertz``, ``jkr``): :data:`PLUGIN_CHECK`, its forces and torques
+        against ``pair granular``'s.
 
     Raises
     ------
@@ -221,7 +258,9 @@ def validate_contact(material: Material, model: str = "jkr", impact_speed: float
         if normal.work_to_separate(material.pair_contact()) > 0:
             checks += _sticking_checks(material, model, f) + _sticking_checks(material, model, f, wall=True)
     checks.append(_damping_check(material if normal.cohesive else replace(material, surface_energy=0.0), model, f))
+    if model in PLUGIN_MODELS["normal"]:  # the per-contact law runs in the plugin: it must be LAMMPS's law
+        checks.append(_plugin_check(material, model, f))
     return checks
 
 
-__all__ = ["QUANTITY_UNITS", "Check", "validate_contact"]
+__all__ = ["QUANTITY_UNITS", "PLUGIN_CHECK", "PLUGIN_TOLERANCE", "Check", "validate_contact"]

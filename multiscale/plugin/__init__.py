@@ -1,11 +1,14 @@
 """The project's own LAMMPS styles, compiled from ``src/`` against the installed ``lammps`` wheel and loaded with
 ``plugin load`` (issue 24: a per-contact DEM law).
 
-Pair style ``msgran`` (``src/ms_granular.cpp``): LAMMPS's ``pair granular`` JKR normal contact with viscoelastic
-damping and no tangential force, except that each contact takes its damping coefficient eta from a table by its own
-normal closing speed at first touch and keeps it while the contact lasts. :func:`build_plugin` compiles it once per
-LAMMPS version and source (a cache folder), :func:`load_plugin` loads it into an :class:`~multiscale.lammps.Engine`
-and :func:`msgran_commands` gives the LAMMPS commands of a law. Units: the engine's (DEM reduced units here).
+Pair style ``msgran`` (``src/ms_granular.cpp``) and fix ``msgran/wall`` (``src/ms_wall.cpp``), one contact law
+(``src/ms_law.cpp``) with the words of LAMMPS's ``pair_style granular``: ``jkr`` or ``hertz/material`` normal force,
+``damping viscoelastic`` or ``viscoelastic/table`` (each contact takes eta from a table by its own normal closing
+speed at first touch and keeps it while the contact lasts), ``tangential linear_nohistory`` or ``mindlin``, ``rolling
+sds``, ``twisting sds``, ``detach lammps|fixed_grip``. :func:`build_plugin` compiles it once per LAMMPS version and
+source (a cache folder), :func:`load_plugin` loads it into an :class:`~multiscale.lammps.Engine`, :func:`contacts`
+reads the contacts it holds; a law's words come from :class:`multiscale.laws.ContactModel` (``install``). Units: the
+engine's (DEM reduced units here).
 """
 from __future__ import annotations
 
@@ -18,20 +21,25 @@ import subprocess
 import sys
 import tempfile
 from importlib.metadata import PackageNotFoundError, distribution
-from numbers import Real
 from pathlib import Path
 
-from ..errors import MultiscaleError, ParameterError, check_int, check_real
-from ..lammps import Engine, engine_info, lammps_path, load, number
+import numpy as np
+
+from ..errors import MultiscaleError, ParameterError, check_int
+from ..lammps import Engine, engine_info, lammps_path, load
 
 #: Name of the pair style the plugin adds.
 STYLE = "msgran"
+#: Name of the fix style (flat wall, same contact law) the plugin adds.
+WALL_STYLE = "msgran/wall"
 #: Folder of the plugin's C++ sources (shipped with the package).
 SOURCE_DIR = Path(__file__).resolve().parent / "src"
 #: File name of the built plugin inside its cache folder.
 LIBRARY_NAME = "msgran.so"
-#: Compiler flags, besides include and library paths; part of the cache key.
-CXX_FLAGS = ("-std=c++17", "-O2", "-fPIC", "-shared", "-DLAMMPS_SMALLBIG")
+#: Compiler flags, besides include and library paths; part of the cache key. No -ffast-math and no -march (no FMA
+#: contraction): the arithmetic stays IEEE and in source order, which the bit-for-bit agreement with LAMMPS's granular
+#: models rests on; -fno-math-errno only lets sqrt inline (same results, ~1.4x faster).
+CXX_FLAGS = ("-std=c++17", "-O3", "-fno-math-errno", "-fPIC", "-shared", "-DLAMMPS_SMALLBIG")
 #: Linker flags: LAMMPS from the wheel; ``nodelete`` keeps the code mapped when one LAMMPS instance unloads every
 #: plugin as it closes (``plugin_clear``) while another still runs the style.
 LINK_FLAGS = ("-l:liblammps.so.0", "-Wl,-z,nodelete")
@@ -204,80 +212,78 @@ def load_plugin(eng: Engine) -> None:
     Parameters
     ----------
     eng : multiscale.lammps.Engine
-        The instance; afterwards it knows pair style ``msgran``.
+        The instance; afterwards it knows pair style ``msgran`` and fix style ``msgran/wall``.
 
     Raises
     ------
     PluginError
-        The build failed (:func:`build_plugin`) or, after loading, the instance still lacks the style (``plugin
-        load`` raises nothing when it fails; the message names the file and the LAMMPS version).
+        The build failed (:func:`build_plugin`) or, after loading, the instance still lacks one of the styles
+        (``plugin load`` raises nothing when it fails; the message names the file and the LAMMPS version).
     multiscale.errors.LammpsError
         LAMMPS refused the command (e.g. a LAMMPS without the PLUGIN package).
     """
     path = build_plugin()
     command = f"plugin load {lammps_path('plugin', path)}"
     eng.command(command)
-    if not eng.has_style("pair", STYLE):
+
+    def known() -> bool:
+        return eng.has_style("pair", STYLE) and eng.has_style("fix", WALL_STYLE)
+
+    if not known():
         # the plugin list is shared by every LAMMPS instance of a process: a load done by another live instance
-        # makes LAMMPS ignore this one; unloading the shared entry and loading again registers it here too
-        eng.command(f"plugin unload pair {STYLE}", command)
-    if not eng.has_style("pair", STYLE):
-        raise PluginError(f"plugin load {path} did not add pair style {STYLE} to LAMMPS "
+        # makes LAMMPS ignore this one; unloading the shared entries and loading again registers them here too
+        eng.command(f"plugin unload pair {STYLE}", f"plugin unload fix {WALL_STYLE}", command)
+    if not known():
+        raise PluginError(f"plugin load {path} did not add pair style {STYLE} and fix style {WALL_STYLE} to LAMMPS "
                           f"{engine_info()['lammps_version']} (see the LAMMPS log for why)")
 
 
-def _numbers(name: str, values, lo: float, lo_open: bool) -> list[float]:
-    if isinstance(values, (str, bytes, Real)) or not hasattr(values, "__iter__"):
-        raise ParameterError(name, values, "a sequence of numbers")
-    return [check_real(f"{name}[{i}]", x, lo, None, lo_open=lo_open) for i, x in enumerate(values)]
+#: Values of one contact slot (``src/ms_law.h``): the key (partner atom id of a pair; 1 for a wall contact, 0 empty),
+#: eta, tangential displacement (3), rolling displacement (3), twisting angle, normal closing speed at first touch.
+SLOT_VALUES = 10
+#: Contacts one sphere may hold at once: ``pair_style msgran``'s default K.
+DEFAULT_SLOTS = 16
 
 
-def msgran_commands(youngs_modulus: float, poisson: float, surface_energy: float, speeds, etas,
-                    slots: int | None = None) -> list[str]:
-    """LAMMPS commands for pair style ``msgran`` (after :func:`load_plugin`), values checked first.
+def contacts(eng: Engine, wall_fix: str | None = None, slots: int = DEFAULT_SLOTS) -> dict:
+    """The contacts the plugin's styles hold now, each with the closing speed it first touched at and its eta.
 
     Parameters
     ----------
-    youngs_modulus : float
-        Young's modulus E > 0 of the spheres, in the engine's pressure units (m g/d^2 in DEM reduced units).
-    poisson : float
-        Poisson ratio nu in (-1, 0.5), dimensionless.
-    surface_energy : float
-        Surface energy gamma > 0 per surface (work of adhesion 2 gamma), as LAMMPS's ``jkr`` takes it, in energy
-        per area (m g/d).
-    speeds : sequence of float
-        Closing speeds v_i > 0 of the eta table, strictly increasing, in velocity units (d/sqrt(d/g)).
-    etas : sequence of float
-        Damping coefficients eta_i >= 0, one per speed, in LAMMPS's viscoelastic units (1/(d sqrt(d/g))).
-    slots : int or None, optional
-        Contacts one sphere may hold at once, 1 to 4096; None keeps the style's default, 16.
+    eng : multiscale.lammps.Engine
+        An instance running pair style ``msgran`` (after at least one force evaluation).
+    wall_fix : str or None, optional
+        ID of a ``fix msgran/wall`` whose contacts to read too; None: pairs only.
+    slots : int, optional
+        The pair style's K (``pair_style msgran K``), 1 to 4096; default 16.
 
     Returns
     -------
-    list of str
-        ``pair_style msgran``, ``pair_coeff * * E nu gamma N v_1 eta_1 ...`` and ``comm_modify vel yes``.
+    dict
+        ``pairs`` (n, 2) int atom ids, i < j, one row per contact; ``pair_speed`` (n,) normal closing speed at
+        first touch (engine velocity units, d/sqrt(d/g)); ``pair_eta`` (n,) its damping coefficient (1/(d
+        sqrt(d/g))); ``wall`` (m,) ids of spheres touching the wall, ``wall_speed``, ``wall_eta`` alike.
 
     Raises
     ------
-    ParameterError
-        A value out of its range (named with its allowed range), speeds not strictly increasing, or a table
-        without entries or with a different number of etas and speeds.
+    multiscale.errors.LammpsError
+        The instance holds no such per-atom arrays (no msgran pair style or wall fix).
     """
-    e = check_real("youngs_modulus", youngs_modulus, 0.0, None, lo_open=True)
-    nu = check_real("poisson", poisson, -1.0, 0.5, lo_open=True, hi_open=True)
-    gamma = check_real("surface_energy", surface_energy, 0.0, None, lo_open=True)
-    v = _numbers("speeds", speeds, 0.0, True)
-    eta = _numbers("etas", etas, 0.0, False)
-    if not v:
-        raise ParameterError("speeds", speeds, "at least one speed > 0")
-    if any(b <= a for a, b in zip(v, v[1:], strict=False)):
-        raise ParameterError("speeds", speeds, "strictly increasing speeds > 0")
-    if len(eta) != len(v):
-        raise ParameterError("etas", etas, f"one eta >= 0 per speed ({len(v)} speeds)")
-    style = f"pair_style {STYLE}" if slots is None else f"pair_style {STYLE} {check_int('slots', slots, 1, 4096)}"
-    table = " ".join(f"{number(a)} {number(b)}" for a, b in zip(v, eta, strict=True))
-    return [style, f"pair_coeff * * {number(e)} {number(nu)} {number(gamma)} {len(v)} {table}", "comm_modify vel yes"]
+    k = check_int("slots", slots, 1, 4096)
+    ids, rows = eng.gather_custom("msgran_history", SLOT_VALUES * k)
+    rows = rows.reshape(len(ids), k, SLOT_VALUES)
+    partner = rows[:, :, 0].astype(int)
+    owner = np.broadcast_to(ids[:, None], partner.shape)
+    keep = (partner > 0) & (owner < partner)  # each contact once, from its lower id
+    out = {"pairs": np.stack([owner[keep], partner[keep]], axis=1), "pair_speed": rows[:, :, 9][keep],
+           "pair_eta": rows[:, :, 1][keep]}
+    if wall_fix is not None:
+        wids, wall = eng.gather_custom(f"msgran_wall_{wall_fix}", SLOT_VALUES)
+        touching = wall[:, 0] != 0.0
+        out.update(wall=wids[touching], wall_speed=wall[touching, 9], wall_eta=wall[touching, 1])
+    return out
 
 
-__all__ = ["STYLE", "SOURCE_DIR", "LIBRARY_NAME", "CXX_FLAGS", "LINK_FLAGS", "PluginError", "lammps_version_string",
-           "plugin_cache_dir", "build_plugin", "load_plugin", "msgran_commands"]
+__all__ = ["STYLE", "WALL_STYLE", "SOURCE_DIR", "LIBRARY_NAME", "CXX_FLAGS", "LINK_FLAGS", "PluginError",
+           "lammps_version_string", "plugin_cache_dir", "build_plugin", "load_plugin", "SLOT_VALUES",
+           "DEFAULT_SLOTS", "contacts"]

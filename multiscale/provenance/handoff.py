@@ -1,5 +1,6 @@
-"""Parameter hand-off files (schema ``multiscale.handoff/3``): the mesoscale contact parameters (fields, units and
-ranges declared by the material and the sub-models of :mod:`multiscale.laws`), each with value, unit, uncertainty,
+"""Parameter hand-off files (schema ``multiscale.handoff/4``): the mesoscale contact parameters (fields, units and
+ranges declared by the material and the sub-models of :mod:`multiscale.laws`; ``normal_model`` and
+``damping_rule`` name the law), each with value, unit, uncertainty,
 method and parent record ids, the measured scale mapping from the atomistic units (the ``scale``
 section, each factor with the same provenance), plus the content id of the whole file. Parameter units are DEM
 reduced units (:class:`multiscale.units.DEMUnits`: d, m, sqrt(d/g)). Background: ``docs/provenance.md``.
@@ -15,20 +16,21 @@ from ..errors import MultiscaleError, ParameterError
 from ..io import write_atomic
 from .records import RecordError, Store, canonical_json, content_id
 
-SCHEMA = "multiscale.handoff/3"
+SCHEMA = "multiscale.handoff/4"
 
 _SCHEMA = laws.handoff_schema()
 #: The unit each field must carry (declared by the material and the sub-models, :mod:`multiscale.laws`).
 FIELD_UNITS = _SCHEMA["units"]
 #: Fields whose value is a list of numbers, each inside the field's range (a damping table: speeds, coefficients).
 LIST_FIELDS = _SCHEMA["lists"]
-#: The material, its normal model and its damping: what every hand-off names.
-REQUIRED = tuple(p.field for p in laws.MATERIAL_PARAMETERS if p.field) + ("damping", "normal_model")
+#: The material, its normal model and its damping (the rule and the coefficient): what every hand-off names.
+REQUIRED = tuple(p.field for p in laws.MATERIAL_PARAMETERS if p.field) + ("damping", "damping_rule", "normal_model")
 #: Physical range of each numeric field: (low, high, low open); a value outside is refused, never clipped.
 FIELD_RANGES = _SCHEMA["ranges"]
 #: Fields that name a sub-model, with the names the registry allows (``normal_model``).
 MODEL_FIELDS = _SCHEMA["model_fields"]
 NORMAL_MODELS = MODEL_FIELDS["normal_model"]
+DAMPING_RULES = MODEL_FIELDS["damping_rule"]
 
 
 #: The unit of each factor of the ``scale`` section (atomistic LJ units to DEM reduced units).
@@ -40,6 +42,7 @@ SCALE_UNITS = {"length": "d/sigma", "mass": "m/m_atom", "time": "sqrt(d/g)/tau",
 SOURCES = {"material": ("bridge.calibration", "inputs.material.{name}"),
            "damping": ("bridge.calibration", "outputs.{name}"),
            "normal_model": ("bridge.handoff_inputs", "inputs.normal_model"),
+           "damping_rule": ("bridge.handoff_inputs", "inputs.damping_rule"),
            "friction": ("bridge.handoff_inputs", "inputs.friction"),
            "rolling": ("bridge.handoff_inputs", "inputs.rolling.{name}"),
            "twisting": ("bridge.handoff_inputs", "inputs.twisting.{name}"),
@@ -54,7 +57,7 @@ def expected_source(field: str) -> tuple[str, str]:
         return kind, path.format(name=field[len("scale."):])
     if field in ("youngs_modulus", "poisson", "surface_energy", "diameter", "mass"):
         kind, path = SOURCES["material"]
-    elif field.startswith("damping"):
+    elif field.startswith("damping") and field != "damping_rule":
         kind, path = SOURCES["damping"]
     elif field.startswith(("rolling_", "twisting_")):
         slot, name = field.split("_", 1)
@@ -95,7 +98,7 @@ def parameter(value, unit: str, method: str, parents: list[str], uncertainty=Non
 
 def build(parameters: dict, store: str | Path, notes: dict | None = None,
           restitution_check: list | None = None, scale: dict | None = None) -> dict:
-    """The hand-off document with its ``id`` (sha256 of the canonical JSON of everything else).
+    """The hand-off document with its ``id`` (:func:`handoff_id`: everything but the store's path).
 
     Parameters
     ----------
@@ -123,7 +126,14 @@ def build(parameters: dict, store: str | Path, notes: dict | None = None,
     if scale is not None:
         body["scale"] = scale
     _check(body)
-    return dict(body, id=content_id(body))
+    return dict(body, id=handoff_id(body))
+
+
+def handoff_id(body: dict) -> str:
+    """The content id of a hand-off document: sha256 of the canonical JSON of everything but ``id`` and ``store``
+    (where the parent records lie is not what the hand-off says: the same work in two folders has one id, and a
+    moved store keeps it; the records themselves are content-addressed, so another store cannot change them)."""
+    return content_id({k: v for k, v in body.items() if k not in ("id", "store")})
 
 
 def write(doc: dict, path: str | Path) -> Path:
@@ -261,7 +271,7 @@ def verify(doc: dict, source: str = "hand-off document") -> dict:
         raise HandoffError(f"{source} is not a JSON object")
     body = {k: v for k, v in doc.items() if k != "id"}
     _check(body)
-    if content_id(body) != doc.get("id"):
+    if handoff_id(body) != doc.get("id"):
         raise HandoffError(f"{source}: the content does not match its id {doc.get('id')} (the file was changed "
                            f"after it was written)")
     return doc
@@ -365,5 +375,5 @@ def values(doc: dict) -> dict:
 
 
 __all__ = ["SCALE_UNITS", "SOURCES", "expected_source", "SCHEMA", "FIELD_UNITS", "LIST_FIELDS", "REQUIRED",
-           "HandoffError", "FIELD_RANGES", "MODEL_FIELDS",
-           "NORMAL_MODELS", "parameter", "build", "write", "load", "verify", "values", "parent_errors", "check_parents"]
+           "HandoffError", "FIELD_RANGES", "MODEL_FIELDS", "NORMAL_MODELS", "DAMPING_RULES", "parameter", "build",
+           "write", "load", "verify", "handoff_id", "values", "parent_errors", "check_parents"]
