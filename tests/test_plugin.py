@@ -13,6 +13,7 @@ import pytest
 
 import multiscale.plugin as plugin
 from multiscale.atomistic.ranks import on_ranks
+from multiscale.contact import jkr_force_at_overlap, jkr_pulloff_force, lammps_detach, thornton_ning_detach
 from multiscale.errors import LammpsError, ParameterError
 from multiscale.lammps import Engine, engine_info, lammps_path, new_instance, number
 from multiscale.laws import ContactModel, DampingTable
@@ -534,45 +535,31 @@ def _pull_off(detach: str, speed: float = 0.02, steps: int = 3000, dt: float = 1
         eng.close()
 
 
-def _jkr_force_at(delta: np.ndarray, reff: float) -> np.ndarray:
-    """Analytic JKR force on the stable branch under displacement control: a(delta) by bisection on
-    delta(a) = a^2/R - 2 sqrt(pi gamma a / E*) for a >= a_min = (pi gamma R^2 / (4 E*))^(1/3), where
-    d delta / d a = 0; F = 4 E* a^3 / (3 R) - sqrt(16 pi gamma E* a^3)."""
-    emix = E / (2 * (1 - NU * NU))
-    lo = np.full_like(delta, np.cbrt(np.pi * GAMMA * reff ** 2 / (4 * emix)))
-    hi = np.full_like(delta, 1.0)
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        below = mid * mid / reff - 2 * np.sqrt(np.pi * GAMMA * mid / emix) < delta
-        lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
-    a = 0.5 * (lo + hi)
-    return 4 * emix * a ** 3 / (3 * reff) - np.sqrt(16 * np.pi * GAMMA * emix * a ** 3)
-
-
 def test_fixed_grip_follows_the_displacement_controlled_jkr_curve_to_the_end_of_its_stable_branch(cache,
                                                                                                   monkeypatch):
-    """detach fixed_grip: F(delta) is the JKR curve (1e-6 of the pull-off force 3 pi gamma R*) all the way and the
-    contact breaks at delta = -3^(2/3) delta_c, delta_c = (3 pi^2 gamma^2 R* / (16 E*^2))^(1/3), where d delta/d a = 0
-    (F there -5/3 pi gamma R*); detach lammps breaks at -delta_c (F there -3 pi gamma R*... on the unstable side)."""
+    """detach fixed_grip: F(delta) is the analytic companion's JKR curve (multiscale.contact.jkr_force_at_overlap,
+    to 1e-6 of the pull-off force F_c = 3 pi gamma R*) all the way, and the contact breaks at the companion's
+    fixed-grip point (thornton_ning_detach: delta = -3^(2/3) delta_c, F = -5/9 F_c); detach lammps breaks at the
+    companion's LAMMPS point (lammps_detach: -delta_c)."""
     monkeypatch.setenv("MULTISCALE_PLUGIN_CACHE", str(cache))
-    reff, emix, speed, dt = 0.25, E / (2 * (1 - NU * NU)), 0.02, 1e-4
-    delta_c = np.cbrt(3 * np.pi ** 2 * GAMMA ** 2 * reff / (16 * emix ** 2))
-    fc = 3 * np.pi * GAMMA * reff
+    contact, speed, dt = REPORT_REGIME.pair_contact(), 0.02, 1e-4
+    fc = jkr_pulloff_force(contact)
+    grip, lammps = thornton_ning_detach(contact), lammps_detach(contact)
     step = speed * dt
-    for detach, end in (("fixed_grip", 3 ** (2 / 3) * delta_c), ("lammps", delta_c)):
+    for detach, end in (("fixed_grip", grip.overlap), ("lammps", lammps.overlap)):
         rows = _pull_off(detach, speed, 5000, dt)
         touching = rows[:, 1] != 0.0
         last = np.nonzero(touching)[0][-1]
         assert touching[:last + 1].all() and not touching[last + 1:].any()
         olap = rows[:last + 1, 0]
-        assert -end - 2 * step < olap[-1] <= -end + 2 * step, (detach, olap[-1], -end)
+        assert end - 2 * step < olap[-1] <= end + 2 * step, (detach, olap[-1], end)
         # the force on sphere 1 is minus the contact force on sphere 2: +F (repulsion pushes 1 down: fz < 0)
         force = -rows[:last + 1, 1]
-        keep = olap > -3 ** (2 / 3) * delta_c * (1 - 1e-4)  # the last 1e-4 of the branch: a is ill-conditioned
-        err = float(np.abs(force[keep] - _jkr_force_at(olap[keep], reff)).max() / fc)
-        MEASURED[f"pull-off {detach}"] = (err, olap[-1] / delta_c, force[-1] / fc)
+        keep = olap > grip.overlap * (1 - 1e-4)  # the last 1e-4 of the branch: a is ill-conditioned
+        err = float(np.abs(force[keep] - jkr_force_at_overlap(contact, olap[keep])).max() / fc)
+        MEASURED[f"pull-off {detach}"] = (err, olap[-1] / -lammps.overlap, force[-1] / fc)
         assert err <= 1e-6, (detach, err)
-    assert MEASURED["pull-off fixed_grip"][2] == pytest.approx(-5.0 / 9.0, abs=5e-2)  # -5/3 pi gamma R* / fc
+    assert MEASURED["pull-off fixed_grip"][2] == pytest.approx(grip.force / fc, abs=5e-2)  # -5/9
 
 
 # --- restart ---------------------------------------------------------------------------------------------------------
@@ -770,3 +757,27 @@ def test_zz_report_measured_differences(capsys):
     with capsys.disabled():
         for key, value in MEASURED.items():
             print(f"\n  {key}: {value}", end="")
+
+
+# --- a whole throw ---------------------------------------------------------------------------------------------------
+
+@pytest.mark.slow  # three 200-sphere throws, ~15 s
+def test_a_200_sphere_throw_gives_pair_granulars_fragments():
+    """The report regime's JKR + Mindlin law, 200 spheres at 1 d/tau (a break-up into 7 fragments, 106 and 86 the
+    largest): the plugin with a flat table gives the fragments pair granular gives. The forces differ by summation
+    order only (~1e-13): where a throw is chaotic that is enough to change fragments, so the case is one whose
+    fragments survive a 1e-12 d shift of one sphere under pair granular itself (checked here too; at 3 and 10 d/tau
+    such a shift already changes them, measured)."""
+    from multiscale.mesoscale import generate, throw
+    from multiscale.mesoscale.contact_law import bond_overlap, contact_from
+    material, law = contact_from(None)
+    flat = law.with_damping(DampingTable((1.0,), (law.damping_coefficient,)))
+    assert flat.plugin and not law.plugin
+    agg = generate(200, 2.05, 1.3, "pca", seed=2, overlap=bond_overlap(material, law))
+    shifted = agg.copy()
+    shifted.positions[17, 0] += 1e-12
+    reference = throw(agg, material, law, 1.0)
+    assert throw(shifted, material, law, 1.0).fragment_sizes == reference.fragment_sizes  # a robust case
+    mine = throw(agg, material, flat, 1.0)
+    assert reference.n_spheres == 200 and len(reference.fragment_sizes) > 3
+    assert mine.fragment_sizes == reference.fragment_sizes and mine.outcome == reference.outcome

@@ -27,8 +27,8 @@ DEFAULT_NORMAL = "jkr"
 
 def contact_law(normal: str = DEFAULT_NORMAL) -> str:
     """The contact law handed over with the normal model ``normal``, in words."""
-    return (f"{normal.upper()} ({lookup('normal', normal).model}, LAMMPS pair granular's law in the project's pair "
-            f"style msgran) with viscoelastic damping per contact: each contact takes eta from the table eta(v), "
+    return (f"{normal.upper()} (LAMMPS pair granular's {lookup('normal', normal).model} law, run in the project's "
+            f"pair style msgran) with viscoelastic damping per contact: each contact takes eta from the table eta(v), "
             f"calibrated at each swept speed, by its own normal closing speed at first touch and keeps it while it "
             f"lasts (one law for every run, whatever the impact speed)")
 

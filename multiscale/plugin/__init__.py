@@ -195,7 +195,7 @@ def build_plugin() -> Path:
     Notes
     -----
     The compiler writes to a temporary file in the target folder that then replaces the target atomically, so
-    processes building at once never see a partial library. About 2 s with g++ -O2.
+    processes building at once never see a partial library. About 5-8 s with g++ -O3 (2 cores).
     """
     numeric = int(engine_info()["lammps_version"])
     version = lammps_version_string(numeric)
