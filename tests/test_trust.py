@@ -176,6 +176,52 @@ def _forged(good: Path, tmp_path: Path, change) -> Path:
     return path
 
 
+def _forged_doc(good: Path, tmp_path: Path, change) -> Path:
+    """``good`` with ``change(doc)`` applied to the whole document and a consistent id."""
+    doc = json.loads(good.read_text())
+    change(doc)
+    doc.pop("id")
+    doc["id"] = handoff.handoff_id(doc)
+    path = tmp_path / "forged_doc.json"
+    path.write_text(json.dumps(doc))
+    return path
+
+
+def test_the_honest_handoff_re_derives_its_tables(handoff_file, capsys):
+    assert main(["provenance", str(handoff_file), "--verify", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["ok"] and out["rederived"] == "records and LAMMPS re-runs"
+
+
+@pytest.mark.parametrize("change,named,lammps", [
+    (lambda d: d["restitution_check"][1].update(e_dem=d["restitution_check"][1]["e_dem"] + 1e-6),
+     "restitution_check[1].e_dem", True),
+    (lambda d: d["restitution_check"][0].update(e_atomistic=0.5), "restitution_check[0].e_atomistic", False),
+    (lambda d: d["restitution_check"][2].update(velocity_dem=2 * d["restitution_check"][2]["velocity_dem"]),
+     "restitution_check[2].velocity_dem", True),
+    (lambda d: d["notes"]["beyond_fitted_range"][0].update(e_pair=0.5, outcome_pair="bounce"),
+     "notes.beyond_fitted_range[0].e_pair", True),
+    (lambda d: d["notes"]["fit"]["parameters"].update(v_y=7.0), "notes.fit.parameters.v_y", False),
+    (lambda d: d["notes"]["calibration"]["residuals"].__setitem__(0, 0.3), "notes.calibration.residuals", False),
+])
+def test_an_edited_table_with_a_recomputed_id_is_refused(handoff_file, tmp_path, capsys, change, named, lammps):
+    """Issue 27 #1: a table nobody re-derived was believed. --verify recomputes it (from the records, and the DEM
+    columns from real LAMMPS impacts with the hand-off's law); --quick skips the impacts and says so; the verbs that
+    take --params check the records' part before anything runs."""
+    forged = _forged_doc(handoff_file, tmp_path, change)
+    assert main(["provenance", str(forged), "--verify", "--json"]) == 1
+    out = json.loads(capsys.readouterr().out)
+    assert any(named in e for e in out["errors"]), out["errors"]
+    assert main(["provenance", str(forged), "--verify", "--quick", "--json"]) == (0 if lammps else 1)
+    assert "--quick" in json.loads(capsys.readouterr().out)["rederived"]
+    if not lammps:
+        assert main(["restitution", "--params", str(forged), "--velocities", "1"]) == 2
+        assert named in capsys.readouterr().err
+        assert main(["campaign", "--params", str(forged), "--n", "10", "--clusters", "1", "--velocities", "1",
+                     "--out", str(tmp_path / "c")]) == 2
+        assert named in capsys.readouterr().err and not (tmp_path / "c").exists()
+
+
 @pytest.mark.parametrize("field,to", [
     ("damping_coefficients", "outputs.damping_speeds"),  # another table of the same record
     ("youngs_modulus", "inputs.material.surface_energy"),

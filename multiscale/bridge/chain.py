@@ -14,6 +14,7 @@ from ..mesoscale.material import REPORT_REGIME, Material
 from ..mesoscale.timestep import MAX_SPEED, choose_timestep
 from ..provenance import RecordError, Store, handoff, quantity
 from .calibration import calibrate, law_restitution
+from .rederive import rederive_errors
 from .dissipation import MAX_BUDGET_ERROR, DissipationFit, fit_restitution, plot_fit
 from .scale import ELASTIC_FRACTION, SCALE_METHODS, SCALE_UNITS, ScaleMap, measure_scale
 
@@ -355,21 +356,25 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
     return doc
 
 
-def provenance(path: str | Path, verify: bool = False) -> dict:
+def provenance(path: str | Path, verify: bool = False, quick: bool = False) -> dict:
     """Lineage of a hand-off file down to the raw runs, walked depth first from the parents of its parameters.
 
     The hand-off file's id and every record's hash are checked whether or not ``verify`` is set (the file by
     :func:`multiscale.provenance.handoff.load`, each record by :meth:`multiscale.provenance.Store.load`), and every
     parameter is re-derived from the record field it names (:func:`multiscale.provenance.handoff.parent_errors`); a
     record that is missing or changed is listed with ``ok`` False and its error, and the walk goes on. ``verify``
-    decides what a hand-off file that does not verify gives: an error (False) or a result with ``ok`` False (True).
+    decides what a hand-off file that does not verify gives: an error (False) or a result with ``ok`` False (True);
+    with ``verify`` the derived tables are re-derived too (:func:`~.rederive.rederive_errors`: the notes and
+    ``restitution_check`` from their records and, unless ``quick``, from real LAMMPS impacts with the hand-off's law).
 
     Parameters
     ----------
     path : path
         The hand-off file; its ``store`` names the record store (opened, never created).
     verify : bool, optional
-        Report a hand-off file that fails to load in the result instead of raising.
+        Report a hand-off file that fails to load in the result instead of raising, and re-derive the tables.
+    quick : bool, optional
+        With ``verify``: skip the LAMMPS re-runs (records and arithmetic only; the result says so).
 
     Returns
     -------
@@ -378,7 +383,8 @@ def provenance(path: str | Path, verify: bool = False) -> dict:
         (texts). Each record entry has ``id``, ``kind``, ``depth`` (0 for the hand-off's direct parents) and ``ok``;
         a loaded one also ``key_inputs`` (those of radius sigma, velocity sigma/tau, seed, temperature epsilon/kB,
         dt tau, steps that it has) and ``parents``; an unloadable one has kind ``?``.
-        Each record appears once, at the depth where it was first reached.
+        Each record appears once, at the depth where it was first reached. ``rederived``: what ``verify``
+        re-derived (None without it).
 
     Raises
     ------
@@ -397,6 +403,8 @@ def provenance(path: str | Path, verify: bool = False) -> dict:
         store = Store(doc["store"], create=False)
     except RecordError as err:
         return {"ok": False, "handoff": doc["id"], "records": [], "errors": errors or [str(err)]}
+    if verify and not errors:  # the tables are re-derived from parameters that re-derived themselves
+        errors += rederive_errors(doc, store, quick)
     roots = sorted({p for prm in doc["parameters"].values() for p in prm["parents"]})
     records, seen = [], set()
 
@@ -418,7 +426,9 @@ def provenance(path: str | Path, verify: bool = False) -> dict:
             walk(p, depth + 1)
     for r in roots:
         walk(r, 0)
-    return {"ok": not errors, "handoff": doc["id"], "records": records, "errors": errors}
+    return {"ok": not errors, "handoff": doc["id"], "records": records, "errors": errors,
+            "rederived": ("records only (--quick: no LAMMPS re-runs)" if quick else "records and LAMMPS re-runs")
+            if verify else None}
 
 
 def prov_json(doc_id: str, lineage: dict) -> dict:

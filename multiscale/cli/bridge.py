@@ -4,6 +4,7 @@ from __future__ import annotations
 import sys
 
 from ..bridge.calibration import law_restitution, law_restitutions
+from ..bridge.rederive import check_tables
 from ..bridge.chain import (DEFAULT_MAX_IMPACT_SPEED, DEFAULT_TARGET, TARGETS, fit_dissipation, handoff_dem_velocity,
                             prov_json, provenance)
 from ..contact import hertz_max_overlap
@@ -84,7 +85,7 @@ def _contact_damping(law, velocity: float) -> float:
 def do_restitution(args) -> list[dict]:
     """e(v) of the handed-off contact from real two-body impacts, one row per speed: one law for every impact (a
     damping table acts per contact, by its closing speed); ``--pairs`` runs all of them in one LAMMPS run."""
-    doc = load_params(args.params)
+    doc = check_tables(load_params(args.params))
     material, law = from_handoff(doc, parents=False)  # load_params checked the parents
     option = "--pairs" if args.pairs is not None else "--velocities"
     velocities = check_reals(option, args.pairs if args.pairs is not None else args.velocities, 0.0,
@@ -123,6 +124,8 @@ def add_provenance(sp) -> None:
     sp.add_argument("handoff", nargs="?", default=None, help="HANDOFF.json")
     sp.add_argument("--verify", action="store_true",
                     help="check every hash and re-derive every parameter from its parents; exit 1 on any mismatch")
+    sp.add_argument("--quick", action="store_true",
+                    help="with --verify: re-derive the tables from the records only, without the LAMMPS re-runs")
     sp.add_argument("--check", metavar="STORE", default=None,
                     help="check every record and cache entry of a store instead; exit 1 if any is bad")
     sp.add_argument("--repair", action="store_true", help="with --check: remove the bad ones (a rerun rebuilds them)")
@@ -137,7 +140,9 @@ def do_provenance(args) -> dict:
         raise ParameterError("--repair", True, "used with --check STORE")
     if args.handoff is None:
         raise ParameterError("HANDOFF", None, "a hand-off file (or --check STORE)")
-    lineage = provenance(args.handoff, verify=args.verify)
+    if args.quick and not args.verify:
+        raise ParameterError("--quick", True, "used with --verify")
+    lineage = provenance(args.handoff, verify=args.verify, quick=args.quick)
     if args.prov_json and lineage["handoff"]:
         write_json(args.prov_json, prov_json(lineage["handoff"], lineage))
     if not args.json:
@@ -145,6 +150,8 @@ def do_provenance(args) -> dict:
         for r in lineage["records"]:
             print(f"{'  ' * (r['depth'] + 1)}{r['id'][:16]} {r['kind']} {r.get('key_inputs', '')}"
                   + ("" if r["ok"] else "  HASH MISMATCH"))
+        if lineage.get("rederived"):
+            print(f"re-derived: {lineage['rederived']}")
         for e in lineage["errors"]:
             print(f"ERROR: {e}", file=sys.stderr)
     return lineage

@@ -10,7 +10,8 @@ import ase.io
 from ..errors import ParameterError, check_reals
 from ..lammps import lammps_path
 from ..mesoscale.aggregate import DEFAULT_FRACTAL_DIMENSION, DEFAULT_METHOD, DEFAULT_PREFACTOR, METHODS
-from ..mesoscale.campaign import run_campaign
+from ..bridge.rederive import check_tables
+from ..mesoscale.campaign import load_params, run_campaign
 from ..mesoscale.contact_law import contact_from
 from ..mesoscale.dem import read_spheres
 from ..mesoscale.equilibrium import check_equilibrium
@@ -76,7 +77,8 @@ def do_impact(args) -> dict:
         check_reals("--figure-times", args.figure_times, 0.0, None)
     args.trajectory = args.trajectory or args.figures or args.figure_times is not None  # figures draw its frames
     atoms = read_spheres(args.aggregate, "--aggregate")
-    material, law = contact_from(args.params)
+    doc = check_tables(load_params(args.params))
+    material, law = contact_from(doc, parents=False)  # load_params checked the parents
     if not args.any_overlap:
         check_equilibrium(atoms, material, law, "--aggregate")
     out = None if args.out is None else Path(args.out)
@@ -127,6 +129,8 @@ def do_campaign(args) -> dict:
     """Aggregates x speeds at the wall; statistics and a report."""
     if args.workers is not None and args.dask_scheduler:
         raise ParameterError("--workers", args.workers, "left out when --dask-scheduler is given")
+    check_tables(load_params(args.params))  # the hand-off's tables re-derive from its records (the campaign reads
+    # and checks the file again itself)
     res = run_campaign(args.n, args.clusters, args.velocities, args.out, params=args.params, workers=args.workers,
                        dask_scheduler=args.dask_scheduler, fractal_dimension=args.fractal_dimension,
                        prefactor=args.prefactor, method=args.method, wall_adhesion=args.wall_adhesion,
