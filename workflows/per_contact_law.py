@@ -96,6 +96,26 @@ def _summary(speeds: list[float], v0: float) -> dict:
             "q10_over_v0": float(np.quantile(u, 0.1)), "q90_over_v0": float(np.quantile(u, 0.9))}
 
 
+#: Bins of the closing-speed histograms: log10(u / v0) from -3 to 1.
+LOG_EDGES = np.linspace(-3.0, 1.0, 41)
+
+
+def _compact(r: dict) -> dict:
+    """A run's raw closing speeds and etas replaced by a histogram of log10(u/v0) and summaries (what is kept)."""
+    for k in ("pair", "wall"):
+        u = np.asarray(r[k]) / r["v0"]
+        positive = u[u > 0]
+        r[f"{k}_histogram"] = {"log10_u_over_v0_edges": LOG_EDGES.round(3).tolist(),
+                               "counts": np.histogram(np.log10(positive), bins=LOG_EDGES)[0].tolist(),
+                               "below_range": int((np.log10(positive) < LOG_EDGES[0]).sum()),
+                               "zero_speed": int((u == 0).sum())}
+        eta = np.asarray(r[f"{k}_eta"])
+        r[f"{k}_eta_summary"] = ({"median": float(np.median(eta)), "min": float(eta.min()),
+                                  "max": float(eta.max())} if eta.size else {})
+        del r[k], r[f"{k}_eta"]
+    return r
+
+
 def _throws(material, law, velocities, seeds, n: int = 200) -> list[dict]:
     rows = []
     for v0 in velocities:
@@ -114,7 +134,10 @@ def _markdown(out: dict) -> str:
              "DEM reduced units. Before: every contact damped with the table's eta at the impact speed v0 (one eta "
              "per run, the rule LAMMPS's pair granular allows); after: each contact with the table's eta at its "
              "own normal closing speed at first touch (pair style msgran). Closing speeds read from the contact "
-             "history every t_c/5 (contacts shorter than that are missed); only contacts formed during the run.",
+             "history every t_c/5 (contacts shorter than that are missed); only contacts formed during the run. "
+             "At v0 = 1 both rules are the same law: every contact closes below the table's first speed, where eta "
+             "is held at its end value. 'steps (time)': the run covered that many steps (sqrt(d/g)), capped at "
+             "--max-steps.",
              "", "## Closing speeds at first touch", "",
              "| N | v0 | rule | steps (time) | pair contacts | median u/v0 | u < 0.3 v0 | wall contacts "
              "| wall median u/v0 | wall u < 0.3 v0 |", "|---|---|---|---|---|---|---|---|---|---|"]
@@ -165,7 +188,7 @@ def main(argv=None) -> int:
             for rule, run_law in (("before", _run_wide(law, v0)), ("after", law)):
                 r = closing_speeds(material, run_law, n, v0, args.max_steps)
                 r.update(rule=rule, pair_summary=_summary(r["pair"], v0), wall_summary=_summary(r["wall"], v0))
-                out["closing"].append(r)
+                out["closing"].append(_compact(r))
                 print(n, v0, rule, r["pair_summary"], r["wall_summary"], f"{r['seconds']:.0f} s", flush=True)
     out["monomers"] = []
     for rule, run_law in (("before", law.with_run_damping(100.0)), ("after", law)):
