@@ -222,6 +222,55 @@ def test_an_edited_table_with_a_recomputed_id_is_refused(handoff_file, tmp_path,
         assert named in capsys.readouterr().err and not (tmp_path / "c").exists()
 
 
+def _self_consistent_forgery(handoff_file: Path, tmp_path: Path, kind: str) -> Path:
+    """A copy of the chain's store with a new, self-hashing record of ``kind`` (calibration: damping x10; fit: v_y
+    x1.5) written into it, and a hand-off (recomputed id) that points at it wherever the original pointed."""
+    doc = json.loads(handoff_file.read_text())
+    shutil.copytree(doc["store"], tmp_path / "store")
+    store = Store(tmp_path / "store")
+    cal_id = doc["parameters"]["damping_coefficients"]["source"].split(":", 1)[0]
+    cal = store.load(cal_id)
+    if kind == "calibration":
+        outputs = json.loads(json.dumps(cal["outputs"]))
+        for key in ("damping", "damping_coefficients"):
+            v = outputs[key]["value"]
+            outputs[key]["value"] = [10 * x for x in v] if isinstance(v, list) else 10 * v
+        new = store.write(cal["kind"], cal["inputs"], outputs, cal["parents"])
+    else:
+        fit = store.load(cal["inputs"]["fit"])
+        outputs = json.loads(json.dumps(fit["outputs"]))
+        outputs["fits"][outputs["chosen"]]["parameters"]["v_y"]["value"] *= 1.5
+        new_fit = store.write(fit["kind"], fit["inputs"], outputs, fit["parents"])
+        new = store.write(cal["kind"], dict(cal["inputs"], fit=new_fit["id"]), cal["outputs"],
+                          [new_fit["id"], cal["inputs"]["scale"]])
+        doc["notes"]["fit"]["record"] = new_fit["id"]
+        doc["notes"]["fit"]["parameters"]["v_y"] = outputs["fits"][outputs["chosen"]]["parameters"]["v_y"]["value"]
+    text = json.dumps(dict(doc, store=str(tmp_path / "store"))).replace(cal_id, new["id"])
+    forged = json.loads(text)
+    for p in forged["parameters"].values():  # the values follow the new record (so that they 'match' it)
+        rid, path = p["source"].split(":", 1)
+        if rid == new["id"] and path.startswith("outputs."):
+            p["value"] = new["outputs"][path.split(".")[1]]["value"]
+    forged.pop("id")
+    forged["id"] = handoff.handoff_id(forged)
+    out = tmp_path / f"forged_{kind}.json"
+    out.write_text(json.dumps(forged))
+    return out
+
+
+@pytest.mark.parametrize("kind,named", [("calibration", "its damping table is not what a calibration"),
+                                        ("fit", "refitted from its collisions")])
+def test_a_self_consistent_forged_record_is_not_believed(handoff_file, tmp_path, capsys, kind, named):
+    """Issue 27 #3: content addressing proves integrity, not derivation. A new self-hashing calibration (damping
+    x10) or fit (v_y x1.5) record, with the hand-off pointing at it, passes every hash and every parent check;
+    --verify recomputes the chain from the raw collisions (and the calibration in LAMMPS) and names it."""
+    forged = _self_consistent_forgery(handoff_file, tmp_path, kind)
+    assert handoff.parent_errors(handoff.load(forged)) == []  # every value matches the record it names
+    assert main(["provenance", str(forged), "--verify", "--json"]) == 1
+    errors = json.loads(capsys.readouterr().out)["errors"]
+    assert any(named in e for e in errors), errors
+
+
 @pytest.mark.parametrize("field,to", [
     ("damping_coefficients", "outputs.damping_speeds"),  # another table of the same record
     ("youngs_modulus", "inputs.material.surface_energy"),

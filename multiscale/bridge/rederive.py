@@ -1,19 +1,27 @@
-"""The hand-off's derived tables re-derived, not believed (issue 27): ``restitution_check`` and the notes (fit,
-calibration, ``beyond_fitted_range``) recomputed from the parent records and, unless ``quick``, from real LAMMPS
-impacts with the handed-off law. A value that does not come out the same is named. DEM reduced units (speeds
-d/sqrt(d/g)) and LJ units (sigma/tau) as each field says.
+"""The hand-off's derived records and tables re-derived, not believed (issue 27): the fit from the raw collision
+records, the scale, the calibration (LAMMPS), ``restitution_check`` and the notes (fit, calibration,
+``beyond_fitted_range``) recomputed and, unless ``quick``, re-run in LAMMPS with the handed-off law. A value that
+does not come out the same is named. DEM reduced units (speeds d/sqrt(d/g)) and LJ units (sigma/tau) as each field
+says.
 """
 from __future__ import annotations
 
 import math
 
+from ..atomistic.sweep import summary_from_record
 from ..contact import hertz_max_overlap
 from ..mesoscale.contact_law import from_handoff
+from ..mesoscale.material import Material
 from ..provenance import RecordError, Store, handoff
-from .calibration import law_restitution
+from .calibration import calibrate, law_restitution
+from .dissipation import fit_restitution
+from .scale import SCALE_UNITS, measure_scale
 
 #: Relative tolerance of a value re-derived by arithmetic (a speed mapped by the scale, a copied number).
 ARITHMETIC_RTOL = 1e-12
+#: Relative tolerance of a fit or a calibration redone (least squares and brentq on the same data: the same digits
+#: on the same machine; room for another BLAS or compiler).
+REFIT_RTOL = 1e-9
 #: Absolute tolerance of a restitution re-run in LAMMPS (the same engine gives the same digits; this leaves room
 #: for another compiler's round-off only).
 LAMMPS_ATOL = 1e-9
@@ -118,8 +126,73 @@ def _lammps_errors(doc: dict) -> list[str]:
     return errors
 
 
+def _same_list(a, b, rtol: float) -> bool:
+    return isinstance(a, list) and isinstance(b, list) and len(a) == len(b) and not any(
+        _differs(x, y, rtol) for x, y in zip(a, b, strict=True))
+
+
+def _calibration_id(doc: dict) -> str:
+    """The calibration record the damping table's parameters name as their source."""
+    return doc["parameters"]["damping_coefficients"]["source"].split(":", 1)[0]
+
+
+def _chain_errors(doc: dict, store: Store, quick: bool) -> list[str]:
+    """The records between the raw collisions and the hand-off recomputed from their parents (issue 27 #3: a
+    self-consistent record is not believed): the fit from the sweep's collision records, the scale from the fit
+    and the loading curves, the calibration's inputs from both and, unless ``quick``, its damping table by real
+    LAMMPS impacts. Only raw collision records are believed."""
+    errors: list[str] = []
+    cid = _calibration_id(doc)
+    if doc.get("notes", {}).get("calibration", {}).get("record") != cid:
+        errors.append(f"notes.calibration.record is not the damping table's source record {cid}")
+    cal = _record(store, cid, "the calibration", errors)
+    if cal is None:
+        return errors
+    fit = _record(store, cal["inputs"].get("fit"), "the calibration's fit", errors)
+    scale = _record(store, cal["inputs"].get("scale"), "the calibration's scale", errors)
+    sweep = None if fit is None else _record(store, fit["inputs"].get("sweep"), "the fit's sweep", errors)
+    if fit is None or scale is None or sweep is None:
+        return errors
+    runs = [summary_from_record(store.load(pid)) for pid in sweep["parents"]]
+    chosen, _ = fit_restitution(runs, key=fit["inputs"].get("target", "restitution"))
+    out = fit["outputs"]
+    if chosen.form != out["chosen"]:
+        errors.append(f"fit record {fit['id'][:16]}: its collisions give the form {chosen.form!r}, not "
+                      f"{out['chosen']!r}")
+        return errors
+    for name, value in zip(chosen.names, chosen.values, strict=True):
+        if _differs(out["fits"][chosen.form]["parameters"][name]["value"], value, REFIT_RTOL):
+            errors.append(f"fit record {fit['id'][:16]}: {name} refitted from its collisions is {value!r}, not "
+                          f"{out['fits'][chosen.form]['parameters'][name]['value']!r}")
+    if not (_same_list(out["data"]["speeds"], list(chosen.speeds), REFIT_RTOL)
+            and _same_list(out["data"]["means"], list(chosen.means), REFIT_RTOL)):
+        errors.append(f"fit record {fit['id'][:16]}: its speeds and means are not its collisions'")
+    material = Material(**scale["inputs"]["material"])
+    redone = measure_scale(runs, chosen.values[chosen.names.index("v_y")], material)
+    for key in SCALE_UNITS:
+        if _differs(scale["outputs"][key]["value"], getattr(redone, key), REFIT_RTOL):
+            errors.append(f"scale record {scale['id'][:16]}: {key} from its collisions is "
+                          f"{getattr(redone, key)!r}, not {scale['outputs'][key]['value']!r}")
+    inputs = cal["inputs"]
+    if not (_same_list(inputs.get("speeds_atomistic"), list(chosen.speeds), REFIT_RTOL)
+            and _same_list(inputs.get("targets"), list(chosen.means), REFIT_RTOL)):
+        errors.append(f"calibration record {cid[:16]}: its speeds and targets are not the fit's")
+    if inputs.get("material") != scale["inputs"]["material"]:
+        errors.append(f"calibration record {cid[:16]}: its material is not the scale's")
+    if not quick and not errors:
+        again = calibrate(inputs["speeds_atomistic"], inputs["targets"], inputs["target_sems"], redone.speed,
+                          Material(**inputs["material"]), friction=inputs.get("friction"),
+                          normal=inputs.get("normal_model", "jkr"))
+        if not _same_list(cal["outputs"]["damping_coefficients"]["value"], list(again.damping), REFIT_RTOL):
+            errors.append(f"calibration record {cid[:16]}: its damping table is not what a calibration on its "
+                          f"inputs gives in LAMMPS ({again.damping!r})")
+    return errors
+
+
 def rederive_errors(doc: dict, store: Store, quick: bool = False) -> list[str]:
-    """Every derived table of a verified hand-off document recomputed: what does not come out the same.
+    """Every derived record and table of a verified hand-off document recomputed from the raw collision records
+    (the fit, the scale, the calibration; then ``restitution_check`` and the notes): what does not come out the
+    same.
 
     Parameters
     ----------
@@ -129,8 +202,8 @@ def rederive_errors(doc: dict, store: Store, quick: bool = False) -> list[str]:
     store : Store
         Its record store.
     quick : bool
-        Skip the LAMMPS re-runs (``restitution_check``'s e_dem and ``notes.beyond_fitted_range``'s e): only the
-        values that come from records and arithmetic are checked.
+        Skip the LAMMPS re-runs (the calibration, ``restitution_check``'s e_dem and ``notes.beyond_fitted_range``'s
+        e): only the values that come from records, fits and arithmetic are checked.
 
     Returns
     -------
@@ -140,7 +213,8 @@ def rederive_errors(doc: dict, store: Store, quick: bool = False) -> list[str]:
     """
     if "fit" not in doc.get("notes", {}):
         return []
-    errors = _fit_errors(doc, store) + _calibration_errors(doc, store)
+    errors = _chain_errors(doc, store, quick)
+    errors += _fit_errors(doc, store) + _calibration_errors(doc, store)
     if not quick and "speed" in doc.get("scale", {}):
         errors += _lammps_errors(doc)
     return errors
@@ -163,4 +237,4 @@ def check_tables(doc: dict | None, quick: bool = True) -> dict | None:
     return doc
 
 
-__all__ = ["ARITHMETIC_RTOL", "LAMMPS_ATOL", "rederive_errors", "check_tables"]
+__all__ = ["ARITHMETIC_RTOL", "REFIT_RTOL", "LAMMPS_ATOL", "rederive_errors", "check_tables"]
