@@ -271,6 +271,37 @@ def test_a_self_consistent_forged_record_is_not_believed(handoff_file, tmp_path,
     assert any(named in e for e in errors), errors
 
 
+def test_rerun_reproduces_the_raw_collisions_and_names_a_forged_one(handoff_file, tmp_path, capsys):
+    """--verify --rerun K re-runs K raw collision records from their own inputs (thermalisation included): the
+    honest ones come out the same; a self-hashing forged collision (restitution_cm + 0.1, with a sweep, fit and
+    calibration chain written over it) is named."""
+    from multiscale.bridge.rederive import rerun_errors
+    assert main(["provenance", str(handoff_file), "--verify", "--rerun", "1", "--json"]) == 0
+    assert "1 raw collision(s) re-run" in json.loads(capsys.readouterr().out)["rederived"]
+    assert main(["provenance", str(handoff_file), "--rerun", "1"]) == 2  # only with --verify
+    capsys.readouterr()
+    doc = json.loads(handoff_file.read_text())
+    shutil.copytree(doc["store"], tmp_path / "store")
+    store = Store(tmp_path / "store")
+    cal_id = doc["parameters"]["damping_coefficients"]["source"].split(":", 1)[0]
+    cal = store.load(cal_id)
+    fit = store.load(cal["inputs"]["fit"])
+    sweep = store.load(fit["inputs"]["sweep"])
+    first = min((store.load(p) for p in sweep["parents"]), key=lambda r: (r["inputs"]["velocity"],
+                                                                          r["inputs"]["seed"]))
+    outputs = json.loads(json.dumps(first["outputs"]))
+    outputs["restitution_cm"]["value"] += 0.1
+    forged = store.write(first["kind"], first["inputs"], outputs, first["parents"])
+    new_sweep = store.write(sweep["kind"], sweep["inputs"], sweep["outputs"],
+                            [forged["id"] if p == first["id"] else p for p in sweep["parents"]])
+    new_fit = store.write(fit["kind"], dict(fit["inputs"], sweep=new_sweep["id"]), fit["outputs"], [new_sweep["id"]])
+    new_cal = store.write(cal["kind"], dict(cal["inputs"], fit=new_fit["id"]), cal["outputs"],
+                          [new_fit["id"], cal["inputs"]["scale"]])
+    doc = json.loads(json.dumps(doc).replace(cal_id, new_cal["id"]))
+    errors = rerun_errors(doc, store, 1)
+    assert len(errors) == 1 and forged["id"][:16] in errors[0] and "restitution_cm" in errors[0], errors
+
+
 @pytest.mark.parametrize("field,to", [
     ("damping_coefficients", "outputs.damping_speeds"),  # another table of the same record
     ("youngs_modulus", "inputs.material.surface_energy"),

@@ -14,7 +14,7 @@ from ..mesoscale.material import REPORT_REGIME, Material
 from ..mesoscale.timestep import MAX_SPEED, choose_timestep
 from ..provenance import RecordError, Store, handoff, quantity
 from .calibration import calibrate, law_restitution
-from .rederive import rederive_errors
+from .rederive import rederive_errors, rerun_errors
 from .dissipation import MAX_BUDGET_ERROR, DissipationFit, fit_restitution, plot_fit
 from .scale import ELASTIC_FRACTION, SCALE_METHODS, SCALE_UNITS, ScaleMap, measure_scale
 
@@ -356,7 +356,7 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
     return doc
 
 
-def provenance(path: str | Path, verify: bool = False, quick: bool = False) -> dict:
+def provenance(path: str | Path, verify: bool = False, quick: bool = False, rerun: int = 0) -> dict:
     """Lineage of a hand-off file down to the raw runs, walked depth first from the parents of its parameters.
 
     The hand-off file's id and every record's hash are checked whether or not ``verify`` is set (the file by
@@ -375,6 +375,8 @@ def provenance(path: str | Path, verify: bool = False, quick: bool = False) -> d
         Report a hand-off file that fails to load in the result instead of raising, and re-derive the tables.
     quick : bool, optional
         With ``verify``: skip the LAMMPS re-runs (records and arithmetic only; the result says so).
+    rerun : int, optional
+        With ``verify``: also re-run this many of the raw collision records (:func:`~.rederive.rerun_errors`).
 
     Returns
     -------
@@ -405,6 +407,8 @@ def provenance(path: str | Path, verify: bool = False, quick: bool = False) -> d
         return {"ok": False, "handoff": doc["id"], "records": [], "errors": errors or [str(err)]}
     if verify and not errors:  # the tables are re-derived from parameters that re-derived themselves
         errors += rederive_errors(doc, store, quick)
+        if rerun:
+            errors += rerun_errors(doc, store, rerun)
     roots = sorted({p for prm in doc["parameters"].values() for p in prm["parents"]})
     records, seen = [], set()
 
@@ -428,7 +432,7 @@ def provenance(path: str | Path, verify: bool = False, quick: bool = False) -> d
         walk(r, 0)
     return {"ok": not errors, "handoff": doc["id"], "records": records, "errors": errors,
             "rederived": ("records only (--quick: no LAMMPS re-runs)" if quick else "records and LAMMPS re-runs")
-            if verify else None}
+            + (f"; {rerun} raw collision(s) re-run" if rerun else "") if verify else None}
 
 
 def prov_json(doc_id: str, lineage: dict) -> dict:

@@ -8,11 +8,16 @@ from __future__ import annotations
 
 import math
 
-from ..atomistic.sweep import summary_from_record
+from ..atomistic.build import colliding_pair
+from ..atomistic.collision import collide
+from ..atomistic.protocol import NVESettings
+from ..atomistic.sweep import summary_from_record, thermal_seed
+from ..atomistic.thermalization import thermalize
+from ..errors import check_int
 from ..contact import hertz_max_overlap
 from ..mesoscale.contact_law import from_handoff
 from ..mesoscale.material import Material
-from ..provenance import RecordError, Store, handoff
+from ..provenance import RecordError, Store, atoms_hash, handoff
 from .calibration import calibrate, law_restitution
 from .dissipation import fit_restitution
 from .scale import SCALE_UNITS, measure_scale
@@ -189,6 +194,63 @@ def _chain_errors(doc: dict, store: Store, quick: bool) -> list[str]:
     return errors
 
 
+#: The outputs of a collision record compared when it is re-run (LJ units), and their relative tolerance: LAMMPS on
+#: the same build gives the same digits.
+RERUN_KEYS = ("restitution", "restitution_cm", "stop_time", "kinetic_cm_final", "dissipated_thermal",
+              "dissipated_potential")
+RERUN_RTOL = 1e-9
+
+
+def _collision_ids(doc: dict, store: Store) -> list[str]:
+    """The raw collision records under the hand-off (the fit's sweep's parents), by (velocity, seed)."""
+    cal = store.load(_calibration_id(doc))
+    sweep = store.load(store.load(cal["inputs"]["fit"])["inputs"]["sweep"])
+    records = [store.load(pid) for pid in sweep["parents"]]
+    return [r["id"] for r in sorted(records, key=lambda r: (r["inputs"]["velocity"], r["inputs"]["seed"]))]
+
+
+def rerun_errors(doc: dict, store: Store, k: int) -> list[str]:
+    """``k`` of the hand-off's raw collision records (evenly spread over its speeds and seeds) re-run in LAMMPS from
+    their own inputs, thermalisation included: the thermalised state's hash and the outputs :data:`RERUN_KEYS` must
+    come out the same. The only check of the believed inputs themselves; ~10 s a collision at R = 6.5 sigma.
+
+    Parameters
+    ----------
+    doc : dict
+        A verified hand-off document written by ``fit-dissipation``.
+    store : Store
+        Its record store.
+    k : int
+        How many collisions to re-run, >= 0 (more than there are: all).
+
+    Returns
+    -------
+    list of str
+        One message per collision record that does not reproduce, naming it and the first value that differs.
+    """
+    k = check_int("rerun", k, 0, None)
+    ids = _collision_ids(doc, store)
+    picked = sorted({ids[round(i * (len(ids) - 1) / max(k - 1, 1))] for i in range(min(k, len(ids)))})
+    errors = []
+    for rid in picked:
+        rec = store.load(rid)
+        inp = rec["inputs"]
+        seed = thermal_seed(inp["seed"], inp["velocity"]) if inp.get("independent_states") else inp["seed"]
+        hot = thermalize(colliding_pair(inp["radius"]), inp["temperature"], inp["thermostat_steps"], seed, inp["dt"])
+        state = store.load(rec["parents"][0])["outputs"].get("state_atoms_sha256")
+        if atoms_hash(hot) != state:
+            errors.append(f"collision record {rid[:16]} (v = {inp['velocity']:g}, seed {inp['seed']}): its "
+                          f"thermalised state does not come out the same")
+            continue
+        again = collide(hot, inp["velocity"], inp["dt"], settings=NVESettings(**inp["nve"])).to_dict()
+        for key in RERUN_KEYS:
+            if _differs(rec["outputs"][key]["value"], again[key], RERUN_RTOL):
+                errors.append(f"collision record {rid[:16]} (v = {inp['velocity']:g}, seed {inp['seed']}): {key} "
+                              f"re-run is {again[key]!r}, the record says {rec['outputs'][key]['value']!r}")
+                break
+    return errors
+
+
 def rederive_errors(doc: dict, store: Store, quick: bool = False) -> list[str]:
     """Every derived record and table of a verified hand-off document recomputed from the raw collision records
     (the fit, the scale, the calibration; then ``restitution_check`` and the notes): what does not come out the
@@ -237,4 +299,5 @@ def check_tables(doc: dict | None, quick: bool = True) -> dict | None:
     return doc
 
 
-__all__ = ["ARITHMETIC_RTOL", "REFIT_RTOL", "LAMMPS_ATOL", "rederive_errors", "check_tables"]
+__all__ = ["ARITHMETIC_RTOL", "REFIT_RTOL", "LAMMPS_ATOL", "RERUN_KEYS", "RERUN_RTOL", "rerun_errors",
+           "rederive_errors", "check_tables"]

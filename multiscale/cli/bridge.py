@@ -8,7 +8,7 @@ from ..bridge.rederive import check_tables
 from ..bridge.chain import (DEFAULT_MAX_IMPACT_SPEED, DEFAULT_TARGET, TARGETS, fit_dissipation, handoff_dem_velocity,
                             prov_json, provenance)
 from ..contact import hertz_max_overlap
-from ..errors import ParameterError, check_reals
+from ..errors import ParameterError, check_int, check_reals
 from ..io import write_json
 from ..laws import DampingTable
 from ..mesoscale.campaign import MAX_IMPACT_SPEED, load_params
@@ -126,6 +126,8 @@ def add_provenance(sp) -> None:
                     help="check every hash and re-derive every parameter from its parents; exit 1 on any mismatch")
     sp.add_argument("--quick", action="store_true",
                     help="with --verify: re-derive the tables from the records only, without the LAMMPS re-runs")
+    sp.add_argument("--rerun", type=int, default=0, metavar="K",
+                    help="with --verify: also re-run K of the raw collision records and compare (~10 s each)")
     sp.add_argument("--check", metavar="STORE", default=None,
                     help="check every record and cache entry of a store instead; exit 1 if any is bad")
     sp.add_argument("--repair", action="store_true", help="with --check: remove the bad ones (a rerun rebuilds them)")
@@ -142,7 +144,10 @@ def do_provenance(args) -> dict:
         raise ParameterError("HANDOFF", None, "a hand-off file (or --check STORE)")
     if args.quick and not args.verify:
         raise ParameterError("--quick", True, "used with --verify")
-    lineage = provenance(args.handoff, verify=args.verify, quick=args.quick)
+    if args.rerun and not args.verify:
+        raise ParameterError("--rerun", args.rerun, "used with --verify")
+    check_int("--rerun", args.rerun, 0, 10_000)
+    lineage = provenance(args.handoff, verify=args.verify, quick=args.quick, rerun=args.rerun)
     if args.prov_json and lineage["handoff"]:
         write_json(args.prov_json, prov_json(lineage["handoff"], lineage))
     if not args.json:
