@@ -11,8 +11,9 @@
    table's eta at its own closing speed), for ``--sizes`` and ``--velocities``, over the impact (3 aggregate heights
    / v0 + 100 t_c, at most the throw's time limit and ``--max-steps`` steps).
 2. Monomers: three 200-sphere aggregates (seeds 1-3) thrown at v0 = 100 by ``throw``, before and after.
-3. Detachment: the same three at v0 = 1, 10, 100 with LAMMPS's JKR detachment (``detach lammps``) and the report's
-   fixed-grip one (``detach fixed_grip``), both per contact.
+3. Detachment: the default campaign's throws (200 spheres, seeds 1-4, v0 = 0.1, 1, 3, 10, 100) with LAMMPS's JKR
+   detachment (``detach lammps``) and the report's fixed-grip one (``detach fixed_grip``), both per contact.
+   ``--parts`` picks measurements, ``--merge`` keeps the other parts of an earlier ``per_contact.json``.
 
 Writes ``per_contact.md`` and ``per_contact.json``. DEM reduced units (d, d/sqrt(d/g), 1/(d sqrt(d/g))).
 """
@@ -153,11 +154,22 @@ def _markdown(out: dict) -> str:
               "|---|---|---|---|---|"]
     for r in out["monomers"]:
         lines.append(f"| {r['seed']} | {r['rule']} | {r['outcome']} | {r['monomers']} | {r['largest']} |")
-    lines += ["", "## Detachment rule (per-contact law), 200 spheres, seeds 1-3", "",
-              "| v0 | detach | outcomes | monomers | largest |", "|---|---|---|---|---|"]
+    seeds = sorted({r["seed"] for r in out["detach"]})
+    lines += ["", f"## Detachment rule (per-contact law), 200 spheres, the default campaign's aggregates (seeds "
+              f"{seeds[0]}-{seeds[-1]})", "",
+              "LAMMPS's rule (a contact breaks at -delta_c, where the force reaches -F_c) against fixed grip (kept to "
+              "the end of JKR's displacement-controlled branch, -3^(2/3) delta_c, F = -5/9 F_c: the report's). The "
+              "lammps rows are the default pipeline's campaign runs (the same throws).", "",
+              "| v0 | detach | P(stick) | P(break-up) | monomers (mean) | largest (mean) | outcomes | monomers | "
+              "largest |", "|---|---|---|---|---|---|---|---|---|"]
     for (v0, detach), rows in sorted(_group(out["detach"]).items()):
-        lines.append(f"| {v0:g} | {detach} | {', '.join(r['outcome'] for r in rows)} | "
-                     f"{', '.join(str(r['monomers']) for r in rows)} | {', '.join(str(r['largest']) for r in rows)} |")
+        k = len(rows)
+        p_stick = sum(r["outcome"] == "stick" for r in rows) / k
+        p_break = sum(r["outcome"] == "break-up" for r in rows) / k
+        lines.append(f"| {v0:g} | {detach} | {p_stick:.2f} | {p_break:.2f} | "
+                     f"{sum(r['monomers'] for r in rows) / k:.1f} | {sum(r['largest'] for r in rows) / k:.1f} | "
+                     f"{', '.join(r['outcome'] for r in rows)} | {', '.join(str(r['monomers']) for r in rows)} | "
+                     f"{', '.join(str(r['largest']) for r in rows)} |")
     return "\n".join(lines) + "\n"
 
 
@@ -175,29 +187,43 @@ def main(argv=None) -> int:
     ap.add_argument("--sizes", type=lambda t: [int(x) for x in _floats(t)], default=[200, 4096])
     ap.add_argument("--velocities", type=_floats, default=[1.0, 10.0, 100.0])
     ap.add_argument("--max-steps", type=int, default=60000, help="steps per closing-speed run at most")
+    ap.add_argument("--parts", default="closing,monomers,detach",
+                    help="which measurements: closing, monomers, detach (comma-separated)")
+    ap.add_argument("--detach-velocities", type=_floats, default=[0.1, 1.0, 3.0, 10.0, 100.0],
+                    help="speeds of the detachment comparison (default: the default scene's campaign)")
+    ap.add_argument("--detach-seeds", type=lambda t: [int(x) for x in _floats(t)], default=[1, 2, 3, 4],
+                    help="aggregates of the detachment comparison (default: the default campaign's seeds 1-4)")
+    ap.add_argument("--merge", default=None, help="an earlier per_contact.json whose other parts are kept")
     args = ap.parse_args(argv)
+    parts = {x.strip() for x in args.parts.split(",") if x.strip()}
     t0 = time.perf_counter()
     material, law = from_handoff(args.params)
     if not isinstance(law.damping, DampingTable):
         raise SystemExit(f"{args.params} hands over no damping table")
-    out = {"command": "python workflows/per_contact_law.py " + " ".join(argv or []),
-           "machine": f"{platform.machine()}, {platform.processor() or '?'}",
-           "handoff": json.loads(Path(args.params).read_text())["id"], "units": "dem_reduced", "closing": []}
-    for n in args.sizes:
+    out = json.loads(Path(args.merge).read_text()) if args.merge else {"closing": [], "monomers": [], "detach": []}
+    out.update(command="python workflows/per_contact_law.py " + " ".join(argv or []),
+               machine=f"{platform.machine()}, {platform.processor() or '?'}",
+               handoff=json.loads(Path(args.params).read_text())["id"], units="dem_reduced")
+    if "closing" in parts:
+        out["closing"] = []
+    for n in args.sizes if "closing" in parts else []:
         for v0 in args.velocities:
             for rule, run_law in (("before", _run_wide(law, v0)), ("after", law)):
                 r = closing_speeds(material, run_law, n, v0, args.max_steps)
                 r.update(rule=rule, pair_summary=_summary(r["pair"], v0), wall_summary=_summary(r["wall"], v0))
                 out["closing"].append(_compact(r))
                 print(n, v0, rule, r["pair_summary"], r["wall_summary"], f"{r['seconds']:.0f} s", flush=True)
-    out["monomers"] = []
-    for rule, run_law in (("before", law.with_run_damping(100.0)), ("after", law)):
-        out["monomers"] += [dict(r, rule=rule) for r in _throws(material, run_law, [100.0], [1, 2, 3])]
-    out["detach"] = []
-    for detach in ("lammps", "fixed_grip"):
-        run_law = dataclasses.replace(law, detach=detach)
-        out["detach"] += [dict(r, detach=detach) for r in _throws(material, run_law, args.velocities, [1, 2, 3])]
-    out["seconds"] = time.perf_counter() - t0
+    if "monomers" in parts:
+        out["monomers"] = []
+        for rule, run_law in (("before", law.with_run_damping(100.0)), ("after", law)):
+            out["monomers"] += [dict(r, rule=rule) for r in _throws(material, run_law, [100.0], [1, 2, 3])]
+    if "detach" in parts:
+        out["detach"] = []
+        for detach in ("lammps", "fixed_grip"):
+            run_law = dataclasses.replace(law, detach=detach)
+            out["detach"] += [dict(r, detach=detach)
+                              for r in _throws(material, run_law, args.detach_velocities, args.detach_seeds)]
+    out["seconds"] = out.get("seconds", 0.0) * bool(args.merge) + time.perf_counter() - t0
     folder = Path(args.out)
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "per_contact.json").write_text(json.dumps(out, indent=1) + "\n")
