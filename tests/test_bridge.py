@@ -260,6 +260,30 @@ def test_restitution_verb_reproduces_the_check_and_takes_both_unit_systems(chain
     assert all((r["outcome"] == "stick") == (r["restitution"] == 0.0) and 0 <= r["restitution"] < 1 for r in wall)
 
 
+def test_restitution_pairs_run_every_speed_in_one_lammps_run_each_contact_its_own_eta(chain, capsys):
+    """--pairs: one pair per speed, far apart, ONE LAMMPS run: each contact takes the table's eta at its own closing
+    speed, so every pair's e is what a run of its own gives (up to the shared time step: the fastest pair's), where
+    a run-wide eta could only be right for one of them."""
+    _, _, out = chain
+    check = json.loads(out.read_text())["restitution_check"]
+    speeds = ",".join(str(r["velocity_atomistic"]) for r in check)
+    assert main(["restitution", "--params", str(out), "--pairs", speeds, "--units", "atomistic", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert [r["velocity"] for r in rows] == [r["velocity_atomistic"] for r in check]
+    assert {"velocity", "velocity_dem", "restitution", "outcome"} <= set(rows[0])
+    for row, ref in zip(rows, check, strict=True):
+        assert row["restitution"] == pytest.approx(ref["e_dem"], abs=2e-3), (row, ref)
+    assert rows[-1]["restitution"] == pytest.approx(check[-1]["e_dem"], rel=1e-12)  # the fastest: its own step
+    etas = [r["damping"] for r in rows]
+    assert len(set(etas)) == len(etas)  # every pair its own eta, from one run
+    assert main(["restitution", "--params", str(out), "--pairs", "0.2,3", "--wall", "--json"]) == 0
+    wall = json.loads(capsys.readouterr().out)
+    assert wall[0]["outcome"] == "stick" and 0 < wall[1]["restitution"] < 1  # below and above V_s(wall)
+    with pytest.raises(SystemExit) as exit_:  # argparse: one of the two
+        main(["restitution", "--params", str(out), "--pairs", "1", "--velocities", "2"])
+    assert exit_.value.code == 2
+
+
 def test_the_budget_target_stays_available(chain, tmp_path, capsys):
     _, sweep, _ = chain
     out = tmp_path / "budget.json"

@@ -96,7 +96,11 @@ def do_restitution(args) -> list[dict]:
     contact = material.wall_contact() if args.wall else material.pair_contact()
     for v in velocities:  # past the overlap rule a sphere is pushed through a LAMMPS flat wall: refused before any run
         if args.wall:
-            choose_timestep(contact, dem[v])
+            try:
+                choose_timestep(contact, dem[v])
+            except ParameterError as err:  # named by the option the speed came in
+                raise ParameterError(option, v if args.units == "dem" else f"{v} sigma/tau = {dem[v]:.6g} d/tau",
+                                     err.allowed) from None
         check_reals(f"{option} in DEM units", [dem[v]], 0.0, MAX_IMPACT_SPEED, lo_open=True)
     if args.pairs is not None:
         results = law_restitutions(material, law, [dem[v] for v in velocities], wall=args.wall)
