@@ -137,8 +137,9 @@ def _same_list(a, b, rtol: float) -> bool:
 
 
 def _calibration_id(doc: dict) -> str:
-    """The calibration record the damping table's parameters name as their source."""
-    return doc["parameters"]["damping_coefficients"]["source"].split(":", 1)[0]
+    """The calibration record the damping parameters name as their source (the table's, else the coefficient's)."""
+    p = doc["parameters"]
+    return p.get("damping_coefficients", p.get("damping", {})).get("source", ":").split(":", 1)[0]
 
 
 def _chain_errors(doc: dict, store: Store, quick: bool) -> list[str]:
@@ -273,7 +274,7 @@ def rederive_errors(doc: dict, store: Store, quick: bool = False) -> list[str]:
         One message per value that differs, naming its field (empty: all re-derive). A hand-off without a fit note
         (not written by ``fit-dissipation``) gives none.
     """
-    if "fit" not in doc.get("notes", {}):
+    if "fit" not in doc.get("notes", {}) or not _calibration_id(doc):
         return []
     errors = _chain_errors(doc, store, quick)
     errors += _fit_errors(doc, store) + _calibration_errors(doc, store)
