@@ -22,24 +22,35 @@ from .timestep import MAX_SPEED
 PULL_OFF_STEPS = 4000
 
 
+def _spheres(material: Material, law: ContactModel, wall: bool, centres, box, context: str) -> Engine:
+    """An engine with one sphere of ``material`` at each of ``centres`` ((x, y, z) in d, ids in order) in the
+    shrink-wrapped box ``box`` (xlo, xhi, ylo, yhi, zlo, zhi in d), ``law`` between them (:meth:`ContactModel.install`),
+    the neighbour list checked every step and, if ``wall``, the law's flat wall z = 0 (adhesive if the law is)."""
+    d = material.diameter
+    eng = Engine(new_instance(), context)
+    try:
+        eng.command("units lj", "atom_style sphere", "atom_modify map array", "boundary m m m",
+                    "region box block " + " ".join(number(x) for x in box), "create_box 1 box",
+                    *[f"create_atoms 1 single {' '.join(number(c) for c in x)} units box" for x in centres],
+                    f"set type 1 diameter {number(d)}", f"set type 1 density {number(material.density)}")
+        law.install(eng)
+        eng.command(f"neighbor {number(0.1 * d)} bin", "neigh_modify delay 0 every 1 check yes")
+        if wall:
+            FlatWall(law, z=0.0, adhesive=law.normal.cohesive).install(eng)
+    except BaseException:
+        eng.close()
+        raise
+    return eng
+
+
 def _setup(material: Material, law: ContactModel, wall: bool, z_positions: list[float]) -> Engine:
     """A box with spheres on the z axis at ``z_positions``; particle-particle law, plus a wall at z = 0 if asked."""
     d = material.diameter
-    density = material.density
-    eng = Engine(new_instance(), "two-body granular run")
-    top = max(z_positions) + 4 * d
-    eng.command("units lj", "atom_style sphere", "atom_modify map array", "boundary m m m",
-                "region box block " + " ".join(number(x) for x in (-2 * d, 2 * d, -2 * d, 2 * d, -2 * d, top)),
-                "create_box 1 box",
-                *[f"create_atoms 1 single 0 0 {number(z)} units box" for z in z_positions],
-                f"set type 1 diameter {number(d)}", f"set type 1 density {number(density)}")
-    law.install(eng)
-    eng.command(f"neighbor {number(0.1 * d)} bin", "neigh_modify delay 0 every 1 check yes",
-                "variable fz1 equal fz[1]", "variable vz1 equal vz[1]", "variable z1 equal z[1]")
+    eng = _spheres(material, law, wall, [(0.0, 0.0, z) for z in z_positions],
+                   (-2 * d, 2 * d, -2 * d, 2 * d, -2 * d, max(z_positions) + 4 * d), "two-body granular run")
+    eng.command("variable fz1 equal fz[1]", "variable vz1 equal vz[1]", "variable z1 equal z[1]")
     if len(z_positions) > 1:
         eng.command("variable fz2 equal fz[2]", "variable vz2 equal vz[2]", "variable z2 equal z[2]")
-    if wall:
-        FlatWall(law, z=0.0, adhesive=law.normal.cohesive).install(eng)
     return eng
 
 
@@ -313,24 +324,12 @@ def _pairs_setup(material: Material, law: ContactModel, speeds: list[float], gap
     """The engine of :func:`pairs_impact`: pair k at x = 4 d k (gap ``gaps[k]``, d), its spheres at +-v_k/2 along z
     (or one sphere at -v_k above the wall z = 0), the law between them (and on the wall)."""
     d, n, spacing = material.diameter, len(speeds), 4.0 * material.diameter
-    eng = Engine(new_instance(), "pairs of head-on granular impacts")
+    centres = []
+    for k, g in enumerate(gaps):
+        centres += [(k * spacing, 0.0, 0.5 * d + g)] if wall else [(k * spacing, 0.0, 0.0), (k * spacing, 0.0, d + g)]
+    eng = _spheres(material, law, wall, centres, (-2 * d, (n + 1) * spacing, -2 * d, 2 * d, -2 * d, 4 * d + max(gaps)),
+                   "pairs of head-on granular impacts")
     try:
-        top = 4 * d + max(gaps)
-        eng.command("units lj", "atom_style sphere", "atom_modify map array", "boundary m m m",
-                    "region box block " + " ".join(number(x) for x in (-2 * d, (n + 1) * spacing, -2 * d, 2 * d,
-                                                                       -2 * d, top)), "create_box 1 box")
-        for k, g in enumerate(gaps):
-            x = number(k * spacing)
-            if wall:
-                eng.command(f"create_atoms 1 single {x} 0 {number(0.5 * d + g)} units box")
-            else:
-                eng.command(f"create_atoms 1 single {x} 0 0 units box", f"create_atoms 1 single {x} 0 "
-                            f"{number(d + g)} units box")
-        eng.command(f"set type 1 diameter {number(d)}", f"set type 1 density {number(material.density)}")
-        law.install(eng)
-        eng.command(f"neighbor {number(0.1 * d)} bin", "neigh_modify delay 0 every 1 check yes")
-        if wall:
-            FlatWall(law, z=0.0, adhesive=law.normal.cohesive).install(eng)
         for k, v in enumerate(speeds):
             if wall:
                 eng.command(f"group p{k} id {k + 1}", f"velocity p{k} set 0 0 {number(-v)} units box")
@@ -466,21 +465,11 @@ def three_body_forces(material: Material, law: ContactModel, speed: float, dt: f
     every = check_int("every", every, 1, steps)
     d = material.diameter
     lift = 0.6 * d if wall else 0.0
-    eng = Engine(new_instance(), "three-body granular run")
+    eng = _spheres(material, law, wall, [(x[0] * d, x[1] * d, x[2] * d + lift) for x, _, _ in THREE_BODY],
+                   (-4 * d, 8 * d, -6 * d, 6 * d, -2 * d, 8 * d), "three-body granular run")
     try:
-        eng.command("units lj", "atom_style sphere", "atom_modify map array", "boundary m m m",
-                    "region box block " + " ".join(number(x) for x in (-4 * d, 8 * d, -6 * d, 6 * d, -2 * d, 8 * d)),
-                    "create_box 1 box")
-        for k, (x, _, _) in enumerate(THREE_BODY):
-            eng.command(f"create_atoms 1 single {' '.join(number(c * d) for c in x[:2])} {number(x[2] * d + lift)} "
-                        f"units box", f"group s{k} id {k + 1}")
-        eng.command(f"set type 1 diameter {number(d)}", f"set type 1 density {number(material.density)}")
-        law.install(eng)
-        eng.command(f"neighbor {number(0.1 * d)} bin", "neigh_modify delay 0 every 1 check yes")
-        if wall:
-            FlatWall(law, z=0.0, adhesive=law.normal.cohesive).install(eng)
         for k, (_, u, w) in enumerate(THREE_BODY):
-            eng.command(f"velocity s{k} set {' '.join(number(c * v) for c in u)} units box",
+            eng.command(f"group s{k} id {k + 1}", f"velocity s{k} set {' '.join(number(c * v) for c in u)} units box",
                         f"set group s{k} omega {' '.join(number(c * v / d) for c in w)}")
         eng.command("fix integrate all nve/sphere", f"timestep {number(dt)}")
         out, done = [], 0
