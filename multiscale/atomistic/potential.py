@@ -30,9 +30,28 @@ DEFAULT_SKIN = 0.3
 NO_CELL_MARGIN = 1.0
 
 
+def cross_interaction(epsilon_cross: float, cutoff_cross: float) -> dict:
+    """The ``Atoms.info`` entries that give the two particles an LJ cross interaction of their own.
+
+    Parameters
+    ----------
+    epsilon_cross : float
+        Its depth, in (0, 100]; epsilon.
+    cutoff_cross : float
+        Its cutoff (shifted there), in [0.5, 10]; sigma. 2^(1/6) with epsilon 1 is the report's WCA.
+
+    Returns
+    -------
+    dict
+        ``{"epsilon_cross": ..., "cutoff_cross": ...}``: :func:`lj_calculator` reads them from ``atoms.info``.
+    """
+    return {"epsilon_cross": check_real("epsilon_cross", epsilon_cross, 0.0, 100.0, lo_open=True),
+            "cutoff_cross": check_real("cutoff_cross", cutoff_cross, 0.5, 10.0)}
+
+
 def pair_commands(intra_cutoff: float = INTRA_CUTOFF, inter_cutoff: float = WCA_CUTOFF,
-                  skin: float = DEFAULT_SKIN) -> list[str]:
-    """LAMMPS commands for LJ within each particle and between them (epsilon = sigma = 1).
+                  skin: float = DEFAULT_SKIN, inter_epsilon: float = 1.0) -> list[str]:
+    """LAMMPS commands for LJ within each particle (epsilon = sigma = 1) and between them (sigma = 1).
 
     Parameters
     ----------
@@ -42,6 +61,8 @@ def pair_commands(intra_cutoff: float = INTRA_CUTOFF, inter_cutoff: float = WCA_
         Cutoff of the 1-2 pairs, in [0.5, 10]; sigma. The default 2^(1/6) with the shift makes them WCA.
     skin : float, optional
         Neighbour-list skin, in [0.05, 2]; sigma.
+    inter_epsilon : float, optional
+        Depth of the 1-2 pairs' LJ, in (0, 100]; epsilon. With a cutoff beyond 2^(1/6) they attract.
 
     Returns
     -------
@@ -57,10 +78,11 @@ def pair_commands(intra_cutoff: float = INTRA_CUTOFF, inter_cutoff: float = WCA_
     intra = check_real("intra_cutoff", intra_cutoff, 1.0, 10.0)
     inter = check_real("inter_cutoff", inter_cutoff, 0.5, 10.0)
     skin = check_real("skin", skin, 0.05, 2.0)
+    eps = check_real("inter_epsilon", inter_epsilon, 0.0, 100.0, lo_open=True)
     return [f"pair_style lj/cut {max(intra, inter):.17g}",
             f"pair_coeff 1 1 1.0 1.0 {intra:.17g}",
             f"pair_coeff 2 2 1.0 1.0 {intra:.17g}",
-            f"pair_coeff 1 2 1.0 1.0 {inter:.17g}",
+            f"pair_coeff 1 2 {eps:.17g} 1.0 {inter:.17g}",
             "pair_modify shift yes",
             f"neighbor {skin:.17g} bin"]
 
@@ -141,7 +163,8 @@ def lj_calculator(atoms: Atoms, log_file: str | None = None, **pair_kwargs) -> L
     """The report's two-cutoff LJ (LAMMPS through ASE's ``LAMMPSlib``) for any Atoms, with or without a cell.
 
     Atoms of the same particle interact by LJ cut at ``intra_cutoff``, atoms of different particles by WCA
-    (:func:`pair_commands`); the particle of each atom is :func:`particle_labels` (``atoms.arrays['particle']``).
+    (:func:`pair_commands`), or by the LJ cross interaction ``atoms.info`` names (:func:`cross_interaction`); the
+    particle of each atom is :func:`particle_labels` (``atoms.arrays['particle']``).
     Attach it and use ASE as usual: ``atoms.calc = lj_calculator(atoms)``, then ``get_potential_energy()``,
     ``get_forces()``, ASE's ``VelocityVerlet`` / ``Langevin`` dynamics or its optimisers.
 
@@ -150,11 +173,14 @@ def lj_calculator(atoms: Atoms, log_file: str | None = None, **pair_kwargs) -> L
     atoms : ase.Atoms
         Positions in sigma (= Angstrom); masses should be 1 (m = 1 amu) for LJ dynamics in ASE, as
         :func:`~multiscale.atomistic.build.lj_sphere` sets them. A cell is optional (non-periodic atoms are
-        shrink-wrapped); fully periodic atoms get ``boundary p p p``.
+        shrink-wrapped); each periodic axis is periodic in LAMMPS (``p``), the others shrink-wrapped (``m``), so a
+        slab (``pbc = (T, T, F)``, e.g. ``ase.build.fcc100``) stays a slab.
     log_file : str or None, optional
         LAMMPS log file; None for no log.
     **pair_kwargs
-        ``intra_cutoff``, ``inter_cutoff`` and ``skin`` (sigma), passed to :func:`pair_commands`.
+        ``intra_cutoff``, ``inter_cutoff``, ``skin`` (sigma) and ``inter_epsilon`` (epsilon), passed to
+        :func:`pair_commands`; where not given, ``inter_epsilon`` and ``inter_cutoff`` are ``atoms.info``'s
+        ``epsilon_cross`` and ``cutoff_cross`` if it has them.
 
     Returns
     -------
@@ -171,9 +197,11 @@ def lj_calculator(atoms: Atoms, log_file: str | None = None, **pair_kwargs) -> L
         If LAMMPS cannot be imported or started.
     """
     particle_labels(atoms)  # refuse bad labels before LAMMPS starts
-    commands = pair_commands(**pair_kwargs)
+    cross = {k: atoms.info[i] for k, i in (("inter_epsilon", "epsilon_cross"), ("inter_cutoff", "cutoff_cross"))
+             if i in atoms.info}
+    commands = pair_commands(**{**cross, **pair_kwargs})
     types = {PARTICLE_SYMBOLS[0]: 1, PARTICLE_SYMBOLS[1]: 2}  # LAMMPSlib's symbol table: only its 2 types matter
-    boundary = "p p p" if all(atoms.pbc) else "m m m"
+    boundary = " ".join("p" if p else "m" for p in atoms.pbc)
     calc = LJCalculator(
         lmpcmds=[f"create_atoms 1 random {len(atoms)} {CREATE_ATOMS_SEED} NULL"] + commands,
         atom_types=types, atom_type_masses=dict.fromkeys(types, 1.0),
@@ -183,5 +211,6 @@ def lj_calculator(atoms: Atoms, log_file: str | None = None, **pair_kwargs) -> L
     return calc
 
 
-__all__ = ["INTRA_CUTOFF", "CREATE_ATOMS_SEED", "DEFAULT_SKIN", "NO_CELL_MARGIN", "pair_commands", "particle_labels",
+__all__ = ["INTRA_CUTOFF", "CREATE_ATOMS_SEED", "DEFAULT_SKIN", "NO_CELL_MARGIN", "cross_interaction", "pair_commands",
+           "particle_labels",
            "LJCalculator", "lj_calculator"]

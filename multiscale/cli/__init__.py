@@ -20,6 +20,7 @@ from ..provenance import HandoffError
 VERBS = {
     "info": ("atomistic", "versions of the package and engines, LAMMPS packages, unit mapping"),
     "collide": ("atomistic", "one head-on collision of two LJ nanoparticles"),
+    "adhesion": ("atomistic", "work of adhesion, pull-off force and Tabor parameter of LJ particles (real runs)"),
     "sweep": ("atomistic", "e(v) over speeds x thermal seeds in parallel; table, plot, per-run files"),
     "validate-contact": ("contact", "two-body LAMMPS GRANULAR runs against Hertz/JKR/DMT theory (SI in)"),
     "aggregate": ("contact", "a fractal aggregate of identical spheres (d = 1), written as extxyz"),

@@ -1,4 +1,5 @@
-"""Atomistic verbs: ``info``, ``collide``, ``sweep`` (LJ reduced units: sigma, sigma/tau, tau, epsilon/kB)."""
+"""Atomistic verbs: ``info``, ``collide``, ``adhesion``, ``sweep`` (LJ reduced units: sigma, sigma/tau, tau,
+epsilon/kB, epsilon)."""
 from __future__ import annotations
 
 import sys
@@ -7,6 +8,8 @@ from pathlib import Path
 import ase
 
 from .. import __version__
+from ..atomistic.adhesion import (DEFAULT_CONTACT_STEPS, DEFAULT_CUTOFF_CROSS, DEFAULT_EPSILON_CROSS,
+                                  measure_adhesion, save_adhesion)
 from ..atomistic.build import DEFAULT_RADIUS
 from ..atomistic.collision import run_collision
 from ..atomistic.protocol import DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS
@@ -91,6 +94,42 @@ def do_collide(args) -> dict:
     return summary
 
 
+def add_adhesion(sp) -> None:
+    """The options of ``adhesion``."""
+    sp.add_argument("--radius", type=float, required=True, help="particle radius of the pull-off run, sigma")
+    sp.add_argument("--epsilon-cross", type=float, default=DEFAULT_EPSILON_CROSS,
+                    help="depth of the LJ cross interaction between the particles, epsilon")
+    sp.add_argument("--cutoff-cross", type=float, default=DEFAULT_CUTOFF_CROSS,
+                    help="its cutoff (shifted there), above 2^(1/6) sigma")
+    sp.add_argument("--seed", type=int, default=1, help="thermal seed of the contact state")
+    sp.add_argument("--temperature", type=float, default=DEFAULT_TEMPERATURE,
+                    help="thermostat target of the contact state before the quench, epsilon/kB (0: none)")
+    sp.add_argument("--contact-steps", type=int, default=DEFAULT_CONTACT_STEPS,
+                    help="Nose-Hoover steps (0.005 tau) of the contact state")
+    sp.add_argument("--out", help="folder for adhesion.json and the two quasi-static curves (CSV)")
+
+
+def do_adhesion(args) -> dict:
+    """Work of adhesion, pull-off force and the Tabor parameter from real LAMMPS runs (LJ units)."""
+    out = None if args.out is None else Path(args.out)
+    if out is not None:
+        lammps_path("--out", out)
+    res = measure_adhesion(args.radius, args.epsilon_cross, args.cutoff_cross, args.seed, args.temperature,
+                           args.contact_steps)
+    summary = {k: v for k, v in res.items() if k not in ("slabs", "particles")}
+    summary["slabs"] = {k: v for k, v in res["slabs"].items() if k != "curve"}
+    summary["particles"] = {k: v for k, v in res["particles"].items() if k != "curve"}
+    if out is not None:
+        summary["files"] = save_adhesion(res, out)
+    if not args.json:
+        print(f"w = {res['work_of_adhesion']:.4f} epsilon/sigma^2 (two (100) half-crystals), pull-off "
+              f"{res['pull_off_force']:.3f} epsilon/sigma (R = {res['radius']:g} sigma) = "
+              f"{res['pull_off_over_jkr']:.2f} x JKR, {res['pull_off_over_dmt']:.2f} x DMT; Tabor mu = "
+              f"{res['tabor']:.3f} ({res['regime']}); E* = {res['effective_modulus']:.1f} epsilon/sigma^3; "
+              f"{res['wall_seconds']:.1f} s")
+    return summary
+
+
 def add_sweep(sp) -> None:
     """The options of ``sweep``."""
     sp.add_argument("--radius", type=float, default=DEFAULT_RADIUS, help="particle radius, sigma")
@@ -144,6 +183,7 @@ def do_sweep(args) -> dict:
 COMMANDS = {
     "info": Verb(add_info, do_info),
     "collide": Verb(add_collide, do_collide),
+    "adhesion": Verb(add_adhesion, do_adhesion),
     "sweep": Verb(add_sweep, do_sweep, lambda r: bool(r.get("failed"))),
 }
 
