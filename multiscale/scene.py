@@ -12,7 +12,8 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 from .atomistic.build import DEFAULT_RADIUS, MAX_RADIUS, MIN_RADIUS
-from .atomistic.protocol import DEFAULT_THERMOSTAT_STEPS, MAX_THERMOSTAT_STEPS, MAX_VELOCITY
+from .atomistic.protocol import (DEFAULT_REGISTRY, DEFAULT_THERMOSTAT_STEPS, MAX_THERMOSTAT_STEPS, MAX_VELOCITY,
+                                 REGISTRIES)
 from .atomistic.sweep import DEFAULT_SEEDS, DEFAULT_VELOCITIES, MAX_SEEDS
 from .bridge.chain import DEFAULT_TARGET, TARGETS
 from .errors import ParameterError, check_int, check_real, check_reals
@@ -50,6 +51,9 @@ class AtomisticScene:
         Number of thermal seeds (1..seeds), in [1, MAX_SEEDS], count.
     thermostat_steps : int, default DEFAULT_THERMOSTAT_STEPS (10000)
         Nose-Hoover steps of each thermalisation, in [0, MAX_THERMOSTAT_STEPS], steps.
+    registry : str, default "thermal"
+        The thermal states: "thermal" (each particle keeps its thermal translation and rotation) or "held" (both
+        held at zero, the facets aligned: the report's best case).
 
     Raises
     ------
@@ -60,6 +64,7 @@ class AtomisticScene:
     velocities: tuple = DEFAULT_VELOCITIES
     seeds: int = DEFAULT_SEEDS
     thermostat_steps: int = DEFAULT_THERMOSTAT_STEPS
+    registry: str = DEFAULT_REGISTRY
 
     def __post_init__(self):
         check_real("atomistic.radius", self.radius, MIN_RADIUS, MAX_RADIUS)
@@ -67,6 +72,8 @@ class AtomisticScene:
         object.__setattr__(self, "velocities", tuple(v))
         check_int("atomistic.seeds", self.seeds, 1, MAX_SEEDS)
         check_int("atomistic.thermostat_steps", self.thermostat_steps, 0, MAX_THERMOSTAT_STEPS)
+        if self.registry not in REGISTRIES:
+            raise ParameterError("atomistic.registry", self.registry, f"one of {', '.join(REGISTRIES)}")
 
 
 #: Keys that scenes once had, with why they are gone (refused with that reason).

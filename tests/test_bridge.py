@@ -276,7 +276,10 @@ def test_restitution_pairs_run_every_speed_in_one_lammps_run_each_contact_its_ow
     assert rows[-1]["restitution"] == pytest.approx(check[-1]["e_dem"], rel=1e-12)  # the fastest: its own step
     etas = [r["damping"] for r in rows]
     assert len(set(etas)) == len(etas)  # every pair its own eta, from one run
-    assert main(["restitution", "--params", str(out), "--pairs", "0.2,3", "--wall", "--json"]) == 0
+    material, law = from_handoff(out)
+    v_s = law.normal.sticking_velocity(material.wall_contact())  # the elastic sticking speed on the wall, d/sqrt(d/g)
+    below, above = 0.5 * v_s, 10.0 * v_s
+    assert main(["restitution", "--params", str(out), "--pairs", f"{below!r},{above!r}", "--wall", "--json"]) == 0
     wall = json.loads(capsys.readouterr().out)
     assert wall[0]["outcome"] == "stick" and 0 < wall[1]["restitution"] < 1  # below and above V_s(wall)
     with pytest.raises(SystemExit) as exit_:  # argparse: one of the two

@@ -4,6 +4,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 from multiscale.cli import build_parser, main
 
 COLLIDE_KEYS = {"radius", "velocity", "n_atoms", "restitution", "restitution_cm", "energy_drift", "outcome",
@@ -24,6 +26,17 @@ def test_collide_json_contract(capsys, tmp_path):
     assert {p.name for p in out.iterdir()} == {"result.json", "budget.csv", "log.lammps", "trajectory.lammpstrj",
                                               "trajectory.extxyz", "frames.csv"}
     assert json.loads((out / "result.json").read_text())["restitution"] == result["restitution"]
+    assert result["registry"]["mode"] == "thermal"  # the default: the particles keep their thermal motion
+
+
+def test_collide_registry_held_aligns_and_a_bad_registry_is_refused(capsys):
+    assert main(["collide", "--radius", "3", "--velocity", "0.8", "--thermostat-steps", "300", "--registry", "held",
+                 "--json"]) == 0
+    reg = json.loads(capsys.readouterr().out)["registry"]
+    assert reg["mode"] == "held" and reg["offset"] < 1e-6 and max(reg["tilt"]) < 0.5
+    with pytest.raises(SystemExit) as exit_:  # argparse: one of the choices, before anything runs
+        main(["collide", "--radius", "3", "--velocity", "0.8", "--registry", "free"])
+    assert exit_.value.code == 2 and "--registry" in capsys.readouterr().err
 
 
 def test_collide_without_out_writes_nothing(capsys, tmp_path, monkeypatch):

@@ -54,7 +54,8 @@ def test_budget_matches_an_independent_analysis_of_the_atoms(hot_6p5):
     b = res.budget
     n1 = b.n1
     assert b.kinetic_cm[0] == pytest.approx(2 * 0.5 * n1 * (v / 2) ** 2, rel=1e-9)  # equal and opposite v/2
-    assert b.rotational[0] < 1e-9 * b.kinetic_cm[0]  # rotation removed before NVE
+    (_, krot_hot1), (_, krot_hot2) = _particle_kinetics(hot_6p5)
+    assert b.rotational[0] == pytest.approx(krot_hot1 + krot_hot2, rel=1e-6)  # a thermal pair keeps its spin
     assert b.vz1[0] == pytest.approx(v / 2, rel=1e-9) and b.vz2[0] == pytest.approx(-v / 2, rel=1e-9)
     (kcm1, krot1), (kcm2, krot2) = _particle_kinetics(res.atoms)
     assert b.kinetic_cm1[-1] == pytest.approx(kcm1, rel=1e-6)
@@ -106,6 +107,12 @@ def test_failed_run_says_where_its_output_is(small_hot_pair, tmp_path):
     assert "dump" in err.value.lammps_message.lower() or "open" in err.value.lammps_message.lower()
 
 
+def test_a_held_pair_starts_nve_without_spin():
+    hot = thermalize(colliding_pair(3.0), temperature=0.02, steps=500, seed=3, registry="held")
+    b = collide(hot, 0.5).budget
+    assert b.rotational[0] < 1e-9 * b.kinetic_cm[0]  # rotation removed before NVE
+
+
 def test_energy_channels_add_up_and_the_normal_one_is_e_cm_squared(small_hot_pair):
     """Every fraction of K_cm is accounted for: normal + tangential + spin + vibration + configurational = 1 within
     the energy error, and with zero total momentum the normal channel is exactly e_cm^2."""
@@ -115,4 +122,5 @@ def test_energy_channels_add_up_and_the_normal_one_is_e_cm_squared(small_hot_pai
     assert c["total"] == pytest.approx(sum(v for k, v in c.items() if k != "total"), abs=1e-12)
     assert abs(c["total"] - 1.0) <= 2 * res.energy_drift_abs / res.kinetic_cm_initial + 1e-9
     assert c["normal"] == pytest.approx(res.restitution_cm ** 2, rel=1e-6)
-    assert c["vibration"] > 0 and c["tangential"] >= 0 and c["spin"] >= 0
+    assert c["vibration"] > 0 and c["tangential"] >= 0  # spin is a change: a thermal pair may spin down
+    assert c["spin"] == pytest.approx((res.rotational_final - res.budget.rotational[0]) / res.kinetic_cm_initial)

@@ -7,21 +7,43 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from multiscale.atomistic.build import colliding_pair
-from multiscale.atomistic.thermalization import thermalize
+from multiscale.atomistic.thermalization import thermal_pair, thermalize
 from multiscale.atomistic.loading import loading_fit
 from multiscale.atomistic.registry import registry
 from multiscale.errors import ParameterError
 from multiscale.laws import DampingTable
 
 
-def test_the_thermostat_holds_each_particle_still_and_unturned():
+def test_the_held_thermostat_holds_each_particle_still_and_unturned():
     pair = colliding_pair(3.0)
-    hot = thermalize(pair, 0.02, 2000, seed=4)
+    hot = thermalize(pair, 0.02, 2000, seed=4, registry="held")
     reg = hot.info["registry"]
     assert reg["offset"] < 1e-6 and max(reg["com_shift"]) < 1e-6 and abs(reg["gap_change"]) < 1e-6
     assert max(reg["tilt"]) < 0.5  # degrees: thermal vibration only, no rigid rotation
     for k in (0, 1):  # and each particle's momentum is zero at the start of NVE
         assert np.abs(hot.get_velocities()[hot.arrays["particle"] == k].sum(axis=0)).max() < 1e-8
+
+
+def test_the_thermal_thermostat_lets_each_particle_drift_and_turn_but_not_the_pair():
+    """Nose-Hoover conserves the pair's zero total momentum; each particle keeps a thermal drift and spin, and the
+    widened gap of thermal_pair keeps them apart through the thermostat (LJ units)."""
+    pair = thermal_pair(3.0, 0.02, 2000, 0.005, "thermal")
+    assert pair.info["gap_sigma"] > colliding_pair(3.0).info["gap_sigma"] + 4 * math.sqrt(0.04 / 135) * 10 - 1e-9
+    hot = thermalize(pair, 0.02, 2000, seed=4)
+    reg, v, part = hot.info["registry"], hot.get_velocities(), hot.arrays["particle"]
+    assert hot.info["thermalization"]["registry"] == "thermal"
+    assert np.abs(v.sum(axis=0)).max() < 1e-8  # the pair's centre of mass does not drift
+    assert min(np.linalg.norm(v[part == k].mean(axis=0)) for k in (0, 1)) > 1e-3  # ~sqrt(kT/M) = 0.012
+    assert max(reg["com_shift"]) > 0.01 and max(reg["tilt"]) > 0.5  # degrees: a rigid turn, not vibration
+    lower, upper = hot.positions[part == 0], hot.positions[part == 1]
+    assert upper[:, 2].min() - lower[:, 2].max() > 2 ** (1 / 6)  # never touched
+
+
+def test_a_registry_that_is_neither_is_refused_naming_it():
+    with pytest.raises(ParameterError, match="registry"):
+        thermalize(colliding_pair(3.0), 0.02, 10, registry="aligned")
+    with pytest.raises(ParameterError, match="registry"):
+        thermal_pair(3.0, registry="free")
 
 
 def test_registry_sees_a_known_shift_and_turn():

@@ -34,7 +34,7 @@ def test_frames_reproduce_the_runs_own_budget_and_neck(dumped):
     assert res.kinetic_cm[0] == pytest.approx(result.kinetic_cm_initial, rel=1e-4)
     assert res.approach_speed[0] == pytest.approx(1.0, abs=0.02)
     # the neck at the closest check: the dump holds that frame (checks and frames both every 200 steps)
-    assert res.neck_radius.max() == pytest.approx(result.neck_radius, abs=1e-3)
+    assert res.neck_radius[np.argmin(res.separation)] == pytest.approx(result.neck_radius, abs=1e-3)
     assert res.neck_radius[0] == 0.0 and res.separation.min() < res.separation[0]
     # the particles recede at the end, slower than they came (e_cm < 1), and warmer
     assert res.approach_speed[-1] < 0 and -res.approach_speed[-1] < 1.0

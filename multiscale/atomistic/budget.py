@@ -157,14 +157,15 @@ class EnergyBudget:
         -------
         dict
             ``normal`` (1/2 M v_z^2 of both centres of mass at the end), ``tangential`` (1/2 M (v_x^2 + v_y^2)),
-            ``spin`` (rigid rotation), ``vibration`` (the change of the thermal kinetic energy), ``configurational``
-            (the change of the potential energy) and ``total``, their sum: 1 within the energy drift (and the
-            rotation left at the start, which the protocol removes).
+            ``spin`` (the change of the rigid-rotation energy: a thermal pair starts spinning), ``vibration`` (the
+            change of the thermal kinetic energy), ``configurational`` (the change of the potential energy) and
+            ``total``, their sum: 1 within the energy drift.
         """
         k0 = float(self.kinetic_cm[0])
         normal = 0.5 * (self.n1 * self.vz1[-1] ** 2 + self.n2 * self.vz2[-1] ** 2)  # m = 1
         out = {"normal": normal, "tangential": float(self.kinetic_cm[-1]) - normal,
-               "spin": float(self.rotational[-1]), "vibration": float(self.thermal[-1] - self.thermal[0]),
+               "spin": float(self.rotational[-1] - self.rotational[0]),
+               "vibration": float(self.thermal[-1] - self.thermal[0]),
                "configurational": float(self.potential[-1] - self.potential[0])}
         out = {k: float(v) / k0 for k, v in out.items()}
         return out | {"total": sum(out.values())}

@@ -20,15 +20,15 @@ from ..lammps import Engine, lammps_path
 from ..progress import DEFAULT_OBSERVE_EVERY, Observer, Progress
 from ..units import lj_to_metal, metal_to_lj
 from .budget import BUDGET_COLUMNS, EnergyBudget
-from .build import MAX_RADIUS, MIN_RADIUS, WCA_CUTOFF, colliding_pair
+from .build import MAX_RADIUS, MIN_RADIUS, WCA_CUTOFF
 from .pair_engine import check_pair, finish, scatter_velocities, start_pair
-from .protocol import (DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, MAX_DT,
+from .protocol import (DEFAULT_DT, DEFAULT_REGISTRY, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, MAX_DT,
                        MAX_VELOCITY, NVE_TIME_RADII, STICK_WINDOW_MIN, STICK_WINDOW_RADII, NVESettings,
                        checked_protocol, nve_settings)
 from .ranks import checked_ranks, on_ranks, rank
 from .result import CollisionResult, assemble_result
 from .structure import NeckProbe, define_cna, non_fcc_fraction
-from .thermalization import thermalize
+from .thermalization import thermal_pair, thermalize
 
 
 class StopRule:
@@ -107,12 +107,13 @@ def _checked_trajectory(trajectory) -> Path | None:
     return None if trajectory is None else Path(trajectory)
 
 
-def _set_up_nve(eng: Engine, velocity: float, dt: float, sample_every: int) -> None:
-    """Per-particle COM drift and rotation removed, +-v/2 along z, budget computes sampled by ``fix vector``, NVE."""
+def _set_up_nve(eng: Engine, velocity: float, dt: float, sample_every: int, keep_spin: bool) -> None:
+    """Per-particle COM drift removed (and rotation, unless ``keep_spin``), +-v/2 along z, budget computes sampled by
+    ``fix vector``, NVE."""
     v_half = lj_to_metal(0.5 * velocity, "velocity")
+    spin = () if keep_spin else ("velocity p1 zero angular", "velocity p2 zero angular")
     eng.command(f"timestep {lj_to_metal(dt, 'time'):.17g}",
-                "velocity p1 zero linear", "velocity p1 zero angular",
-                "velocity p2 zero linear", "velocity p2 zero angular",
+                "velocity p1 zero linear", "velocity p2 zero linear", *spin,
                 f"velocity p1 set NULL NULL {v_half:.17g} sum yes units box",
                 f"velocity p2 set NULL NULL {-v_half:.17g} sum yes units box",
                 "compute ke1 p1 ke", "compute ke2 p2 ke",
@@ -162,7 +163,8 @@ def _run_nve(eng: Engine, atoms: Atoms, stop_rule: "StopRule", samples: list, ma
     define_cna(eng)
     eng.command("run 0")  # the occasional neighbour list of cna/atom needs an initialised system
     structure = {"non_fcc_fraction_initial": non_fcc_fraction(eng)}
-    _set_up_nve(eng, stop_rule.velocity, dt, settings.sample_every)
+    keep_spin = atoms.info.get("thermalization", {}).get("registry") == "thermal"
+    _set_up_nve(eng, stop_rule.velocity, dt, settings.sample_every, keep_spin)
     _dump(eng, trajectory, settings.trajectory_every)
     outcome, stop_reason, steps_done = _run_until_settled(eng, stop_rule, samples, max_time, dt,
                                                           settings.sample_every, settings.check_every, probe,
@@ -180,7 +182,8 @@ def _nve_limits(thermalized: Atoms, velocity: float, dt: float, settings: NVESet
     info = thermalized.info
     lower = thermalized.positions[thermalized.arrays["particle"] == 0]
     radius = float(info.get("radius_sigma", np.ptp(lower[:, 2]) / 2))
-    approach_time = max(float(info.get("gap_sigma", 0.0)) - WCA_CUTOFF, 0.0) / velocity
+    gap = float(info.get("gap_sigma", 0.0)) + float(info.get("registry", {}).get("gap_change", 0.0))  # as it is now
+    approach_time = max(gap - WCA_CUTOFF, 0.0) / velocity
     max_time = settings.max_time or 2.0 * approach_time + NVE_TIME_RADII * radius
     window = settings.stick_window or max(STICK_WINDOW_MIN, STICK_WINDOW_RADII * radius)
     return radius, max_time, rule or StopRule(velocity, window, settings.stick_speed, dt, settings.sample_every)
@@ -225,16 +228,17 @@ def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, sett
             **settings_kwargs) -> CollisionResult:
     """NVE collision of a thermalised pair at relative speed ``velocity`` with time step ``dt``.
 
-    Each particle's COM drift and rotation are removed inside LAMMPS, then particle 0 gets +velocity/2 and particle 1
-    -velocity/2 along z. The budget is sampled every ``sample_every`` steps; every ``check_every`` steps the run is
-    judged: ``bounce`` once the particles have touched, no inter-particle pair is within the cutoff and they recede
-    on two consecutive checks; ``stick`` and ``shatter`` as :class:`StopRule` says; ``undecided`` at ``max_time``.
+    Each particle's COM drift is removed inside LAMMPS (its rotation too, unless a "thermal" :func:`thermalize` made
+    the pair), then particle 0 gets +velocity/2 and particle 1 -velocity/2 along z. The budget is sampled every
+    ``sample_every`` steps; every ``check_every`` steps the run is judged: ``bounce`` once the particles have
+    touched, no inter-particle pair is within the cutoff and they recede on two consecutive checks; ``stick`` and
+    ``shatter`` as :class:`StopRule` says; ``undecided`` at ``max_time``.
 
     Parameters
     ----------
     thermalized : ase.Atoms
         A pair from :func:`thermalize` (or any pair from ``colliding_pair``): positions in sigma, velocities in
-        sigma/tau. Its ``info['radius_sigma']`` and ``info['gap_sigma']`` (sigma) set the default limits.
+        sigma/tau. Its radius, gap and the thermostat's gap change (``info``, sigma) set the default limits.
     velocity : float
         Relative collision speed, in (0, :data:`MAX_VELOCITY`], sigma/tau.
     dt : float, optional
@@ -302,7 +306,7 @@ def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, sett
 
 def run_collision(radius: float, velocity: float, seed: int = 1, temperature: float = DEFAULT_TEMPERATURE,
                   thermostat_steps: int = DEFAULT_THERMOSTAT_STEPS, dt: float = DEFAULT_DT, ranks: int = 1,
-                  **collide_kwargs) -> CollisionResult:
+                  registry: str = DEFAULT_REGISTRY, **collide_kwargs) -> CollisionResult:
     """Build the pair of radius ``radius``, thermalise it and collide it at ``velocity``.
 
     Every parameter is checked before LAMMPS starts. LJ units throughout; see :func:`thermalize` and :func:`collide`.
@@ -326,6 +330,9 @@ def run_collision(radius: float, velocity: float, seed: int = 1, temperature: fl
         Time step of both stages, in (0, :data:`MAX_DT`], tau.
     ranks : int, optional
         MPI ranks of the LAMMPS runs, in [1, cores of this machine].
+    registry : str, optional
+        "thermal" (default: each particle keeps its thermal translation and rotation through the thermostat and its
+        spin into NVE; the pair from :func:`thermal_pair`) or "held" (both held at zero, facets aligned).
     **collide_kwargs
         ``trajectory``, ``log_file`` (the NVE stage's only; the thermalisation keeps no log), ``settings`` and the
         fields of :class:`NVESettings`, as for :func:`collide`; ``observer`` and ``observe_every`` for both
@@ -349,6 +356,7 @@ def run_collision(radius: float, velocity: float, seed: int = 1, temperature: fl
     check_real("radius", radius, MIN_RADIUS, MAX_RADIUS)
     check_real("velocity", velocity, 0.0, MAX_VELOCITY, lo_open=True)
     checked_protocol(temperature, thermostat_steps, dt, seed)
+    pair = thermal_pair(radius, temperature, thermostat_steps, dt, registry)  # checks the registry and its gap
     trajectory = _checked_trajectory(collide_kwargs.pop("trajectory", None))
     log_file = collide_kwargs.pop("log_file", None)
     observed = dict(observer=collide_kwargs.pop("observer", None),
@@ -360,10 +368,9 @@ def run_collision(radius: float, velocity: float, seed: int = 1, temperature: fl
             raise ParameterError("observer", "a callable", "None with ranks > 1 (the run happens in the MPI "
                                                            "processes, not in this one)")
         result = on_ranks(ranks, run_collision, radius, velocity, seed, temperature, thermostat_steps, dt,
-                          settings=settings, trajectory=trajectory, log_file=log_file)
+                          registry=registry, settings=settings, trajectory=trajectory, log_file=log_file)
         return replace(result, wall_seconds=time.perf_counter() - t0)
-    pair = colliding_pair(radius)
-    hot = thermalize(pair, temperature, thermostat_steps, seed, dt, **observed)
+    hot = thermalize(pair, temperature, thermostat_steps, seed, dt, registry=registry, **observed)
     result = collide(hot, velocity, dt, settings=settings, trajectory=trajectory, log_file=log_file, **observed)
     return replace(result, wall_seconds=time.perf_counter() - t0)
 

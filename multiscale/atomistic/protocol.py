@@ -38,6 +38,18 @@ HOLD_EVERY = 1
 #: How the thermostat holds the pair in registry, as recorded.
 HOLD = (f"fix momentum {HOLD_EVERY} linear 1 1 1 angular, one per particle: each particle's total momentum and "
         "angular momentum held at zero")
+#: How the thermal states are made, as recorded: no hold.
+NO_HOLD = ("none: each particle keeps its thermal translation and rotation; only the pair's total momentum is zero "
+           "(velocity create mom yes, conserved by fix nvt)")
+#: The thermal states a collision can start from: "thermal" (the default: each particle's thermal translation and
+#: rotation left as the thermostat makes them, so the seeds sample the misorientation) or "held" (each particle's
+#: momentum and angular momentum held at zero during the thermostat and removed at the start of NVE: the facets
+#: stay aligned, a best-case e(v)).
+REGISTRIES = ("thermal", "held")
+DEFAULT_REGISTRY = "thermal"
+#: Standard deviations of the relative thermal drift along z, sqrt(2 kT / M) x (thermostat time), added to the gap of
+#: a thermal pair so that its particles do not touch during the thermostat (one-sided chance ~3e-5).
+WANDER_SIGMAS = 4.0
 #: Default NVE limits, in units of the radius R (sigma): max_time = 2 x approach time + NVE_TIME_RADII R, and the
 #: stick window max(STICK_WINDOW_MIN, STICK_WINDOW_RADII R) tau (several contact times).
 NVE_TIME_RADII, STICK_WINDOW_RADII, STICK_WINDOW_MIN = 30.0, 3.0, 10.0
@@ -71,6 +83,14 @@ def checked_protocol(temperature, thermostat_steps, dt, seed):
             check_int("thermostat_steps", thermostat_steps, 0, MAX_THERMOSTAT_STEPS),
             check_real("dt", dt, 0.0, MAX_DT, lo_open=True),
             check_int("seed", seed, 1, MAX_SEED))
+
+
+def checked_registry(registry) -> str:
+    """``registry`` if it is one of :data:`REGISTRIES`, else ParameterError naming ``registry``."""
+    if registry not in REGISTRIES:
+        raise ParameterError("registry", registry, f"one of {', '.join(REGISTRIES)} (thermal: each particle keeps "
+                                                   "its thermal translation and rotation; held: both held at zero)")
+    return registry
 
 
 @dataclass(frozen=True)
@@ -135,5 +155,6 @@ def nve_settings(settings: NVESettings | None, fields: dict) -> NVESettings:
 
 __all__ = ["DEFAULT_TEMPERATURE", "DEFAULT_THERMOSTAT_STEPS", "DEFAULT_DT", "DEFAULT_MAX_DRIFT",
            "DEFAULT_MAX_BUDGET_ERROR", "MAX_DT", "MAX_VELOCITY", "MAX_TEMPERATURE", "MAX_THERMOSTAT_STEPS", "MAX_SEED",
-           "TDAMP_STEPS", "HOLD_EVERY", "HOLD", "VAPOUR_TEMPERATURE", "NVE_TIME_RADII", "STICK_WINDOW_RADII",
-           "STICK_WINDOW_MIN", "checked_protocol", "NVESettings", "nve_settings"]
+           "TDAMP_STEPS", "HOLD_EVERY", "HOLD", "NO_HOLD", "REGISTRIES", "DEFAULT_REGISTRY", "WANDER_SIGMAS",
+           "VAPOUR_TEMPERATURE", "NVE_TIME_RADII", "STICK_WINDOW_RADII",
+           "STICK_WINDOW_MIN", "checked_protocol", "checked_registry", "NVESettings", "nve_settings"]

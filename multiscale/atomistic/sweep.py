@@ -22,11 +22,11 @@ from ..plots import plot_restitution
 from ..provenance import Store, atoms_hash, quantity
 from ..runner import MAX_WORKERS
 from ..study import Job, More, Study
-from .build import MAX_RADIUS, MIN_RADIUS, colliding_pair
+from .build import MAX_RADIUS, MIN_RADIUS
 from .collision import collide
-from .protocol import (DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, MAX_SEED, MAX_VELOCITY, NVESettings,
-                       checked_protocol)
-from .thermalization import thermalize
+from .protocol import (DEFAULT_DT, DEFAULT_REGISTRY, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, MAX_SEED,
+                       MAX_VELOCITY, NVESettings, checked_protocol)
+from .thermalization import thermal_pair, thermalize
 from .ranks import on_ranks, share_cores
 
 #: Default speeds (sigma/tau): the report's range 0.03-3.3, denser around the onset of plasticity near 0.4.
@@ -133,8 +133,9 @@ def _run_dir(out: Path, velocity: float, seed: int) -> Path:
     return out / "runs" / f"v{velocity:.6g}_seed{seed}"
 
 
-def _thermalize_task(radius, temperature, steps, seed, dt, ranks=1):
-    return on_ranks(ranks, thermalize, colliding_pair(radius), temperature, steps, seed, dt)
+def _thermalize_task(radius, temperature, steps, seed, dt, ranks=1, registry="held"):
+    return on_ranks(ranks, thermalize, thermal_pair(radius, temperature, steps, dt, registry), temperature, steps,
+                    seed, dt, registry=registry)
 
 
 def _collide_task(hot, velocity, dt, settings, run_dir, ranks=1):
@@ -184,7 +185,7 @@ def _thermal_job(state: tuple, runs: list, protocol: dict, ranks: int) -> Job:
     fails = tuple((Path(run_dir) / "error.json", dict(velocity=v, seed=state[0], run_dir=str(run_dir), units="lj"))
                   for v, run_dir, _ in runs)
     args = (protocol["radius"], protocol["temperature"], protocol["thermostat_steps"], _lammps_seed(state),
-            protocol["dt"], ranks)
+            protocol["dt"], ranks, protocol.get("registry", "held"))
     return Job(("thermalize", state), _thermalize_task, args, fails=fails, data=runs)
 
 
@@ -233,7 +234,8 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
               workers: int | None = None, temperature: float = DEFAULT_TEMPERATURE,
               thermostat_steps: int = DEFAULT_THERMOSTAT_STEPS, dt: float = DEFAULT_DT, progress: bool = True,
               store: str | Path | None = None, force: bool = False, plots: bool = True,
-              independent_states: bool = False, ranks: int | None = None, **nve_kwargs) -> SweepResult:
+              independent_states: bool = False, ranks: int | None = None, registry: str = DEFAULT_REGISTRY,
+              **nve_kwargs) -> SweepResult:
     """Collide pairs of one radius at each speed for each thermal seed, one fresh process per LAMMPS run.
 
     Parameters
@@ -259,6 +261,9 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
         Rerun every collision; a progress bar; the figure.
     independent_states : bool
         Every (speed, seed) from its own thermalisation (:func:`thermal_seed`); default one state per seed.
+    registry : str
+        "thermal" (default: the particles keep their thermal translation and rotation) or "held"
+        (:func:`~multiscale.atomistic.thermalization.thermalize`).
     **nve_kwargs
         Fields of :class:`NVESettings`.
 
@@ -280,13 +285,10 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
     n_jobs = len(velocities) * len(seed_list)
     workers = None if workers is None else check_int("workers", workers, 1, MAX_WORKERS)
     out = Path(out)
-    pair = colliding_pair(radius)
+    pair = thermal_pair(radius, temperature, thermostat_steps, dt, registry)
     pair_id = atoms_hash(pair)
     share_cores(n_jobs, len(pair) // 2, ranks, workers)  # a bad ranks / workers is refused before anything
-    params = dict(radius=radius, temperature=temperature, thermostat_steps=thermostat_steps, dt=dt,
-                  nve=asdict(settings), pair_atoms_sha256=pair_id, units="lj")
-    if independent_states:  # only then a key of the inputs: shared-state sweeps keep their records
-        params["independent_states"] = True
+    params = _run_inputs(radius, temperature, thermostat_steps, dt, settings, pair_id, independent_states, registry)
     with Study(out, "multiscale sweep") as study:
         _check_settings(study, params)
         store = Store(out / "store" if store is None else store)
@@ -308,6 +310,18 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
                                                                 "rule"), cores, strict=True)), "units": "lj"})
     return SweepResult(out=out, runs=runs, table=table, failed=failed, reused=reused, ran=len(new_runs),
                        files=files, record=record, store=store.path)
+
+
+def _run_inputs(radius, temperature, thermostat_steps, dt, settings, pair_id, independent_states, registry) -> dict:
+    """The inputs every collision record of the sweep shares (LJ units); ``independent_states`` and ``registry`` are
+    keys only when not the old default (True, "thermal"), so that records made before either existed are reused."""
+    params = dict(radius=radius, temperature=temperature, thermostat_steps=thermostat_steps, dt=dt,
+                  nve=asdict(settings), pair_atoms_sha256=pair_id, units="lj")
+    if independent_states:
+        params["independent_states"] = True
+    if registry == "thermal":
+        params["registry"] = "thermal"
+    return params
 
 
 def _share(todo: dict, n_per_particle: int, ranks: int | None, workers: int | None) -> tuple:

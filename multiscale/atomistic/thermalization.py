@@ -1,31 +1,76 @@
-"""Thermalisation of the pair: Nose-Hoover NVT inside LAMMPS with each particle's momentum and angular momentum held
-at zero, so that the facets still face each other when the collision starts (the seed report's protocol, section
-2.4). LJ reduced units in and out (epsilon/kB, tau)."""
+"""Thermalisation of the pair: Nose-Hoover NVT inside LAMMPS. By default ("thermal") each particle keeps the thermal
+translation and rotation the thermostat gives it (only the pair's total momentum is zero), so the seeds sample the
+misorientation; "held" holds each particle's momentum and angular momentum at zero, so the facets still face each other
+when the collision starts (the seed report's protocol, section 2.4). LJ reduced units in and out (epsilon/kB, tau)."""
 from __future__ import annotations
 
 from pathlib import Path
 
 from ase import Atoms
 
-from ..errors import check_real
+import numpy as np
+
+from ..errors import ParameterError, check_real
 from ..lammps import Engine
 from ..progress import DEFAULT_OBSERVE_EVERY, Observer, Progress
 from ..units import lj_to_metal
+from .build import colliding_pair
 from .pair_engine import check_pair, finish, start_pair
-from .protocol import (DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, HOLD, HOLD_EVERY, TDAMP_STEPS,
-                       checked_protocol)
-from .registry import registry
+from .protocol import (DEFAULT_DT, DEFAULT_REGISTRY, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, HOLD, HOLD_EVERY,
+                       NO_HOLD, TDAMP_STEPS, WANDER_SIGMAS, checked_protocol, checked_registry)
+from .registry import registry as pair_registry
+
+
+def thermal_pair(radius: float, temperature: float = DEFAULT_TEMPERATURE, steps: int = DEFAULT_THERMOSTAT_STEPS,
+                 dt: float = DEFAULT_DT, registry: str = DEFAULT_REGISTRY) -> Atoms:
+    """The pair :func:`thermalize` starts from: ``colliding_pair(radius)``, its gap widened for a thermal registry.
+
+    Parameters
+    ----------
+    radius : float
+        Particle radius, in [2, 60]; sigma.
+    temperature, steps, dt : float, int, float
+        The thermostat (epsilon/kB, steps, tau), checked as by :func:`thermalize`.
+    registry : str
+        "thermal" or "held" (:data:`~multiscale.atomistic.protocol.REGISTRIES`).
+
+    Returns
+    -------
+    ase.Atoms
+        As :func:`~multiscale.atomistic.build.colliding_pair`; with "thermal", a thermostat and T > 0 the gap is
+        the default plus :data:`WANDER_SIGMAS` x sqrt(2 kT / M) x steps x dt (sigma; M = atoms per particle x m), so
+        that the particles' ballistic thermal drift does not close it before the collision.
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        A value out of range, or a thermostat so long and hot that the widened gap would exceed 50 sigma.
+    """
+    registry = checked_registry(registry)
+    temperature, steps, dt, _ = checked_protocol(temperature, 0 if steps is None else steps, dt, 1)
+    pair = colliding_pair(radius)
+    if registry == "held" or temperature == 0 or steps == 0:
+        return pair
+    extra = WANDER_SIGMAS * np.sqrt(2.0 * temperature / pair.info["n_per_particle"]) * steps * dt
+    gap = pair.info["gap_sigma"] + extra
+    if gap > 50.0:
+        raise ParameterError("thermostat_steps", steps, f"short enough that the particles' thermal drift fits a gap "
+                                                        f"of 50 sigma (it needs {gap:.1f}); or registry='held'")
+    return colliding_pair(radius, gap=gap)
 
 
 def thermalize(pair: Atoms, temperature: float = DEFAULT_TEMPERATURE, steps: int = DEFAULT_THERMOSTAT_STEPS,
                seed: int = 1, dt: float = DEFAULT_DT, tdamp: float | None = None,
-               log_file: str | Path | None = None, observer=None, observe_every: int = DEFAULT_OBSERVE_EVERY) -> Atoms:
+               log_file: str | Path | None = None, observer=None, observe_every: int = DEFAULT_OBSERVE_EVERY,
+               registry: str = DEFAULT_REGISTRY) -> Atoms:
     """Nose-Hoover NVT of the pair at ``temperature`` for ``steps`` steps of ``dt``.
 
-    Velocities are drawn inside LAMMPS (``velocity create``, Gaussian, ``mom yes rot yes``, ``loop geom``, seed
-    ``seed``), then ``fix nvt`` (a Nose-Hoover chain of 3 thermostats) runs while each particle's total momentum
-    and angular momentum are held at zero (:data:`HOLD`), so the facets stay facing. With ``temperature`` = 0 no
-    velocities are drawn and nothing runs; with ``steps`` = 0 the velocities are drawn but no thermostat runs.
+    Velocities are drawn inside LAMMPS (``velocity create``, Gaussian, ``loop geom``, seed ``seed``), then ``fix
+    nvt`` (a Nose-Hoover chain of 3 thermostats) runs. "thermal" (default): ``mom yes rot no``, the pair's total
+    momentum zero and nothing held (:data:`NO_HOLD`; build the pair with :func:`thermal_pair` so its drift does not
+    close the gap). "held": ``mom yes rot yes``, each particle's drift and spin removed and then held at zero
+    (:data:`HOLD`), so the facets stay facing. With ``temperature`` = 0 no velocities are drawn and nothing runs;
+    with ``steps`` = 0 the velocities are drawn but no thermostat runs.
 
     Parameters
     ----------
@@ -47,6 +92,8 @@ def thermalize(pair: Atoms, temperature: float = DEFAULT_TEMPERATURE, steps: int
     observer, observe_every : callable, int, optional
         ``observer(progress)`` (:class:`multiscale.progress.Progress`, time in tau) every ``observe_every`` steps
         and at the end: the run is then cut into LAMMPS chunks of ``observe_every`` steps (same trajectory).
+    registry : str, optional
+        "thermal" or "held" (:data:`~multiscale.atomistic.protocol.REGISTRIES`).
 
     Returns
     -------
@@ -54,8 +101,9 @@ def thermalize(pair: Atoms, temperature: float = DEFAULT_TEMPERATURE, steps: int
         A copy with positions (sigma) and velocities (sigma/tau) from LAMMPS, its potential energy (epsilon) and
         forces (epsilon/sigma) in a ``SinglePointCalculator`` (``get_potential_energy()``, ``get_forces()``), and
         ``info['thermalization']``: ``temperature`` (epsilon/kB), ``steps``, ``seed``, ``dt`` (tau), ``tdamp`` (tau),
-        ``thermostat`` and ``hold``; and ``info['registry']``, the pair's offset, gap change and tilt against the
-        pair as built (:func:`~multiscale.atomistic.registry.registry`: sigma and degrees).
+        ``thermostat``, ``hold`` and ``registry`` ("thermal" or "held"); and ``info['registry']``: ``mode`` (the
+        same word) and the pair's offset, gap change and tilt against the pair as built
+        (:func:`~multiscale.atomistic.registry.registry`: sigma, degrees).
 
     Raises
     ------
@@ -66,29 +114,40 @@ def thermalize(pair: Atoms, temperature: float = DEFAULT_TEMPERATURE, steps: int
     """
     check_pair(pair)
     temperature, steps, dt, seed = checked_protocol(temperature, 0 if steps is None else steps, dt, seed)
+    held = checked_registry(registry) == "held"
     tdamp = TDAMP_STEPS * dt if tdamp is None else check_real("tdamp", tdamp, dt, 1e4)
     observer = Observer(observer, observe_every)
     atoms, eng = start_pair(pair, log_file, "thermalization")
-    t_metal = lj_to_metal(temperature, "temperature")
     try:
-        eng.command(f"timestep {lj_to_metal(dt, 'time'):.17g}")
-        if temperature > 0:
-            eng.command(f"velocity all create {t_metal:.17g} {seed} dist gaussian mom yes rot yes loop geom")
-            eng.command(*(f"velocity {g} zero {m}" for g in ("p1", "p2") for m in ("linear", "angular")))
-        if steps > 0 and temperature > 0:
-            eng.command(f"fix thermostat all nvt temp {t_metal:.17g} {t_metal:.17g} "
-                        f"{lj_to_metal(tdamp, 'time'):.17g}",
-                        f"fix hold1 p1 momentum {HOLD_EVERY} linear 1 1 1 angular",
-                        f"fix hold2 p2 momentum {HOLD_EVERY} linear 1 1 1 angular")
-            _run_observed(eng, steps, dt, observer)
-            eng.command("unfix hold2", "unfix hold1", "unfix thermostat")
+        _thermostat(eng, temperature, steps, seed, dt, tdamp, held, observer)
         out = finish(atoms, eng)
     finally:
         atoms.calc.clean()
     out.info["thermalization"] = dict(temperature=temperature, steps=steps, seed=seed, dt=dt, tdamp=tdamp,
-                                      thermostat="Nose-Hoover chain (LAMMPS fix nvt, 3 thermostats)", hold=HOLD)
-    out.info["registry"] = registry(pair, out)
+                                      thermostat="Nose-Hoover chain (LAMMPS fix nvt, 3 thermostats)",
+                                      hold=HOLD if held else NO_HOLD, registry="held" if held else "thermal")
+    out.info["registry"] = {"mode": "held" if held else "thermal", **pair_registry(pair, out)}
     return out
+
+
+def _thermostat(eng: Engine, temperature: float, steps: int, seed: int, dt: float, tdamp: float, held: bool,
+                observer: Observer) -> None:
+    """Velocities drawn (``mom yes``; ``rot yes`` and each particle's drift and spin removed when ``held``), then
+    ``fix nvt`` for ``steps`` steps (with per-particle ``fix momentum`` holds when ``held``). LJ units in."""
+    t_metal = lj_to_metal(temperature, "temperature")
+    eng.command(f"timestep {lj_to_metal(dt, 'time'):.17g}")
+    if temperature > 0:
+        eng.command(f"velocity all create {t_metal:.17g} {seed} dist gaussian mom yes "
+                    f"rot {'yes' if held else 'no'} loop geom")
+        if held:
+            eng.command(*(f"velocity {g} zero {m}" for g in ("p1", "p2") for m in ("linear", "angular")))
+    if steps > 0 and temperature > 0:
+        eng.command(f"fix thermostat all nvt temp {t_metal:.17g} {t_metal:.17g} {lj_to_metal(tdamp, 'time'):.17g}")
+        if held:
+            eng.command(f"fix hold1 p1 momentum {HOLD_EVERY} linear 1 1 1 angular",
+                        f"fix hold2 p2 momentum {HOLD_EVERY} linear 1 1 1 angular")
+        _run_observed(eng, steps, dt, observer)
+        eng.command(*(("unfix hold2", "unfix hold1") if held else ()), "unfix thermostat")
 
 
 def _run_observed(eng: Engine, steps: int, dt: float, observer: Observer) -> None:
@@ -103,4 +162,4 @@ def _run_observed(eng: Engine, steps: int, dt: float, observer: Observer) -> Non
         observer(Progress("thermalize", done, done * dt, steps * dt, "lj", done >= steps))
 
 
-__all__ = ["thermalize"]
+__all__ = ["thermal_pair", "thermalize"]

@@ -8,11 +8,10 @@ from __future__ import annotations
 
 import math
 
-from ..atomistic.build import colliding_pair
 from ..atomistic.collision import collide
 from ..atomistic.protocol import NVESettings
 from ..atomistic.sweep import summary_from_record, thermal_seed
-from ..atomistic.thermalization import thermalize
+from ..atomistic.thermalization import thermal_pair, thermalize
 from ..errors import check_int
 from ..contact import hertz_max_overlap
 from ..mesoscale.contact_law import from_handoff
@@ -237,7 +236,9 @@ def rerun_errors(doc: dict, store: Store, k: int) -> list[str]:
         rec = store.load(rid)
         inp = rec["inputs"]
         seed = thermal_seed(inp["seed"], inp["velocity"]) if inp.get("independent_states") else inp["seed"]
-        hot = thermalize(colliding_pair(inp["radius"]), inp["temperature"], inp["thermostat_steps"], seed, inp["dt"])
+        reg = inp.get("registry", "held")  # records made before the choice are held ones
+        hot = thermalize(thermal_pair(inp["radius"], inp["temperature"], inp["thermostat_steps"], inp["dt"], reg),
+                         inp["temperature"], inp["thermostat_steps"], seed, inp["dt"], registry=reg)
         state = store.load(rec["parents"][0])["outputs"].get("state_atoms_sha256")
         if atoms_hash(hot) != state:
             errors.append(f"collision record {rid[:16]} (v = {inp['velocity']:g}, seed {inp['seed']}): its "

@@ -12,7 +12,8 @@ from ..atomistic.adhesion import (DEFAULT_CONTACT_STEPS, DEFAULT_CUTOFF_CROSS, D
                                   measure_adhesion, save_adhesion)
 from ..atomistic.build import DEFAULT_RADIUS
 from ..atomistic.collision import run_collision
-from ..atomistic.protocol import DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS
+from ..atomistic.protocol import (DEFAULT_DT, DEFAULT_REGISTRY, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS,
+                                  REGISTRIES)
 from ..atomistic.cost import estimate_collision
 from ..atomistic.sweep import (DEFAULT_SEEDS, DEFAULT_VELOCITIES, RESTITUTION_ONSET_FRACTION, STRUCTURE_ONSET_RISE,
                                run_sweep, yield_onsets)
@@ -25,11 +26,14 @@ from .options import Verb, floats
 
 
 def protocol(sp) -> None:
-    """The atomistic protocol options: thermostat target (epsilon/kB), Nose-Hoover steps, time step (tau)."""
+    """The atomistic protocol options: thermostat target (epsilon/kB), Nose-Hoover steps, time step (tau), registry."""
     sp.add_argument("--temperature", type=float, default=DEFAULT_TEMPERATURE, help="thermostat target, epsilon/kB")
     sp.add_argument("--thermostat-steps", type=int, default=DEFAULT_THERMOSTAT_STEPS,
                     help="Nose-Hoover steps before the collision")
     sp.add_argument("--dt", type=float, default=DEFAULT_DT, help="time step, tau")
+    sp.add_argument("--registry", choices=REGISTRIES, default=DEFAULT_REGISTRY,
+                    help="thermal: each particle keeps its thermal translation and rotation; held: both held at "
+                         "zero through the thermostat (facets aligned)")
 
 
 def add_info(sp) -> None:
@@ -79,7 +83,7 @@ def do_collide(args) -> dict:
     with terminal_bar("collide", not args.json and args.ranks == 1) as observer:  # a bar on a terminal only
         result = run_collision(args.radius, args.velocity, seed=args.seed, temperature=args.temperature,
                                thermostat_steps=args.thermostat_steps, dt=args.dt, ranks=args.ranks,
-                               observer=observer, **kwargs)
+                               registry=args.registry, observer=observer, **kwargs)
     summary = result.to_dict()
     if out is not None:
         result.save(out, summary)
@@ -151,7 +155,7 @@ def do_sweep(args) -> dict:
     res = run_sweep(args.radius, args.velocities, args.seeds, args.out, workers=args.workers,
                     temperature=args.temperature, thermostat_steps=args.thermostat_steps, dt=args.dt,
                     progress=on_terminal(not args.json), force=args.force, independent_states=args.independent_states,
-                    ranks=args.ranks)
+                    ranks=args.ranks, registry=args.registry)
     summary = {"out": str(res.out), "n_runs": len(res.runs), "ran": res.ran, "reused": res.reused,
                "failed": res.failed, "table": res.table, "files": res.files,
                "record": None if res.record is None else res.record["id"], "store": str(res.store),

@@ -23,6 +23,9 @@ from .plan import AtomDtRun, AtomRadiusRun, BinaryRun, MesoRun
 THERMALISE_DT = 0.005
 #: Budget samples per tau of the time-step knob (one sample per 0.1 tau at every dt).
 SAMPLE_TIME = 0.1
+#: The trade-off study measured its atomistic knobs on held (aligned) states (data/tradeoff): it keeps them until it
+#: is measured again on thermal ones.
+TRADEOFF_REGISTRY = "held"
 #: Onset phases of the binary impacts: contact starts at gap = (GAP_STEPS + k/PHASES) v dt, k < PHASES.
 GAP_STEPS, PHASES = 20, 5
 #: Binary impacts run for this many contact times.
@@ -31,7 +34,7 @@ BINARY_CONTACT_TIMES = 100
 def atom_dt(spec: AtomDtRun) -> list:
     """Thermalise one seed once, then collide the same hot pair at every speed and dt of ``spec`` (LJ units)."""
     hot = thermalize(colliding_pair(spec.radius), DEFAULT_TEMPERATURE, spec.thermostat_steps, spec.seed,
-                     THERMALISE_DT)
+                     THERMALISE_DT, registry=TRADEOFF_REGISTRY)
     rows = []
     for v in spec.speeds:
         for dt in spec.dts:
@@ -46,7 +49,8 @@ def atom_dt(spec: AtomDtRun) -> list:
 
 def atom_radius(spec: AtomRadiusRun) -> list:
     """One collision with the standard protocol at the run's radius (sigma) and speed (sigma/tau)."""
-    res = run_collision(spec.radius, spec.velocity, seed=spec.seed, thermostat_steps=spec.thermostat_steps)
+    res = run_collision(spec.radius, spec.velocity, seed=spec.seed, thermostat_steps=spec.thermostat_steps,
+                        registry=TRADEOFF_REGISTRY)
     steps = spec.thermostat_steps + int(round(res.stop_time / res.dt))
     return [dict(knob="atomistic_radius", radius=spec.radius, seed=spec.seed, velocity=spec.velocity,
                  dt=res.dt, restitution=res.restitution, energy_drift=res.energy_drift, reliable=res.reliable,
