@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 from .atomistic.cost import ATOM_STEPS_PER_SECOND, estimate_collision
+from .atomistic.protocol import DEFAULT_TEMPERATURE
 from .atomistic.sweep import run_sweep
 from .bridge.chain import fit_dissipation
 from .io import write_atomic, write_json
@@ -184,16 +185,27 @@ def _check_lines(doc: dict) -> list[str]:
 
 
 def _beyond_lines(doc: dict) -> list[str]:
-    """Report lines: the handed-off law's pair and wall e at the campaign speeds (eta held outside the table)."""
+    """Report lines: the handed-off law's pair and wall e at the campaign speeds (eta held outside the table), and
+    for each speed outside the swept range by how far, against the pair's thermal centre-of-mass speed."""
     rows = doc["notes"].get("beyond_fitted_range") or []
     if not rows:
         return []
-    lines = ["", "The law at the campaign speeds (real two-sphere and sphere-wall impacts; outside the fitted speeds "
-             "eta is held at the end value):", "",
-             "| v (d/tau) | v (sigma/tau) | fitted range | eta | e pair | e wall |", "|---|---|---|---|---|---|"]
-    return lines + [f"| {r['velocity_dem']:g} | {r['velocity_atomistic']:.3g} | "
-                    f"{'yes' if r['in_fitted_range'] else 'no'} | {r['damping']:.4g} | {r['e_pair']:.3f} | "
-                    f"{r['e_wall']:.3f} |" for r in rows]
+    factor = doc["scale"]["speed"]["value"]
+    swept = [v / factor for v in doc["parameters"]["damping_speeds"]["value"]]  # sigma/tau
+    thermal = math.sqrt(DEFAULT_TEMPERATURE * doc["scale"]["mass"]["value"])  # sqrt(kT/M), M = N m_atom
+    lines = ["", f"The law at the campaign speeds (real two-sphere and sphere-wall impacts; swept {min(swept):.3g}-"
+                 f"{max(swept):.3g} sigma/tau; outside it eta is held at the end value, unmeasured; the pair's "
+                 f"thermal centre-of-mass speed sqrt(kT/M) is {thermal:.2g} sigma/tau):", "",
+             "| v (d/tau) | v (sigma/tau) | fitted range | outside by | below thermal speed | eta | e pair | e wall |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        v = r["velocity_atomistic"]
+        by = ("-" if min(swept) <= v <= max(swept) else
+              f"x{min(swept) / v:.3g} below" if v < min(swept) else f"x{v / max(swept):.3g} above")
+        lines.append(f"| {r['velocity_dem']:g} | {v:.3g} | {'yes' if r['in_fitted_range'] else 'no'} | {by} | "
+                     f"{'yes' if v < thermal else 'no'} | {r['damping']:.4g} | {r['e_pair']:.3f} | "
+                     f"{r['e_wall']:.3f} |")
+    return lines
 
 
 def _report(out: Path, scene: Scene, sweep, doc, camp, summary: dict, plots: bool) -> None:

@@ -191,6 +191,9 @@ def test_handoff_load_refusals(tmp_path):
     variant(lambda b: b["parameters"]["poisson"].update(parents=[]), "poisson.*no provenance")
     variant(lambda b: b["parameters"]["poisson"].update(method=""), "poisson.*no provenance")
     variant(lambda b: b.update(schema="multiscale.handoff/0"), "schema")
+    variant(lambda b: b["parameters"]["surface_energy"].update(origin="measured"), "surface_energy.*origin.*scene")
+    variant(lambda b: b["parameters"]["damping"].update(origin="scene"), "damping.*origin.*measured")
+    variant(lambda b: b["parameters"]["poisson"].pop("origin"), "poisson.*origin None")
     variant(lambda b: b["parameters"].pop("damping"), "damping.*missing")
     variant(lambda b: b["parameters"]["damping"].update(value=-5.0), "damping.*-5.0.*physical range")
     variant(lambda b: b["parameters"]["poisson"].update(value=0.5), "poisson.*physical range")
@@ -258,6 +261,20 @@ def test_restitution_verb_reproduces_the_check_and_takes_both_unit_systems(chain
     wall = json.loads(capsys.readouterr().out)
     assert [r["velocity_dem"] for r in wall] == [0.2, 3.0] and wall[0]["outcome"] == "stick"  # below V_s(wall)
     assert all((r["outcome"] == "stick") == (r["restitution"] == 0.0) and 0 <= r["restitution"] < 1 for r in wall)
+
+
+def test_every_handed_over_value_says_whether_the_atoms_gave_it(chain):
+    """origin: the damping table and the scale are measured, the material and sub-models the scene's; the scale
+    states the loading-curve modulus it uses beside the crystal's own (issue 25)."""
+    _, _, out = chain
+    doc = json.loads(out.read_text())
+    origins = {k: p["origin"] for k, p in doc["parameters"].items()}
+    assert origins["damping_coefficients"] == origins["damping_speeds"] == origins["damping"] == "measured"
+    assert origins["surface_energy"] == origins["youngs_modulus"] == origins["normal_model"] == "scene"
+    assert {p["origin"] for p in doc["scale"].values()} == {"measured"}
+    assert doc["scale"]["modulus_crystal"]["value"] == pytest.approx(51.67, abs=0.01)
+    assert doc["scale"]["modulus_atomistic"]["value"] != doc["scale"]["modulus_crystal"]["value"]
+    assert "modulus_atomistic" in doc["parameters"]["youngs_modulus"]["method"]
 
 
 def test_restitution_pairs_run_every_speed_in_one_lammps_run_each_contact_its_own_eta(chain, capsys):

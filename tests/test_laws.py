@@ -21,12 +21,22 @@ from multiscale.scene import Scene
 
 M = REPORT_REGIME
 PAIR = M.pair_contact()
-#: Schema multiscale.handoff/4, field by field: changing it needs a schema bump (and old files refused).
-SCHEMA_4 = {"youngs_modulus": "m g/d^2", "poisson": "1", "surface_energy": "m g/d", "diameter": "d", "mass": "m",
+#: Schema multiscale.handoff/5, field by field (/5 added each parameter's origin to /4's fields): changing it needs a
+#: schema bump (and old files refused).
+SCHEMA_5 = {"youngs_modulus": "m g/d^2", "poisson": "1", "surface_energy": "m g/d", "diameter": "d", "mass": "m",
             "damping": "1/(d sqrt(d/g))", "friction": "1", "rolling_stiffness": "m g/d",
             "rolling_damping": "m sqrt(g/d)", "rolling_friction": "1", "twisting_stiffness": "m g d",
             "twisting_damping": "m d sqrt(g d)", "twisting_friction": "1", "normal_model": "-",
             "damping_speeds": "d/sqrt(d/g)", "damping_coefficients": "1/(d sqrt(d/g))", "damping_rule": "-"}
+
+
+def test_every_field_has_the_origin_of_its_kind():
+    """Measured: the damping table and the scale; everything else is chosen by the scene today (issue 25)."""
+    for field in SCHEMA_5:
+        want = "measured" if field.startswith("damping") and field != "damping_rule" else "scene"
+        assert handoff.expected_origin(field) == want, field
+    assert handoff.expected_origin("scale.modulus_crystal") == "measured"
+    assert handoff.SCALE_UNITS["modulus_crystal"] == "epsilon/sigma^3"
 
 
 def test_every_registered_class_sits_under_its_own_slot_and_name():
@@ -38,9 +48,9 @@ def test_every_registered_class_sits_under_its_own_slot_and_name():
             assert cls.summary, cls
 
 
-def test_the_handoff_schema_is_the_registrys_and_still_schema_4():
+def test_the_handoff_schema_is_the_registrys_and_schema_5():
     schema = laws.handoff_schema()
-    assert schema["units"] == SCHEMA_4 and handoff.FIELD_UNITS == SCHEMA_4 and handoff.SCHEMA.endswith("/4")
+    assert schema["units"] == SCHEMA_5 and handoff.FIELD_UNITS == SCHEMA_5 and handoff.SCHEMA.endswith("/5")
     assert handoff.NORMAL_MODELS == laws.models("normal") == ("hertz", "jkr", "dmt")
     assert handoff.FIELD_RANGES["poisson"] == (-1.0, 0.5, True) and handoff.LIST_FIELDS == ("damping_speeds",
                                                                                           "damping_coefficients")

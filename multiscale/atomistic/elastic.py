@@ -6,6 +6,8 @@ material; this is the material alone, the other of the two moduli the bridge sta
 """
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from ase.build import bulk
 
@@ -59,8 +61,12 @@ def elastic_constants(cutoff: float = INTRA_CUTOFF, strain: float = STRAIN) -> d
     G = (G_V + G_R)/2, E = 9 K G / (3 K + G), nu = (3 K - 2 G) / (2 (3 K + G)); E* of two identical spheres
     (Johnson, *Contact Mechanics*, 1985, eq. 4.22).
     """
-    cutoff = check_real("cutoff", cutoff, 1.5, 3.0)
-    strain = check_real("strain", strain, 1e-6, 1e-2)
+    return dict(_elastic_constants(check_real("cutoff", cutoff, 1.5, 3.0), check_real("strain", strain, 1e-6, 1e-2)))
+
+
+@functools.cache
+def _elastic_constants(cutoff: float, strain: float) -> dict:
+    """:func:`elastic_constants` for checked values, computed once per (cutoff, strain) in a process."""
     a = fcc_lattice_constant(cutoff)
     crystal = bulk(PARTICLE_SYMBOLS[0], "fcc", a=a, cubic=True).repeat((CELLS,) * 3)
     crystal.set_masses(np.ones(len(crystal)))

@@ -206,8 +206,13 @@ def _handoff_parameters(material: Material, cal_rec: dict, inputs_rec: dict,
     params = {
         "normal_model": handoff.parameter(normal, "-", f"chosen: {lookup('normal', normal).title} ({why})", [given],
                                           source=f"{given}:inputs.normal_model"),
-        "youngs_modulus": from_material("youngs_modulus", "m g/d^2"), "poisson": from_material("poisson", "1"),
-        "surface_energy": from_material("surface_energy", "m g/d"),
+        "youngs_modulus": from_material("youngs_modulus", "m g/d^2", f"{source}: the DEM material's modulus, chosen "
+                                        "by the scene; the atoms' are the scale's modulus_atomistic (loading-curve "
+                                        "E*, the one the speed factor uses) and modulus_crystal (the crystal's Hill "
+                                        "E*)"),
+        "poisson": from_material("poisson", "1"),
+        "surface_energy": from_material("surface_energy", "m g/d", f"{source}: chosen by the scene (the atomistic "
+                                        "pair meets through WCA, which has no adhesion to measure)"),
         "diameter": from_material("diameter", "d", "unit of length"),
         "mass": from_material("mass", "m", "unit of mass"),
         "damping_rule": handoff.parameter(taken["damping_rule"], "-", "chosen: each contact takes eta from the "

@@ -17,6 +17,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from ..atomistic.elastic import elastic_constants
 from ..errors import ParameterError
 from ..mesoscale.material import Material
 from ..provenance import handoff
@@ -46,7 +47,11 @@ class ScaleMap:
     time : float
         sqrt(d/g) per tau, length / speed.
     modulus_atomistic, modulus_atomistic_sem : float, float or None
-        E*_atom and its standard error, epsilon/sigma^3.
+        E*_atom and its standard error, epsilon/sigma^3: the loading-curve modulus, which the speed factor uses.
+    modulus_crystal : float
+        E* = E / (2 (1 - nu^2)) of two spheres of the crystal itself (Hill average of its C11, C12, C44 on the same
+        potential, :func:`multiscale.atomistic.elastic.elastic_constants`), epsilon/sigma^3: stated beside the
+        loading-curve one, not used by the speed factor; their ratio is what the facets change.
     loading_exponent : float
         Mean free exponent n of U ~ delta^n of those collisions (5/2 for Hertz), dimensionless.
     density_atomistic : float
@@ -67,6 +72,7 @@ class ScaleMap:
     time: float
     modulus_atomistic: float
     modulus_atomistic_sem: float | None
+    modulus_crystal: float
     loading_exponent: float
     density_atomistic: float
     modulus_dem: float
@@ -124,6 +130,7 @@ def measure_scale(runs: list[dict], yield_speed: float, material: Material) -> S
     return ScaleMap(length=length, mass=1.0 / n, speed=speed,
                     speed_uncertainty=None if sem is None else 0.5 * speed * sem / e_atom, time=length / speed,
                     modulus_atomistic=e_atom, modulus_atomistic_sem=sem,
+                    modulus_crystal=elastic_constants()["effective_modulus"],
                     loading_exponent=float(np.mean([r["loading"]["exponent"] for r in chosen])),
                     density_atomistic=rho_atom, modulus_dem=contact.modulus, density_dem=contact.density,
                     radius=radius, n_per_particle=n, speeds=sorted({r["velocity"] for r in chosen}),
@@ -136,7 +143,9 @@ SCALE_METHODS = {"length": "DEM diameter d = the MD particle's diameter 2R (buil
                  "mass": "DEM sphere mass m = the MD particle's N atoms",
                  "time": "length / speed",
                  "speed": "elastic similarity: v / sqrt(E*/rho) equal on both scales",
-                 "modulus_atomistic": MODULUS_METHOD,
+                 "modulus_atomistic": MODULUS_METHOD + " (the modulus the speed factor uses)",
+                 "modulus_crystal": "E* = E / (2 (1 - nu^2)), Hill average of the crystal's C11, C12, C44 on the same "
+                                    "potential (LAMMPS stress, central differences); stated, not used",
                  "density_atomistic": "N m_atom / (4/3 pi R^3)",
                  "modulus_dem": "E* of the DEM sphere-sphere contact, E / (2 (1 - nu^2))",
                  "density_dem": "6 m / (pi d^3)"}

@@ -1,7 +1,7 @@
-"""Parameter hand-off files (schema ``multiscale.handoff/4``): the mesoscale contact parameters (fields, units and
+"""Parameter hand-off files (schema ``multiscale.handoff/5``): the mesoscale contact parameters (fields, units and
 ranges declared by the material and the sub-models of :mod:`multiscale.laws`; ``normal_model`` and
-``damping_rule`` name the law), each with value, unit, uncertainty,
-method and parent record ids, the measured scale mapping from the atomistic units (the ``scale``
+``damping_rule`` name the law), each with value, unit, uncertainty, method, parent record ids and ``origin``
+("measured" from the atoms or "scene", chosen), the measured scale mapping from the atomistic units (the ``scale``
 section, each factor with the same provenance), plus the content id of the whole file. Parameter units are DEM
 reduced units (:class:`multiscale.units.DEMUnits`: d, m, sqrt(d/g)). Background: ``docs/provenance.md``.
 """
@@ -16,7 +16,7 @@ from ..errors import MultiscaleError, ParameterError
 from ..io import write_atomic
 from .records import RecordError, Store, canonical_json, content_id
 
-SCHEMA = "multiscale.handoff/4"
+SCHEMA = "multiscale.handoff/5"
 
 _SCHEMA = laws.handoff_schema()
 #: The unit each field must carry (declared by the material and the sub-models, :mod:`multiscale.laws`).
@@ -35,7 +35,8 @@ DAMPING_RULES = MODEL_FIELDS["damping_rule"]
 
 #: The unit of each factor of the ``scale`` section (atomistic LJ units to DEM reduced units).
 SCALE_UNITS = {"length": "d/sigma", "mass": "m/m_atom", "time": "sqrt(d/g)/tau", "speed": "(d/sqrt(d/g))/(sigma/tau)",
-               "modulus_atomistic": "epsilon/sigma^3", "density_atomistic": "m_atom/sigma^3",
+               "modulus_atomistic": "epsilon/sigma^3", "modulus_crystal": "epsilon/sigma^3",
+               "density_atomistic": "m_atom/sigma^3",
                "modulus_dem": "m g/d^2", "density_dem": "m/d^3"}
 #: Where each kind of hand-off value must come from: (record kind, path in it); ``{name}`` is the field's name
 #: (for rolling and twisting fields: the sub-model's parameter name). Any other source is refused.
@@ -49,30 +50,46 @@ SOURCES = {"material": ("bridge.calibration", "inputs.material.{name}"),
            "scale": ("bridge.scale", "outputs.{name}")}
 
 
+#: Whether each kind of hand-off value is derived from atomistic records ("measured") or chosen ("scene"): the DEM
+#: material (modulus, Poisson's ratio, surface energy) and the sub-models are the scene's today; the damping table
+#: and the scale come from the atoms. A parameter's ``origin`` must say what its kind is.
+ORIGINS = {"material": "scene", "damping": "measured", "normal_model": "scene", "damping_rule": "scene",
+           "friction": "scene", "rolling": "scene", "twisting": "scene", "scale": "measured"}
+
+
+def _kind_of(field: str) -> tuple[str, str]:
+    """(:data:`SOURCES` key, the name its path takes) of hand-off field ``field`` (``scale.<factor>``)."""
+    if field.startswith("scale."):
+        return "scale", field[len("scale."):]
+    if field in ("youngs_modulus", "poisson", "surface_energy", "diameter", "mass"):
+        return "material", field
+    if field.startswith("damping") and field != "damping_rule":
+        return "damping", field
+    slot, _, name = field.partition("_")
+    if slot in laws.SLOTS and name and field not in SOURCES:  # a sub-model's parameter: rolling_stiffness, ...
+        return slot, name
+    return field, field
+
+
 def expected_source(field: str) -> tuple[str, str]:
     """(record kind, path) that hand-off field ``field`` (``scale.<factor>`` for the scale section) must name as
     its source (:data:`SOURCES`)."""
-    if field.startswith("scale."):
-        kind, path = SOURCES["scale"]
-        return kind, path.format(name=field[len("scale."):])
-    if field in ("youngs_modulus", "poisson", "surface_energy", "diameter", "mass"):
-        kind, path = SOURCES["material"]
-    elif field.startswith("damping") and field != "damping_rule":
-        kind, path = SOURCES["damping"]
-    elif field.startswith(("rolling_", "twisting_")):
-        slot, name = field.split("_", 1)
-        kind, path = SOURCES[slot]
-        return kind, path.format(name=name)
-    else:
-        kind, path = SOURCES[field]
-    return kind, path.format(name=field)
+    key, name = _kind_of(field)
+    kind, path = SOURCES.get(key, (SOURCES["rolling"][0], f"inputs.{key}.{{name}}"))  # a sub-model registered later
+    return kind, path.format(name=name)
+
+
+def expected_origin(field: str) -> str:
+    """``"measured"`` or ``"scene"``: what hand-off field ``field`` (``scale.<factor>``) is (:data:`ORIGINS`)."""
+    return ORIGINS.get(_kind_of(field)[0], "scene")  # a sub-model registered later is the scene's
 
 
 class HandoffError(MultiscaleError, ValueError):
     """A hand-off file was changed, is of an unknown version, or has a parameter without unit or provenance."""
 
 
-def parameter(value, unit: str, method: str, parents: list[str], uncertainty=None, source: str | None = None) -> dict:
+def parameter(value, unit: str, method: str, parents: list[str], uncertainty=None, source: str | None = None,
+              origin: str | None = None) -> dict:
     """One hand-off parameter.
 
     Parameters
@@ -91,9 +108,12 @@ def parameter(value, unit: str, method: str, parents: list[str], uncertainty=Non
         Where a parent record holds this very value: ``"<record id>:<dotted path>"``, e.g.
         ``"<id>:outputs.damping"`` (a quantity: value, unit and uncertainty must all agree) or
         ``"<id>:inputs.material.poisson"``; :func:`check_parents` re-derives the value from it.
+    origin : str, optional
+        ``"measured"`` (derived from atomistic records) or ``"scene"`` (chosen); :func:`build` fills in the field's
+        own (:func:`expected_origin`) where None.
     """
     return {"value": value, "unit": unit, "uncertainty": uncertainty, "method": method, "parents": sorted(parents),
-            "source": source}
+            "source": source, "origin": origin}
 
 
 def build(parameters: dict, store: str | Path, notes: dict | None = None,
@@ -119,6 +139,9 @@ def build(parameters: dict, store: str | Path, notes: dict | None = None,
     HandoffError
         A required field missing, an unknown field, a wrong unit, a parameter without provenance.
     """
+    parameters = {k: _with_origin(k, p) for k, p in parameters.items()}
+    if scale is not None:
+        scale = {k: _with_origin(f"scale.{k}", p) for k, p in scale.items()}
     body = {"schema": SCHEMA, "unit_system": "dem_reduced (d = 1, m = 1, time sqrt(d/g))",
             "store": str(Path(store).resolve()), "parameters": parameters, "notes": notes or {}}
     if restitution_check is not None:
@@ -127,6 +150,11 @@ def build(parameters: dict, store: str | Path, notes: dict | None = None,
         body["scale"] = scale
     _check(body)
     return dict(body, id=handoff_id(body))
+
+
+def _with_origin(field: str, p):
+    """Parameter ``p`` with its ``origin`` filled in from the field's kind where it has none."""
+    return dict(p, origin=expected_origin(field)) if isinstance(p, dict) and p.get("origin") is None else p
 
 
 def handoff_id(body: dict) -> str:
@@ -184,6 +212,9 @@ def _check_number(name: str, v, lo: float, hi: float | None, lo_open: bool) -> N
 def _check_provenance(name: str, p) -> None:
     if not p.get("method") or not p.get("parents"):
         raise HandoffError(f"parameter {name!r} has no provenance (method and parent record ids are required)")
+    if p.get("origin") != expected_origin(name):
+        raise HandoffError(f"parameter {name!r} says origin {p.get('origin')!r}; a {_kind_of(name)[0]} value is "
+                           f"{expected_origin(name)!r} ('measured': derived from atomistic records, 'scene': chosen)")
     if not isinstance(p.get("source"), str) or p["source"].split(":", 1)[0] not in p["parents"]:
         raise HandoffError(f"parameter {name!r} names no source among its parents (\"<record id>:<path>\")")
 
@@ -374,6 +405,6 @@ def values(doc: dict) -> dict:
     return {k: v["value"] for k, v in doc["parameters"].items()}
 
 
-__all__ = ["SCALE_UNITS", "SOURCES", "expected_source", "SCHEMA", "FIELD_UNITS", "LIST_FIELDS", "REQUIRED",
-           "HandoffError", "FIELD_RANGES", "MODEL_FIELDS", "NORMAL_MODELS", "DAMPING_RULES", "parameter", "build",
-           "write", "load", "verify", "handoff_id", "values", "parent_errors", "check_parents"]
+__all__ = ["SCALE_UNITS", "SOURCES", "ORIGINS", "expected_source", "expected_origin", "SCHEMA", "FIELD_UNITS",
+           "LIST_FIELDS", "REQUIRED", "HandoffError", "FIELD_RANGES", "MODEL_FIELDS", "NORMAL_MODELS", "DAMPING_RULES",
+           "parameter", "build", "write", "load", "verify", "handoff_id", "values", "parent_errors", "check_parents"]
