@@ -39,6 +39,15 @@ def test_collide_registry_held_aligns_and_a_bad_registry_is_refused(capsys):
     assert exit_.value.code == 2 and "--registry" in capsys.readouterr().err
 
 
+def test_collide_angle_gives_the_tangential_restitution(capsys):
+    assert main(["collide", "--radius", "3", "--velocity", "0.5", "--thermostat-steps", "300", "--angle", "60",
+                 "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res["angle"] == 60.0 and 0 < res["restitution_tangential"] < 1.5 and res["reliable"]
+    assert main(["collide", "--radius", "3", "--velocity", "0.5", "--angle", "-5"]) == 2
+    assert "--angle" in capsys.readouterr().err
+
+
 def test_collide_without_out_writes_nothing(capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     assert main(["collide", "--radius", "3", "--velocity", "0.8", "--thermostat-steps", "100", "--json"]) == 0

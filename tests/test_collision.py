@@ -124,3 +124,28 @@ def test_energy_channels_add_up_and_the_normal_one_is_e_cm_squared(small_hot_pai
     assert c["normal"] == pytest.approx(res.restitution_cm ** 2, rel=1e-6)
     assert c["vibration"] > 0 and c["tangential"] >= 0  # spin is a change: a thermal pair may spin down
     assert c["spin"] == pytest.approx((res.rotational_final - res.budget.rotational[0]) / res.kinetic_cm_initial)
+
+
+def test_an_oblique_impact_sets_its_angle_and_conserves_momentum(small_hot_pair):
+    """At 45 degrees each particle gets v/2 (sin, 0, cos); the pair's x momentum stays zero; from a spinless (held)
+    state the tangential e is at most 1 (a thermal pair's spin can feed the slide: e_t 1.008 for this one)."""
+    v, angle = 0.5, 45.0
+    held = thermalize(colliding_pair(3.0), temperature=0.02, steps=1000, seed=7, registry="held")
+    res = collide(held, v, angle=angle)
+    b, n = res.budget, res.budget.n1
+    s, c = math.sin(math.radians(angle)), math.cos(math.radians(angle))
+    assert b.vx1[0] == pytest.approx(v / 2 * s, rel=1e-9) and b.vz1[0] == pytest.approx(v / 2 * c, rel=1e-9)
+    assert b.vx2[0] == pytest.approx(-v / 2 * s, rel=1e-9) and b.vz2[0] == pytest.approx(-v / 2 * c, rel=1e-9)
+    assert b.kinetic_cm[0] == pytest.approx(2 * 0.5 * n * (v / 2) ** 2, rel=1e-9)
+    assert abs(n * b.vx1[-1] + b.n2 * b.vx2[-1]) < 1e-9 * n * v  # no external force: x momentum stays zero
+    assert res.outcome == "bounce" and res.reliable, res.warnings
+    assert -1.0 < res.restitution_tangential <= 1.0 + 1e-9 and res.angle == angle
+    assert res.restitution_tangential == pytest.approx((b.vx2[-1] - b.vx1[-1]) / (b.vx2[0] - b.vx1[0]))
+    assert collide(small_hot_pair, v).restitution_tangential is None  # head-on: no tangential motion to restitute
+
+
+@pytest.mark.parametrize("angle", [-1.0, 80.0, 95.0, float("nan")])
+def test_an_impossible_angle_is_refused_before_lammps(small_hot_pair, angle):
+    from multiscale.errors import ParameterError
+    with pytest.raises(ParameterError, match="angle"):
+        collide(small_hot_pair, 0.5, angle=angle)

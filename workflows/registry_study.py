@@ -42,6 +42,8 @@ def main(argv=None) -> int:
     p.add_argument("--velocities", type=floats, default=[0.03, 0.1, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0, 1.5])
     p.add_argument("--registries", default="thermal")
     p.add_argument("--workers", type=int, default=None)
+    p.add_argument("--held-table", default=f"data/reference/{HELD_TABLE}",
+                   help="the committed held R = 11.4 table, read when held is not run")
     args = p.parse_args(argv)
     t0, out = time.perf_counter(), Path(args.out)
     tables, sources, seconds = {}, {}, {}
@@ -53,7 +55,7 @@ def main(argv=None) -> int:
         seconds[reg] = time.perf_counter() - t
     if "held" not in tables:
         wanted = set(args.velocities)
-        tables["held"] = [r for r in _float_rows(out / HELD_TABLE) if r["velocity"] in wanted]
+        tables["held"] = [r for r in _float_rows(Path(args.held_table)) if r["velocity"] in wanted]
         sources["held"], seconds["held"] = f"committed {HELD_TABLE}", 0.0
     out.mkdir(parents=True, exist_ok=True)
     keys = ("velocity", "n_runs", "restitution_cm_mean", "restitution_cm_std", "restitution_mean", "offset_max",

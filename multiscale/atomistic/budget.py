@@ -66,6 +66,8 @@ class EnergyBudget:
         Internal temperature 2 thermal / ((3N - 6) kB); epsilon/kB.
     vz1, vz2 : numpy.ndarray
         Centre-of-mass velocities along the collision axis z; sigma/tau.
+    vx1, vx2 : numpy.ndarray
+        Centre-of-mass velocities along x, the tangential direction of an oblique impact; sigma/tau.
     n1, n2 : int
         Number of atoms in particle 1 and 2.
     """
@@ -83,6 +85,8 @@ class EnergyBudget:
     temperature2: np.ndarray
     vz1: np.ndarray
     vz2: np.ndarray
+    vx1: np.ndarray
+    vx2: np.ndarray
     n1: int
     n2: int
 
@@ -117,7 +121,7 @@ class EnergyBudget:
                    rotational1=krot1, rotational2=krot2, thermal1=th1, thermal2=th2,
                    intra1=c["pe1"] - 0.5 * c["inter"], intra2=c["pe2"] - 0.5 * c["inter"], inter=c["inter"],
                    temperature1=2.0 * th1 / (3 * n1 - 6), temperature2=2.0 * th2 / (3 * n2 - 6),
-                   vz1=v["vz1"], vz2=v["vz2"], n1=n1, n2=n2)
+                   vz1=v["vz1"], vz2=v["vz2"], vx1=v["vx1"], vx2=v["vx2"], n1=n1, n2=n2)
 
     @property
     def kinetic_cm(self) -> np.ndarray:

@@ -22,7 +22,7 @@ from ..units import lj_to_metal, metal_to_lj
 from .budget import BUDGET_COLUMNS, EnergyBudget
 from .build import MAX_RADIUS, MIN_RADIUS, WCA_CUTOFF
 from .pair_engine import check_pair, finish, scatter_velocities, start_pair
-from .protocol import (DEFAULT_DT, DEFAULT_REGISTRY, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, MAX_DT,
+from .protocol import (DEFAULT_DT, DEFAULT_REGISTRY, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, MAX_ANGLE, MAX_DT,
                        MAX_VELOCITY, NVE_TIME_RADII, STICK_WINDOW_MIN, STICK_WINDOW_RADII, NVESettings,
                        checked_protocol, nve_settings)
 from .ranks import checked_ranks, on_ranks, rank
@@ -107,15 +107,18 @@ def _checked_trajectory(trajectory) -> Path | None:
     return None if trajectory is None else Path(trajectory)
 
 
-def _set_up_nve(eng: Engine, velocity: float, dt: float, sample_every: int, keep_spin: bool) -> None:
-    """Per-particle COM drift removed (and rotation, unless ``keep_spin``), +-v/2 along z, budget computes sampled by
-    ``fix vector``, NVE."""
+def _set_up_nve(eng: Engine, velocity: float, dt: float, sample_every: int, keep_spin: bool,
+                angle: float = 0.0) -> None:
+    """Per-particle COM drift removed (and rotation, unless ``keep_spin``), +-v/2 at ``angle`` degrees from z in the
+    x-z plane (along z head-on), budget computes sampled by ``fix vector``, NVE."""
     v_half = lj_to_metal(0.5 * velocity, "velocity")
+    vx, vz = v_half * math.sin(math.radians(angle)), v_half * math.cos(math.radians(angle))  # cos(0) = 1 exactly
+    x1, x2 = ("NULL", "NULL") if angle == 0.0 else (f"{vx:.17g}", f"{-vx:.17g}")
     spin = () if keep_spin else ("velocity p1 zero angular", "velocity p2 zero angular")
     eng.command(f"timestep {lj_to_metal(dt, 'time'):.17g}",
                 "velocity p1 zero linear", "velocity p2 zero linear", *spin,
-                f"velocity p1 set NULL NULL {v_half:.17g} sum yes units box",
-                f"velocity p2 set NULL NULL {-v_half:.17g} sum yes units box",
+                f"velocity p1 set {x1} NULL {vz:.17g} sum yes units box",
+                f"velocity p2 set {x2} NULL {-vz:.17g} sum yes units box",
                 "compute ke1 p1 ke", "compute ke2 p2 ke",
                 "compute pe1 p1 reduce sum c_pe_peratom", "compute pe2 p2 reduce sum c_pe_peratom",
                 "compute inter p1 group/group p2 pair yes kspace no",
@@ -155,7 +158,8 @@ def _run_until_settled(eng: Engine, stop_rule: "StopRule", samples: list, max_ti
 
 
 def _run_nve(eng: Engine, atoms: Atoms, stop_rule: "StopRule", samples: list, max_time: float, dt: float,
-             settings: "NVESettings", trajectory: Path | None, observer: Observer) -> tuple[str, str, int, dict]:
+             settings: "NVESettings", trajectory: Path | None, observer: Observer,
+             angle: float = 0.0) -> tuple[str, str, int, dict]:
     """The NVE stage on a started engine: CNA before, the run until settled (neck probed at each check), CNA after.
     Returns (outcome, stop_reason, steps run, structure: ``non_fcc_fraction_initial``, ``non_fcc_fraction``,
     ``neck_radius`` in sigma)."""
@@ -164,7 +168,7 @@ def _run_nve(eng: Engine, atoms: Atoms, stop_rule: "StopRule", samples: list, ma
     eng.command("run 0")  # the occasional neighbour list of cna/atom needs an initialised system
     structure = {"non_fcc_fraction_initial": non_fcc_fraction(eng)}
     keep_spin = atoms.info.get("thermalization", {}).get("registry") == "thermal"
-    _set_up_nve(eng, stop_rule.velocity, dt, settings.sample_every, keep_spin)
+    _set_up_nve(eng, stop_rule.velocity, dt, settings.sample_every, keep_spin, angle)
     _dump(eng, trajectory, settings.trajectory_every)
     outcome, stop_reason, steps_done = _run_until_settled(eng, stop_rule, samples, max_time, dt,
                                                           settings.sample_every, settings.check_every, probe,
@@ -173,7 +177,8 @@ def _run_nve(eng: Engine, atoms: Atoms, stop_rule: "StopRule", samples: list, ma
     return outcome, stop_reason, steps_done, structure
 
 
-def _nve_limits(thermalized: Atoms, velocity: float, dt: float, settings: NVESettings, rule: StopRule | None):
+def _nve_limits(thermalized: Atoms, velocity: float, dt: float, settings: NVESettings, rule: StopRule | None,
+                angle: float = 0.0):
     """(radius sigma, max_time tau, StopRule) of an NVE stage: the radius from the builder (else from the atoms),
     max_time = 2 x approach time + NVE_TIME_RADII R and the stick window max(STICK_WINDOW_MIN, STICK_WINDOW_RADII R)
     unless ``settings`` give them; ``rule`` if given (checked: a StopRule made for ``velocity``)."""
@@ -183,7 +188,7 @@ def _nve_limits(thermalized: Atoms, velocity: float, dt: float, settings: NVESet
     lower = thermalized.positions[thermalized.arrays["particle"] == 0]
     radius = float(info.get("radius_sigma", np.ptp(lower[:, 2]) / 2))
     gap = float(info.get("gap_sigma", 0.0)) + float(info.get("registry", {}).get("gap_change", 0.0))  # as it is now
-    approach_time = max(gap - WCA_CUTOFF, 0.0) / velocity
+    approach_time = max(gap - WCA_CUTOFF, 0.0) / (velocity * math.cos(math.radians(angle)))
     max_time = settings.max_time or 2.0 * approach_time + NVE_TIME_RADII * radius
     window = settings.stick_window or max(STICK_WINDOW_MIN, STICK_WINDOW_RADII * radius)
     return radius, max_time, rule or StopRule(velocity, window, settings.stick_speed, dt, settings.sample_every)
@@ -224,7 +229,7 @@ def _kept(err: LammpsError, samples: list, n1: int, n2: int, dt: float, output_d
 
 def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, settings: NVESettings | None = None,
             trajectory: str | Path | None = None, log_file: str | Path | None = None, observer=None,
-            observe_every: int = DEFAULT_OBSERVE_EVERY, stop_rule: StopRule | None = None,
+            observe_every: int = DEFAULT_OBSERVE_EVERY, stop_rule: StopRule | None = None, angle: float = 0.0,
             **settings_kwargs) -> CollisionResult:
     """NVE collision of a thermalised pair at relative speed ``velocity`` with time step ``dt``.
 
@@ -256,6 +261,8 @@ def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, sett
     stop_rule : StopRule, optional
         What ends the NVE stage, called at every check (a subclass may judge otherwise; made for ``velocity``);
         default the :class:`StopRule` of ``settings``.
+    angle : float, optional
+        Impact angle from the axis z, in [0, :data:`MAX_ANGLE`) degrees: relative velocity v (sin, 0, cos).
     **settings_kwargs
         Fields of :class:`NVESettings`, when ``settings`` is not given.
 
@@ -267,29 +274,27 @@ def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, sett
     Raises
     ------
     multiscale.errors.ParameterError
-        ``thermalized`` is not a pair from ``colliding_pair``, a value or setting is out of range, or ``trajectory``
-        is not one LAMMPS word (before LAMMPS starts).
+        Not a pair from ``colliding_pair``, a value or setting out of range, or a ``trajectory`` that is not one
+        LAMMPS word (before LAMMPS starts).
     TypeError
         A keyword that is not a field of :class:`NVESettings`.
     multiscale.errors.LammpsError
-        LAMMPS failed. If it fails mid-run, the trajectory and log so far stay, the budget so far is written as
-        ``budget.partial.csv`` beside them (in the folder of ``trajectory``, else of ``log_file``; nothing without
-        either, or before the first sample), and the error names that folder.
+        LAMMPS failed; mid-run the trajectory and log so far stay, the budget so far goes to ``budget.partial.csv``
+        beside them (folder of ``trajectory``, else of ``log_file``; none before the first sample), named.
     """
     t_start, _ = time.perf_counter(), check_pair(thermalized)
-    velocity = check_real("velocity", velocity, 0.0, MAX_VELOCITY, lo_open=True)
+    velocity, angle = (check_real("velocity", velocity, 0.0, MAX_VELOCITY, lo_open=True),
+                       check_real("angle", angle, 0.0, MAX_ANGLE, hi_open=True))
     dt, settings = check_real("dt", dt, 0.0, MAX_DT, lo_open=True), nve_settings(settings, settings_kwargs)
-    trajectory = _checked_trajectory(trajectory)
-    observer = Observer(observer, observe_every)
-    radius, max_time, stop_rule = _nve_limits(thermalized, velocity, dt, settings, stop_rule)
+    trajectory, observer = _checked_trajectory(trajectory), Observer(observer, observe_every)
+    radius, max_time, stop_rule = _nve_limits(thermalized, velocity, dt, settings, stop_rule, angle)
     output_dir = next((Path(p).parent for p in (trajectory, log_file) if p is not None), None)
     atoms, eng = start_pair(thermalized, log_file, "NVE collision")
-    n1 = int(np.sum(atoms.arrays["particle"] == 0))
-    samples: list[list[float]] = []
+    n1, samples = int(np.sum(atoms.arrays["particle"] == 0)), []
     try:
         scatter_velocities(eng, thermalized.get_velocities())
         outcome, stop_reason, steps_done, structure = _run_nve(eng, atoms, stop_rule, samples, max_time, dt,
-                                                               settings, trajectory, observer)
+                                                               settings, trajectory, observer, angle)
         if trajectory is not None:
             close_dump(eng, "traj", trajectory, settings.trajectory_every, steps_done, DUMP_COLUMNS)
         final = finish(atoms, eng)
@@ -299,14 +304,14 @@ def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, sett
         atoms.calc.clean()
     budget = EnergyBudget.from_engine_rows(np.array(samples), n1, len(atoms) - n1, dt)
     result = assemble_result(budget, final, thermalized, radius, velocity, dt, outcome, stop_reason, steps_done * dt,
-                       settings, stop_rule.touched)
+                             settings, stop_rule.touched, angle)
     return replace(result, **_twin(trajectory, thermalized, dt), **structure,
                    wall_seconds=time.perf_counter() - t_start)
 
 
 def run_collision(radius: float, velocity: float, seed: int = 1, temperature: float = DEFAULT_TEMPERATURE,
                   thermostat_steps: int = DEFAULT_THERMOSTAT_STEPS, dt: float = DEFAULT_DT, ranks: int = 1,
-                  registry: str = DEFAULT_REGISTRY, **collide_kwargs) -> CollisionResult:
+                  registry: str = DEFAULT_REGISTRY, angle: float = 0.0, **collide_kwargs) -> CollisionResult:
     """Build the pair of radius ``radius``, thermalise it and collide it at ``velocity``.
 
     Every parameter is checked before LAMMPS starts. LJ units throughout; see :func:`thermalize` and :func:`collide`.
@@ -333,6 +338,8 @@ def run_collision(radius: float, velocity: float, seed: int = 1, temperature: fl
     registry : str, optional
         "thermal" (default: each particle keeps its thermal translation and rotation through the thermostat and its
         spin into NVE; the pair from :func:`thermal_pair`) or "held" (both held at zero, facets aligned).
+    angle : float, optional
+        Impact angle from the collision axis, in [0, :data:`MAX_ANGLE`) degrees (:func:`collide`).
     **collide_kwargs
         ``trajectory``, ``log_file`` (the NVE stage's only; the thermalisation keeps no log), ``settings`` and the
         fields of :class:`NVESettings`, as for :func:`collide`; ``observer`` and ``observe_every`` for both
@@ -355,6 +362,7 @@ def run_collision(radius: float, velocity: float, seed: int = 1, temperature: fl
     t0 = time.perf_counter()
     check_real("radius", radius, MIN_RADIUS, MAX_RADIUS)
     check_real("velocity", velocity, 0.0, MAX_VELOCITY, lo_open=True)
+    check_real("angle", angle, 0.0, MAX_ANGLE, hi_open=True)
     checked_protocol(temperature, thermostat_steps, dt, seed)
     pair = thermal_pair(radius, temperature, thermostat_steps, dt, registry)  # checks the registry and its gap
     trajectory = _checked_trajectory(collide_kwargs.pop("trajectory", None))
@@ -368,10 +376,12 @@ def run_collision(radius: float, velocity: float, seed: int = 1, temperature: fl
             raise ParameterError("observer", "a callable", "None with ranks > 1 (the run happens in the MPI "
                                                            "processes, not in this one)")
         result = on_ranks(ranks, run_collision, radius, velocity, seed, temperature, thermostat_steps, dt,
-                          registry=registry, settings=settings, trajectory=trajectory, log_file=log_file)
+                          registry=registry, angle=angle, settings=settings, trajectory=trajectory,
+                          log_file=log_file)
         return replace(result, wall_seconds=time.perf_counter() - t0)
     hot = thermalize(pair, temperature, thermostat_steps, seed, dt, registry=registry, **observed)
-    result = collide(hot, velocity, dt, settings=settings, trajectory=trajectory, log_file=log_file, **observed)
+    result = collide(hot, velocity, dt, settings=settings, trajectory=trajectory, log_file=log_file, angle=angle,
+                     **observed)
     return replace(result, wall_seconds=time.perf_counter() - t0)
 
 

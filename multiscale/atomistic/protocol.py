@@ -46,6 +46,8 @@ NO_HOLD = ("none: each particle keeps its thermal translation and rotation; only
 #: momentum and angular momentum held at zero during the thermostat and removed at the start of NVE: the facets
 #: stay aligned, a best-case e(v)).
 REGISTRIES = ("thermal", "held")
+#: Largest impact angle accepted (degrees from the collision axis z): beyond it the particles graze.
+MAX_ANGLE = 80.0
 DEFAULT_REGISTRY = "thermal"
 #: Standard deviations of the relative thermal drift along z, sqrt(2 kT / M) x (thermostat time), added to the gap of
 #: a thermal pair so that its particles do not touch during the thermostat (one-sided chance ~3e-5).
@@ -155,6 +157,6 @@ def nve_settings(settings: NVESettings | None, fields: dict) -> NVESettings:
 
 __all__ = ["DEFAULT_TEMPERATURE", "DEFAULT_THERMOSTAT_STEPS", "DEFAULT_DT", "DEFAULT_MAX_DRIFT",
            "DEFAULT_MAX_BUDGET_ERROR", "MAX_DT", "MAX_VELOCITY", "MAX_TEMPERATURE", "MAX_THERMOSTAT_STEPS", "MAX_SEED",
-           "TDAMP_STEPS", "HOLD_EVERY", "HOLD", "NO_HOLD", "REGISTRIES", "DEFAULT_REGISTRY", "WANDER_SIGMAS",
-           "VAPOUR_TEMPERATURE", "NVE_TIME_RADII", "STICK_WINDOW_RADII",
+           "TDAMP_STEPS", "HOLD_EVERY", "HOLD", "NO_HOLD", "REGISTRIES", "MAX_ANGLE", "DEFAULT_REGISTRY",
+           "WANDER_SIGMAS", "VAPOUR_TEMPERATURE", "NVE_TIME_RADII", "STICK_WINDOW_RADII",
            "STICK_WINDOW_MIN", "checked_protocol", "checked_registry", "NVESettings", "nve_settings"]

@@ -72,6 +72,11 @@ class CollisionResult:
         energy went.
     rotational_final : float
         Rigid-rotation kinetic energy of both particles at the end, epsilon.
+    angle : float
+        Impact angle from the collision axis, degrees (0: head-on).
+    restitution_tangential : float or None
+        Tangential restitution of an oblique impact, (v2x - v1x)' / (v2x - v1x) of the centres of mass: 1 for a
+        frictionless slide, below 1 where the contact grips, negative where it reverses; None head-on.
     channels : dict
         Where K_cm went, as fractions of it (:meth:`EnergyBudget.channels`): normal, tangential, spin, vibration,
         configurational, and their total (1 within the drift).
@@ -138,6 +143,8 @@ class CollisionResult:
     trajectory: str | None = None
     trajectory_extxyz: str | None = None
     channels: dict = field(default_factory=dict)
+    angle: float = 0.0
+    restitution_tangential: float | None = None
     registry: dict = field(default_factory=dict)
     loading: dict | None = None
     max_temperature: float = math.nan
@@ -165,10 +172,11 @@ class CollisionResult:
 
 
 def assemble_result(budget: EnergyBudget, final: Atoms, thermalized: Atoms, radius: float, velocity: float, dt: float,
-              outcome: str,
-              stop_reason: str, stop_time: float, settings: NVESettings, touched: bool) -> CollisionResult:
-    """The :class:`CollisionResult` of a finished NVE stage: restitution by the budget and by the centres of mass,
-    drift and reliability against ``settings``, a vaporised pair called a shatter (sigma, sigma/tau, tau)."""
+                    outcome: str, stop_reason: str, stop_time: float, settings: NVESettings, touched: bool,
+                    angle: float = 0.0) -> CollisionResult:
+    """The :class:`CollisionResult` of a finished NVE stage: restitution by the budget and by the centres of mass
+    (normal, and tangential for an oblique ``angle`` in degrees), drift and reliability against ``settings``, a
+    vaporised pair called a shatter (sigma, sigma/tau, tau)."""
     th = thermalized.info.get("thermalization", {})
     warnings = []
     k0 = budget.kinetic_cm[0]
@@ -181,6 +189,7 @@ def assemble_result(budget: EnergyBudget, final: Atoms, thermalized: Atoms, radi
     e_budget = math.sqrt(arg) if arg > 0 else 0.0
     v_rel0 = budget.vz2[0] - budget.vz1[0]
     e_cm = -(budget.vz2[-1] - budget.vz1[-1]) / v_rel0
+    e_t = None if angle == 0.0 else float((budget.vx2[-1] - budget.vx1[-1]) / (budget.vx2[0] - budget.vx1[0]))
     drift_abs = budget.energy_drift_abs()
     drift = drift_abs / abs(budget.total[0])
     max_drift = settings.max_drift
@@ -202,7 +211,8 @@ def assemble_result(budget: EnergyBudget, final: Atoms, thermalized: Atoms, radi
         radius=radius, velocity=velocity, seed=th.get("seed"),
         temperature=th.get("temperature"), thermostat_steps=th.get("steps"), dt=dt,
         n_atoms=len(final), n_per_particle=budget.n1, outcome=outcome, stop_reason=stop_reason, stop_time=stop_time,
-        restitution=e_budget, restitution_cm=float(e_cm), energy_drift=float(drift), energy_drift_abs=float(drift_abs),
+        restitution=e_budget, restitution_cm=float(e_cm), angle=angle, restitution_tangential=e_t,
+        energy_drift=float(drift), energy_drift_abs=float(drift_abs),
         max_drift=max_drift, reliable=not warnings, warnings=warnings,
         initial_temperature=float(budget.temperature[0]), final_temperature=float(budget.temperature[-1]),
         kinetic_cm_initial=float(k0), kinetic_cm_final=float(budget.kinetic_cm[-1]),

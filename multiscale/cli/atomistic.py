@@ -57,6 +57,9 @@ def add_collide(sp) -> None:
     sp.add_argument("--dry-run", action="store_true",
                     help="print the atom count, memory and estimated wall time; run nothing")
     sp.add_argument("--ranks", type=int, default=1, help="MPI ranks of the one LAMMPS run (1..cores)")
+    sp.add_argument("--angle", type=float, default=0.0,
+                    help="impact angle from the collision axis, degrees (0 head-on; the result then gains "
+                         "restitution_tangential)")
     protocol(sp)
 
 
@@ -83,7 +86,7 @@ def do_collide(args) -> dict:
     with terminal_bar("collide", not args.json and args.ranks == 1) as observer:  # a bar on a terminal only
         result = run_collision(args.radius, args.velocity, seed=args.seed, temperature=args.temperature,
                                thermostat_steps=args.thermostat_steps, dt=args.dt, ranks=args.ranks,
-                               registry=args.registry, observer=observer, **kwargs)
+                               registry=args.registry, angle=args.angle, observer=observer, **kwargs)
     summary = result.to_dict()
     if out is not None:
         result.save(out, summary)
