@@ -20,19 +20,19 @@ from ase import Atoms
 from ase.build import bulk
 
 from ..contact import dmt_pulloff_force, jkr_pulloff_force, recommended_model, sphere_sphere, tabor_parameter
-from ..errors import ParameterError, check_int, check_real
+from ..errors import check_int, check_real
 from ..io import write_json
 from ..lammps import Engine
-from .build import MAX_RADIUS, MIN_RADIUS, PARTICLE_SYMBOLS, WCA_CUTOFF, colliding_pair
+from .build import MAX_RADIUS, MIN_RADIUS, PARTICLE_SYMBOLS, colliding_pair
 from .elastic import elastic_constants
 from .lattice import INTRA_CUTOFF, fcc_lattice_constant
 from .pair_engine import start_pair
-from .potential import cross_interaction
+from .potential import DEFAULT_CUTOFF_CROSS, adhesive_cross, cross_interaction
 from .protocol import DEFAULT_TEMPERATURE, MAX_SEED, MAX_TEMPERATURE
 from .thermalization import thermalize
 
 #: Default cross interaction: the particles' own LJ (same epsilon, same 2.5 sigma cut), the cold-welding limit.
-DEFAULT_EPSILON_CROSS, DEFAULT_CUTOFF_CROSS = 1.0, INTRA_CUTOFF
+DEFAULT_EPSILON_CROSS = 1.0
 #: Grip displacement per quasi-static step, sigma.
 PULL_STEP = 0.02
 #: Relative energy change and force norm (epsilon/sigma) that end each minimisation.
@@ -89,14 +89,9 @@ def _pull(eng: Engine, step: float, max_displacement: float, cutoff: float) -> d
 
 
 def _checked_cross(epsilon_cross, cutoff_cross) -> tuple[float, float]:
-    """The cross interaction, refused where it cannot adhere (epsilon_cross <= 0, cutoff <= 2^(1/6) sigma)."""
-    eps = check_real("epsilon_cross", epsilon_cross, 0.0, 100.0, lo_open=True)
-    cut = check_real("cutoff_cross", cutoff_cross, 0.5, 10.0)
-    if cut <= WCA_CUTOFF:
-        raise ParameterError("cutoff_cross", cut, f"above 2^(1/6) = {WCA_CUTOFF:.6f} sigma (at or below it the "
-                                                  "shifted LJ is purely repulsive: no adhesion to measure), up to "
-                                                  "10 sigma")
-    return eps, cut
+    """The cross interaction, refused where it cannot adhere (:func:`~.potential.adhesive_cross`)."""
+    cross = adhesive_cross(epsilon_cross, cutoff_cross)
+    return cross["epsilon_cross"], cross["cutoff_cross"]
 
 
 def half_crystals(epsilon_cross: float = DEFAULT_EPSILON_CROSS, cutoff_cross: float = DEFAULT_CUTOFF_CROSS,

@@ -22,6 +22,7 @@ from ..units import lj_to_metal, metal_to_lj
 from .budget import BUDGET_COLUMNS, EnergyBudget
 from .build import MAX_RADIUS, MIN_RADIUS, WCA_CUTOFF
 from .pair_engine import check_pair, finish, scatter_velocities, start_pair
+from .potential import DEFAULT_CUTOFF_CROSS, adhesive_cross
 from .protocol import (DEFAULT_DT, DEFAULT_REGISTRY, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, MAX_ANGLE, MAX_DT,
                        MAX_VELOCITY, NVE_TIME_RADII, STICK_WINDOW_MIN, STICK_WINDOW_RADII, NVESettings,
                        checked_protocol, nve_settings)
@@ -35,7 +36,8 @@ class StopRule:
     """Decides, from the budget samples, when the NVE stage of a collision is over (LJ units).
 
     ``bounce``: the particles have touched, and at two consecutive checks no inter-particle pair is within the cutoff
-    (group/group energy exactly 0, the WCA energy being positive inside it) while they recede. ``shatter``: the same
+    (group/group energy exactly 0: the shifted cross potential, WCA or an attractive LJ, is zero only at and beyond
+    its cutoff) while they recede. ``shatter``: the same
     loss of contact, not receding, with a particle's radius of gyration grown past ``SHATTER_SPREAD`` times its
     initial value (at v_coll ~ 5 a small particle splashes into a cloud of atoms). ``stick``: every sample of the
     last ``window`` tau is in contact and the mean relative normal velocity over that window (their net approach or
@@ -77,7 +79,7 @@ class StopRule:
     def __call__(self, inter: np.ndarray, v_rel: np.ndarray, spread: np.ndarray) -> tuple[str, str] | None:
         """Samples so far: ``inter`` inter-particle energy, ``v_rel`` = vz2 - vz1 (sigma/tau), ``spread`` the larger
         radius-of-gyration ratio Rg(t)/Rg(0) of the two particles."""
-        contact = inter > 0.0
+        contact = inter != 0.0
         self.touched |= bool(contact.any())
         self.apart = self.apart + 1 if (self.touched and not contact[-1]) else 0
         if self.apart >= 2 and v_rel[-1] > 0:
@@ -188,7 +190,8 @@ def _nve_limits(thermalized: Atoms, velocity: float, dt: float, settings: NVESet
     lower = thermalized.positions[thermalized.arrays["particle"] == 0]
     radius = float(info.get("radius_sigma", np.ptp(lower[:, 2]) / 2))
     gap = float(info.get("gap_sigma", 0.0)) + float(info.get("registry", {}).get("gap_change", 0.0))  # as it is now
-    approach_time = max(gap - WCA_CUTOFF, 0.0) / (velocity * math.cos(math.radians(angle)))
+    cutoff = float(info.get("cutoff_cross", WCA_CUTOFF))  # the cross interaction's, if the pair has one
+    approach_time = max(gap - cutoff, 0.0) / (velocity * math.cos(math.radians(angle)))
     max_time = settings.max_time or 2.0 * approach_time + NVE_TIME_RADII * radius
     window = settings.stick_window or max(STICK_WINDOW_MIN, STICK_WINDOW_RADII * radius)
     return radius, max_time, rule or StopRule(velocity, window, settings.stick_speed, dt, settings.sample_every)
@@ -309,9 +312,21 @@ def collide(thermalized: Atoms, velocity: float, dt: float = DEFAULT_DT, *, sett
                    wall_seconds=time.perf_counter() - t_start)
 
 
+def adhesive_pair(epsilon_cross: float | None, cutoff_cross: float | None) -> dict | None:
+    """The cross interaction of an adhesive pair (:func:`~.potential.adhesive_cross`: epsilon, sigma), None for the
+    report's WCA (``epsilon_cross`` None); a ``cutoff_cross`` without ``epsilon_cross`` is refused."""
+    if epsilon_cross is None:
+        if cutoff_cross is not None:
+            raise ParameterError("cutoff_cross", cutoff_cross, "given together with epsilon_cross (without it the "
+                                                               "particles meet through WCA, whose cutoff is fixed)")
+        return None
+    return adhesive_cross(epsilon_cross, DEFAULT_CUTOFF_CROSS if cutoff_cross is None else cutoff_cross)
+
+
 def run_collision(radius: float, velocity: float, seed: int = 1, temperature: float = DEFAULT_TEMPERATURE,
                   thermostat_steps: int = DEFAULT_THERMOSTAT_STEPS, dt: float = DEFAULT_DT, ranks: int = 1,
-                  registry: str = DEFAULT_REGISTRY, angle: float = 0.0, **collide_kwargs) -> CollisionResult:
+                  registry: str = DEFAULT_REGISTRY, angle: float = 0.0, epsilon_cross: float | None = None,
+                  cutoff_cross: float | None = None, **collide_kwargs) -> CollisionResult:
     """Build the pair of radius ``radius``, thermalise it and collide it at ``velocity``.
 
     Every parameter is checked before LAMMPS starts. LJ units throughout; see :func:`thermalize` and :func:`collide`.
@@ -340,6 +355,10 @@ def run_collision(radius: float, velocity: float, seed: int = 1, temperature: fl
         spin into NVE; the pair from :func:`thermal_pair`) or "held" (both held at zero, facets aligned).
     angle : float, optional
         Impact angle from the collision axis, in [0, :data:`MAX_ANGLE`) degrees (:func:`collide`).
+    epsilon_cross, cutoff_cross : float, optional
+        An attractive LJ cross interaction between the particles instead of the report's WCA: its depth, in
+        (0, 100] epsilon, and cutoff, in (2^(1/6), 10] sigma (default :data:`DEFAULT_CUTOFF_CROSS` = 2.5 when
+        ``epsilon_cross`` is given; a ``cutoff_cross`` alone is refused).
     **collide_kwargs
         ``trajectory``, ``log_file`` (the NVE stage's only; the thermalisation keeps no log), ``settings`` and the
         fields of :class:`NVESettings`, as for :func:`collide`; ``observer`` and ``observe_every`` for both
@@ -364,7 +383,8 @@ def run_collision(radius: float, velocity: float, seed: int = 1, temperature: fl
     check_real("velocity", velocity, 0.0, MAX_VELOCITY, lo_open=True)
     check_real("angle", angle, 0.0, MAX_ANGLE, hi_open=True)
     checked_protocol(temperature, thermostat_steps, dt, seed)
-    pair = thermal_pair(radius, temperature, thermostat_steps, dt, registry)  # checks the registry and its gap
+    cross = adhesive_pair(epsilon_cross, cutoff_cross)
+    pair = thermal_pair(radius, temperature, thermostat_steps, dt, registry, cross)  # checks registry, gap, cross
     trajectory = _checked_trajectory(collide_kwargs.pop("trajectory", None))
     log_file = collide_kwargs.pop("log_file", None)
     observed = dict(observer=collide_kwargs.pop("observer", None),
@@ -376,8 +396,8 @@ def run_collision(radius: float, velocity: float, seed: int = 1, temperature: fl
             raise ParameterError("observer", "a callable", "None with ranks > 1 (the run happens in the MPI "
                                                            "processes, not in this one)")
         result = on_ranks(ranks, run_collision, radius, velocity, seed, temperature, thermostat_steps, dt,
-                          registry=registry, angle=angle, settings=settings, trajectory=trajectory,
-                          log_file=log_file)
+                          registry=registry, angle=angle, epsilon_cross=epsilon_cross, cutoff_cross=cutoff_cross,
+                          settings=settings, trajectory=trajectory, log_file=log_file)
         return replace(result, wall_seconds=time.perf_counter() - t0)
     hot = thermalize(pair, temperature, thermostat_steps, seed, dt, registry=registry, **observed)
     result = collide(hot, velocity, dt, settings=settings, trajectory=trajectory, log_file=log_file, angle=angle,
@@ -385,4 +405,4 @@ def run_collision(radius: float, velocity: float, seed: int = 1, temperature: fl
     return replace(result, wall_seconds=time.perf_counter() - t0)
 
 
-__all__ = ["StopRule", "DUMP_COLUMNS", "collide", "run_collision"]
+__all__ = ["StopRule", "DUMP_COLUMNS", "adhesive_pair", "collide", "run_collision"]

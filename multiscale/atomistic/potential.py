@@ -30,6 +30,10 @@ DEFAULT_SKIN = 0.3
 NO_CELL_MARGIN = 1.0
 
 
+#: Cutoff of an attractive cross interaction when only its depth is given, sigma (the particles' own 2.5 sigma).
+DEFAULT_CUTOFF_CROSS = INTRA_CUTOFF
+
+
 def cross_interaction(epsilon_cross: float, cutoff_cross: float) -> dict:
     """The ``Atoms.info`` entries that give the two particles an LJ cross interaction of their own.
 
@@ -47,6 +51,17 @@ def cross_interaction(epsilon_cross: float, cutoff_cross: float) -> dict:
     """
     return {"epsilon_cross": check_real("epsilon_cross", epsilon_cross, 0.0, 100.0, lo_open=True),
             "cutoff_cross": check_real("cutoff_cross", cutoff_cross, 0.5, 10.0)}
+
+
+def adhesive_cross(epsilon_cross: float, cutoff_cross: float) -> dict:
+    """:func:`cross_interaction`, refused where it cannot adhere: epsilon_cross <= 0 (epsilon) or a cutoff at or
+    below 2^(1/6) sigma (the shifted LJ is then purely repulsive); the cutoff up to 10 sigma."""
+    cross = cross_interaction(epsilon_cross, cutoff_cross)
+    if cross["cutoff_cross"] <= WCA_CUTOFF:
+        raise ParameterError("cutoff_cross", cross["cutoff_cross"],
+                             f"above 2^(1/6) = {WCA_CUTOFF:.6f} sigma (at or below it the shifted LJ is purely "
+                             "repulsive: no adhesion), up to 10 sigma")
+    return cross
 
 
 def pair_commands(intra_cutoff: float = INTRA_CUTOFF, inter_cutoff: float = WCA_CUTOFF,
@@ -211,6 +226,5 @@ def lj_calculator(atoms: Atoms, log_file: str | None = None, **pair_kwargs) -> L
     return calc
 
 
-__all__ = ["INTRA_CUTOFF", "CREATE_ATOMS_SEED", "DEFAULT_SKIN", "NO_CELL_MARGIN", "cross_interaction", "pair_commands",
-           "particle_labels",
-           "LJCalculator", "lj_calculator"]
+__all__ = ["INTRA_CUTOFF", "CREATE_ATOMS_SEED", "DEFAULT_SKIN", "NO_CELL_MARGIN", "DEFAULT_CUTOFF_CROSS",
+           "cross_interaction", "adhesive_cross", "pair_commands", "particle_labels", "LJCalculator", "lj_calculator"]

@@ -84,6 +84,9 @@ class CollisionResult:
         The pair's registry at the start of NVE against the pair as built (``info['registry']`` of the thermalised
         pair, :func:`~multiscale.atomistic.registry.registry`): ``offset``, ``gap_change``, ``com_shift`` (sigma)
         and ``tilt`` (degrees); empty for a pair that was not thermalised by :func:`thermalize`.
+    cross_interaction : dict or None
+        ``epsilon_cross`` (epsilon) and ``cutoff_cross`` (sigma) of an attractive LJ between the particles; None
+        for the report's WCA.
     max_temperature : float
         Highest internal (vibrational) temperature of either particle over the NVE samples, epsilon/kB.
     non_fcc_fraction, non_fcc_fraction_initial : float
@@ -146,6 +149,7 @@ class CollisionResult:
     angle: float = 0.0
     restitution_tangential: float | None = None
     registry: dict = field(default_factory=dict)
+    cross_interaction: dict | None = None
     loading: dict | None = None
     max_temperature: float = math.nan
     non_fcc_fraction: float = math.nan
@@ -169,6 +173,10 @@ class CollisionResult:
         files = {} if self.budget is None else {"budget": self.budget.to_csv(folder / "budget.csv")}
         files["result"] = write_json(folder / "result.json", self.to_dict() if summary is None else summary)
         return files  # the result last: a folder with result.json holds the whole run
+
+
+#: The ``Atoms.info`` keys of an attractive cross interaction (:func:`~.potential.cross_interaction`).
+CROSS_KEYS = ("epsilon_cross", "cutoff_cross")
 
 
 def assemble_result(budget: EnergyBudget, final: Atoms, thermalized: Atoms, radius: float, velocity: float, dt: float,
@@ -219,7 +227,9 @@ def assemble_result(budget: EnergyBudget, final: Atoms, thermalized: Atoms, radi
         rotational_final=float(budget.rotational[-1]), dissipated_thermal=float(d_thermal),
         dissipated_potential=float(d_pot), channels=budget.channels(),
         max_temperature=float(max(budget.temperature1.max(), budget.temperature2.max())),
-        registry=dict(thermalized.info.get("registry", {})), loading=loading_fit(budget, radius), wall_seconds=0.0,
+        registry=dict(thermalized.info.get("registry", {})),
+        cross_interaction={k: float(thermalized.info[k]) for k in CROSS_KEYS} if CROSS_KEYS[0] in thermalized.info
+        else None, loading=loading_fit(budget, radius), wall_seconds=0.0,
         budget=budget, atoms=final)
 
 

@@ -22,8 +22,9 @@ from ..plots import plot_restitution
 from ..provenance import Store, atoms_hash, quantity
 from ..runner import MAX_WORKERS
 from ..study import Job, More, Study
+from .adhesion import PULL_STEP, SLAB_CELLS, SLAB_DEPTH, work_of_adhesion
 from .build import MAX_RADIUS, MIN_RADIUS
-from .collision import collide
+from .collision import adhesive_pair, collide
 from .protocol import (DEFAULT_DT, DEFAULT_REGISTRY, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, MAX_SEED,
                        MAX_VELOCITY, NVESettings, checked_protocol)
 from .thermalization import thermal_pair, thermalize
@@ -133,9 +134,9 @@ def _run_dir(out: Path, velocity: float, seed: int) -> Path:
     return out / "runs" / f"v{velocity:.6g}_seed{seed}"
 
 
-def _thermalize_task(radius, temperature, steps, seed, dt, ranks=1, registry="held"):
-    return on_ranks(ranks, thermalize, thermal_pair(radius, temperature, steps, dt, registry), temperature, steps,
-                    seed, dt, registry=registry)
+def _thermalize_task(radius, temperature, steps, seed, dt, ranks=1, registry="held", cross=None):
+    return on_ranks(ranks, thermalize, thermal_pair(radius, temperature, steps, dt, registry, cross), temperature,
+                    steps, seed, dt, registry=registry)
 
 
 def _collide_task(hot, velocity, dt, settings, run_dir, ranks=1):
@@ -144,6 +145,27 @@ def _collide_task(hot, velocity, dt, settings, run_dir, ranks=1):
     result = on_ranks(ranks, collide, hot, velocity, dt, settings=settings)
     result.save(run_dir)
     return result.to_dict()
+
+
+def _adhesion_task(cross: dict) -> dict:
+    """Worker: the work of adhesion of the sweep's cross interaction (two (100) half-crystals), without its curve."""
+    res = work_of_adhesion(cross["epsilon_cross"], cross["cutoff_cross"])
+    return {k: v for k, v in res.items() if k != "curve"}
+
+
+def adhesion_inputs(cross: dict) -> dict:
+    """The inputs of the ``atomistic.adhesion`` record of a cross interaction (epsilon, sigma): its depth, cutoff
+    and the slab protocol of :func:`~multiscale.atomistic.adhesion.work_of_adhesion`."""
+    return dict(cross, method="two (100) half-crystals separated quasi-statically (CG at each step)",
+                step=PULL_STEP, cells=SLAB_CELLS, depth=SLAB_DEPTH, units="lj")
+
+
+def _adhesion_outputs(value: dict) -> dict:
+    return {"work_of_adhesion": quantity(value["work_of_adhesion"], "epsilon/sigma^2"),
+            "work_integral": quantity(value["work_integral"], "epsilon/sigma^2"),
+            "surface_energy": quantity(value["surface_energy"], "epsilon/sigma^2"),
+            "equilibrium_separation": quantity(value["equilibrium_separation"], "sigma"),
+            "separated": value["separated"]}
 
 
 def thermal_seed(seed: int, velocity: float) -> int:
@@ -185,7 +207,7 @@ def _thermal_job(state: tuple, runs: list, protocol: dict, ranks: int) -> Job:
     fails = tuple((Path(run_dir) / "error.json", dict(velocity=v, seed=state[0], run_dir=str(run_dir), units="lj"))
                   for v, run_dir, _ in runs)
     args = (protocol["radius"], protocol["temperature"], protocol["thermostat_steps"], _lammps_seed(state),
-            protocol["dt"], ranks, protocol.get("registry", "held"))
+            protocol["dt"], ranks, protocol.get("registry", "held"), protocol.get("cross"))
     return Job(("thermalize", state), _thermalize_task, args, fails=fails, data=runs)
 
 
@@ -199,13 +221,18 @@ def _collision_job(hot, state: tuple, v: float, run_dir: Path, inputs: dict, dt:
 
 
 def _execute(study: Study, todo: dict, store: Store, pair_id: str, protocol: dict, settings: NVESettings,
-             cores: tuple, progress: bool) -> tuple[list, list, list]:
+             cores: tuple, progress: bool, adhesion: list) -> tuple[list, list, list]:
     """Thermalise each state of ``todo`` once, then collide its pair at each speed, in fresh processes (``cores``:
-    workers, ranks per run); record every run as it finishes. Returns (summaries, record ids, failures)."""
+    workers, ranks per run); record every run as it finishes; measure the work of adhesion if ``adhesion`` (then
+    [None], its record id goes there). Returns (summaries, record ids, failures)."""
     workers, ranks, thermal_ranks = cores
     thermal_ids = {}
 
     def then(job: Job, value):
+        if job.key[0] == "adhesion":
+            adhesion[0] = store.write("atomistic.adhesion", adhesion_inputs(protocol["cross"]),
+                                      _adhesion_outputs(value))["id"]
+            return value
         if job.key[0] == "thermalize":  # the state's record, then its collisions
             state = job.key[1]
             th = value.info["thermalization"]
@@ -223,10 +250,13 @@ def _execute(study: Study, todo: dict, store: Store, pair_id: str, protocol: dic
         write_json(Path(run_dir) / "result.json", value)
         return value
 
-    run = study.execute([_thermal_job(state, runs, protocol, thermal_ranks) for state, runs in todo.items()],
-                        then=then, workers=workers, retries=RETRIES, progress=progress and bool(todo),
+    jobs = [_thermal_job(state, runs, protocol, thermal_ranks) for state, runs in todo.items()]
+    if adhesion and adhesion[0] is None:
+        jobs.append(Job(("adhesion",), _adhesion_task, (protocol["cross"],),
+                        fails=((None, dict(velocity=None, seed=None, run_dir="(the work of adhesion)", units="lj")),)))
+    run = study.execute(jobs, then=then, workers=workers, retries=RETRIES, progress=progress and bool(todo),
                         desc="sweep (thermalise + collide)")
-    runs = [value for _, value in run.done]
+    runs = [value for job, value in run.done if job.key[0] == "collide"]
     return runs, [r["record"] for r in runs], run.failed
 
 
@@ -235,7 +265,7 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
               thermostat_steps: int = DEFAULT_THERMOSTAT_STEPS, dt: float = DEFAULT_DT, progress: bool = True,
               store: str | Path | None = None, force: bool = False, plots: bool = True,
               independent_states: bool = False, ranks: int | None = None, registry: str = DEFAULT_REGISTRY,
-              **nve_kwargs) -> SweepResult:
+              epsilon_cross: float | None = None, cutoff_cross: float | None = None, **nve_kwargs) -> SweepResult:
     """Collide pairs of one radius at each speed for each thermal seed, one fresh process per LAMMPS run.
 
     Parameters
@@ -250,9 +280,8 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
         Folder for ``sweep.json``, ``runs/<v>_seed<s>/{result.json,budget.csv}``, ``runs.csv``, ``restitution.csv``
         (mean, std (ddof=1), sem over seeds; blank where one seed gives no spread) and ``restitution.png``.
     workers, ranks : int, optional
-        Worker processes and MPI ranks per LAMMPS run (default: by :func:`~multiscale.atomistic.ranks.share_cores`,
-        for the collisions and for the thermalisations). Results depend on ``ranks`` only through floating-point
-        summation order: it is kept in a run's record timings, not its inputs.
+        Worker processes and MPI ranks per LAMMPS run (default :func:`~multiscale.atomistic.ranks.share_cores`);
+        ``ranks`` changes results only through summation order (kept in record timings, not inputs).
     temperature, thermostat_steps, dt
         Protocol: epsilon/kB, Nose-Hoover steps, tau.
     store : path, optional
@@ -264,6 +293,9 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
     registry : str
         "thermal" (default: the particles keep their thermal translation and rotation) or "held"
         (:func:`~multiscale.atomistic.thermalization.thermalize`).
+    epsilon_cross, cutoff_cross : float, optional
+        Adhesive particles (epsilon, sigma; :func:`~multiscale.atomistic.collision.adhesive_pair`): the record gains
+        ``capture`` (:func:`capture_speed`) and an ``atomistic.adhesion`` parent (work of adhesion, measured once).
     **nve_kwargs
         Fields of :class:`NVESettings`.
 
@@ -278,30 +310,28 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
     """
     radius = check_real("radius", radius, MIN_RADIUS, MAX_RADIUS)
     velocities = check_reals("velocities", velocities, 0.0, MAX_VELOCITY, lo_open=True)
-    seed_list = (list(range(1, check_int("seeds", seeds, 1, MAX_SEEDS) + 1)) if isinstance(seeds, int)
-                 else sorted({check_int("seeds", s, 1, MAX_SEED) for s in seeds}))
+    seed_list = _seed_list(seeds)
     temperature, thermostat_steps, dt, _ = checked_protocol(temperature, thermostat_steps, dt, seed_list[0])
-    settings = NVESettings(**nve_kwargs)
-    n_jobs = len(velocities) * len(seed_list)
+    settings, out = NVESettings(**nve_kwargs), Path(out)
     workers = None if workers is None else check_int("workers", workers, 1, MAX_WORKERS)
-    out = Path(out)
-    pair = thermal_pair(radius, temperature, thermostat_steps, dt, registry)
+    cross = adhesive_pair(epsilon_cross, cutoff_cross)
+    pair = thermal_pair(radius, temperature, thermostat_steps, dt, registry, cross)
     pair_id = atoms_hash(pair)
-    share_cores(n_jobs, len(pair) // 2, ranks, workers)  # a bad ranks / workers is refused before anything
-    params = _run_inputs(radius, temperature, thermostat_steps, dt, settings, pair_id, independent_states, registry)
+    share_cores(len(velocities) * len(seed_list), len(pair) // 2, ranks, workers)  # bad ranks / workers refused now
+    params = _run_inputs(radius, temperature, thermostat_steps, dt, settings, pair_id, independent_states, registry,
+                         cross)
     with Study(out, "multiscale sweep") as study:
         _check_settings(study, params)
         store = Store(out / "store" if store is None else store)
         todo, runs, run_ids = _plan(out, store, params, velocities, seed_list, force)
         reused = len(runs)
         cores = _share(todo, len(pair) // 2, ranks, workers)
-        new_runs, new_ids, failed = _execute(study, todo, store, pair_id, params, settings, cores[:3], progress)
+        adhesion = _adhesion_slot(store, cross)
+        new_runs, new_ids, failed = _execute(study, todo, store, pair_id, params, settings, cores[:3], progress,
+                                             adhesion)
         runs = sorted(runs + new_runs, key=lambda r: (r["velocity"], r["seed"]))
-        table = summarize(runs)
-        record = None if failed else store.write("atomistic.sweep", dict(params, velocities=velocities,
-                                                                        seeds=seed_list),
-                                                 {"table": table, "onsets": yield_onsets(table)},
-                                                 run_ids + new_ids)
+        table, record = _sweep_record(store, dict(params, velocities=velocities, seeds=seed_list), runs,
+                                      None if failed else run_ids + new_ids + adhesion)
         with study.rescue("sweep", {"runs": runs, "table": table, "record": record and record["id"]}):
             files = write_tables(out, runs, table, plots)
             write_json(out / SWEEP_FILE, {"record": None if record is None else record["id"], "settings": params,
@@ -312,15 +342,43 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
                        files=files, record=record, store=store.path)
 
 
-def _run_inputs(radius, temperature, thermostat_steps, dt, settings, pair_id, independent_states, registry) -> dict:
-    """The inputs every collision record of the sweep shares (LJ units); ``independent_states`` and ``registry`` are
-    keys only when not the old default (True, "thermal"), so that records made before either existed are reused."""
+def _seed_list(seeds) -> list[int]:
+    """A count K (seeds 1..K) or the seeds themselves, checked, as a sorted list."""
+    return (list(range(1, check_int("seeds", seeds, 1, MAX_SEEDS) + 1)) if isinstance(seeds, int)
+            else sorted({check_int("seeds", s, 1, MAX_SEED) for s in seeds}))
+
+
+def _adhesion_slot(store: Store, cross: dict | None) -> list:
+    """[] for WCA; else [the id of the store's work-of-adhesion record of ``cross``, or None: to be measured]."""
+    if cross is None:
+        return []
+    old = store.lookup("atomistic.adhesion", adhesion_inputs(cross))
+    return [None if old is None else old["id"]]
+
+
+def _sweep_record(store: Store, inputs: dict, runs: list, parents: list | None) -> tuple[list, dict | None]:
+    """The per-speed table of ``runs`` and the ``atomistic.sweep`` record (None when ``parents`` is None: a run
+    failed); an adhesive sweep's record also has the capture bracket (:func:`capture_speed`)."""
+    table = summarize(runs)
+    outputs = {"table": table, "onsets": yield_onsets(table)}
+    if "cross" in inputs:
+        outputs["capture"] = capture_speed(runs)
+    return table, None if parents is None else store.write("atomistic.sweep", inputs, outputs, parents)
+
+
+def _run_inputs(radius, temperature, thermostat_steps, dt, settings, pair_id, independent_states, registry,
+                cross=None) -> dict:
+    """The inputs every collision record of the sweep shares (LJ units); ``independent_states``, ``registry`` and
+    ``cross`` are keys only when not the old default (True, "thermal", an adhesive cross interaction), so that
+    records made before they existed are reused."""
     params = dict(radius=radius, temperature=temperature, thermostat_steps=thermostat_steps, dt=dt,
                   nve=asdict(settings), pair_atoms_sha256=pair_id, units="lj")
     if independent_states:
         params["independent_states"] = True
     if registry == "thermal":
         params["registry"] = "thermal"
+    if cross is not None:
+        params["cross"] = cross
     return params
 
 
@@ -445,6 +503,27 @@ def yield_onsets(table: list[dict], key: str = "restitution_cm") -> dict:
     return {"structure": rise[0] if rise else None, "restitution": fall[0] if fall else None}
 
 
+def capture_speed(runs: list[dict]) -> dict:
+    """Where an adhesive pair stops sticking, from per-run summaries (``velocity`` sigma/tau, ``outcome``).
+
+    Returns
+    -------
+    dict
+        ``stick_fraction``: per speed (sigma/tau, ascending), the fraction of its runs judged ``stick``;
+        ``all_stick_below``: the fastest speed up to which every run of every speed stuck (None if the slowest
+        speed already has a run that did not); ``first_escape``: the slowest speed with a run that did not stick
+        (None if all stuck); both sigma/tau: the capture speed lies between them (a bracket, not a fit). ``units``.
+    """
+    speeds = sorted({float(r["velocity"]) for r in runs})
+    frac = [sum(r["outcome"] == "stick" for r in runs if r["velocity"] == v)
+            / sum(1 for r in runs if r["velocity"] == v) for v in speeds]
+    escaped = [v for v, f in zip(speeds, frac, strict=True) if f < 1.0]
+    below = [v for v in speeds if not escaped or v < escaped[0]]
+    return {"stick_fraction": [[v, f] for v, f in zip(speeds, frac, strict=True)],
+            "all_stick_below": below[-1] if below else None, "first_escape": escaped[0] if escaped else None,
+            "units": "lj"}
+
+
 def registry_columns(runs: list[dict]) -> dict:
     """The registry of each run at the start of NVE, flat: ``offset`` (sigma) and ``tilt`` (degrees, the larger of
     the two particles'), over the runs that report it (records made before the hold lack it)."""
@@ -510,5 +589,6 @@ def write_tables(out: Path, runs: list[dict], table: list[dict], plots: bool = T
 
 
 __all__ = ["CHANNELS", "RETRIES", "DEFAULT_VELOCITIES", "DEFAULT_SEEDS", "MAX_SEEDS", "RUN_COLUMNS", "registry_columns",
-           "yield_onsets", "thermal_seed", "STRUCTURE_ONSET_RISE", "RESTITUTION_ONSET_FRACTION", "SweepResult",
-           "run_sweep", "summarize", "summary_from_record", "write_tables"]
+           "yield_onsets", "capture_speed", "adhesion_inputs", "thermal_seed", "STRUCTURE_ONSET_RISE",
+           "RESTITUTION_ONSET_FRACTION", "SweepResult", "run_sweep", "summarize", "summary_from_record",
+           "write_tables"]

@@ -14,16 +14,18 @@ from ..errors import ParameterError, check_real
 from ..lammps import Engine
 from ..progress import DEFAULT_OBSERVE_EVERY, Observer, Progress
 from ..units import lj_to_metal
-from .build import colliding_pair
+from .build import DEFAULT_GAP, WCA_CUTOFF, colliding_pair
 from .pair_engine import check_pair, finish, start_pair
+from .potential import adhesive_cross
 from .protocol import (DEFAULT_DT, DEFAULT_REGISTRY, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, HOLD, HOLD_EVERY,
                        NO_HOLD, TDAMP_STEPS, WANDER_SIGMAS, checked_protocol, checked_registry)
 from .registry import registry as pair_registry
 
 
 def thermal_pair(radius: float, temperature: float = DEFAULT_TEMPERATURE, steps: int = DEFAULT_THERMOSTAT_STEPS,
-                 dt: float = DEFAULT_DT, registry: str = DEFAULT_REGISTRY) -> Atoms:
-    """The pair :func:`thermalize` starts from: ``colliding_pair(radius)``, its gap widened for a thermal registry.
+                 dt: float = DEFAULT_DT, registry: str = DEFAULT_REGISTRY, cross: dict | None = None) -> Atoms:
+    """The pair :func:`thermalize` starts from: ``colliding_pair(radius)``, its gap widened for a thermal registry
+    and, with an attractive cross interaction, to lie outside its cutoff.
 
     Parameters
     ----------
@@ -33,12 +35,17 @@ def thermal_pair(radius: float, temperature: float = DEFAULT_TEMPERATURE, steps:
         The thermostat (epsilon/kB, steps, tau), checked as by :func:`thermalize`.
     registry : str
         "thermal" or "held" (:data:`~multiscale.atomistic.protocol.REGISTRIES`).
+    cross : dict, optional
+        ``{"epsilon_cross", "cutoff_cross"}`` (epsilon, sigma; checked by
+        :func:`~multiscale.atomistic.potential.adhesive_cross`): the particles then meet through that LJ
+        instead of WCA, the pair's ``info`` carries it (the calculator reads it there) and the facets start
+        :data:`~multiscale.atomistic.build.DEFAULT_GAP` - 2^(1/6) = 0.25 sigma outside its cutoff.
 
     Returns
     -------
     ase.Atoms
         As :func:`~multiscale.atomistic.build.colliding_pair`; with "thermal", a thermostat and T > 0 the gap is
-        the default plus :data:`WANDER_SIGMAS` x sqrt(2 kT / M) x steps x dt (sigma; M = atoms per particle x m), so
+        that start gap plus :data:`WANDER_SIGMAS` x sqrt(2 kT / M) x steps x dt (sigma; M = atoms per particle x m), so
         that the particles' ballistic thermal drift does not close it before the collision.
 
     Raises
@@ -48,15 +55,18 @@ def thermal_pair(radius: float, temperature: float = DEFAULT_TEMPERATURE, steps:
     """
     registry = checked_registry(registry)
     temperature, steps, dt, _ = checked_protocol(temperature, 0 if steps is None else steps, dt, 1)
-    pair = colliding_pair(radius)
-    if registry == "held" or temperature == 0 or steps == 0:
-        return pair
-    extra = WANDER_SIGMAS * np.sqrt(2.0 * temperature / pair.info["n_per_particle"]) * steps * dt
-    gap = pair.info["gap_sigma"] + extra
-    if gap > 50.0:
-        raise ParameterError("thermostat_steps", steps, f"short enough that the particles' thermal drift fits a gap "
-                                                        f"of 50 sigma (it needs {gap:.1f}); or registry='held'")
-    return colliding_pair(radius, gap=gap)
+    cross = None if cross is None else adhesive_cross(cross.get("epsilon_cross"), cross.get("cutoff_cross"))
+    gap = DEFAULT_GAP if cross is None else max(DEFAULT_GAP, cross["cutoff_cross"] + DEFAULT_GAP - WCA_CUTOFF)
+    pair = colliding_pair(radius, gap=gap)
+    if registry == "thermal" and temperature > 0 and steps > 0:
+        gap += WANDER_SIGMAS * np.sqrt(2.0 * temperature / pair.info["n_per_particle"]) * steps * dt
+        if gap > 50.0:
+            raise ParameterError("thermostat_steps", steps, f"short enough that the particles' thermal drift fits a "
+                                                            f"gap of 50 sigma (it needs {gap:.1f}); or registry='held'")
+        pair = colliding_pair(radius, gap=gap)
+    if cross is not None:
+        pair.info.update(cross)
+    return pair
 
 
 def thermalize(pair: Atoms, temperature: float = DEFAULT_TEMPERATURE, steps: int = DEFAULT_THERMOSTAT_STEPS,

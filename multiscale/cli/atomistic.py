@@ -16,7 +16,7 @@ from ..atomistic.protocol import (DEFAULT_DT, DEFAULT_REGISTRY, DEFAULT_TEMPERAT
                                   REGISTRIES)
 from ..atomistic.cost import estimate_collision
 from ..atomistic.sweep import (DEFAULT_SEEDS, DEFAULT_VELOCITIES, RESTITUTION_ONSET_FRACTION, STRUCTURE_ONSET_RISE,
-                               run_sweep, yield_onsets)
+                               capture_speed, run_sweep, yield_onsets)
 from ..atomistic.trajectory import write_frames
 from ..errors import ParameterError
 from ..lammps import engine_info, lammps_path
@@ -34,6 +34,14 @@ def protocol(sp) -> None:
     sp.add_argument("--registry", choices=REGISTRIES, default=DEFAULT_REGISTRY,
                     help="thermal: each particle keeps its thermal translation and rotation; held: both held at "
                          "zero through the thermostat (facets aligned)")
+
+
+def cross(sp) -> None:
+    """An attractive LJ cross interaction between the particles (epsilon, sigma); without it WCA."""
+    sp.add_argument("--epsilon-cross", type=float, default=None,
+                    help="adhesive particles: depth of an LJ cross interaction, epsilon (default: WCA, none)")
+    sp.add_argument("--cutoff-cross", type=float, default=None,
+                    help=f"its cutoff, above 2^(1/6) sigma (default {DEFAULT_CUTOFF_CROSS:g} with --epsilon-cross)")
 
 
 def add_info(sp) -> None:
@@ -61,6 +69,7 @@ def add_collide(sp) -> None:
                     help="impact angle from the collision axis, degrees (0 head-on; the result then gains "
                          "restitution_tangential)")
     protocol(sp)
+    cross(sp)
 
 
 def do_collide(args) -> dict:
@@ -86,7 +95,8 @@ def do_collide(args) -> dict:
     with terminal_bar("collide", not args.json and args.ranks == 1) as observer:  # a bar on a terminal only
         result = run_collision(args.radius, args.velocity, seed=args.seed, temperature=args.temperature,
                                thermostat_steps=args.thermostat_steps, dt=args.dt, ranks=args.ranks,
-                               registry=args.registry, angle=args.angle, observer=observer, **kwargs)
+                               registry=args.registry, angle=args.angle, epsilon_cross=args.epsilon_cross,
+                               cutoff_cross=args.cutoff_cross, observer=observer, **kwargs)
     summary = result.to_dict()
     if out is not None:
         result.save(out, summary)
@@ -151,6 +161,7 @@ def add_sweep(sp) -> None:
     sp.add_argument("--ranks", type=int, default=None,
                     help="MPI ranks per run (None: runs in parallel, one rank each, unless fewer runs than cores)")
     protocol(sp)
+    cross(sp)
 
 
 def do_sweep(args) -> dict:
@@ -158,11 +169,14 @@ def do_sweep(args) -> dict:
     res = run_sweep(args.radius, args.velocities, args.seeds, args.out, workers=args.workers,
                     temperature=args.temperature, thermostat_steps=args.thermostat_steps, dt=args.dt,
                     progress=on_terminal(not args.json), force=args.force, independent_states=args.independent_states,
-                    ranks=args.ranks, registry=args.registry)
+                    ranks=args.ranks, registry=args.registry, epsilon_cross=args.epsilon_cross,
+                    cutoff_cross=args.cutoff_cross)
     summary = {"out": str(res.out), "n_runs": len(res.runs), "ran": res.ran, "reused": res.reused,
                "failed": res.failed, "table": res.table, "files": res.files,
                "record": None if res.record is None else res.record["id"], "store": str(res.store),
                "onsets": yield_onsets(res.table), "units": "lj"}
+    if args.epsilon_cross is not None:
+        summary["capture"] = capture_speed(res.runs)
     if not args.json:
         print(f"{'v_coll':>8} {'e':>7} {'+-std':>7} {'e_cm':>7} {'+-std':>7} {'non-fcc+':>9} {'reliable':>9}")
         for r in res.table:
@@ -178,6 +192,10 @@ def do_sweep(args) -> dict:
         print(f"onset of plasticity: from the structure (non-fcc rise > {STRUCTURE_ONSET_RISE:g}) at v = "
               f"{on['structure']}, from e_cm (< {RESTITUTION_ONSET_FRACTION:g} x its slowest value) at v = "
               f"{on['restitution']} sigma/tau")
+        if "capture" in summary:
+            cap = summary["capture"]
+            print(f"capture: every run stuck up to v = {cap['all_stick_below']}, the first escape at v = "
+                  f"{cap['first_escape']} sigma/tau")
         print(f"{len(res.runs)} runs ({res.ran} run now, {res.reused} reused from {res.store}), "
               f"{len(res.failed)} failed; files: "
               + ", ".join(res.files.values()))
