@@ -191,7 +191,9 @@ def test_handoff_load_refusals(tmp_path):
     variant(lambda b: b["parameters"]["poisson"].update(parents=[]), "poisson.*no provenance")
     variant(lambda b: b["parameters"]["poisson"].update(method=""), "poisson.*no provenance")
     variant(lambda b: b.update(schema="multiscale.handoff/0"), "schema")
-    variant(lambda b: b["parameters"]["surface_energy"].update(origin="measured"), "surface_energy.*origin.*scene")
+    variant(lambda b: b["parameters"]["surface_energy"].update(origin="measured"),
+            "surface_energy.*origin 'measured'.*bridge.adhesion:outputs.surface_energy")  # the source says scene
+    variant(lambda b: b["parameters"]["surface_energy"].update(origin="chosen"), "surface_energy.*origin.*scene")
     variant(lambda b: b["parameters"]["damping"].update(origin="scene"), "damping.*origin.*measured")
     variant(lambda b: b["parameters"]["poisson"].pop("origin"), "poisson.*origin None")
     variant(lambda b: b["parameters"].pop("damping"), "damping.*missing")

@@ -32,8 +32,8 @@ def main(argv=None) -> int:
     p.add_argument("--radius", type=float, default=6.5)
     p.add_argument("--epsilon-cross", type=float, default=0.2)
     p.add_argument("--cutoff-cross", type=float, default=DEFAULT_CUTOFF_CROSS)
-    p.add_argument("--seeds", type=int, default=3)
-    p.add_argument("--velocities", type=floats, default=[0.1, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0, 1.5])
+    p.add_argument("--seeds", type=int, default=6)
+    p.add_argument("--velocities", type=floats, default=[0.03, 0.05, 0.07, 0.1, 0.15, 0.2, 0.3, 0.5, 1.0, 1.5])
     p.add_argument("--work", default="results/capture")
     p.add_argument("--out", default="data/adhesion")
     p.add_argument("--workers", type=int, default=None)
@@ -47,17 +47,19 @@ def main(argv=None) -> int:
     n = res.runs[0]["n_atoms"] // 2
     contact = sphere_sphere(el["youngs_modulus"], el["poisson"], a.radius, float(n), gamma=0.5 * w)
     v_s = {c: sticking_velocity(contact, c) for c in ("lammps", "thornton_ning")}
-    stem = Path(a.out) / f"capture_r{a.radius:g}_eps{a.epsilon_cross:g}"
-    stem.parent.mkdir(parents=True, exist_ok=True)
-    with stem.with_suffix(".csv").open("w", newline="") as f:
+    stem = f"capture_r{a.radius:g}_eps{a.epsilon_cross:g}"  # not Path.with_suffix: "eps0.2" has a dot
+    Path(a.out).mkdir(parents=True, exist_ok=True)
+    with (Path(a.out) / f"{stem}.csv").open("w", newline="") as f:
         wr = csv.writer(f)
         wr.writerow(["velocity", "n_runs", "stick_fraction", "outcomes", "restitution_cm_mean", "units"])
         for (v, frac), row in zip(cap["stick_fraction"], res.table, strict=True):
             wr.writerow([v, row["n_runs"], frac, row["outcomes"], row["restitution_cm_mean"], "lj"])
     lo, hi = cap["all_stick_below"], cap["first_escape"]
+    half = next((v for v, f in cap["stick_fraction"] if f < 0.5), None)  # the first speed where most escape
     ratio = ("-" if lo is None or hi is None else
-             f"{lo / v_s['thornton_ning']:.1f}-{hi / v_s['thornton_ning']:.1f} x the Thornton-Ning value, "
-             f"{lo / v_s['lammps']:.1f}-{hi / v_s['lammps']:.1f} x the LAMMPS-JKR one")
+             f"{lo / v_s['thornton_ning']:.2f}-{hi / v_s['thornton_ning']:.2f} x the Thornton-Ning value, "
+             f"{lo / v_s['lammps']:.2f}-{hi / v_s['lammps']:.2f} x the LAMMPS-JKR one")
+    ratio += "" if half is None else f"; most escape from {half / v_s['thornton_ning']:.2f} x the Thornton-Ning value"
     lines = [f"# Capture of adhesive particles: R = {a.radius:g} sigma, epsilon_cross = {a.epsilon_cross:g}, "
              f"cutoff {a.cutoff_cross:g} sigma (issue 25)\n",
              f"Produced by `python workflows/capture_study.py --radius {a.radius:g} --epsilon-cross "
@@ -69,7 +71,8 @@ def main(argv=None) -> int:
     for (v, frac), row in zip(cap["stick_fraction"], res.table, strict=True):
         lines.append(f"| {v:g} | {row['n_runs']} | {frac:.2f} | {row['outcomes']} | "
                      f"{row['restitution_cm_mean']:.3f} |")
-    lines += ["", f"- Capture: every run stuck up to v = {lo}, the first escape at v = {hi} sigma/tau.",
+    lines += ["", f"- Capture: every run stuck up to v = {lo}, the first escape at v = {hi}, fewer than half stuck "
+                  f"first at v = {half} sigma/tau (seeds sample the misorientation: capture is a probability).",
               f"- Work of adhesion of two (100) half-crystals: w = {w:.4f} epsilon/sigma^2 (gamma = w/2); crystal "
               f"Hill E* = {el['effective_modulus']:.2f} epsilon/sigma^3; R* = {a.radius / 2:g} sigma, m* = {n / 2:g}.",
               f"- Elastic JKR sticking velocity of that contact: {v_s['thornton_ning']:.3f} (Thornton & Ning 1998) "
@@ -80,7 +83,7 @@ def main(argv=None) -> int:
                   else "."),
               "- Stuck again at speeds above the first escape, if the table shows it: plastic capture (the "
               "impact dissipates what the well would have returned).", ""]
-    stem.with_suffix(".md").write_text("\n".join(lines))
+    (Path(a.out) / f"{stem}.md").write_text("\n".join(lines))
     print("\n".join(lines))
     return 0
 

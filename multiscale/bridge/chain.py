@@ -5,7 +5,6 @@ from dataclasses import asdict
 from pathlib import Path
 
 
-from ..atomistic.sweep import summary_from_record
 from ..errors import ParameterError, check_real
 from ..io import read_json
 from ..contact import hertz_max_overlap
@@ -13,6 +12,7 @@ from ..laws import ContactModel, DampingTable, SubModel, lookup
 from ..mesoscale.material import REPORT_REGIME, Material
 from ..mesoscale.timestep import MAX_SPEED, choose_timestep
 from ..provenance import RecordError, Store, handoff, quantity
+from .adhesion import capture_note, fitted_runs, surface_energy_record, with_surface_energy
 from .calibration import calibrate, law_restitution
 from .rederive import rederive_errors, rerun_errors
 from .dissipation import MAX_BUDGET_ERROR, DissipationFit, fit_restitution, plot_fit
@@ -43,8 +43,8 @@ DEFAULT_REPORT_SPEEDS = (0.1, 1.0, 3.0, 10.0, 100.0)
 _GRADIENT_STEP = 1e-6
 
 
-def _sweep_runs(sweep_dir: Path) -> tuple[Store, dict, list[dict]]:
-    """The store, the sweep record and its runs' summaries of a folder written by ``multiscale sweep``."""
+def _sweep_record(sweep_dir: Path) -> tuple[Store, dict]:
+    """The store and the sweep record of a folder written by ``multiscale sweep``."""
     meta_path = sweep_dir / "sweep.json"
     if not meta_path.is_file():
         raise ParameterError("SWEEP_DIR", str(sweep_dir), "a folder written by 'multiscale sweep' (with sweep.json)")
@@ -56,18 +56,19 @@ def _sweep_runs(sweep_dir: Path) -> tuple[Store, dict, list[dict]]:
     if not isinstance(meta, dict) or not meta.get("record"):
         raise ParameterError("SWEEP_DIR", str(sweep_dir), "a sweep that finished without failed runs")
     store = Store(meta["store"])
-    sweep = store.load(meta["record"])
-    return store, sweep, [summary_from_record(store.load(pid)) for pid in sweep["parents"]]
+    return store, store.load(meta["record"])
 
 
-def _fit_record(store: Store, sweep: dict, chosen: DissipationFit, fits: list[DissipationFit], target: str) -> dict:
+def _fit_record(store: Store, sweep: dict, chosen: DissipationFit, fits: list[DissipationFit], target: str,
+                adhesive: bool = False) -> dict:
     def params(f):
         return {n: quantity(v, "sigma/tau" if n == "v_y" else "1", u)
                 for n, v, u in zip(f.names, f.values, f.uncertainties, strict=True)}
     return store.write("bridge.dissipation_fit",
                        {"sweep": sweep["id"], "forms": sorted(f.form for f in fits), "criterion": "AIC",
                         "max_budget_error": MAX_BUDGET_ERROR, "units": "lj"}
-                       | ({} if target == "budget" else {"target": TARGETS[target]}),
+                       | ({} if target == "budget" else {"target": TARGETS[target]})
+                       | ({"excluded_outcomes": ["stick"]} if adhesive else {}),
                        {"chosen": chosen.form,
                         "fits": {f.form: {"parameters": params(f), "covariance": f.covariance, "aic": f.aic,
                                           "chi2": f.chi2, "residuals": f.residuals,
@@ -189,8 +190,9 @@ def _inputs_record(store: Store, cal_rec: dict, normal: str, friction: float | N
 
 
 def _handoff_parameters(material: Material, cal_rec: dict, inputs_rec: dict,
-                        sub_models: dict[str, SubModel | None]) -> dict:
-    """Every hand-off parameter with the record field it comes from (``source``, re-derived on every load)."""
+                        sub_models: dict[str, SubModel | None], gamma_rec: dict | None = None) -> dict:
+    """Every hand-off parameter with the record field it comes from (``source``, re-derived on every load); the
+    surface energy from ``gamma_rec`` (``bridge.adhesion``, measured) when an adhesive sweep gave one."""
     cal, given = cal_rec["id"], inputs_rec["id"]
     source = "from SI via DEMUnits" if material.si.get("units") else "input material (DEM reduced units)"
 
@@ -225,6 +227,12 @@ def _handoff_parameters(material: Material, cal_rec: dict, inputs_rec: dict,
             "damping_coefficients", "brentq at each speed on two-sphere LAMMPS JKR impacts to the atomistic mean "
                                     "normal e; eta(v) log-linear between speeds, held at the end values outside"),
     }
+    if gamma_rec is not None:
+        q = gamma_rec["outputs"]["surface_energy"]
+        params["surface_energy"] = handoff.parameter(
+            q["value"], q["unit"], "measured: gamma = w/2 of the sweep's cross interaction (two (100) half-crystals "
+            "separated quasi-statically), mapped by elastic similarity, gamma / (E* R) equal on both scales",
+            [gamma_rec["id"]], q["uncertainty"], source=f"{gamma_rec['id']}:outputs.surface_energy", origin="measured")
     if taken["friction"] is not None:
         params["friction"] = handoff.parameter(taken["friction"], "1", "input", [given],
                                                source=f"{given}:inputs.friction")
@@ -324,7 +332,9 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
     -------
     dict
         The verified hand-off document: parameters, ``scale``, ``restitution_check``, and ``fit``, ``calibration``
-        and ``beyond_fitted_range`` under ``notes``.
+        and ``beyond_fitted_range`` under ``notes``. An adhesive sweep's (``run_sweep(epsilon_cross=...)``) hands
+        over its measured surface energy (:mod:`.adhesion`), fits its runs that did not stick and adds
+        ``notes.capture`` (:func:`~.adhesion.capture_note`).
 
     Raises
     ------
@@ -333,27 +343,31 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
     multiscale.bridge.calibration.CalibrationError
         No damping reproduces the target at some speed.
     """
-    if report_speeds is None:
-        report_speeds = sorted({v for v in DEFAULT_REPORT_SPEEDS if v <= max_impact_speed} | {max_impact_speed})
-    report_speeds = list(report_speeds)
+    report_speeds = list(sorted({v for v in DEFAULT_REPORT_SPEEDS if v <= max_impact_speed} | {max_impact_speed})
+                         if report_speeds is None else report_speeds)
     _check_inputs(max_impact_speed, normal, friction, rolling, twisting, target, report_speeds)
     timestep = _timestep_note(material, max_impact_speed)  # a top speed the contact cannot take: refused now
-    store, sweep, runs = _sweep_runs(Path(sweep_dir))
+    store, sweep = _sweep_record(Path(sweep_dir))
+    adhesion, runs = fitted_runs(store, sweep)  # adhesion None for WCA; an adhesive sweep's stuck runs left out
     chosen, fits = fit_restitution(runs, key=TARGETS[target])
     scale = measure_scale(runs, chosen.values[chosen.names.index("v_y")], material)
     plot_path = Path(out).with_suffix(".fit.png") if plots else None
     Path(out).parent.mkdir(parents=True, exist_ok=True)
-    fit_rec = _fit_record(store, sweep, chosen, fits, target)
+    fit_rec = _fit_record(store, sweep, chosen, fits, target, adhesion is not None)
     scale_rec = _scale_record(store, sweep, scale, material)
+    gamma_rec = None if adhesion is None else surface_energy_record(store, adhesion, scale_rec, scale, material)
+    material = with_surface_energy(material, gamma_rec and gamma_rec["outputs"]["surface_energy"]["value"])
     cal_rec = _calibration_record(store, fit_rec, scale_rec, chosen, material, friction, normal)
     inputs_rec = _inputs_record(store, cal_rec, normal, friction, rolling, twisting)
-    params = _handoff_parameters(material, cal_rec, inputs_rec, {"rolling": rolling, "twisting": twisting})
+    params = _handoff_parameters(material, cal_rec, inputs_rec, {"rolling": rolling, "twisting": twisting}, gamma_rec)
     table = DampingTable.from_handoff({k: v["value"] for k, v in params.items()})
     check = restitution_check(chosen, material, table, friction, scale.speed, normal)
     beyond = beyond_range(material, table, friction, scale.speed, report_speeds, normal)
     if plots:  # the atomistic points, the fit and what the DEM contact does at the same speeds
         plot_fit(chosen, fits, plot_path, dem=check)
     notes = _notes(chosen, fit_rec, cal_rec, scale_rec, target, plot_path, timestep, material, beyond, normal)
+    if gamma_rec is not None:
+        notes["capture"] = capture_note(sweep, scale.speed, material, normal, table, friction)
     doc = handoff.build(params, store.path, restitution_check=check, notes=notes, scale=_scale_section(scale_rec))
     handoff.write(doc, out)
     store.write("bridge.handoff", {"handoff_id": doc["id"]},

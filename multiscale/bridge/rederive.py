@@ -10,13 +10,14 @@ import math
 
 from ..atomistic.collision import collide
 from ..atomistic.protocol import NVESettings
-from ..atomistic.sweep import summary_from_record, thermal_seed
+from ..atomistic.sweep import thermal_seed
 from ..atomistic.thermalization import thermal_pair, thermalize
 from ..errors import check_int
 from ..contact import hertz_max_overlap
 from ..mesoscale.contact_law import from_handoff
 from ..mesoscale.material import Material
 from ..provenance import RecordError, Store, atoms_hash, handoff
+from .adhesion import fitted_runs, surface_energy_dem, sweep_parents
 from .calibration import calibrate, law_restitution
 from .dissipation import fit_restitution
 from .scale import SCALE_UNITS, measure_scale
@@ -158,7 +159,7 @@ def _chain_errors(doc: dict, store: Store, quick: bool) -> list[str]:
     sweep = None if fit is None else _record(store, fit["inputs"].get("sweep"), "the fit's sweep", errors)
     if fit is None or scale is None or sweep is None:
         return errors
-    runs = [summary_from_record(store.load(pid)) for pid in sweep["parents"]]
+    adhesion, runs = fitted_runs(store, sweep)
     chosen, _ = fit_restitution(runs, key=fit["inputs"].get("target", "restitution"))
     out = fit["outputs"]
     if chosen.form != out["chosen"]:
@@ -182,8 +183,7 @@ def _chain_errors(doc: dict, store: Store, quick: bool) -> list[str]:
     if not (_same_list(inputs.get("speeds_atomistic"), list(chosen.speeds), REFIT_RTOL)
             and _same_list(inputs.get("targets"), list(chosen.means), REFIT_RTOL)):
         errors.append(f"calibration record {cid[:16]}: its speeds and targets are not the fit's")
-    if inputs.get("material") != scale["inputs"]["material"]:
-        errors.append(f"calibration record {cid[:16]}: its material is not the scale's")
+    errors += _material_errors(doc, cid, inputs.get("material"), scale["inputs"]["material"], redone, adhesion)
     if not quick and not errors:
         again = calibrate(inputs["speeds_atomistic"], inputs["targets"], inputs["target_sems"], redone.speed,
                           Material(**inputs["material"]), friction=inputs.get("friction"),
@@ -191,6 +191,31 @@ def _chain_errors(doc: dict, store: Store, quick: bool) -> list[str]:
         if not _same_list(cal["outputs"]["damping_coefficients"]["value"], list(again.damping), REFIT_RTOL):
             errors.append(f"calibration record {cid[:16]}: its damping table is not what a calibration on its "
                           f"inputs gives in LAMMPS ({again.damping!r})")
+    return errors
+
+
+def _material_errors(doc: dict, cid: str, given: dict | None, scale_material: dict, redone,
+                     adhesion: dict | None) -> list[str]:
+    """The calibration's material must be the scale's; when the sweep was adhesive, with the surface energy (also
+    the hand-off's, measured) that the sweep's adhesion record gives through the re-derived scale; a WCA sweep's
+    hand-off cannot say its surface energy was measured (DEM reduced units)."""
+    handed = doc["parameters"].get("surface_energy", {})
+    if adhesion is None:
+        errors = [] if given == scale_material else [f"calibration record {cid[:16]}: its material is not the scale's"]
+        return errors + ([] if handed.get("origin") != "measured" else [
+            "surface_energy says origin 'measured', but its sweep is of WCA particles: no adhesion to measure"])
+    radius = Material(**scale_material).radius
+    gamma = surface_energy_dem(0.5 * adhesion["outputs"]["work_of_adhesion"]["value"], redone, radius)
+    errors = []
+    others = ("surface_energy", "si")
+    if given is None or _differs(given.get("surface_energy"), gamma, REFIT_RTOL) or \
+            {k: v for k, v in given.items() if k not in others} != \
+            {k: v for k, v in scale_material.items() if k not in others}:
+        errors.append(f"calibration record {cid[:16]}: its material is not the scale's with the surface energy "
+                      f"{gamma!r} that the sweep's work of adhesion gives")
+    if handed.get("origin") != "measured" or _differs(handed.get("value"), gamma, REFIT_RTOL):
+        errors.append(f"surface_energy: the sweep measured its adhesion, which gives {gamma!r} (measured), not "
+                      f"{handed.get('value')!r} ({handed.get('origin')})")
     return errors
 
 
@@ -205,7 +230,7 @@ def _collision_ids(doc: dict, store: Store) -> list[str]:
     """The raw collision records under the hand-off (the fit's sweep's parents), by (velocity, seed)."""
     cal = store.load(_calibration_id(doc))
     sweep = store.load(store.load(cal["inputs"]["fit"])["inputs"]["sweep"])
-    records = [store.load(pid) for pid in sweep["parents"]]
+    records = sweep_parents(store, sweep)[1]
     return [r["id"] for r in sorted(records, key=lambda r: (r["inputs"]["velocity"], r["inputs"]["seed"]))]
 
 
@@ -237,8 +262,9 @@ def rerun_errors(doc: dict, store: Store, k: int) -> list[str]:
         inp = rec["inputs"]
         seed = thermal_seed(inp["seed"], inp["velocity"]) if inp.get("independent_states") else inp["seed"]
         reg = inp.get("registry", "held")  # records made before the choice are held ones
-        hot = thermalize(thermal_pair(inp["radius"], inp["temperature"], inp["thermostat_steps"], inp["dt"], reg),
-                         inp["temperature"], inp["thermostat_steps"], seed, inp["dt"], registry=reg)
+        pair = thermal_pair(inp["radius"], inp["temperature"], inp["thermostat_steps"], inp["dt"], reg,
+                            inp.get("cross"))  # an adhesive sweep's cross interaction, None for WCA
+        hot = thermalize(pair, inp["temperature"], inp["thermostat_steps"], seed, inp["dt"], registry=reg)
         state = store.load(rec["parents"][0])["outputs"].get("state_atoms_sha256")
         if atoms_hash(hot) != state:
             errors.append(f"collision record {rid[:16]} (v = {inp['velocity']:g}, seed {inp['seed']}): its "

@@ -47,18 +47,25 @@ SOURCES = {"material": ("bridge.calibration", "inputs.material.{name}"),
            "friction": ("bridge.handoff_inputs", "inputs.friction"),
            "rolling": ("bridge.handoff_inputs", "inputs.rolling.{name}"),
            "twisting": ("bridge.handoff_inputs", "inputs.twisting.{name}"),
-           "scale": ("bridge.scale", "outputs.{name}")}
+           "scale": ("bridge.scale", "outputs.{name}"),
+           "adhesion": ("bridge.adhesion", "outputs.{name}")}
 
 
 #: Whether each kind of hand-off value is derived from atomistic records ("measured") or chosen ("scene"): the DEM
-#: material (modulus, Poisson's ratio, surface energy) and the sub-models are the scene's today; the damping table
-#: and the scale come from the atoms. A parameter's ``origin`` must say what its kind is.
+#: material (modulus, Poisson's ratio) and the sub-models are the scene's today; the damping table and the scale
+#: come from the atoms; the surface energy is the scene's, or measured ("adhesion") when an adhesive sweep gave it.
+#: A parameter's ``origin`` must say what its kind is.
 ORIGINS = {"material": "scene", "damping": "measured", "normal_model": "scene", "damping_rule": "scene",
-           "friction": "scene", "rolling": "scene", "twisting": "scene", "scale": "measured"}
+           "friction": "scene", "rolling": "scene", "twisting": "scene", "scale": "measured", "adhesion": "measured"}
+#: Fields that are measured where the atoms gave them and the scene's otherwise: field -> its measured kind.
+MEASURABLE = {"surface_energy": "adhesion"}
 
 
-def _kind_of(field: str) -> tuple[str, str]:
-    """(:data:`SOURCES` key, the name its path takes) of hand-off field ``field`` (``scale.<factor>``)."""
+def _kind_of(field: str, origin: str | None = None) -> tuple[str, str]:
+    """(:data:`SOURCES` key, the name its path takes) of hand-off field ``field`` (``scale.<factor>``); a
+    :data:`MEASURABLE` field that says ``origin`` "measured" is of its measured kind."""
+    if origin == "measured" and field in MEASURABLE:
+        return MEASURABLE[field], field
     if field.startswith("scale."):
         return "scale", field[len("scale."):]
     if field in ("youngs_modulus", "poisson", "surface_energy", "diameter", "mass"):
@@ -71,17 +78,18 @@ def _kind_of(field: str) -> tuple[str, str]:
     return field, field
 
 
-def expected_source(field: str) -> tuple[str, str]:
+def expected_source(field: str, origin: str | None = None) -> tuple[str, str]:
     """(record kind, path) that hand-off field ``field`` (``scale.<factor>`` for the scale section) must name as
-    its source (:data:`SOURCES`)."""
-    key, name = _kind_of(field)
+    its source (:data:`SOURCES`), given the ``origin`` it says (which matters for :data:`MEASURABLE` fields)."""
+    key, name = _kind_of(field, origin)
     kind, path = SOURCES.get(key, (SOURCES["rolling"][0], f"inputs.{key}.{{name}}"))  # a sub-model registered later
     return kind, path.format(name=name)
 
 
-def expected_origin(field: str) -> str:
-    """``"measured"`` or ``"scene"``: what hand-off field ``field`` (``scale.<factor>``) is (:data:`ORIGINS`)."""
-    return ORIGINS.get(_kind_of(field)[0], "scene")  # a sub-model registered later is the scene's
+def expected_origin(field: str, origin: str | None = None) -> str:
+    """``"measured"`` or ``"scene"``: what hand-off field ``field`` (``scale.<factor>``) is (:data:`ORIGINS`); a
+    :data:`MEASURABLE` field may be either, as its ``origin`` says (its source is then checked against it)."""
+    return ORIGINS.get(_kind_of(field, origin)[0], "scene")  # a sub-model registered later is the scene's
 
 
 class HandoffError(MultiscaleError, ValueError):
@@ -212,11 +220,16 @@ def _check_number(name: str, v, lo: float, hi: float | None, lo_open: bool) -> N
 def _check_provenance(name: str, p) -> None:
     if not p.get("method") or not p.get("parents"):
         raise HandoffError(f"parameter {name!r} has no provenance (method and parent record ids are required)")
-    if p.get("origin") != expected_origin(name):
+    if p.get("origin") != expected_origin(name, p.get("origin")):
         raise HandoffError(f"parameter {name!r} says origin {p.get('origin')!r}; a {_kind_of(name)[0]} value is "
                            f"{expected_origin(name)!r} ('measured': derived from atomistic records, 'scene': chosen)")
     if not isinstance(p.get("source"), str) or p["source"].split(":", 1)[0] not in p["parents"]:
         raise HandoffError(f"parameter {name!r} names no source among its parents (\"<record id>:<path>\")")
+    if name in MEASURABLE and p["origin"] == "measured" and \
+            p["source"].split(":", 1)[-1] != expected_source(name, "measured")[1]:  # its record kind: parent_errors
+        kind, path = expected_source(name, p["origin"])
+        raise HandoffError(f"parameter {name!r} says origin {p['origin']!r}: its source must be {kind}:{path}, not "
+                           f"{p['source'].split(':', 1)[-1]}")
 
 
 def _check_scale(scale) -> None:
@@ -357,7 +370,7 @@ def parent_errors(doc: dict) -> list[str]:
         rid, path = p["source"].split(":", 1)
         if rid not in records:
             continue
-        kind, where = expected_source(name)
+        kind, where = expected_source(name, p.get("origin"))
         if (records[rid].get("kind"), path) != (kind, where):
             errors.append(f"parameter {name!r} names the source {records[rid].get('kind')}:{path}; it must come from "
                           f"{kind}:{where}")
@@ -405,6 +418,7 @@ def values(doc: dict) -> dict:
     return {k: v["value"] for k, v in doc["parameters"].items()}
 
 
-__all__ = ["SCALE_UNITS", "SOURCES", "ORIGINS", "expected_source", "expected_origin", "SCHEMA", "FIELD_UNITS",
+__all__ = ["SCALE_UNITS", "SOURCES", "ORIGINS", "MEASURABLE", "expected_source", "expected_origin", "SCHEMA",
+           "FIELD_UNITS",
            "LIST_FIELDS", "REQUIRED", "HandoffError", "FIELD_RANGES", "MODEL_FIELDS", "NORMAL_MODELS", "DAMPING_RULES",
            "parameter", "build", "write", "load", "verify", "handoff_id", "values", "parent_errors", "check_parents"]
