@@ -145,7 +145,8 @@ def _run_in(scene: Scene, study: Study, workers, progress) -> dict:
     a, m, p, plots = scene.atomistic, scene.mesoscale, scene.physics, scene.outputs.plots
     t0 = time.perf_counter()
     sweep = run_sweep(a.radius, a.velocities, a.seeds, out / "atomistic", workers=workers,
-                      thermostat_steps=a.thermostat_steps, registry=a.registry, progress=progress, plots=plots)
+                      thermostat_steps=a.thermostat_steps, registry=a.registry, epsilon_cross=a.epsilon_cross,
+                      cutoff_cross=a.cutoff_cross, progress=progress, plots=plots)
     t_sweep = time.perf_counter() - t0
     doc = fit_dissipation(out / "atomistic", out / "handoff.json", max_impact_speed=max(m.velocities),
                           friction=p.friction, **p.sub_models(), plots=plots,

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 from .atomistic.build import DEFAULT_RADIUS, MAX_RADIUS, MIN_RADIUS
+from .atomistic.collision import adhesive_pair
 from .atomistic.protocol import (DEFAULT_REGISTRY, DEFAULT_THERMOSTAT_STEPS, MAX_THERMOSTAT_STEPS, MAX_VELOCITY,
                                  REGISTRIES)
 from .atomistic.sweep import DEFAULT_SEEDS, DEFAULT_VELOCITIES, MAX_SEEDS
@@ -54,6 +55,10 @@ class AtomisticScene:
     registry : str, default "thermal"
         The thermal states: "thermal" (each particle keeps its thermal translation and rotation) or "held" (both
         held at zero, the facets aligned: the report's best case).
+    epsilon_cross, cutoff_cross : float or None, default None
+        Adhesive particles: an LJ cross interaction of depth in (0, 100] epsilon and cutoff in (2^(1/6), 10] sigma
+        (default 2.5) instead of the report's WCA; the hand-off's surface energy is then measured
+        (:func:`~multiscale.atomistic.collision.adhesive_pair`). None: WCA, and the scene's surface energy.
 
     Raises
     ------
@@ -65,6 +70,8 @@ class AtomisticScene:
     seeds: int = DEFAULT_SEEDS
     thermostat_steps: int = DEFAULT_THERMOSTAT_STEPS
     registry: str = DEFAULT_REGISTRY
+    epsilon_cross: float | None = None
+    cutoff_cross: float | None = None
 
     def __post_init__(self):
         check_real("atomistic.radius", self.radius, MIN_RADIUS, MAX_RADIUS)
@@ -74,6 +81,10 @@ class AtomisticScene:
         check_int("atomistic.thermostat_steps", self.thermostat_steps, 0, MAX_THERMOSTAT_STEPS)
         if self.registry not in REGISTRIES:
             raise ParameterError("atomistic.registry", self.registry, f"one of {', '.join(REGISTRIES)}")
+        try:
+            adhesive_pair(self.epsilon_cross, self.cutoff_cross)
+        except ParameterError as err:
+            raise ParameterError(f"atomistic.{err.name}", err.value, err.allowed) from None
 
 
 #: Keys that scenes once had, with why they are gone (refused with that reason).

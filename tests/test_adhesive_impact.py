@@ -80,3 +80,15 @@ def test_a_wca_sweep_measures_no_adhesion(tmp_path):
     store = Store(res.store)
     assert "cross" not in res.record["inputs"] and "capture" not in res.record["outputs"]
     assert all(store.load(i)["kind"] == "atomistic.collision" for i in res.record["parents"])
+
+
+def test_a_scene_gives_the_particles_adhesion(tmp_path):
+    from multiscale.scene import load_scene
+    path = tmp_path / "adhesive.toml"
+    path.write_text("[atomistic]\nradius = 3.0\nepsilon_cross = 0.2\n")
+    a = load_scene(path).atomistic
+    assert (a.epsilon_cross, a.cutoff_cross) == (0.2, None)
+    assert load_scene().atomistic.epsilon_cross is None  # the report's default: WCA
+    path.write_text("[atomistic]\ncutoff_cross = 1.0\nepsilon_cross = 0.2\n")
+    with pytest.raises(ParameterError, match="atomistic.cutoff_cross"):
+        load_scene(path)

@@ -173,13 +173,17 @@ def _damping_bracket(material: Material, target: float, v_ref: float, law: Conta
         hi *= BRACKET_GROWTH
 
 
-def _calibrate_one(material: Material, v: float, target: float, law: ContactModel) -> tuple[float, bool, int]:
+def _calibrate_one(material: Material, v: float, target: float, law: ContactModel,
+                   allow_stuck: bool = False) -> tuple[float, bool, int]:
     """eta whose two-sphere impact at ``v`` (d/sqrt(d/g)) with ``law`` gives ``target``, whether the target lies
-    above the undamped e (eta = 0 then), and the LAMMPS runs it took."""
+    above the undamped e (eta = 0 then; with ``allow_stuck`` also where the undamped contact sticks), and the
+    LAMMPS runs it took."""
     if not target > 0.0:
         raise CalibrationError(f"target e = {target:.4g} at v = {v:g} d/tau is not positive: a contact that sticks "
                                f"cannot be calibrated by damping")
     e_undamped = _restitution(material, law, 0.0, v)
+    if e_undamped == 0.0 and allow_stuck:  # the best the contact does: it sticks (simulated e 0, the residual says)
+        return 0.0, True, 1
     if e_undamped == 0.0:
         v_s = law.normal.sticking_velocity(material.pair_contact())
         raise CalibrationError(f"target e = {target:.4g} at v = {v:g} d/tau: the undamped {law.normal.model} contact "
@@ -207,7 +211,7 @@ def _eta_uncertainty(material: Material, eta: float, v: float, sigma_e: float, l
 
 
 def calibrate(speeds_atomistic, targets, target_sems, speed_factor: float, material: Material,
-              friction: float | None = None, normal: str = "jkr") -> Calibration:
+              friction: float | None = None, normal: str = "jkr", allow_stuck: bool = False) -> Calibration:
     """The damping table: at each atomistic speed, the eta whose LAMMPS e equals the atomistic mean.
 
     Parameters
@@ -226,6 +230,10 @@ def calibrate(speeds_atomistic, targets, target_sems, speed_factor: float, mater
         Mindlin friction coefficient mu (dimensionless); None: no tangential model.
     normal : str, optional
         Normal model, a name of ``multiscale.laws.REGISTRY['normal']`` (``hertz`` whenever gamma = 0).
+    allow_stuck : bool, optional
+        Where the undamped contact already sticks (its adhesion alone), take eta = 0, flagged in ``undamped``
+        (simulated e 0, the residual -target), instead of refusing: for a measured surface energy, whose atoms
+        bounce in some seeds where the DEM contact cannot.
 
     Returns
     -------
@@ -258,7 +266,7 @@ def calibrate(speeds_atomistic, targets, target_sems, speed_factor: float, mater
     speeds, damping, sigma, simulated, undamped, runs = [], [], [], [], [], 0
     for v, target, sem in zip(v_atom, targets, sems, strict=True):
         v_dem = factor * v
-        eta, above, n = _calibrate_one(material, v_dem, float(target), law)
+        eta, above, n = _calibrate_one(material, v_dem, float(target), law, allow_stuck)
         undamped.append(above)
         speeds.append(v_dem)
         damping.append(eta)

@@ -95,8 +95,9 @@ def _scale_record(store: Store, sweep: dict, scale: ScaleMap, material: Material
 
 
 def _calibration_record(store: Store, fit_rec: dict, scale_rec: dict, chosen: DissipationFit, material: Material,
-                        friction: float | None, normal: str) -> dict:
-    """The damping-table record for these inputs: reused from the store, or calibrated in LAMMPS now."""
+                        friction: float | None, normal: str, adhesive: bool = False) -> dict:
+    """The damping-table record for these inputs: reused from the store, or calibrated in LAMMPS now (``adhesive``:
+    a measured surface energy, eta = 0 where its undamped contact sticks)."""
     speed = scale_rec["outputs"]["speed"]["value"]
     inputs = {"fit": fit_rec["id"], "scale": scale_rec["id"], "material": asdict(material), "friction": friction,
               "speeds_atomistic": chosen.speeds, "targets": chosen.means,
@@ -104,11 +105,13 @@ def _calibration_record(store: Store, fit_rec: dict, scale_rec: dict, chosen: Di
               "units": "atomistic lj (sigma/tau) -> DEM reduced (d/sqrt(d/g)) by the measured speed factor"}
     if normal != DEFAULT_NORMAL:  # named only when not the default, so that earlier records keep their ids
         inputs["normal_model"] = normal
+    if adhesive:
+        inputs["allow_stuck"] = True
     old = store.lookup("bridge.calibration", inputs)
     if old is not None:
         return old
     cal = calibrate(chosen.speeds, chosen.means, inputs["target_sems"], speed, material, friction=friction,
-                    normal=normal)
+                    normal=normal, allow_stuck=adhesive)
     return store.write("bridge.calibration", inputs,
                        {"damping": quantity(cal.damping[0], handoff.FIELD_UNITS["damping"],
                                             cal.damping_uncertainty[0]),
@@ -357,7 +360,7 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
     scale_rec = _scale_record(store, sweep, scale, material)
     gamma_rec = None if adhesion is None else surface_energy_record(store, adhesion, scale_rec, scale, material)
     material = with_surface_energy(material, gamma_rec and gamma_rec["outputs"]["surface_energy"]["value"])
-    cal_rec = _calibration_record(store, fit_rec, scale_rec, chosen, material, friction, normal)
+    cal_rec = _calibration_record(store, fit_rec, scale_rec, chosen, material, friction, normal, gamma_rec is not None)
     inputs_rec = _inputs_record(store, cal_rec, normal, friction, rolling, twisting)
     params = _handoff_parameters(material, cal_rec, inputs_rec, {"rolling": rolling, "twisting": twisting}, gamma_rec)
     table = DampingTable.from_handoff({k: v["value"] for k, v in params.items()})

@@ -184,10 +184,12 @@ def _chain_errors(doc: dict, store: Store, quick: bool) -> list[str]:
             and _same_list(inputs.get("targets"), list(chosen.means), REFIT_RTOL)):
         errors.append(f"calibration record {cid[:16]}: its speeds and targets are not the fit's")
     errors += _material_errors(doc, cid, inputs.get("material"), scale["inputs"]["material"], redone, adhesion)
+    if adhesion is None and inputs.get("allow_stuck"):
+        errors.append(f"calibration record {cid[:16]}: allow_stuck is for a measured surface energy; its sweep is WCA")
     if not quick and not errors:
         again = calibrate(inputs["speeds_atomistic"], inputs["targets"], inputs["target_sems"], redone.speed,
                           Material(**inputs["material"]), friction=inputs.get("friction"),
-                          normal=inputs.get("normal_model", "jkr"))
+                          normal=inputs.get("normal_model", "jkr"), allow_stuck=inputs.get("allow_stuck", False))
         if not _same_list(cal["outputs"]["damping_coefficients"]["value"], list(again.damping), REFIT_RTOL):
             errors.append(f"calibration record {cid[:16]}: its damping table is not what a calibration on its "
                           f"inputs gives in LAMMPS ({again.damping!r})")
