@@ -25,8 +25,8 @@ from ..study import Job, More, Study
 from .adhesion import PULL_STEP, SLAB_CELLS, SLAB_DEPTH, work_of_adhesion
 from .build import MAX_RADIUS, MIN_RADIUS
 from .collision import adhesive_pair, collide
-from .protocol import (DEFAULT_DT, DEFAULT_REGISTRY, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, MAX_SEED,
-                       MAX_VELOCITY, NVESettings, checked_protocol)
+from .protocol import (DEFAULT_DT, DEFAULT_REGISTRY, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, MAX_ANGLE,
+                       MAX_SEED, MAX_VELOCITY, NVESettings, checked_protocol)
 from .thermalization import thermal_pair, thermalize
 from .ranks import on_ranks, share_cores
 
@@ -89,6 +89,9 @@ _OUTPUT_UNITS = {"restitution": "1", "restitution_cm": "1", "energy_drift": "1",
 
 def _collision_outputs(summary: dict) -> dict:
     out = {k: quantity(summary[k], u) for k, u in _OUTPUT_UNITS.items()}
+    if summary.get("angle"):  # an oblique collision: its tangential restitution
+        out.update(angle=quantity(summary["angle"], "degree"),
+                   restitution_tangential=quantity(summary["restitution_tangential"], "1"))
     out.update(outcome=summary["outcome"], reliable=summary["reliable"], warnings=summary["warnings"],
                n_atoms=summary["n_atoms"], stop_reason=summary["stop_reason"], channels=summary["channels"],
                registry=summary.get("registry", {}), loading=summary.get("loading"))
@@ -139,10 +142,10 @@ def _thermalize_task(radius, temperature, steps, seed, dt, ranks=1, registry="he
                     steps, seed, dt, registry=registry)
 
 
-def _collide_task(hot, velocity, dt, settings, run_dir, ranks=1):
-    """Worker: one collision (on ``ranks`` MPI ranks); writes result.json and budget.csv into ``run_dir`` as soon
-    as it is done."""
-    result = on_ranks(ranks, collide, hot, velocity, dt, settings=settings)
+def _collide_task(hot, velocity, dt, settings, run_dir, ranks=1, angle=0.0):
+    """Worker: one collision (on ``ranks`` MPI ranks, at ``angle`` degrees); writes result.json and budget.csv into
+    ``run_dir`` as soon as it is done."""
+    result = on_ranks(ranks, collide, hot, velocity, dt, settings=settings, angle=angle)
     result.save(run_dir)
     return result.to_dict()
 
@@ -215,7 +218,7 @@ def _collision_job(hot, state: tuple, v: float, run_dir: Path, inputs: dict, dt:
                    ranks: int) -> Job:
     """One collision of the thermalised pair ``hot``; a failure leaves ``run_dir/error.json``, a success removes it."""
     error = Path(run_dir) / "error.json"
-    return Job(("collide", v, state), _collide_task, (hot, v, dt, settings, run_dir, ranks),
+    return Job(("collide", v, state), _collide_task, (hot, v, dt, settings, run_dir, ranks, inputs.get("angle", 0.0)),
                fails=((error, dict(velocity=v, seed=state[0], run_dir=str(run_dir), units="lj")),), clears=(error,),
                data=(state, run_dir, inputs))
 
@@ -265,7 +268,8 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
               thermostat_steps: int = DEFAULT_THERMOSTAT_STEPS, dt: float = DEFAULT_DT, progress: bool = True,
               store: str | Path | None = None, force: bool = False, plots: bool = True,
               independent_states: bool = False, ranks: int | None = None, registry: str = DEFAULT_REGISTRY,
-              epsilon_cross: float | None = None, cutoff_cross: float | None = None, **nve_kwargs) -> SweepResult:
+              epsilon_cross: float | None = None, cutoff_cross: float | None = None, angle: float = 0.0,
+              **nve_kwargs) -> SweepResult:
     """Collide pairs of one radius at each speed for each thermal seed, one fresh process per LAMMPS run.
 
     Parameters
@@ -291,11 +295,13 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
     independent_states : bool
         Every (speed, seed) from its own thermalisation (:func:`thermal_seed`); default one state per seed.
     registry : str
-        "thermal" (default: the particles keep their thermal translation and rotation) or "held"
-        (:func:`~multiscale.atomistic.thermalization.thermalize`).
+        "thermal" (default: each particle keeps its thermal drift and spin) or "held" (:func:`.thermalize`).
     epsilon_cross, cutoff_cross : float, optional
         Adhesive particles (epsilon, sigma; :func:`~multiscale.atomistic.collision.adhesive_pair`): the record gains
         ``capture`` (:func:`capture_speed`) and an ``atomistic.adhesion`` parent (work of adhesion, measured once).
+    angle : float
+        Oblique impacts at this angle from the collision axis, in [0, 80) degrees (:func:`.collide`): the table
+        gains ``restitution_tangential`` statistics. An input of the records only when not 0.
     **nve_kwargs
         Fields of :class:`NVESettings`.
 
@@ -308,18 +314,15 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
     multiscale.errors.ParameterError
         Any bad value, before LAMMPS starts.
     """
-    radius = check_real("radius", radius, MIN_RADIUS, MAX_RADIUS)
-    velocities = check_reals("velocities", velocities, 0.0, MAX_VELOCITY, lo_open=True)
-    seed_list = _seed_list(seeds)
+    radius, velocities, seed_list = _checked_sweep(radius, velocities, seeds)
     temperature, thermostat_steps, dt, _ = checked_protocol(temperature, thermostat_steps, dt, seed_list[0])
     settings, out = NVESettings(**nve_kwargs), Path(out)
     workers = None if workers is None else check_int("workers", workers, 1, MAX_WORKERS)
     cross = adhesive_pair(epsilon_cross, cutoff_cross)
-    pair = thermal_pair(radius, temperature, thermostat_steps, dt, registry, cross)
-    pair_id = atoms_hash(pair)
+    pair_id = atoms_hash(pair := thermal_pair(radius, temperature, thermostat_steps, dt, registry, cross))
     share_cores(len(velocities) * len(seed_list), len(pair) // 2, ranks, workers)  # bad ranks / workers refused now
     params = _run_inputs(radius, temperature, thermostat_steps, dt, settings, pair_id, independent_states, registry,
-                         cross)
+                         cross, check_real("angle", angle, 0.0, MAX_ANGLE, hi_open=True))
     with Study(out, "multiscale sweep") as study:
         _check_settings(study, params)
         store = Store(out / "store" if store is None else store)
@@ -342,10 +345,12 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
                        files=files, record=record, store=store.path)
 
 
-def _seed_list(seeds) -> list[int]:
-    """A count K (seeds 1..K) or the seeds themselves, checked, as a sorted list."""
-    return (list(range(1, check_int("seeds", seeds, 1, MAX_SEEDS) + 1)) if isinstance(seeds, int)
-            else sorted({check_int("seeds", s, 1, MAX_SEED) for s in seeds}))
+def _checked_sweep(radius, velocities, seeds) -> tuple[float, list[float], list[int]]:
+    """The radius (sigma) and speeds (sigma/tau), checked; the seeds as a sorted list (a count K: seeds 1..K)."""
+    seed_list = (list(range(1, check_int("seeds", seeds, 1, MAX_SEEDS) + 1)) if isinstance(seeds, int)
+                 else sorted({check_int("seeds", s, 1, MAX_SEED) for s in seeds}))
+    return (check_real("radius", radius, MIN_RADIUS, MAX_RADIUS),
+            check_reals("velocities", velocities, 0.0, MAX_VELOCITY, lo_open=True), seed_list)
 
 
 def _adhesion_slot(store: Store, cross: dict | None) -> list:
@@ -367,10 +372,10 @@ def _sweep_record(store: Store, inputs: dict, runs: list, parents: list | None) 
 
 
 def _run_inputs(radius, temperature, thermostat_steps, dt, settings, pair_id, independent_states, registry,
-                cross=None) -> dict:
-    """The inputs every collision record of the sweep shares (LJ units); ``independent_states``, ``registry`` and
-    ``cross`` are keys only when not the old default (True, "thermal", an adhesive cross interaction), so that
-    records made before they existed are reused."""
+                cross=None, angle=0.0) -> dict:
+    """The inputs every collision record of the sweep shares (LJ units); ``independent_states``, ``registry``,
+    ``cross`` and ``angle`` are keys only when not the old default (True, "thermal", an adhesive cross interaction,
+    an oblique angle in degrees), so that records made before they existed are reused."""
     params = dict(radius=radius, temperature=temperature, thermostat_steps=thermostat_steps, dt=dt,
                   nve=asdict(settings), pair_atoms_sha256=pair_id, units="lj")
     if independent_states:
@@ -379,6 +384,8 @@ def _run_inputs(radius, temperature, thermostat_steps, dt, settings, pair_id, in
         params["registry"] = "thermal"
     if cross is not None:
         params["cross"] = cross
+    if angle:
+        params["angle"] = angle
     return params
 
 
@@ -430,7 +437,8 @@ def summarize(runs: list[dict]) -> list[dict]:
     list of dict
         One row per speed, in increasing speed: ``velocity`` (sigma/tau), ``n_runs``, ``n_reliable``,
         ``outcomes`` (the distinct outcomes, sorted, joined by ``;``), ``energy_drift_max`` (dimensionless) and,
-        for ``restitution`` and ``restitution_cm``, ``<key>_mean``, ``<key>_std`` (ddof=1) and ``<key>_sem``
+        for ``restitution`` and ``restitution_cm`` (and ``restitution_tangential`` of oblique runs),
+        ``<key>_mean``, ``<key>_std`` (ddof=1) and ``<key>_sem``
         (std / sqrt(n)), dimensionless; std and sem are None where one run gives no spread; and
         ``channel_<name>_mean`` for each of :data:`CHANNELS`, the mean fraction of K_cm (dimensionless); and
         ``offset_max`` (sigma) and ``tilt_max`` (degrees), the worst registry at the start of NVE
@@ -445,7 +453,8 @@ def summarize(runs: list[dict]) -> list[dict]:
         row = dict(velocity=v, n_runs=len(group), n_reliable=sum(r["reliable"] for r in group),
                    outcomes=";".join(sorted({r["outcome"] for r in group})),
                    energy_drift_max=max(r["energy_drift"] for r in group))
-        for key in ("restitution", "restitution_cm"):
+        oblique = ("restitution_tangential",) if any(r.get("restitution_tangential") is not None for r in group) else ()
+        for key in ("restitution", "restitution_cm", *oblique):
             x = np.array([r[key] for r in group], dtype=float)
             std = float(np.std(x, ddof=1)) if len(x) > 1 else None  # no spread from a single seed
             row.update({f"{key}_mean": float(x.mean()), f"{key}_std": std,

@@ -14,6 +14,7 @@ from ..mesoscale.timestep import MAX_SPEED, choose_timestep
 from ..provenance import RecordError, Store, handoff, quantity
 from .adhesion import capture_note, fitted_runs, surface_energy_record, with_surface_energy
 from .calibration import calibrate, law_restitution
+from .friction import FRICTION_METHOD, friction_record
 from .rederive import rederive_errors, rerun_errors
 from .dissipation import MAX_BUDGET_ERROR, DissipationFit, fit_restitution, plot_fit
 from .scale import ELASTIC_FRACTION, SCALE_METHODS, SCALE_UNITS, ScaleMap, measure_scale
@@ -193,9 +194,11 @@ def _inputs_record(store: Store, cal_rec: dict, normal: str, friction: float | N
 
 
 def _handoff_parameters(material: Material, cal_rec: dict, inputs_rec: dict,
-                        sub_models: dict[str, SubModel | None], gamma_rec: dict | None = None) -> dict:
+                        sub_models: dict[str, SubModel | None], measured: dict | None = None) -> dict:
     """Every hand-off parameter with the record field it comes from (``source``, re-derived on every load); the
-    surface energy from ``gamma_rec`` (``bridge.adhesion``, measured) when an adhesive sweep gave one."""
+    surface energy and the friction from ``measured``'s records (:func:`_measured`) where the atoms gave them."""
+    measured = measured or {}
+    gamma_rec, friction_rec = measured.get("surface_energy"), measured.get("friction")
     cal, given = cal_rec["id"], inputs_rec["id"]
     source = "from SI via DEMUnits" if material.si.get("units") else "input material (DEM reduced units)"
 
@@ -236,7 +239,12 @@ def _handoff_parameters(material: Material, cal_rec: dict, inputs_rec: dict,
             q["value"], q["unit"], "measured: gamma = w/2 of the sweep's cross interaction (two (100) half-crystals "
             "separated quasi-statically), mapped by elastic similarity, gamma / (E* R) equal on both scales",
             [gamma_rec["id"]], q["uncertainty"], source=f"{gamma_rec['id']}:outputs.surface_energy", origin="measured")
-    if taken["friction"] is not None:
+    if friction_rec is not None:
+        q = friction_rec["outputs"]["friction"]
+        params["friction"] = handoff.parameter(q["value"], "1", f"measured: {FRICTION_METHOD}", [friction_rec["id"]],
+                                               q["uncertainty"], source=f"{friction_rec['id']}:outputs.friction",
+                                               origin="measured")
+    elif taken["friction"] is not None:
         params["friction"] = handoff.parameter(taken["friction"], "1", "input", [given],
                                                source=f"{given}:inputs.friction")
     for slot, sub in sub_models.items():
@@ -258,9 +266,15 @@ def _scale_section(scale_rec: dict) -> dict:
     return out
 
 
-def _check_inputs(max_impact_speed, normal, friction, rolling, twisting, target, report_speeds) -> None:
-    """Every input of :func:`fit_dissipation` that is not the sweep, checked before anything is read or run."""
+def _check_inputs(max_impact_speed, normal, friction, rolling, twisting, target, report_speeds,
+                 friction_sweeps=None) -> list:
+    """Every input of :func:`fit_dissipation` that is not the sweep, checked before anything is read or run; returns
+    the report speeds (default :data:`DEFAULT_REPORT_SPEEDS` up to ``max_impact_speed``, and that)."""
     check_real("max_impact_speed", max_impact_speed, 0.0, MAX_SPEED, lo_open=True)
+    if report_speeds is None:
+        report_speeds = sorted({v for v in DEFAULT_REPORT_SPEEDS if v <= max_impact_speed} | {max_impact_speed})
+    if friction is not None and friction_sweeps:
+        raise ParameterError("friction", friction, "None when the friction is measured from friction_sweeps")
     for v in report_speeds:
         check_real("report_speeds", v, 0.0, max_impact_speed, lo_open=True)
     lookup("normal", normal, "normal")
@@ -269,11 +283,12 @@ def _check_inputs(max_impact_speed, normal, friction, rolling, twisting, target,
     for slot, sub in (("rolling", rolling), ("twisting", twisting)):
         if sub is not None and (not isinstance(sub, SubModel) or sub.slot != slot):
             raise ParameterError(slot, sub, f"a {slot} sub-model of multiscale.laws (e.g. laws.Rolling(k, g, mu))")
-        if sub is not None and friction is None:
+        if sub is not None and friction is None and not friction_sweeps:
             raise ParameterError("friction", None, f"a friction coefficient when {slot} is handed over (rolling and "
                                                    f"twisting ride on the tangential model)")
     if target not in TARGETS:
         raise ParameterError("target", target, f"one of {', '.join(TARGETS)}")
+    return list(report_speeds)
 
 
 def _timestep_note(material: Material, max_impact_speed: float) -> dict:
@@ -299,7 +314,8 @@ def _notes(chosen, fit_rec, cal_rec, scale_rec, target, plot_path, timestep, mat
 def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material = REPORT_REGIME,
                     max_impact_speed: float = DEFAULT_MAX_IMPACT_SPEED, friction: float | None = None,
                     rolling: SubModel | None = None, twisting: SubModel | None = None, plots: bool = True,
-                    target: str = DEFAULT_TARGET, report_speeds=None, normal: str = DEFAULT_NORMAL) -> dict:
+                    target: str = DEFAULT_TARGET, report_speeds=None, normal: str = DEFAULT_NORMAL,
+                    friction_sweeps=None) -> dict:
     """Fit a sweep's e(v), measure the scale mapping, calibrate the damping table and write the hand-off file.
 
     Parameters
@@ -314,10 +330,13 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
         Top impact speed, d/sqrt(d/g): refused if the contact cannot take it (the Hertz overlap rule); the time step
         there goes into the notes, for information (the DEM stage chooses its step per impact speed).
     friction : float, optional
-        Mindlin friction coefficient, handed over as given.
+        Mindlin friction coefficient, handed over as given (origin "scene").
     rolling, twisting : SubModel, optional
         Rolling / twisting sub-models (:mod:`multiscale.laws`, e.g. ``laws.Rolling(k, g, mu)``, DEM reduced units),
         handed over as given.
+    friction_sweeps : sequence of path, optional
+        Oblique sweeps of the same particles into the same store (``multiscale sweep --angle DEG --store``): the
+        friction is then measured from them (:mod:`.friction`, origin "measured"); not with ``friction``.
     plots : bool
         Write ``<out>.fit.png``.
     target : {"normal", "budget"}
@@ -346,9 +365,8 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
     multiscale.bridge.calibration.CalibrationError
         No damping reproduces the target at some speed.
     """
-    report_speeds = list(sorted({v for v in DEFAULT_REPORT_SPEEDS if v <= max_impact_speed} | {max_impact_speed})
-                         if report_speeds is None else report_speeds)
-    _check_inputs(max_impact_speed, normal, friction, rolling, twisting, target, report_speeds)
+    report_speeds = _check_inputs(max_impact_speed, normal, friction, rolling, twisting, target, report_speeds,
+                                  friction_sweeps)
     timestep = _timestep_note(material, max_impact_speed)  # a top speed the contact cannot take: refused now
     store, sweep = _sweep_record(Path(sweep_dir))
     adhesion, runs = fitted_runs(store, sweep)  # adhesion None for WCA; an adhesive sweep's stuck runs left out
@@ -356,25 +374,61 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
     scale = measure_scale(runs, chosen.values[chosen.names.index("v_y")], material)
     plot_path = Path(out).with_suffix(".fit.png") if plots else None
     Path(out).parent.mkdir(parents=True, exist_ok=True)
-    fit_rec = _fit_record(store, sweep, chosen, fits, target, adhesion is not None)
-    scale_rec = _scale_record(store, sweep, scale, material)
-    gamma_rec = None if adhesion is None else surface_energy_record(store, adhesion, scale_rec, scale, material)
-    material = with_surface_energy(material, gamma_rec and gamma_rec["outputs"]["surface_energy"]["value"])
-    cal_rec = _calibration_record(store, fit_rec, scale_rec, chosen, material, friction, normal, gamma_rec is not None)
+    fit_rec, scale_rec = _fit_record(store, sweep, chosen, fits, target, adhesion is not None), \
+        _scale_record(store, sweep, scale, material)
+    measured = _measured(store, sweep, adhesion, scale_rec, scale, material, friction_sweeps)
+    material = with_surface_energy(material, _value(measured["surface_energy"]))
+    friction = friction if measured["friction"] is None else _value(measured["friction"])
+    cal_rec = _calibration_record(store, fit_rec, scale_rec, chosen, material, friction, normal, adhesion is not None)
     inputs_rec = _inputs_record(store, cal_rec, normal, friction, rolling, twisting)
-    params = _handoff_parameters(material, cal_rec, inputs_rec, {"rolling": rolling, "twisting": twisting}, gamma_rec)
+    params = _handoff_parameters(material, cal_rec, inputs_rec, {"rolling": rolling, "twisting": twisting}, measured)
     table = DampingTable.from_handoff({k: v["value"] for k, v in params.items()})
     check = restitution_check(chosen, material, table, friction, scale.speed, normal)
     beyond = beyond_range(material, table, friction, scale.speed, report_speeds, normal)
     if plots:  # the atomistic points, the fit and what the DEM contact does at the same speeds
         plot_fit(chosen, fits, plot_path, dem=check)
     notes = _notes(chosen, fit_rec, cal_rec, scale_rec, target, plot_path, timestep, material, beyond, normal)
-    if gamma_rec is not None:
-        notes["capture"] = capture_note(sweep, scale.speed, material, normal, table, friction)
+    notes.update(_measured_notes(measured, sweep, scale.speed, material, normal, table, friction))
     doc = handoff.build(params, store.path, restitution_check=check, notes=notes, scale=_scale_section(scale_rec))
+    return _written(doc, out, store, params, [cal_rec["id"], inputs_rec["id"]])
+
+
+def _measured(store: Store, sweep: dict, adhesion: dict | None, scale_rec: dict, scale: ScaleMap,
+              material: Material, friction_sweeps) -> dict:
+    """The records of what the atoms measured beyond the damping: ``surface_energy`` (``bridge.adhesion``, an
+    adhesive sweep's) and ``friction`` (``bridge.friction``, from ``friction_sweeps``); None where not measured."""
+    return {"surface_energy": None if adhesion is None else surface_energy_record(store, adhesion, scale_rec, scale,
+                                                                                   material),
+            "friction": None if not friction_sweeps else friction_record(store, friction_sweeps,
+                                                                         lambda d: _sweep_record(Path(d)), sweep)}
+
+
+def _value(record: dict | None):
+    """The value of a measured record's quantity (its kind's one parameter), None for None."""
+    if record is None:
+        return None
+    name = "surface_energy" if record["kind"] == "bridge.adhesion" else "friction"
+    return record["outputs"][name]["value"]
+
+
+def _measured_notes(measured: dict, sweep: dict, speed: float, material: Material, normal: str, table, friction):
+    """``capture`` for a measured surface energy (:func:`~.adhesion.capture_note`), ``friction`` (the angle
+    series' table) for a measured friction."""
+    notes = {}
+    if measured["surface_energy"] is not None:
+        notes["capture"] = capture_note(sweep, speed, material, normal, table, friction)
+    if measured["friction"] is not None:
+        out = measured["friction"]["outputs"]
+        notes["friction"] = {"record": measured["friction"]["id"], "table": out["table"],
+                             "angle": out["angle"]["value"], "at_largest_angle": out["at_largest_angle"]}
+    return notes
+
+
+def _written(doc: dict, out, store: Store, params: dict, parents: list) -> dict:
+    """Write the hand-off file and its ``bridge.handoff`` record; return ``doc``."""
     handoff.write(doc, out)
     store.write("bridge.handoff", {"handoff_id": doc["id"]},
-                {"path": str(Path(out).resolve()), "parameters": sorted(params)}, [cal_rec["id"], inputs_rec["id"]])
+                {"path": str(Path(out).resolve()), "parameters": sorted(params)}, parents)
     return doc
 
 

@@ -156,10 +156,15 @@ def add_sweep(sp) -> None:
     sp.add_argument("--workers", type=int, default=None, help="worker processes (None: one per core)")
     sp.add_argument("--out", default="results/sweep", help="output folder")
     sp.add_argument("--force", action="store_true", help="rerun collisions even if the record store has them")
+    sp.add_argument("--store", default=None, help="record store (default OUT/store): e.g. another sweep's, so that "
+                                                  "fit-dissipation --friction-sweeps can name its records")
     sp.add_argument("--independent-states", action="store_true",
                     help="thermalise every (speed, seed) on its own instead of one state per seed")
     sp.add_argument("--ranks", type=int, default=None,
                     help="MPI ranks per run (None: runs in parallel, one rank each, unless fewer runs than cores)")
+    sp.add_argument("--angle", type=float, default=0.0,
+                    help="oblique impacts at this angle from the collision axis, degrees (the table then gains the "
+                         "tangential restitution; fit-dissipation --friction-sweeps measures mu from such sweeps)")
     protocol(sp)
     cross(sp)
 
@@ -170,7 +175,7 @@ def do_sweep(args) -> dict:
                     temperature=args.temperature, thermostat_steps=args.thermostat_steps, dt=args.dt,
                     progress=on_terminal(not args.json), force=args.force, independent_states=args.independent_states,
                     ranks=args.ranks, registry=args.registry, epsilon_cross=args.epsilon_cross,
-                    cutoff_cross=args.cutoff_cross)
+                    cutoff_cross=args.cutoff_cross, angle=args.angle, store=args.store)
     summary = {"out": str(res.out), "n_runs": len(res.runs), "ran": res.ran, "reused": res.reused,
                "failed": res.failed, "table": res.table, "files": res.files,
                "record": None if res.record is None else res.record["id"], "store": str(res.store),

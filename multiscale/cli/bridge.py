@@ -42,6 +42,9 @@ def add_fit_dissipation(sp) -> None:
     sp.add_argument("--max-impact-speed", type=float, default=DEFAULT_MAX_IMPACT_SPEED,
                     help="top impact speed, d/sqrt(d/g), for the recommended dt")
     sp.add_argument("--friction", type=float, default=None, help="Mindlin friction coefficient handed over")
+    sp.add_argument("--friction-sweeps", type=lambda t: [x for x in t.split(",") if x], default=None,
+                    metavar="DIR[,DIR...]", help="oblique sweeps (sweep --angle DEG --store SWEEP_DIR/store) of the "
+                                                 "same particles: the friction is measured from them")
     sp.add_argument("--target", choices=list(TARGETS), default=DEFAULT_TARGET,
                     help="atomistic e calibrated to: normal (centre-of-mass normal e) or budget (energy budget)")
 
@@ -49,7 +52,7 @@ def add_fit_dissipation(sp) -> None:
 def do_fit_dissipation(args) -> dict:
     """Sweep -> fit -> calibration -> hand-off file; the verified document."""
     doc = fit_dissipation(args.sweep_dir, args.out, max_impact_speed=args.max_impact_speed, friction=args.friction,
-                          target=args.target)
+                          target=args.target, friction_sweeps=args.friction_sweeps)
     if not args.json:
         f, sc = doc["notes"]["fit"], doc["scale"]
         print(f"fit {f['form']}: " + ", ".join(f"{k} = {v:.4g}" for k, v in f["parameters"].items())
