@@ -11,12 +11,14 @@ import time
 from pathlib import Path
 
 from .atomistic.cost import ATOM_STEPS_PER_SECOND, estimate_collision
+from .atomistic.elastic import elastic_constants
 from .atomistic.protocol import DEFAULT_TEMPERATURE
 from .atomistic.sweep import run_sweep
 from .bridge.chain import fit_dissipation
 from .io import write_atomic, write_json
 from .study import Study
 from .mesoscale.campaign import check_feasible, run_campaign
+from .mesoscale.material import REPORT_REGIME
 from .errors import ParameterError, check_int
 from .runner import MAX_WORKERS, default_workers
 from .scene import Scene, load_scene
@@ -93,11 +95,36 @@ def plan_pipeline(scene: Scene, workers: int | None = None) -> dict:
              wall_seconds=math.ceil(n_impacts / w_meso) * per_impact),
     ]
     total = {k: sum(s[k] for s in stages) for k in ("runs", "core_seconds", "wall_seconds")}
+    coverage = campaign_coverage(a.velocities, m.velocities, runs[0]["n_per_particle"], a.radius)
     rule = (f"atomistic: {ATOM_STEPS_PER_SECOND:.3g} atom-steps per core-second, NVE ~ approach + stick window; "
             f"bridge: {BRIDGE_SECONDS:g} s per swept speed; impacts: {MESO_REFERENCE_SECONDS:g} s x "
             f"(N/{MESO_REFERENCE_SPHERES})^{MESO_EXPONENT:g} per run (two measured points); wall time assumes the runs "
             "spread evenly")
-    return dict(scene=scene.source, workers=workers, stages=stages, total=total, rule=rule)
+    return dict(scene=scene.source, workers=workers, stages=stages, total=total, rule=rule, coverage=coverage)
+
+
+def campaign_coverage(swept, campaign, n_per_particle: int, radius: float) -> list[dict]:
+    """Where each campaign speed (d/sqrt(d/g)) falls against the swept atomistic speeds (sigma/tau), before any run.
+
+    The speed factor is estimated with the crystal's Hill E* (:func:`~.atomistic.elastic.elastic_constants`, one
+    static LAMMPS stress evaluation of a small cell) in place of the faceted particles' loading-curve E*, which the
+    sweep then measures (76.6 against 51.7 at R = 6.5: the mapped atomistic speeds come out ~1.2 x higher; the
+    estimate is a guide). Per speed: ``velocity_dem``, ``velocity_atomistic`` (sigma/tau), ``inside`` (bool),
+    ``outside_by`` (factor below or above, None inside), ``below_thermal`` (below the pair's thermal
+    centre-of-mass speed sqrt(kT/M), M = N m_atom) and ``speed_factor_estimate`` ((d/sqrt(d/g)) per (sigma/tau)).
+    """
+    contact = REPORT_REGIME.pair_contact()
+    rho_atom = n_per_particle / (4.0 / 3.0 * math.pi * radius ** 3)
+    factor = math.sqrt((contact.modulus / contact.density) / (elastic_constants()["effective_modulus"] / rho_atom))
+    thermal, lo, hi = math.sqrt(DEFAULT_TEMPERATURE / n_per_particle), min(swept), max(swept)
+    out = []
+    for v in campaign:
+        u = v / factor
+        out.append({"velocity_dem": v, "velocity_atomistic": u, "inside": lo <= u <= hi,
+                    "outside_by": None if lo <= u <= hi else (f"x{lo / u:.3g} below" if u < lo
+                                                              else f"x{u / hi:.3g} above"),
+                    "below_thermal": u < thermal, "speed_factor_estimate": factor, "units": "dem_reduced / lj"})
+    return out
 
 
 def format_plan(plan: dict) -> str:
@@ -109,6 +136,12 @@ def format_plan(plan: dict) -> str:
     t = plan["total"]
     lines += [f"{'total':38} {t['runs']:>6} {t['core_seconds']:>10.0f} {t['wall_seconds']:>10.0f}  "
               f"(~{t['wall_seconds'] / 3600:.2g} h wall)", "", f"estimates: {plan['rule']}"]
+    outside = [c for c in plan.get("coverage", []) if not c["inside"]]
+    if outside:
+        lines += ["", "campaign speeds outside the swept range (scale estimated with the crystal's E*; the damping "
+                      "there is held at the end value, unmeasured):"]
+        lines += [f"  {c['velocity_dem']:g} d/tau -> {c['velocity_atomistic']:.3g} sigma/tau: {c['outside_by']}"
+                  + (", below the thermal speed" if c["below_thermal"] else "") for c in outside]
     return "\n".join(lines)
 
 

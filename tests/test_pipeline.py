@@ -115,6 +115,7 @@ def test_pipeline_check_prints_the_plan_and_runs_nothing(tmp_path, monkeypatch, 
     assert main(["pipeline", "--check"]) == 0
     text = capsys.readouterr().out
     assert "valid" in text and "atomistic sweep" in text and "impact campaign" in text and "30 " in text
+    assert "0.1 d/tau -> " in text and "below the thermal speed" in text  # the campaign's slowest, extrapolated
     assert not list(tmp_path.iterdir())  # nothing ran, nothing written
     assert main(["pipeline", "--check", "--scene", "report_full", "--json"]) == 0
     plan = json.loads(capsys.readouterr().out)
@@ -122,6 +123,10 @@ def test_pipeline_check_prints_the_plan_and_runs_nothing(tmp_path, monkeypatch, 
     assert runs["atomistic sweep"] == 5 + 12 * 5 and runs["impact campaign"] == 300
     # the measured cost of the full study (docs/pipeline.md): ~57 core-hours for the impacts
     assert 40 * 3600 < plan["stages"][2]["core_seconds"] < 80 * 3600
+    cover = {c["velocity_dem"]: c for c in plan["coverage"]}
+    factor = cover[min(cover)]["speed_factor_estimate"]  # the crystal-E* estimate of 1 sigma/tau in d/sqrt(d/g)
+    assert 50 < factor < 100 and all(c["velocity_atomistic"] == pytest.approx(v / factor) for v, c in cover.items())
+    assert all(c["inside"] == (c["outside_by"] is None) for c in cover.values())
 
 
 @pytest.mark.parametrize("text,name", [("[outputs]\nplots = \"yes\"\n", "outputs.plots"),

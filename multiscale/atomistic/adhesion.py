@@ -47,7 +47,7 @@ GRIP_LAYERS = 2
 DEFAULT_CONTACT_STEPS = 2000
 
 
-def _setup_pull(eng: Engine, grip_lower: float, grip_upper: float) -> None:
+def setup_grips(eng: Engine, grip_lower: float, grip_upper: float) -> None:
     """Grips (atoms of body 1 below ``grip_lower``, of body 2 above ``grip_upper``, sigma), the force and energy
     across, the minimiser; then the contact relaxed with body 2 free (its equilibrium), and its grip held."""
     eng.command(f"region rlow block INF INF INF INF INF {grip_lower:.17g} units box",
@@ -57,11 +57,11 @@ def _setup_pull(eng: Engine, grip_lower: float, grip_upper: float) -> None:
                 "compute across p2 group/group p1", "thermo_style custom step pe c_across c_across[3]",
                 "thermo_modify norm no", "thermo 0", "min_style cg", "variable across_fz equal c_across[3]",
                 "variable across_e equal c_across")
-    _minimize(eng)
+    relax(eng)
     eng.command("fix grip2 g2 setforce 0.0 0.0 0.0")
 
 
-def _minimize(eng: Engine) -> tuple[float, float]:
+def relax(eng: Engine) -> tuple[float, float]:
     """Relax what the grips do not hold; return (potential energy epsilon, force on body 2 along z epsilon/sigma)."""
     eng.command(f"minimize {MIN_ETOL:g} {MIN_FTOL:g} 100000 1000000")
     return eng.thermo("pe"), eng.equal("across_fz")
@@ -76,7 +76,7 @@ def _pull(eng: Engine, step: float, max_displacement: float, cutoff: float) -> d
     quiet_steps, quiet, separated = int(math.ceil(cutoff / step)), 0, False
     while disp[-1] < max_displacement - 1e-12:
         eng.command(f"displace_atoms p2 move 0 0 {step:.17g} units box")
-        e, f = _minimize(eng)
+        e, f = relax(eng)
         disp.append(disp[-1] + step)
         energy.append(e)
         force.append(f)
@@ -158,7 +158,7 @@ def work_of_adhesion(epsilon_cross: float = DEFAULT_EPSILON_CROSS, cutoff_cross:
     z = slab.positions[:, 2]
     _, eng = start_pair(slab, None, "work of adhesion")
     try:
-        _setup_pull(eng, z.min() + (GRIP_LAYERS - 0.5) * 0.5 * a, z.max() - (GRIP_LAYERS - 0.5) * 0.5 * a)
+        setup_grips(eng, z.min() + (GRIP_LAYERS - 0.5) * 0.5 * a, z.max() - (GRIP_LAYERS - 0.5) * 0.5 * a)
         z0 = _interface_gap(eng)
         curve = _pull(eng, step, 2.0 * cut + 2.0, cut)
     finally:
@@ -179,6 +179,21 @@ def _interface_gap(eng: Engine) -> float:
     z1, z2 = x[types == 1, 2], x[types == 2, 2]
     top, bottom = z1[z1 > z1.max() - 0.2], z2[z2 < z2.min() + 0.2]
     return float(bottom.mean() - top.mean())
+
+
+def contact_pair(radius: float, epsilon_cross: float, cutoff_cross: float, seed: int, temperature: float,
+                 contact_steps: int):
+    """Two particles of ``radius`` (sigma) in contact, facets one (100) spacing apart (the crystal's own contact),
+    with the cross interaction (epsilon, sigma; refused where it cannot adhere) in ``info``, thermalised for
+    ``contact_steps`` Nose-Hoover steps at ``temperature`` (epsilon/kB) with ``seed`` when both are positive."""
+    eps, cut = _checked_cross(epsilon_cross, cutoff_cross)
+    pair = colliding_pair(radius)
+    a, part = pair.info["lattice_constant_sigma"], pair.arrays["particle"]
+    pair.positions[part == 1, 2] -= pair.info["gap_sigma"] - 0.5 * a
+    pair.info.update(cross_interaction(eps, cut))
+    if temperature > 0 and contact_steps > 0:
+        pair = thermalize(pair, temperature, contact_steps, seed)
+    return pair
 
 
 def pull_off(radius: float, epsilon_cross: float = DEFAULT_EPSILON_CROSS,
@@ -211,19 +226,13 @@ def pull_off(radius: float, epsilon_cross: float = DEFAULT_EPSILON_CROSS,
     eps, cut = _checked_cross(epsilon_cross, cutoff_cross)
     step = check_real("step", step, 1e-3, 0.2)
     contact_steps = check_int("contact_steps", contact_steps, 0, 1_000_000)
-    pair = colliding_pair(radius)
+    pair = contact_pair(radius, eps, cut, seed, temperature, contact_steps)
     a = pair.info["lattice_constant_sigma"]
-    part = pair.arrays["particle"]
-    shift = pair.info["gap_sigma"] - 0.5 * a  # facets one (100) spacing apart: the crystal's own contact
-    pair.positions[part == 1, 2] -= shift
-    pair.info.update(cross_interaction(eps, cut))
-    if temperature > 0 and contact_steps > 0:
-        pair = thermalize(pair, temperature, contact_steps, seed)
     z = pair.positions[:, 2]
     r = pair.info["radius_sigma"]
     _, eng = start_pair(pair, None, "pull-off")
     try:
-        _setup_pull(eng, z.min() + (GRIP_LAYERS - 0.5) * 0.5 * a, z.max() - (GRIP_LAYERS - 0.5) * 0.5 * a)
+        setup_grips(eng, z.min() + (GRIP_LAYERS - 0.5) * 0.5 * a, z.max() - (GRIP_LAYERS - 0.5) * 0.5 * a)
         curve = _pull(eng, step, 2.0 * cut + r, cut)
     finally:
         eng.close()
@@ -306,6 +315,6 @@ def save_adhesion(result: dict, out) -> list[str]:
     return sorted([*paths, str(out / "adhesion.json")])
 
 
-__all__ = ["DEFAULT_EPSILON_CROSS", "DEFAULT_CUTOFF_CROSS", "PULL_STEP", "FORCE_ZERO", "SLAB_CELLS", "SLAB_DEPTH",
-           "GRIP_LAYERS", "DEFAULT_CONTACT_STEPS", "half_crystals", "work_of_adhesion", "pull_off",
-           "measure_adhesion", "save_adhesion"]
+__all__ = ["contact_pair", "DEFAULT_EPSILON_CROSS", "DEFAULT_CUTOFF_CROSS", "PULL_STEP", "FORCE_ZERO", "SLAB_CELLS",
+           "SLAB_DEPTH", "GRIP_LAYERS", "setup_grips", "relax", "DEFAULT_CONTACT_STEPS", "half_crystals",
+           "work_of_adhesion", "pull_off", "measure_adhesion", "save_adhesion"]
