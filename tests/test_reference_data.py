@@ -55,10 +55,11 @@ def test_size_series_has_every_radius_and_speed_and_larger_particles_yield_earli
 
 @pytest.mark.slow  # one R = 11.4 collision with the report's protocol, ~1 min: CI's second step
 def test_a_committed_collision_is_what_the_code_gives_now():
-    """The table is not only read back: one of its runs (R = 11.4, v = 0.2, seed 1) made again gives its row."""
+    """The table is not only read back: one of its runs (R = 11.4, v = 0.2, seed 1) made again gives its row (the
+    table is of held states, the protocol it was made with; the default is thermal since issue 25)."""
     from multiscale.atomistic import run_collision
     row = next(r for r in _rows("r11.4_runs.csv") if float(r["velocity"]) == 0.2 and r["seed"] == "1")
-    res = run_collision(11.4, 0.2, seed=1)
+    res = run_collision(11.4, 0.2, seed=1, registry="held")
     assert (res.outcome, res.n_atoms) == (row["outcome"], int(row["n_atoms"]))
     assert res.restitution_cm == pytest.approx(float(row["restitution_cm"]), rel=1e-9)
     assert res.restitution == pytest.approx(float(row["restitution"]), rel=1e-9)

@@ -3,7 +3,9 @@
 Against the seed report's Figure 4 (R = 11.4): elastic (e ~ 1) at low speed, a fall from plastic deformation, and
 e well below 0.7 by v_coll = 1. The report puts the onset near v_coll ~ 0.4; with each particle's momentum and
 angular momentum held during NVT (the facets stay in registry) the onset moves to between 0.7 and 1 at R = 6.5
-(e = 0.956 at 0.7, 0.536 at 1); before the hold, drifting and turning particles began to fall at 0.3-0.5.
+(e = 0.956 at 0.7, 0.536 at 1); before the hold, drifting and turning particles began to fall at 0.3-0.5. These
+tests run that held protocol (``registry="held"``); the thermal default of issue 25 falls from 0.3 (e 0.987, 0.963,
+0.912 at 0.1, 0.2, 0.3 in a CI run).
 """
 import csv
 import json
@@ -24,7 +26,7 @@ VELOCITIES = [0.1, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0]
 @pytest.fixture(scope="module")
 def sweep(tmp_path_factory):
     out = tmp_path_factory.mktemp("sweep")
-    return run_sweep(6.5, VELOCITIES, 3, out, workers=2, progress=False)
+    return run_sweep(6.5, VELOCITIES, 3, out, workers=2, progress=False, registry="held")  # the held protocol
 
 
 def _mean(sweep, v):
@@ -66,6 +68,6 @@ def test_sweep_files_and_reuse(sweep):
     assert (sweep.out / "runs" / "v0.4_seed2" / "budget.csv").stat().st_size > 0
     assert Path(sweep.files["plot"]).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert sweep.ran == 21 and sweep.reused == 0
-    again = run_sweep(6.5, VELOCITIES, 3, sweep.out, workers=2, progress=False)
+    again = run_sweep(6.5, VELOCITIES, 3, sweep.out, workers=2, progress=False, registry="held")
     assert again.ran == 0 and again.reused == 21 and again.table == sweep.table  # no LAMMPS run the second time
     assert again.record["id"] == sweep.record["id"]
