@@ -79,3 +79,17 @@ def test_a_hand_off_cannot_claim_a_measured_surface_energy_of_the_wrong_kind():
                           origin="measured")
     with pytest.raises(HandoffError, match="origin"):
         handoff._check_provenance("youngs_modulus", p)
+
+
+def test_an_adhesive_sweep_without_its_own_adhesion_record_is_refused(adhesive):
+    """A sweep record that says it is adhesive but names no work of adhesion of its interaction (a forged or
+    damaged store) cannot be fitted as if it were WCA."""
+    from multiscale.bridge.adhesion import sweep_parents
+    from multiscale.provenance import RecordError
+    sweep, doc, _ = adhesive
+    store = Store(doc["store"])
+    forged = copy.deepcopy(sweep.record)
+    forged["inputs"]["cross"] = dict(forged["inputs"]["cross"], epsilon_cross=0.5)  # not the recorded 0.05
+    with pytest.raises(RecordError, match="work-of-adhesion"):
+        sweep_parents(store, forged)
+    assert sweep_parents(store, sweep.record)[0]["inputs"]["epsilon_cross"] == 0.05

@@ -12,7 +12,7 @@ from dataclasses import replace
 from ..atomistic.sweep import summary_from_record
 from ..laws import ContactModel, DampingTable
 from ..mesoscale.material import Material
-from ..provenance import Store, quantity
+from ..provenance import RecordError, Store, quantity
 from .calibration import law_restitutions
 from .scale import ScaleMap
 
@@ -42,11 +42,15 @@ def surface_energy_dem(gamma_atom: float, scale: ScaleMap, radius_dem: float) ->
 
 def sweep_parents(store: Store, sweep: dict) -> tuple[dict | None, list[dict]]:
     """(the ``atomistic.adhesion`` record of an adhesive sweep, None for WCA; its collision records) among a sweep
-    record's parents."""
+    record's parents; RecordError for an adhesive sweep without the adhesion record of its own cross interaction."""
     records = [store.load(i) for i in sweep["parents"]]
-    found = [r for r in records if r["kind"] == "atomistic.adhesion"]
-    return (found[0] if found and "cross" in sweep["inputs"] else None,
-            [r for r in records if r["kind"] == "atomistic.collision"])
+    cross = sweep["inputs"].get("cross")
+    found = [r for r in records if r["kind"] == "atomistic.adhesion" and cross is not None
+             and all(r["inputs"].get(k) == cross.get(k) for k in ("epsilon_cross", "cutoff_cross"))]
+    if cross is not None and not found:
+        raise RecordError(f"sweep record {sweep['id'][:16]} is adhesive (epsilon_cross {cross.get('epsilon_cross')}) "
+                          f"but names no work-of-adhesion record of that interaction among its parents")
+    return (found[0] if found else None, [r for r in records if r["kind"] == "atomistic.collision"])
 
 
 def fitted_runs(store: Store, sweep: dict) -> tuple[dict | None, list[dict]]:

@@ -160,7 +160,10 @@ def _chain_errors(doc: dict, store: Store, quick: bool) -> list[str]:
     sweep = None if fit is None else _record(store, fit["inputs"].get("sweep"), "the fit's sweep", errors)
     if fit is None or scale is None or sweep is None:
         return errors
-    adhesion, runs = fitted_runs(store, sweep)
+    try:
+        adhesion, runs = fitted_runs(store, sweep)
+    except RecordError as err:  # an adhesive sweep without its own work-of-adhesion record
+        return errors + [str(err)]
     chosen, _ = fit_restitution(runs, key=fit["inputs"].get("target", "restitution"))
     out = fit["outputs"]
     if chosen.form != out["chosen"]:
