@@ -17,10 +17,10 @@ import math
 
 import numpy as np
 
+from ..atomistic.sweep import summary_from_record
 from ..errors import ParameterError
 from ..provenance import Store, quantity
 from .adhesion import sweep_parents
-from ..atomistic.sweep import summary_from_record
 
 #: How mu is measured, as recorded.
 FRICTION_METHOD = ("largest mean over angles of the impulse ratio (1 - e_t) tan a / (1 + e_n) of oblique collisions "
