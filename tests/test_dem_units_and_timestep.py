@@ -8,7 +8,9 @@ from multiscale.contact import hertz_contact_time, sticking_velocity
 from multiscale.errors import ParameterError
 from multiscale.laws import ContactModel
 from multiscale.mesoscale.material import REPORT_REGIME, SILICA_SI, from_si, soften, softened_speed
-from multiscale.mesoscale.timestep import choose_timestep
+from multiscale.mesoscale.contact_law import contact_from
+from multiscale.mesoscale.settle import SettleRule
+from multiscale.mesoscale.timestep import MAX_SPEED, ImpactSpeed, check_speed, choose_timestep
 from multiscale.mesoscale.two_body import impact
 from multiscale.units import DEMUnits
 
@@ -65,6 +67,24 @@ def test_timestep_choice_and_refusal():
     assert choose_timestep(c, 100.0, dt=ts.limit).dt == ts.limit
     with pytest.raises(ParameterError, match="max_speed.*radius"):
         choose_timestep(REPORT_REGIME.wall_contact(), 300.0)
+
+
+def test_impact_speed_is_checked_once_with_one_range(monkeypatch):
+    """One definition of an impact speed, (0, MAX_SPEED] d/sqrt(d/g); a checked one is passed on, not rechecked."""
+    for bad in (0.0, -1.0, float("nan"), float("inf"), 2 * MAX_SPEED, "1"):
+        with pytest.raises(ParameterError, match="velocity"):
+            check_speed("velocity", bad)
+    v = check_speed("velocity", 2)
+    assert isinstance(v, ImpactSpeed) and v == 2.0 and check_speed("other", v) is v
+    calls = []
+    import multiscale.mesoscale.timestep as timestep
+    real = timestep.check_real
+    monkeypatch.setattr(timestep, "check_real", lambda *a, **k: calls.append(a[0]) or real(*a, **k))
+    timestep.impact_timestep(REPORT_REGIME, 1.0)
+    assert calls.count("velocity") == 1 and "max_speed" not in calls  # impact_timestep checks, choose_timestep reuses
+    material, law = contact_from(None)
+    with pytest.raises(ParameterError, match=r"velocity.*1000000"):  # the settle rule has the throw's range
+        SettleRule(material, law, [0.5, 0.5], 2 * MAX_SPEED, False, max_time=1.0)
 
 
 @pytest.mark.parametrize("speed", [0.01, 1.0, 100.0])

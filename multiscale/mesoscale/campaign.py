@@ -26,7 +26,7 @@ from .contact_law import bond_overlap, contact_from
 from .ensemble import fit_alpha, statistics
 from .impact import default_max_time, throw
 from .impact_settings import ImpactSettings
-from .timestep import CONTACT_FRACTION, check_steps, choose_timestep, impact_timestep
+from .timestep import CONTACT_FRACTION, ImpactSpeed, check_steps, choose_timestep, impact_timestep
 
 #: Largest ensemble and impact speed (d/sqrt(d/g)) accepted (the largest aggregate: aggregate.MAX_SPHERES).
 MAX_CLUSTERS, MAX_IMPACT_SPEED = 1_000_000, 1e4
@@ -273,7 +273,8 @@ def run_campaign(n: int, clusters: int, velocities, out: str | Path, *, params: 
     """
     n = check_int("n", n, 1, MAX_SPHERES)
     clusters = check_int("clusters", clusters, 1, MAX_CLUSTERS)
-    velocities = check_reals("velocities", velocities, 0.0, MAX_IMPACT_SPEED, lo_open=True)
+    # the campaign's range (0, 1e4] lies inside check_speed's: each speed is checked here and never again
+    velocities = [ImpactSpeed(v) for v in check_reals("velocities", velocities, 0.0, MAX_IMPACT_SPEED, lo_open=True)]
     cfg = campaign_settings(settings, settings_kwargs)
     doc = load_params(params)
     if cfg.dask_scheduler:  # refuse an unreachable scheduler before anything is made

@@ -16,7 +16,7 @@ from ase import Atoms
 from ase.calculators.singlepoint import SinglePointCalculator
 
 from ..dump import DEM_NOTE, check_trajectory, close_dump, frame_times, write_twin
-from ..errors import ParameterError, check_real
+from ..errors import ParameterError
 from ..io import write_json
 from ..progress import DEFAULT_OBSERVE_EVERY, Observer, Progress
 from .contact_energy import ContactEnergy, contact_energy
@@ -29,7 +29,7 @@ from .impact_settings import ImpactSettings, impact_settings
 from .settle import SettleRule, kinetic_energy
 from .state import SphereState
 from .step_follower import CHANGE_THRESHOLD, CLOSING_SAFETY, follow_step
-from .timestep import MAX_SPEED, TimeStep, check_steps, impact_timestep
+from .timestep import TimeStep, check_speed, check_steps, impact_timestep
 
 #: Default ``max_time`` = MAX_TIME_DIAMETERS d / min(v0, V_s) + MAX_TIME_CONTACT_TIMES t_c: returning debris moves
 #: at speeds of order the pair sticking speed V_s whatever the impact speed.
@@ -248,7 +248,7 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float,
     """
     t0, radii = time.perf_counter(), sphere_radii(atoms)
     cfg = impact_settings(settings, settings_kwargs)
-    v0, u = check_real("velocity", velocity, 0.0, MAX_SPEED, lo_open=True), np.asarray(cfg.direction)
+    v0, u = check_speed("velocity", velocity), np.asarray(cfg.direction)
     ts, max_time = _checked_steps(material, law, v0, cfg)
     if not (isinstance(settle_rule, type) and issubclass(settle_rule, SettleRule)):
         raise ParameterError("settle_rule", settle_rule, "SettleRule or a subclass of it")

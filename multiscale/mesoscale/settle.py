@@ -11,6 +11,7 @@ from ..laws import ContactModel
 from .fragments import TOUCH_TOLERANCE, Fragments, contact_link_distance, find_fragments
 from .material import Material
 from .state import SphereState
+from .timestep import check_speed
 
 #: A fragment touching the wall rests when its normal centre-of-mass speed is below this fraction of v0.
 REST_SPEED = 0.05
@@ -197,7 +198,7 @@ class SettleRule:
     def __init__(self, material: Material, law: ContactModel, radii: np.ndarray, velocity: float,
                  wall_adhesion: bool, max_time: float, rest_speed: float = REST_SPEED, window: int = WINDOW):
         self.radii, self.mass = np.asarray(radii, dtype=float), material.mass
-        self.v0 = check_real("velocity", velocity, 0.0, None, lo_open=True)
+        self.v0 = check_speed("velocity", velocity)
         self.max_time = check_real("max_time", max_time, 0.0, None, lo_open=True)
         self.rest_speed = check_real("rest_speed", rest_speed, 0.0, 1.0)
         self.window = check_int("window", window, 1, 10_000)

@@ -2,7 +2,8 @@
 time of a sphere (DEM reduced units: time in sqrt(d/g), lengths in d). LAMMPS has no time-step check for granular
 contacts: :func:`choose_timestep` picks dt = min(t_c(v_max) / 50, 0.2 t_R) (or another fraction of t_c) and refuses
 steps beyond min(t_c(v_max) / 10, 0.5 t_R); :func:`impact_timestep` takes the smaller of a wall impact's two
-contacts and :func:`check_steps` refuses a run that would need too many steps.
+contacts and :func:`check_steps` refuses a run that would need too many steps. :func:`check_speed` is the one
+check of an impact speed: the :class:`ImpactSpeed` it returns is passed on and never checked again.
 
 Background: ``docs/dem.md``.
 """
@@ -30,6 +31,21 @@ MAX_OVERLAP_FRACTION = 0.5
 MAX_SPEED = 1e6
 #: Smallest neighbour skin, d.
 MIN_SKIN = 0.05
+
+
+class ImpactSpeed(float):
+    """An impact speed in (0, :data:`MAX_SPEED`] d/sqrt(d/g) that :func:`check_speed` has checked: the throw, its
+    time step and its settle rule take it as it is (validated once, at the edge)."""
+
+    __slots__ = ()
+
+
+def check_speed(name: str, value) -> ImpactSpeed:
+    """``value`` as an :class:`ImpactSpeed` (d/sqrt(d/g)): a real number in (0, :data:`MAX_SPEED`], refused with a
+    ParameterError naming ``name`` otherwise; one already checked is returned as it is."""
+    if isinstance(value, ImpactSpeed):
+        return value
+    return ImpactSpeed(check_real(name, value, 0.0, MAX_SPEED, lo_open=True))
 
 
 def rayleigh_cap(contact_fraction: float) -> float:
@@ -108,7 +124,7 @@ def choose_timestep(contact: Contact, max_speed: float, dt: float | None = None,
     beyond min(t_c(v_max) / 10, 0.5 t_R) refused. The skin is 2 x 10 x max_speed x dt (a rebuild at most every
     :data:`REBUILD_STEPS` = 10 steps) and at least ``min_skin``. The rule and its tests: ``docs/dem.md``.
     """
-    v = check_real("max_speed", max_speed, 0.0, MAX_SPEED, lo_open=True)
+    v = check_speed("max_speed", max_speed)
     fraction = check_real("contact_fraction", contact_fraction, 0.0, CONTACT_LIMIT, lo_open=True)
     overlap = hertz_max_overlap(contact, v)
     if overlap > MAX_OVERLAP_FRACTION * contact.sphere_radius:
@@ -161,7 +177,8 @@ def impact_timestep(material: Material, velocity: float, dt: float | None = None
         ``velocity`` out of range or too fast for the overlap rule, or ``dt`` not positive or above the stability
         limit of either contact (see :func:`choose_timestep`).
     """
-    return min((choose_timestep(c, velocity, dt=dt, contact_fraction=contact_fraction)
+    v = check_speed("velocity", velocity)
+    return min((choose_timestep(c, v, dt=dt, contact_fraction=contact_fraction)
                 for c in (material.pair_contact(), material.wall_contact())), key=lambda t: t.dt)
 
 
@@ -182,6 +199,7 @@ def check_steps(max_time: float, ts: TimeStep, max_steps: int | None = None) -> 
     return steps
 
 
-__all__ = ["DEFAULT_MAX_STEPS", "check_steps", "impact_timestep", "MIN_SKIN", "MAX_SPEED", "CONTACT_FRACTION",
+__all__ = ["DEFAULT_MAX_STEPS", "ImpactSpeed", "check_speed", "check_steps", "impact_timestep", "MIN_SKIN",
+           "MAX_SPEED", "CONTACT_FRACTION",
            "RAYLEIGH_FRACTION", "CONTACT_LIMIT", "RAYLEIGH_LIMIT", "REBUILD_STEPS", "MAX_OVERLAP_FRACTION", "TimeStep",
            "choose_timestep", "rayleigh_cap"]

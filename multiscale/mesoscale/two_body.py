@@ -16,7 +16,7 @@ from ..errors import ParameterError, SimulationError, check_int, check_real
 from ..lammps import Engine, new_instance, number
 from ..laws import ContactModel, FlatWall
 from .material import Material
-from .timestep import MAX_SPEED
+from .timestep import check_speed
 
 #: Steps of prescribed motion of a quasi-static pull-off (the force is then within 1 % of the analytic pull-off).
 PULL_OFF_STEPS = 4000
@@ -262,7 +262,7 @@ def impact(material: Material, law: ContactModel, velocity: float, dt: float, ma
     -----
     Integrated with ``fix nve/sphere`` at ``dt`` for ``max_time`` or until the bodies separate and recede.
     """
-    v = check_real("velocity", velocity, 0.0, MAX_SPEED, lo_open=True)
+    v = check_speed("velocity", velocity)
     dt = check_real("dt", dt, 0.0, None, lo_open=True)
     d = material.diameter
     g = min(0.01 * d, 20 * v * dt) if gap is None else check_real("gap", gap, 0.0, None, lo_open=True)
@@ -379,7 +379,7 @@ def pairs_impact(material: Material, law: ContactModel, velocities, dt: float, m
     multiscale.errors.LammpsError
         LAMMPS failed.
     """
-    speeds = [check_real(f"velocities[{k}]", v, 0.0, MAX_SPEED, lo_open=True) for k, v in enumerate(velocities)]
+    speeds = [check_speed(f"velocities[{k}]", v) for k, v in enumerate(velocities)]
     if not speeds:
         raise ParameterError("velocities", velocities, "at least one speed in (0, 1e6] d/sqrt(d/g)")
     dt = check_real("dt", dt, 0.0, None, lo_open=True)
@@ -459,7 +459,7 @@ def three_body_forces(material: Material, law: ContactModel, speed: float, dt: f
     multiscale.errors.LammpsError
         LAMMPS failed.
     """
-    v = check_real("speed", speed, 0.0, MAX_SPEED, lo_open=True)
+    v = check_speed("speed", speed)
     dt = check_real("dt", dt, 0.0, None, lo_open=True)
     steps = check_int("steps", steps, 1, 10_000_000)
     every = check_int("every", every, 1, steps)

@@ -26,7 +26,7 @@ from ..errors import ParameterError, SimulationError, check_int, check_real
 from ..lammps import Engine, new_instance, number
 from ..laws import ContactModel
 from ..mesoscale.material import Material
-from ..mesoscale.timestep import MAX_SPEED
+from ..mesoscale.timestep import check_speed
 
 #: Time step of an impact: t_c / STEPS_PER_CONTACT; run length RUN_CONTACT_TIMES t_c (t_c: the Hertz contact time at
 #: the impact speed), the rule of :func:`multiscale.bridge.calibration.law_restitution`.
@@ -220,7 +220,7 @@ def _impact(material: Material, words: list[str], velocity: float, newton_off: b
     nve/sphere`` at the :func:`impact_timestep` rule until they have touched, are apart and recede; e = -v_rel after
     / v_rel before, 0 when stuck."""
     t0 = time.perf_counter()
-    v = check_real("velocity", velocity, 0.0, MAX_SPEED, lo_open=True)
+    v = check_speed("velocity", velocity)
     d = material.diameter
     dt, max_time = impact_timestep(material, v)
     gap = min(0.01 * d, 20 * v * dt)
@@ -435,7 +435,7 @@ def _near_bound(x: float, lo: float, hi: float) -> bool:
 
 def _fit_inputs(speeds, targets, yield_bounds, damping_bounds) -> tuple:
     """Checked speeds (d/sqrt(d/g)), targets (e), Y bounds (m g/d^2) and eta_n0 bounds of :func:`fit_yield`."""
-    v = [check_real(f"speeds[{k}]", x, 0.0, MAX_SPEED, lo_open=True) for k, x in enumerate(speeds)]
+    v = [check_speed(f"speeds[{k}]", x) for k, x in enumerate(speeds)]
     e = [check_real(f"targets[{k}]", x, 0.0, 1.5) for k, x in enumerate(targets)]
     if not v or len(v) != len(e):
         raise ParameterError("targets", len(e), f"one per speed ({len(v)}), at least one")
