@@ -21,6 +21,8 @@ from .errors import LammpsError, ParameterError
 
 _MPI_LIBRARY = "libmpi.so.12"
 _SAFE_WORD = re.compile(r"^[A-Za-z0-9_./+\-=:,@]+$")
+#: The LAMMPS library constants the engine uses (``lammps.LMP_*``; the module is imported only after the MPI preload).
+_STYLE_GLOBAL, _SIZE_COLS, _VAR_VECTOR = 0, 5, 2
 
 
 def _mpi_library_candidates() -> list[Path]:
@@ -343,10 +345,23 @@ class Engine:
         ------
         LammpsError
             If LAMMPS cannot extract them.
+
+        Notes
+        -----
+        Each column is read whole through a vector-style variable ``ms_rows_<fix>_<column>``, one library call
+        per column: element by element (``extract_fix`` per value) cost ~5 us a value, 15 of the 22 s of a
+        hand-off's ``--verify``.
         """
         with lammps_errors(self.context):
-            return np.array([[self.lmp.extract_fix(fix_id, 0, 2, i, j) for j in range(n_cols)]
-                             for i in range(first, stop)], dtype=float).reshape(-1, n_cols)
+            columns = self.lmp.extract_fix(fix_id, _STYLE_GLOBAL, _SIZE_COLS)  # 0: the fix holds a global vector
+            cols = []
+            for j in range(1, n_cols + 1):  # a whole column per call, through a vector-style variable of its own
+                name = f"ms_rows_{fix_id}_{j}"  # (LAMMPS keeps a vector variable's values for the step it was read)
+                self.lmp.command(f"variable {name} vector f_{fix_id}" + (f"[{j}]" if columns else ""))
+                cols.append(np.array(self.lmp.extract_variable(name, None, _VAR_VECTOR), dtype=float))
+            if stop > len(cols[0]):
+                raise LammpsError(f"fix {fix_id} holds {len(cols[0])} rows, not the {stop} asked for", self.context)
+            return np.column_stack(cols)[first:stop].reshape(-1, n_cols)
 
     def gather_concat(self, name: str, width: int = 3, integer: bool = False):
         """Per-atom quantity of the atoms that exist now, in LAMMPS's own order (gather ``id`` alongside to map
