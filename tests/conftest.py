@@ -27,6 +27,17 @@ def small_hot_pair():
 
 
 @pytest.fixture(scope="session")
+def adhesive_sweep(tmp_path_factory):
+    """(the sweep result, its folder): R = 3 particles with an LJ cross interaction of depth 0.05 (cut 2.5), one
+    seed, 500 NVT steps: stuck at 0.2, bouncing at 0.5-2 sigma/tau. Tests write into its store, never change it."""
+    from multiscale.atomistic.sweep import run_sweep
+    folder = tmp_path_factory.mktemp("adhesive") / "sw"
+    sweep = run_sweep(3.0, [0.2, 0.5, 0.8, 1.2, 2.0], 1, folder, thermostat_steps=500, epsilon_cross=0.05,
+                      progress=False, plots=False, workers=2)
+    return sweep, folder
+
+
+@pytest.fixture(scope="session")
 def r3_chain(tmp_path_factory) -> Chain:
     """The R = 3 chain through the CLI (:data:`R3_SWEEP`, then ``fit-dissipation``), built once for the whole
     suite: tests may add records to its store (a rerun, another fit) but restore anything they change."""

@@ -9,7 +9,7 @@ from conftest import R3_SWEEP
 from multiscale.provenance import handoff
 from multiscale.bridge.calibration import CalibrationError, calibrate, simulated_restitution
 from multiscale.errors import ParameterError
-from multiscale.bridge.chain import provenance
+from multiscale.bridge.lineage import provenance
 from multiscale.bridge.dissipation import FitError, fit_restitution, plateau_power, thornton
 from multiscale.provenance.records import Store, canonical_json, content_id
 from multiscale.cli import main

@@ -4,22 +4,20 @@ import json
 
 import pytest
 
-from multiscale.atomistic.sweep import run_sweep
 from multiscale.bridge.adhesion import surface_energy_dem
-from multiscale.bridge.chain import fit_dissipation, provenance
+from multiscale.bridge.chain import fit_dissipation
+from multiscale.bridge.lineage import provenance
 from multiscale.contact import sphere_sphere, sticking_velocity
 from multiscale.mesoscale.material import REPORT_REGIME
 from multiscale.provenance import HandoffError, Store, handoff
 
 
 @pytest.fixture(scope="module")
-def adhesive(tmp_path_factory):
-    """R = 3 particles with an LJ cross interaction of depth 0.05 (cut 2.5): stuck at 0.2, bouncing at 0.5-2."""
-    tmp = tmp_path_factory.mktemp("adhesive")
-    sweep = run_sweep(3.0, [0.2, 0.5, 0.8, 1.2, 2.0], 1, tmp / "sw", thermostat_steps=500, epsilon_cross=0.05,
-                      progress=False, plots=False, workers=2)
-    doc = fit_dissipation(tmp / "sw", tmp / "handoff.json", plots=False)
-    return sweep, doc, tmp / "handoff.json"
+def adhesive(adhesive_sweep):
+    """The adhesive R = 3 sweep (conftest) and its hand-off, fitted as it is."""
+    sweep, folder = adhesive_sweep
+    doc = fit_dissipation(folder, folder.parent / "handoff.json", plots=False)
+    return sweep, doc, folder.parent / "handoff.json"
 
 
 def test_an_adhesive_sweep_hands_its_surface_energy_over_as_measured(adhesive):

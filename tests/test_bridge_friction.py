@@ -5,7 +5,8 @@ import math
 
 import pytest
 
-from multiscale.bridge.chain import fit_dissipation, provenance
+from multiscale.bridge.chain import fit_dissipation
+from multiscale.bridge.lineage import provenance
 from multiscale.bridge.friction import friction_table, impulse_ratio
 from multiscale.cli import main
 from multiscale.errors import ParameterError

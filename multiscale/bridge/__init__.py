@@ -3,7 +3,8 @@ calibration of the mesoscale contact in LAMMPS, and the chain sweep -> fit -> sc
 every step a record (:mod:`multiscale.provenance`); :func:`load_handoff` reads and verifies a hand-off file. It
 reads atomistic records and builds mesoscale contacts; neither stage imports it."""
 from .calibration import Calibration, CalibrationError, calibrate, simulated_restitution
-from .chain import CONTACT_LAW, fit_dissipation, prov_json, provenance
+from .chain import CONTACT_LAW, fit_dissipation
+from .lineage import prov_json, provenance
 from .dissipation import DissipationFit, FitError, fit_restitution, plateau_power, thornton
 from ..provenance.handoff import load as load_handoff
 from .scale import ScaleMap, measure_scale

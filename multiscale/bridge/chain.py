@@ -10,12 +10,13 @@ from ..io import read_json
 from ..contact import hertz_max_overlap
 from ..laws import ContactModel, DampingTable, SubModel, lookup
 from ..mesoscale.material import REPORT_REGIME, Material
-from ..mesoscale.timestep import MAX_SPEED, choose_timestep
-from ..provenance import RecordError, Store, handoff, quantity
-from .adhesion import capture_note, fitted_runs, surface_energy_record, with_surface_energy
+from ..mesoscale.timestep import check_speed, choose_timestep
+from ..provenance import Store, handoff, quantity
+from .adhesion import fitted_runs, surface_energy_record, with_surface_energy
 from .calibration import calibrate, law_restitution
-from .friction import FRICTION_METHOD, friction_record
-from .rederive import rederive_errors, rerun_errors
+from .friction import friction_record
+from .measured import measured_notes, measured_parameters, measured_value, moments_id, with_moments
+from .moments import moments_record
 from .dissipation import MAX_BUDGET_ERROR, DissipationFit, fit_restitution, plot_fit
 from .scale import ELASTIC_FRACTION, SCALE_METHODS, SCALE_UNITS, ScaleMap, measure_scale
 
@@ -196,9 +197,10 @@ def _inputs_record(store: Store, cal_rec: dict, normal: str, friction: float | N
 def _handoff_parameters(material: Material, cal_rec: dict, inputs_rec: dict,
                         sub_models: dict[str, SubModel | None], measured: dict | None = None) -> dict:
     """Every hand-off parameter with the record field it comes from (``source``, re-derived on every load); the
-    surface energy and the friction from ``measured``'s records (:func:`_measured`) where the atoms gave them."""
+    surface energy, the friction and the rolling and twisting fields from ``measured``'s records
+    (:func:`~.measured.measured_parameters`) where the atoms gave them."""
     measured = measured or {}
-    gamma_rec, friction_rec = measured.get("surface_energy"), measured.get("friction")
+    friction_rec = measured.get("friction")
     cal, given = cal_rec["id"], inputs_rec["id"]
     source = "from SI via DEMUnits" if material.si.get("units") else "input material (DEM reduced units)"
 
@@ -233,18 +235,7 @@ def _handoff_parameters(material: Material, cal_rec: dict, inputs_rec: dict,
             "damping_coefficients", "brentq at each speed on two-sphere LAMMPS JKR impacts to the atomistic mean "
                                     "normal e; eta(v) log-linear between speeds, held at the end values outside"),
     }
-    if gamma_rec is not None:
-        q = gamma_rec["outputs"]["surface_energy"]
-        params["surface_energy"] = handoff.parameter(
-            q["value"], q["unit"], "measured: gamma = w/2 of the sweep's cross interaction (two (100) half-crystals "
-            "separated quasi-statically), mapped by elastic similarity, gamma / (E* R) equal on both scales",
-            [gamma_rec["id"]], q["uncertainty"], source=f"{gamma_rec['id']}:outputs.surface_energy", origin="measured")
-    if friction_rec is not None:
-        q = friction_rec["outputs"]["friction"]
-        params["friction"] = handoff.parameter(q["value"], "1", f"measured: {FRICTION_METHOD}", [friction_rec["id"]],
-                                               q["uncertainty"], source=f"{friction_rec['id']}:outputs.friction",
-                                               origin="measured")
-    elif taken["friction"] is not None:
+    if friction_rec is None and taken["friction"] is not None:
         params["friction"] = handoff.parameter(taken["friction"], "1", "input", [given],
                                                source=f"{given}:inputs.friction")
     for slot, sub in sub_models.items():
@@ -252,7 +243,7 @@ def _handoff_parameters(material: Material, cal_rec: dict, inputs_rec: dict,
             if p.field:
                 params[p.field] = handoff.parameter(taken[slot][p.name], p.unit, "input (scene)", [given],
                                                     source=f"{given}:inputs.{slot}.{p.name}")
-    return params
+    return params | measured_parameters(measured)
 
 
 def _scale_section(scale_rec: dict) -> dict:
@@ -267,10 +258,10 @@ def _scale_section(scale_rec: dict) -> dict:
 
 
 def _check_inputs(max_impact_speed, normal, friction, rolling, twisting, target, report_speeds,
-                 friction_sweeps=None) -> list:
+                 friction_sweeps=None, moments=None) -> list:
     """Every input of :func:`fit_dissipation` that is not the sweep, checked before anything is read or run; returns
     the report speeds (default :data:`DEFAULT_REPORT_SPEEDS` up to ``max_impact_speed``, and that)."""
-    check_real("max_impact_speed", max_impact_speed, 0.0, MAX_SPEED, lo_open=True)
+    check_speed("max_impact_speed", max_impact_speed)
     if report_speeds is None:
         report_speeds = sorted({v for v in DEFAULT_REPORT_SPEEDS if v <= max_impact_speed} | {max_impact_speed})
     if friction is not None and friction_sweeps:
@@ -286,6 +277,12 @@ def _check_inputs(max_impact_speed, normal, friction, rolling, twisting, target,
         if sub is not None and friction is None and not friction_sweeps:
             raise ParameterError("friction", None, f"a friction coefficient when {slot} is handed over (rolling and "
                                                    f"twisting ride on the tangential model)")
+    if moments is not None and friction is None and not friction_sweeps:
+        raise ParameterError("friction", None, "a friction coefficient (or friction_sweeps) when moments hand over "
+                                               "rolling and twisting (they ride on the tangential model)")
+    if moments is not None and not lookup("normal", normal, "normal").cohesive:
+        raise ParameterError("moments", moments, f"a cohesive normal model, not {normal} (rolling and twisting "
+                                                 f"resistance at zero load scale with the pull-off force)")
     if target not in TARGETS:
         raise ParameterError("target", target, f"one of {', '.join(TARGETS)}")
     return list(report_speeds)
@@ -315,7 +312,7 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
                     max_impact_speed: float = DEFAULT_MAX_IMPACT_SPEED, friction: float | None = None,
                     rolling: SubModel | None = None, twisting: SubModel | None = None, plots: bool = True,
                     target: str = DEFAULT_TARGET, report_speeds=None, normal: str = DEFAULT_NORMAL,
-                    friction_sweeps=None) -> dict:
+                    friction_sweeps=None, moments=None) -> dict:
     """Fit a sweep's e(v), measure the scale mapping, calibrate the damping table and write the hand-off file.
 
     Parameters
@@ -332,17 +329,18 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
     friction : float, optional
         Mindlin friction coefficient, handed over as given (origin "scene").
     rolling, twisting : SubModel, optional
-        Rolling / twisting sub-models (:mod:`multiscale.laws`, e.g. ``laws.Rolling(k, g, mu)``, DEM reduced units),
-        handed over as given.
+        Rolling / twisting sub-models (:mod:`multiscale.laws`, DEM reduced units), handed over as given.
     friction_sweeps : sequence of path, optional
         Oblique sweeps of the same particles into the same store (``multiscale sweep --angle DEG --store``): the
         friction is then measured from them (:mod:`.friction`, origin "measured"); not with ``friction``.
+    moments : path or str, optional
+        An ``atomistic.moments`` record of the sweep's particles in its store (id, or ``moments --out`` folder):
+        each mode's stiffness and friction are handed over from it (:mod:`.moments`; damping stays the scene's).
     plots : bool
         Write ``<out>.fit.png``.
     target : {"normal", "budget"}
-        The atomistic e the DEM contact is calibrated to: ``normal``, the centre-of-mass normal restitution (a DEM
-        sphere cannot spin from a head-on impact, so energy a faceted particle puts into spin or sliding is lost to
-        the normal motion), or ``budget``, the report's energy-budget e.
+        The atomistic e the DEM contact is calibrated to: ``normal``, the centre-of-mass normal restitution (what
+        a faceted particle puts into spin or sliding is lost to the normal motion), or ``budget``, the report's.
     report_speeds : sequence of float, optional
         DEM speeds, d/sqrt(d/g), in (0, max_impact_speed], at which the notes report the law's pair and wall e
         (:func:`beyond_range`). Default: :data:`DEFAULT_REPORT_SPEEDS` up to ``max_impact_speed``, and that.
@@ -366,7 +364,7 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
         No damping reproduces the target at some speed.
     """
     report_speeds = _check_inputs(max_impact_speed, normal, friction, rolling, twisting, target, report_speeds,
-                                  friction_sweeps)
+                                  friction_sweeps, moments)
     timestep = _timestep_note(material, max_impact_speed)  # a top speed the contact cannot take: refused now
     store, sweep = _sweep_record(Path(sweep_dir))
     adhesion, runs = fitted_runs(store, sweep)  # adhesion None for WCA; an adhesive sweep's stuck runs left out
@@ -376,52 +374,40 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
     Path(out).parent.mkdir(parents=True, exist_ok=True)
     fit_rec, scale_rec = _fit_record(store, sweep, chosen, fits, target, adhesion is not None), \
         _scale_record(store, sweep, scale, material)
-    measured = _measured(store, sweep, adhesion, scale_rec, scale, material, friction_sweeps)
-    material = with_surface_energy(material, _value(measured["surface_energy"]))
-    friction = friction if measured["friction"] is None else _value(measured["friction"])
+    measured, material, friction, subs = _measured(store, sweep, adhesion, (scale_rec, scale), material, normal,
+                                                   (friction, friction_sweeps), (rolling, twisting, moments))
     cal_rec = _calibration_record(store, fit_rec, scale_rec, chosen, material, friction, normal, adhesion is not None)
-    inputs_rec = _inputs_record(store, cal_rec, normal, friction, rolling, twisting)
-    params = _handoff_parameters(material, cal_rec, inputs_rec, {"rolling": rolling, "twisting": twisting}, measured)
+    inputs_rec = _inputs_record(store, cal_rec, normal, friction, subs["rolling"], subs["twisting"])
+    params = _handoff_parameters(material, cal_rec, inputs_rec, subs, measured)
     table = DampingTable.from_handoff({k: v["value"] for k, v in params.items()})
     check = restitution_check(chosen, material, table, friction, scale.speed, normal)
     beyond = beyond_range(material, table, friction, scale.speed, report_speeds, normal)
     if plots:  # the atomistic points, the fit and what the DEM contact does at the same speeds
         plot_fit(chosen, fits, plot_path, dem=check)
     notes = _notes(chosen, fit_rec, cal_rec, scale_rec, target, plot_path, timestep, material, beyond, normal)
-    notes.update(_measured_notes(measured, sweep, scale.speed, material, normal, table, friction))
+    notes.update(measured_notes(measured, sweep, scale.speed, material, normal, table, friction))
     doc = handoff.build(params, store.path, restitution_check=check, notes=notes, scale=_scale_section(scale_rec))
     return _written(doc, out, store, params, [cal_rec["id"], inputs_rec["id"]])
 
 
-def _measured(store: Store, sweep: dict, adhesion: dict | None, scale_rec: dict, scale: ScaleMap,
-              material: Material, friction_sweeps) -> dict:
-    """The records of what the atoms measured beyond the damping: ``surface_energy`` (``bridge.adhesion``, an
-    adhesive sweep's) and ``friction`` (``bridge.friction``, from ``friction_sweeps``); None where not measured."""
-    return {"surface_energy": None if adhesion is None else surface_energy_record(store, adhesion, scale_rec, scale,
-                                                                                   material),
-            "friction": None if not friction_sweeps else friction_record(store, friction_sweeps,
-                                                                         lambda d: _sweep_record(Path(d)), sweep)}
-
-
-def _value(record: dict | None):
-    """The value of a measured record's quantity (its kind's one parameter), None for None."""
-    if record is None:
-        return None
-    name = "surface_energy" if record["kind"] == "bridge.adhesion" else "friction"
-    return record["outputs"][name]["value"]
-
-
-def _measured_notes(measured: dict, sweep: dict, speed: float, material: Material, normal: str, table, friction):
-    """``capture`` for a measured surface energy (:func:`~.adhesion.capture_note`), ``friction`` (the angle
-    series' table) for a measured friction."""
-    notes = {}
-    if measured["surface_energy"] is not None:
-        notes["capture"] = capture_note(sweep, speed, material, normal, table, friction)
-    if measured["friction"] is not None:
-        out = measured["friction"]["outputs"]
-        notes["friction"] = {"record": measured["friction"]["id"], "table": out["table"],
-                             "angle": out["angle"]["value"], "at_largest_angle": out["at_largest_angle"]}
-    return notes
+def _measured(store: Store, sweep: dict, adhesion: dict | None, scale: tuple, material: Material, normal: str,
+              friction: tuple, subs: tuple) -> tuple[dict, Material, float | None, dict]:
+    """What the atoms measured beyond the damping and what it makes of the law: (the records of the surface energy
+    (``bridge.adhesion``, an adhesive sweep's; ``scale`` = (scale record, ScaleMap)), the friction
+    (``bridge.friction``; ``friction`` = (the scene's, the friction sweeps)) and the moments (``bridge.moments``;
+    ``subs`` = (the scene's rolling, twisting, the moments record or folder)), None where not measured; the
+    material with its surface energy; the friction; the rolling and twisting sub-models)."""
+    (given, friction_sweeps), (rolling, twisting, moments) = friction, subs
+    measured = {"surface_energy": None if adhesion is None else surface_energy_record(store, adhesion, *scale,
+                                                                                       material),
+                "friction": None if not friction_sweeps else friction_record(store, friction_sweeps,
+                                                                             lambda d: _sweep_record(Path(d)), sweep)}
+    material = with_surface_energy(material, measured_value(measured["surface_energy"]))
+    if moments is not None:  # mapped onto the pair contact as handed over (its surface energy measured or not)
+        measured["moments"] = moments_record(store, moments_id(moments, store.path), sweep, material, normal)
+    friction = given if measured["friction"] is None else measured_value(measured["friction"])
+    return measured, material, friction, with_moments({"rolling": rolling, "twisting": twisting},
+                                                      measured.get("moments"))
 
 
 def _written(doc: dict, out, store: Store, params: dict, parents: list) -> dict:
@@ -432,122 +418,6 @@ def _written(doc: dict, out, store: Store, params: dict, parents: list) -> dict:
     return doc
 
 
-def provenance(path: str | Path, verify: bool = False, quick: bool = False, rerun: int = 0) -> dict:
-    """Lineage of a hand-off file down to the raw runs, walked depth first from the parents of its parameters.
-
-    The hand-off file's id and every record's hash are checked whether or not ``verify`` is set (the file by
-    :func:`multiscale.provenance.handoff.load`, each record by :meth:`multiscale.provenance.Store.load`), and every
-    parameter is re-derived from the record field it names (:func:`multiscale.provenance.handoff.parent_errors`); a
-    record that is missing or changed is listed with ``ok`` False and its error, and the walk goes on. ``verify``
-    decides what a hand-off file that does not verify gives: an error (False) or a result with ``ok`` False (True);
-    with ``verify`` the derived tables are re-derived too (:func:`~.rederive.rederive_errors`: the notes and
-    ``restitution_check`` from their records and, unless ``quick``, from real LAMMPS impacts with the hand-off's law).
-
-    Parameters
-    ----------
-    path : path
-        The hand-off file; its ``store`` names the record store (opened, never created).
-    verify : bool, optional
-        Report a hand-off file that fails to load in the result instead of raising, and re-derive the tables.
-    quick : bool, optional
-        With ``verify``: skip the LAMMPS re-runs (records and arithmetic only; the result says so).
-    rerun : int, optional
-        With ``verify``: also re-run this many of the raw collision records (:func:`~.rederive.rerun_errors`).
-
-    Returns
-    -------
-    dict
-        ``ok`` (no error at all), ``handoff`` (the file's id, None if it did not load), ``records`` and ``errors``
-        (texts). Each record entry has ``id``, ``kind``, ``depth`` (0 for the hand-off's direct parents) and ``ok``;
-        a loaded one also ``key_inputs`` (those of radius sigma, velocity sigma/tau, seed, temperature epsilon/kB,
-        dt tau, steps that it has) and ``parents``; an unloadable one has kind ``?``.
-        Each record appears once, at the depth where it was first reached. ``rederived``: what ``verify``
-        re-derived (None without it).
-
-    Raises
-    ------
-    multiscale.provenance.HandoffError
-        Without ``verify``: the hand-off file is unreadable, of an unknown schema, or changed after it was written.
-    """
-    errors = []
-    try:
-        doc = handoff.load(path)
-    except handoff.HandoffError as err:
-        if not verify:
-            raise
-        return {"ok": False, "handoff": None, "records": [], "errors": [str(err)]}
-    errors += handoff.parent_errors(doc)
-    try:
-        store = Store(doc["store"], create=False)
-    except RecordError as err:
-        return {"ok": False, "handoff": doc["id"], "records": [], "errors": errors or [str(err)]}
-    if verify and not errors:  # the tables are re-derived from parameters that re-derived themselves
-        errors += rederive_errors(doc, store, quick)
-        if rerun:
-            errors += rerun_errors(doc, store, rerun)
-    roots = sorted({p for prm in doc["parameters"].values() for p in prm["parents"]})
-    records, seen = [], set()
-
-    def walk(rid, depth):
-        if rid in seen:
-            return
-        seen.add(rid)
-        try:
-            rec = store.load(rid)
-        except RecordError as err:
-            errors.append(str(err))
-            records.append({"id": rid, "kind": "?", "depth": depth, "ok": False})
-            return
-        key = {k: rec["inputs"][k] for k in ("radius", "velocity", "seed", "temperature", "dt", "steps")
-               if k in rec["inputs"]}
-        records.append({"id": rid, "kind": rec["kind"], "depth": depth, "ok": True, "key_inputs": key,
-                        "parents": rec["parents"]})
-        for p in rec["parents"]:
-            walk(p, depth + 1)
-    for r in roots:
-        walk(r, 0)
-    return {"ok": not errors, "handoff": doc["id"], "records": records, "errors": errors,
-            "rederived": ("records only (--quick: no LAMMPS re-runs)" if quick else "records and LAMMPS re-runs")
-            + (f"; {rerun} raw collision(s) re-run" if rerun else "") if verify else None}
-
-
-def prov_json(doc_id: str, lineage: dict) -> dict:
-    """The lineage as W3C PROV-JSON.
-
-    Each record is an entity (and the activity that generated it), wasDerivedFrom its parents.
-
-    Parameters
-    ----------
-    doc_id : str
-        Id of the hand-off document (an entity of type ``handoff``, derived from the depth-0 records).
-    lineage : dict
-        The result of :func:`provenance`.
-
-    Returns
-    -------
-    dict
-        ``prefix`` (``ms``), ``entity``, ``activity``, ``wasGeneratedBy`` and ``wasDerivedFrom``; entities are
-        ``ms:<record id>``, activities ``ms:run-<first 16 hex digits of the id>``; the ``prov:type`` of both is the
-        record's kind.
-    """
-    out = {"prefix": {"ms": "https://multiscale.invalid/record/"}, "entity": {}, "activity": {},
-           "wasGeneratedBy": {}, "wasDerivedFrom": {}}
-    out["entity"][f"ms:{doc_id}"] = {"prov:type": "handoff"}
-    for r in lineage["records"]:
-        out["entity"][f"ms:{r['id']}"] = {"prov:type": r["kind"]}
-        out["activity"][f"ms:run-{r['id'][:16]}"] = {"prov:type": r["kind"]}
-        out["wasGeneratedBy"][f"_:g{r['id'][:16]}"] = {"prov:entity": f"ms:{r['id']}",
-                                                      "prov:activity": f"ms:run-{r['id'][:16]}"}
-        for p in r.get("parents", []):
-            out["wasDerivedFrom"][f"_:d{r['id']}{p}"] = {"prov:generatedEntity": f"ms:{r['id']}",
-                                                                "prov:usedEntity": f"ms:{p}"}
-    for r in lineage["records"]:
-        if r["depth"] == 0:
-            out["wasDerivedFrom"][f"_:h{r['id'][:16]}"] = {"prov:generatedEntity": f"ms:{doc_id}",
-                                                          "prov:usedEntity": f"ms:{r['id']}"}
-    return out
-
-
 __all__ = ["TARGETS", "DEFAULT_TARGET", "DEFAULT_NORMAL", "CONTACT_LAW", "contact_law", "DEFAULT_MAX_IMPACT_SPEED",
            "DEFAULT_REPORT_SPEEDS",
-           "restitution_check", "beyond_range", "handoff_dem_velocity", "fit_dissipation", "provenance", "prov_json"]
+           "restitution_check", "beyond_range", "handoff_dem_velocity", "fit_dissipation"]

@@ -20,6 +20,7 @@ from ..provenance import RecordError, Store, atoms_hash, handoff
 from .adhesion import fitted_runs, surface_energy_dem, sweep_parents
 from .calibration import calibrate, law_restitution
 from .friction import friction_errors
+from .moments import moments_errors
 from .dissipation import fit_restitution
 from .scale import SCALE_UNITS, measure_scale
 
@@ -311,6 +312,7 @@ def rederive_errors(doc: dict, store: Store, quick: bool = False) -> list[str]:
         return []
     errors = _chain_errors(doc, store, quick)
     errors += _fit_errors(doc, store) + _calibration_errors(doc, store) + friction_errors(doc, store)
+    errors += moments_errors(doc, store, from_handoff(doc, parents=False)[0])
     if not quick and "speed" in doc.get("scale", {}):
         errors += _lammps_errors(doc)
     return errors

@@ -21,6 +21,7 @@ VERBS = {
     "info": ("atomistic", "versions of the package and engines, LAMMPS packages, unit mapping"),
     "collide": ("atomistic", "one head-on collision of two LJ nanoparticles"),
     "adhesion": ("atomistic", "work of adhesion, pull-off force and Tabor parameter of LJ particles (real runs)"),
+    "moments": ("atomistic", "critical rolling and twisting moments of an adhesive LJ pair held in contact"),
     "sweep": ("atomistic", "e(v) over speeds x thermal seeds in parallel; table, plot, per-run files"),
     "validate-contact": ("contact", "two-body LAMMPS GRANULAR runs against Hertz/JKR/DMT theory (SI in)"),
     "aggregate": ("contact", "a fractal aggregate of identical spheres (d = 1), written as extxyz"),

@@ -1,5 +1,5 @@
-"""Atomistic verbs: ``info``, ``collide``, ``adhesion``, ``sweep`` (LJ reduced units: sigma, sigma/tau, tau,
-epsilon/kB, epsilon)."""
+"""Atomistic verbs: ``info``, ``collide``, ``adhesion``, ``moments``, ``sweep`` (LJ reduced units: sigma,
+sigma/tau, tau, epsilon/kB, epsilon)."""
 from __future__ import annotations
 
 import sys
@@ -15,11 +15,14 @@ from ..atomistic.collision import run_collision
 from ..atomistic.protocol import (DEFAULT_DT, DEFAULT_REGISTRY, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS,
                                   REGISTRIES)
 from ..atomistic.cost import estimate_collision
+from ..atomistic.moments import measure_moments
 from ..atomistic.sweep import (DEFAULT_SEEDS, DEFAULT_VELOCITIES, RESTITUTION_ONSET_FRACTION, STRUCTURE_ONSET_RISE,
                                capture_speed, run_sweep, yield_onsets)
 from ..atomistic.trajectory import write_frames
 from ..errors import ParameterError
+from ..io import write_json
 from ..lammps import engine_info, lammps_path
+from ..provenance import Store
 from ..progress import on_terminal, terminal_bar
 from ..units import describe_lj_mapping
 from .options import Verb, floats
@@ -147,6 +150,47 @@ def do_adhesion(args) -> dict:
     return summary
 
 
+def add_moments(sp) -> None:
+    """The options of ``moments``."""
+    sp.add_argument("--radius", type=float, required=True, help="particle radius, sigma")
+    sp.add_argument("--epsilon-cross", type=float, required=True,
+                    help="depth of the LJ cross interaction between the particles, epsilon")
+    sp.add_argument("--cutoff-cross", type=float, default=DEFAULT_CUTOFF_CROSS,
+                    help="its cutoff (shifted there), above 2^(1/6) sigma")
+    sp.add_argument("--seeds", type=floats, default=[1.0], metavar="S[,S...]",
+                    help="thermal seeds of the contact state (1 to 100 different integers)")
+    sp.add_argument("--modes", type=lambda t: [x for x in t.split(",") if x], default=["rolling", "twisting"],
+                    metavar="MODE[,MODE]", help="rolling, twisting or both")
+    sp.add_argument("--contact-steps", type=int, default=DEFAULT_CONTACT_STEPS,
+                    help="Nose-Hoover steps (0.005 tau) of the contact state")
+    sp.add_argument("--store", help="record store to write the atomistic.moments record to (a sweep's store, for "
+                                    "fit-dissipation --moments); one made from the same inputs is reused")
+    sp.add_argument("--out", help="folder for moments.json (the result, its record id and store)")
+
+
+def do_moments(args) -> dict:
+    """Critical rolling and twisting moments and the pull-off force of an adhesive pair (LJ units), over seeds."""
+    out = None if args.out is None else Path(args.out)
+    if out is not None:
+        lammps_path("--out", out)
+    if out is not None and args.store is None:
+        raise ParameterError("--out", str(out), "given with --store (moments.json names the record it wrote)")
+    seeds = [int(s) if float(s).is_integer() else s for s in args.seeds]
+    res = measure_moments(args.radius, args.epsilon_cross, args.cutoff_cross, seeds, args.modes,
+                          contact_steps=args.contact_steps, store=None if args.store is None else Store(args.store))
+    summary = {"id": res.get("id"), "store": None if args.store is None else str(Path(args.store).resolve()),
+               "inputs": res["inputs"], "outputs": res["outputs"], "units": "lj"}
+    if out is not None:
+        summary["files"] = [str(write_json(out / "moments.json", summary))]
+    if not args.json:
+        o = res["outputs"]
+        print(f"pull-off {o['pull_off_force']['value']:.3f} epsilon/sigma; " + "; ".join(
+            f"{m}: M_c = {o[m]['critical_moment']['value']:.3f} epsilon, dM/dtheta = {o[m]['stiffness']['value']:.1f} "
+            f"epsilon/rad" + ("" if o[m]["peaked"] else " (not peaked: a lower bound)") for m in res["inputs"]["modes"])
+            + (f"; record {res['id'][:16]}" if "id" in res else ""))
+    return summary
+
+
 def add_sweep(sp) -> None:
     """The options of ``sweep``."""
     sp.add_argument("--radius", type=float, default=DEFAULT_RADIUS, help="particle radius, sigma")
@@ -214,6 +258,7 @@ COMMANDS = {
     "info": Verb(add_info, do_info),
     "collide": Verb(add_collide, do_collide),
     "adhesion": Verb(add_adhesion, do_adhesion),
+    "moments": Verb(add_moments, do_moments),
     "sweep": Verb(add_sweep, do_sweep, lambda r: bool(r.get("failed"))),
 }
 

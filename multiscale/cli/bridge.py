@@ -5,8 +5,8 @@ import sys
 
 from ..bridge.calibration import law_restitution, law_restitutions
 from ..bridge.rederive import check_tables
-from ..bridge.chain import (DEFAULT_MAX_IMPACT_SPEED, DEFAULT_TARGET, TARGETS, fit_dissipation, handoff_dem_velocity,
-                            prov_json, provenance)
+from ..bridge.chain import DEFAULT_MAX_IMPACT_SPEED, DEFAULT_TARGET, TARGETS, fit_dissipation, handoff_dem_velocity
+from ..bridge.lineage import prov_json, provenance
 from ..contact import hertz_max_overlap
 from ..errors import ParameterError, check_int, check_reals
 from ..io import write_json
@@ -45,6 +45,9 @@ def add_fit_dissipation(sp) -> None:
     sp.add_argument("--friction-sweeps", type=lambda t: [x for x in t.split(",") if x], default=None,
                     metavar="DIR[,DIR...]", help="oblique sweeps (sweep --angle DEG --store SWEEP_DIR/store) of the "
                                                  "same particles: the friction is measured from them")
+    sp.add_argument("--moments", default=None, metavar="DIR|ID",
+                    help="an atomistic.moments record of the same particles in the sweep's store (moments --store "
+                         "SWEEP_DIR/store --out DIR): rolling and twisting stiffness and friction measured from it")
     sp.add_argument("--target", choices=list(TARGETS), default=DEFAULT_TARGET,
                     help="atomistic e calibrated to: normal (centre-of-mass normal e) or budget (energy budget)")
 
@@ -52,7 +55,7 @@ def add_fit_dissipation(sp) -> None:
 def do_fit_dissipation(args) -> dict:
     """Sweep -> fit -> calibration -> hand-off file; the verified document."""
     doc = fit_dissipation(args.sweep_dir, args.out, max_impact_speed=args.max_impact_speed, friction=args.friction,
-                          target=args.target, friction_sweeps=args.friction_sweeps)
+                          target=args.target, friction_sweeps=args.friction_sweeps, moments=args.moments)
     if not args.json:
         f, sc = doc["notes"]["fit"], doc["scale"]
         print(f"fit {f['form']}: " + ", ".join(f"{k} = {v:.4g}" for k, v in f["parameters"].items())

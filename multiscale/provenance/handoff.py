@@ -49,18 +49,21 @@ SOURCES = {"material": ("bridge.calibration", "inputs.material.{name}"),
            "twisting": ("bridge.handoff_inputs", "inputs.twisting.{name}"),
            "scale": ("bridge.scale", "outputs.{name}"),
            "adhesion": ("bridge.adhesion", "outputs.{name}"),
-           "sliding": ("bridge.friction", "outputs.{name}")}
+           "sliding": ("bridge.friction", "outputs.{name}"),
+           "moments": ("bridge.moments", "outputs.{name}")}
 
 
 #: Whether each kind of hand-off value is derived from atomistic records ("measured") or chosen ("scene"): the DEM
 #: material (modulus, Poisson's ratio) and the sub-models are the scene's today; the damping table and the scale
-#: come from the atoms; the surface energy and the friction are the scene's, or measured ("adhesion": an adhesive
-#: sweep gave it; "sliding": an angle series of oblique sweeps did). A parameter's ``origin`` must say its kind.
+#: come from the atoms; the surface energy, the friction and the rolling and twisting stiffness and friction are the
+#: scene's, or measured ("adhesion": an adhesive sweep gave it; "sliding": an angle series of oblique sweeps did;
+#: "moments": a pair turned in contact did). A parameter's ``origin`` must say its kind.
 ORIGINS = {"material": "scene", "damping": "measured", "normal_model": "scene", "damping_rule": "scene",
            "friction": "scene", "rolling": "scene", "twisting": "scene", "scale": "measured", "adhesion": "measured",
-           "sliding": "measured"}
+           "sliding": "measured", "moments": "measured"}
 #: Fields that are measured where the atoms gave them and the scene's otherwise: field -> its measured kind.
-MEASURABLE = {"surface_energy": "adhesion", "friction": "sliding"}
+MEASURABLE = {"surface_energy": "adhesion", "friction": "sliding", "rolling_stiffness": "moments",
+              "rolling_friction": "moments", "twisting_stiffness": "moments", "twisting_friction": "moments"}
 
 
 def _kind_of(field: str, origin: str | None = None) -> tuple[str, str]:
