@@ -209,11 +209,13 @@ def test_an_edited_table_with_a_recomputed_id_is_refused(handoff_file, tmp_path,
     columns from real LAMMPS impacts with the hand-off's law); --quick skips the impacts and says so; the verbs that
     take --params check the records' part before anything runs."""
     forged = _forged_doc(handoff_file, tmp_path, change)
-    assert main(["provenance", str(forged), "--verify", "--json"]) == 1
-    out = json.loads(capsys.readouterr().out)
-    assert any(named in e for e in out["errors"]), out["errors"]
+    if lammps:  # only the LAMMPS re-runs can see it (the full verify finds the rest too: same records, same code)
+        assert main(["provenance", str(forged), "--verify", "--json"]) == 1
+        out = json.loads(capsys.readouterr().out)
+        assert any(named in e for e in out["errors"]), out["errors"]
     assert main(["provenance", str(forged), "--verify", "--quick", "--json"]) == (0 if lammps else 1)
-    assert "--quick" in json.loads(capsys.readouterr().out)["rederived"]
+    out = json.loads(capsys.readouterr().out)
+    assert "--quick" in out["rederived"] and (lammps or any(named in e for e in out["errors"])), out["errors"]
     if not lammps:
         assert main(["restitution", "--params", str(forged), "--velocities", "1"]) == 2
         assert named in capsys.readouterr().err
