@@ -12,6 +12,8 @@ from pathlib import Path
 
 from .atomistic.cost import ATOM_STEPS_PER_SECOND, estimate_collision
 from .atomistic.elastic import elastic_constants
+from .atomistic.moments import measure_moments
+from .atomistic.potential import DEFAULT_CUTOFF_CROSS
 from .atomistic.protocol import DEFAULT_TEMPERATURE
 from .atomistic.sweep import run_sweep
 from .bridge.chain import fit_dissipation
@@ -21,7 +23,8 @@ from .mesoscale.campaign import check_feasible, run_campaign
 from .mesoscale.material import REPORT_REGIME
 from .errors import ParameterError, check_int
 from .runner import MAX_WORKERS, default_workers
-from .scene import Scene, load_scene
+from .provenance import Store
+from .scene import MEASURED, Scene, load_scene
 
 #: Measured cost rates (this 2-core x86_64 VM, one core each, docs/benchmarks.md and docs/pipeline.md): LJ
 #: atom-steps per core-second in multiscale.atomistic.cost.ATOM_STEPS_PER_SECOND (imported here);
@@ -32,6 +35,9 @@ BRIDGE_SECONDS = 1.1
 #: scaled as (N / MESO_REFERENCE_SPHERES)^MESO_EXPONENT through the measured 683 s per 4,096-sphere run (mean of
 #: v = 0.1, 1, 100): two points, a rough rule.
 MESO_REFERENCE_SPHERES, MESO_REFERENCE_SECONDS, MESO_EXPONENT = 200, 5.8, 1.58
+#: force evaluations per seed of a moments measurement (contact state, the turns, the pull-off; R = 3: 3.3 s a
+#: seed for 270 atoms, both modes), counted as atom-steps.
+MOMENT_STEPS_PER_SEED = 50_000
 
 
 def check_scene(scene: Scene, workers: int | None = None) -> None:
@@ -94,6 +100,7 @@ def plan_pipeline(scene: Scene, workers: int | None = None) -> dict:
                     f"{m.prefactor:g}) x {len(m.velocities)} speeds", core_seconds=n_impacts * per_impact,
              wall_seconds=math.ceil(n_impacts / w_meso) * per_impact),
     ]
+    stages += _measured_stages(scene, atoms, workers)
     total = {k: sum(s[k] for s in stages) for k in ("runs", "core_seconds", "wall_seconds")}
     coverage = campaign_coverage(a.velocities, m.velocities, runs[0]["n_per_particle"], a.radius)
     rule = (f"atomistic: {ATOM_STEPS_PER_SECOND:.3g} atom-steps per core-second, NVE ~ approach + stick window; "
@@ -101,6 +108,28 @@ def plan_pipeline(scene: Scene, workers: int | None = None) -> dict:
             f"(N/{MESO_REFERENCE_SPHERES})^{MESO_EXPONENT:g} per run (two measured points); wall time assumes the runs "
             "spread evenly")
     return dict(scene=scene.source, workers=workers, stages=stages, total=total, rule=rule, coverage=coverage)
+
+
+def _measured_stages(scene: Scene, atoms: int, workers: int | None) -> list[dict]:
+    """The plan's stages of the contact terms the atoms measure (an angle series, the moments), if the scene asks."""
+    a, b, p = scene.atomistic, scene.bridge, scene.physics
+    stages = []
+    if p.friction == MEASURED:
+        one = estimate_collision(a.radius, b.friction_speed, thermostat_steps=0)["estimated_seconds"]
+        thermal = a.seeds * atoms * a.thermostat_steps / ATOM_STEPS_PER_SECOND
+        n = a.seeds * len(b.friction_angles)
+        core = len(b.friction_angles) * thermal + n * one
+        stages.append(dict(stage="friction (oblique sweeps)", runs=n, atoms=atoms,
+                           detail=f"angles {', '.join(f'{x:g}' for x in b.friction_angles)} deg at "
+                                  f"{b.friction_speed:g} sigma/tau x {a.seeds} seeds", core_seconds=core,
+                           wall_seconds=core / min(workers or default_workers(n), n)))
+    modes = p.measured_modes()
+    if modes:
+        core = a.seeds * atoms * MOMENT_STEPS_PER_SEED / ATOM_STEPS_PER_SECOND
+        stages.append(dict(stage="rolling/twisting moments", runs=a.seeds, atoms=atoms,
+                           detail=f"{' and '.join(modes)} of the adhesive pair in contact x {a.seeds} seeds",
+                           core_seconds=core, wall_seconds=core))
+    return stages
 
 
 def campaign_coverage(swept, campaign, n_per_particle: int, radius: float) -> list[dict]:
@@ -180,10 +209,11 @@ def _run_in(scene: Scene, study: Study, workers, progress) -> dict:
     sweep = run_sweep(a.radius, a.velocities, a.seeds, out / "atomistic", workers=workers,
                       thermostat_steps=a.thermostat_steps, registry=a.registry, epsilon_cross=a.epsilon_cross,
                       cutoff_cross=a.cutoff_cross, progress=progress, plots=plots)
+    measured, oblique = _measure_contact(scene, out, workers, progress, plots)
     t_sweep = time.perf_counter() - t0
     doc = fit_dissipation(out / "atomistic", out / "handoff.json", max_impact_speed=max(m.velocities),
-                          friction=p.friction, **p.sub_models(), plots=plots,
-                          target=scene.bridge.target, report_speeds=m.velocities)
+                          friction=None if p.friction == MEASURED else p.friction, **p.sub_models(), plots=plots,
+                          target=scene.bridge.target, report_speeds=m.velocities, **measured)
     t_bridge = time.perf_counter() - t0 - t_sweep
     camp = run_campaign(m.spheres, m.clusters, m.velocities, out / "campaign", params=doc, workers=workers,
                         fractal_dimension=m.fractal_dimension, prefactor=m.prefactor, method=m.method,
@@ -196,12 +226,35 @@ def _run_in(scene: Scene, study: Study, workers, progress) -> dict:
                            "total": t_total},
                "outcomes": {r["velocity"]: r["outcome_probability"] for r in camp.stats},
                "shattering": {r["velocity"]: r["shattering_mean"] for r in camp.stats},
-               "alpha_fit": camp.alpha_fit, "failed": len(sweep.failed) + len(camp.failed),
+               "alpha_fit": camp.alpha_fit,
+               "failed": len(sweep.failed) + sum(len(s.failed) for s in oblique) + len(camp.failed),
                "units": {"atomistic": "lj", "mesoscale": "dem_reduced", "seconds": "s (wall clock)"}}
     with study.rescue("pipeline", summary):
         write_json(out / "pipeline.json", summary)
         _report(out, scene, sweep, doc, camp, summary, plots)
     return summary
+
+
+def _measure_contact(scene: Scene, out: Path, workers, progress, plots) -> tuple[dict, list]:
+    """The atomistic runs of the contact terms the scene asks the atoms for, into the sweep's store: an angle
+    series (``physics.friction = "measured"``: one oblique sweep per ``bridge.friction_angles``, at
+    ``bridge.friction_speed``, the atomistic seeds and protocol) and the moments of the measured resistances
+    (``physics.rolling``/``twisting = "measured"``). Returns (the ``fit_dissipation`` keywords, the oblique
+    sweep results)."""
+    a, b, p = scene.atomistic, scene.bridge, scene.physics
+    store, kw, oblique = out / "atomistic" / "store", {}, []
+    if p.friction == MEASURED:
+        for angle in b.friction_angles:
+            oblique.append(run_sweep(a.radius, [b.friction_speed], a.seeds, out / f"oblique_{angle:g}",
+                                     workers=workers, thermostat_steps=a.thermostat_steps, registry=a.registry,
+                                     epsilon_cross=a.epsilon_cross, cutoff_cross=a.cutoff_cross, angle=angle,
+                                     store=store, progress=progress, plots=plots))
+        kw["friction_sweeps"] = [s.out for s in oblique]
+    if p.measured_modes():
+        cut = DEFAULT_CUTOFF_CROSS if a.cutoff_cross is None else a.cutoff_cross
+        kw["moments"] = measure_moments(a.radius, a.epsilon_cross, cut, seeds=range(1, a.seeds + 1),
+                                        modes=p.measured_modes(), store=Store(store))["id"]
+    return kw, oblique
 
 
 def _check_lines(doc: dict) -> list[str]:
@@ -216,6 +269,23 @@ def _check_lines(doc: dict) -> list[str]:
              "| v (sigma/tau) | v (d/tau) | e atomistic | e DEM |", "|---|---|---|---|"]
     return lines + [f"| {r['velocity_atomistic']:g} | {r['velocity_dem']:.3g} | {r['e_atomistic']:.3f} | "
                     f"{r['e_dem']:.3f} |" for r in check]
+
+
+def _origin_lines(doc: dict) -> list[str]:
+    """Report lines: which contact parameters the atoms measured and which the scene chose (DEM reduced units)."""
+    params = doc["parameters"]
+    names = [n for n in ("surface_energy", "friction", "rolling_stiffness", "rolling_friction", "rolling_damping",
+                         "twisting_stiffness", "twisting_friction", "twisting_damping") if n in params]
+
+    def value(p):
+        return f"{p['value']:.4g}" + ("" if p["uncertainty"] is None else f" +- {p['uncertainty']:.2g}")
+    def term(n):
+        return f"{n} = {value(params[n])}" + ("" if params[n]["unit"] == "1" else f" {params[n]['unit']}")
+    measured = [term(n) for n in names if params[n]["origin"] == "measured"]
+    chosen = [term(n) for n in names if params[n]["origin"] != "measured"]
+    return ["", "Contact terms measured on the atoms: " + ("; ".join(measured) or "none beyond the damping and the "
+                                                           "scale") + ".",
+            "Chosen by the scene: " + ("; ".join(chosen) or "none") + "."]
 
 
 def _beyond_lines(doc: dict) -> list[str]:
@@ -268,6 +338,7 @@ def _report(out: Path, scene: Scene, sweep, doc, camp, summary: dict, plots: boo
               f"{max(doc['parameters']['damping_coefficients']['value']):.4g} {damping['unit']} (record "
               f"`{cal['record']}`, {cal['lammps_runs']} two-sphere LAMMPS impacts).",
               f"Hand-off file `handoff.json`, id `{doc['id']}`."]
+    lines += _origin_lines(doc)
     lines += _check_lines(doc)
     lines += _beyond_lines(doc)
     if plots and fit.get("plot"):

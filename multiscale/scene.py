@@ -13,8 +13,8 @@ from pathlib import Path
 
 from .atomistic.build import DEFAULT_RADIUS, MAX_RADIUS, MIN_RADIUS
 from .atomistic.collision import adhesive_pair
-from .atomistic.protocol import (DEFAULT_REGISTRY, DEFAULT_THERMOSTAT_STEPS, MAX_THERMOSTAT_STEPS, MAX_VELOCITY,
-                                 REGISTRIES)
+from .atomistic.protocol import (DEFAULT_REGISTRY, DEFAULT_THERMOSTAT_STEPS, MAX_ANGLE, MAX_THERMOSTAT_STEPS,
+                                 MAX_VELOCITY, REGISTRIES)
 from .atomistic.sweep import DEFAULT_SEEDS, DEFAULT_VELOCITIES, MAX_SEEDS
 from .bridge.chain import DEFAULT_TARGET, TARGETS
 from .errors import ParameterError, check_int, check_real, check_reals
@@ -24,6 +24,10 @@ from .laws import lookup
 
 #: The sub-model a scene's ``physics.rolling`` / ``physics.twisting`` table fills (its keys: that class's parameters).
 SCENE_MODELS = {"rolling": "sds", "twisting": "sds"}
+#: The word that asks the atoms for a physics term's numbers instead of the scene's.
+MEASURED = "measured"
+#: Default angle series (degrees from the normal) and speed (sigma/tau) of a measured friction.
+DEFAULT_FRICTION_ANGLES, DEFAULT_FRICTION_SPEED = (20.0, 45.0, 65.0), 0.5
 #: The shipped scenes, by name.
 SCENE_DIR = Path(__file__).resolve().parent / "scenes"
 DEFAULT_SCENE = SCENE_DIR / "default.toml"
@@ -101,17 +105,31 @@ class BridgeScene:
     ----------
     target : {"normal", "budget"}, default DEFAULT_TARGET ("normal")
         The atomistic e the DEM contact is calibrated to: the normal centre-of-mass e, or the energy-budget e.
+    friction_angles : tuple of float, default DEFAULT_FRICTION_ANGLES (20, 45, 65)
+        The oblique sweeps of a measured friction (``physics.friction = "measured"``): impact angles from the
+        normal, in (0, MAX_ANGLE = 80) degrees, stored sorted without repeats.
+    friction_speed : float, default DEFAULT_FRICTION_SPEED (0.5)
+        Their collision speed, in (0, MAX_VELOCITY] sigma/tau (seeds: the atomistic ones).
 
     Raises
     ------
     multiscale.errors.ParameterError
-        An unknown target, named ``bridge.target`` (checked on construction).
+        An unknown target or a value out of range, named ``bridge.<field>`` (checked on construction).
     """
     target: str = DEFAULT_TARGET
+    friction_angles: tuple = DEFAULT_FRICTION_ANGLES
+    friction_speed: float = DEFAULT_FRICTION_SPEED
 
     def __post_init__(self):
         if self.target not in TARGETS:
             raise ParameterError("bridge.target", self.target, f"one of {', '.join(TARGETS)}")
+        angles = check_reals("bridge.friction_angles", self.friction_angles, 0.0, MAX_ANGLE, lo_open=True,
+                             hi_open=True)
+        if not angles:
+            raise ParameterError("bridge.friction_angles", self.friction_angles, f"at least one angle in (0, "
+                                                                                  f"{MAX_ANGLE:g}) degrees")
+        object.__setattr__(self, "friction_angles", tuple(angles))
+        check_real("bridge.friction_speed", self.friction_speed, 0.0, MAX_VELOCITY, lo_open=True)
 
 
 @dataclass(frozen=True)
@@ -166,14 +184,16 @@ class PhysicsScene:
         JKR adhesion between spheres; must be true (the bridge calibrates a JKR contact).
     wall_adhesion : bool, default True
         Whether the wall is adhesive (JKR) too.
-    friction : float or None, default None
-        Mindlin friction coefficient mu >= 0, dimensionless; None: no tangential force.
-    rolling : dict or None, default None
+    friction : float, "measured" or None, default None
+        Mindlin friction coefficient mu >= 0, dimensionless; "measured": from an angle series of oblique sweeps
+        (``bridge.friction_angles``, :mod:`multiscale.bridge.friction`); None: no tangential force.
+    rolling : dict, "measured" or None, default None
         Sds rolling resistance, exactly the keys ``stiffness`` (m g/d), ``damping`` (m sqrt(g/d)) and ``friction``
-        (dimensionless); None: absent.
-    twisting : dict or None, default None
+        (dimensionless); "measured": stiffness and friction from the adhesive pair turned in contact
+        (:mod:`multiscale.bridge.moments`; needs ``atomistic.epsilon_cross``), damping 0; None: absent.
+    twisting : dict, "measured" or None, default None
         Sds twisting resistance, exactly the keys ``stiffness`` (m g d), ``damping`` (m d sqrt(g d)) and
-        ``friction`` (dimensionless); None: absent.
+        ``friction`` (dimensionless); "measured" as for rolling; None: absent.
     gravity : bool, default False
         Must be false: gravity is refused, not implemented (the report ignores it too).
 
@@ -199,19 +219,28 @@ class PhysicsScene:
             raise ParameterError("physics.adhesion", False, "true: the bridge calibrates a JKR contact (a scene "
                                  "without adhesion has no dissipation fit to hand over yet)")
         _bool("physics.wall_adhesion", self.wall_adhesion)
-        if self.friction is not None:
+        if isinstance(self.friction, str) and self.friction != MEASURED:
+            raise ParameterError("physics.friction", self.friction, f"a number >= 0 or {MEASURED!r}")
+        if self.friction is not None and self.friction != MEASURED:
             check_real("physics.friction", self.friction, 0.0, None)
         for slot in ("rolling", "twisting"):  # checked now, built by the bridge
-            if getattr(self, slot) is not None:
+            if isinstance(getattr(self, slot), str) and getattr(self, slot) != MEASURED:
+                raise ParameterError(f"physics.{slot}", getattr(self, slot), f"a table or {MEASURED!r}")
+            if getattr(self, slot) not in (None, MEASURED):
                 lookup(slot, SCENE_MODELS[slot]).from_mapping(getattr(self, slot), f"physics.{slot}")
-                if self.friction is None:  # LAMMPS's rolling and twisting ride on the tangential model
-                    raise ParameterError("physics.friction", None, f"a friction coefficient when physics.{slot} "
-                                                                   f"is listed (rolling and twisting need sliding)")
+            if getattr(self, slot) is not None and self.friction is None:  # they ride on the tangential model
+                raise ParameterError("physics.friction", None, f"a friction coefficient when physics.{slot} is "
+                                                               f"listed (rolling and twisting need sliding)")
 
     def sub_models(self) -> dict:
-        """``{slot: sub-model or None}`` of the rolling and twisting tables (:data:`SCENE_MODELS`)."""
-        return {slot: None if getattr(self, slot) is None else lookup(slot, SCENE_MODELS[slot])(**getattr(self, slot))
-                for slot in SCENE_MODELS}
+        """``{slot: sub-model or None}`` of the rolling and twisting tables (:data:`SCENE_MODELS`; a measured one
+        is None here: the bridge builds it from the atoms)."""
+        return {slot: None if getattr(self, slot) in (None, MEASURED) else
+                lookup(slot, SCENE_MODELS[slot])(**getattr(self, slot)) for slot in SCENE_MODELS}
+
+    def measured_modes(self) -> list[str]:
+        """The resistances (``rolling``, ``twisting``) the atoms are to measure."""
+        return [slot for slot in SCENE_MODELS if getattr(self, slot) == MEASURED]
 
 
 @dataclass(frozen=True)
@@ -251,6 +280,12 @@ class Scene:
     physics: PhysicsScene = field(default_factory=PhysicsScene)
     outputs: OutputsScene = field(default_factory=OutputsScene)
     source: str = ""
+
+    def __post_init__(self):
+        modes = self.physics.measured_modes()
+        if modes and self.atomistic.epsilon_cross is None:
+            raise ParameterError(f"physics.{modes[0]}", MEASURED, "a table, or 'measured' with atomistic."
+                                 "epsilon_cross (WCA particles do not adhere: there is no contact to turn)")
 
     @classmethod
     def from_dict(cls, data: dict, source: str = "") -> Scene:

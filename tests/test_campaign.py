@@ -65,6 +65,7 @@ def test_campaign_refuses_bad_input(tmp_path, capsys):
     assert main(["campaign", "--n", "10", "--clusters", "2", "--velocities", "1,-2", "--out", str(tmp_path)]) == 2
 
 
+@pytest.mark.slow  # two whole campaigns, ~8 s, through a Dask cluster: CI's second step
 def test_dask_campaign_equals_local_processes(tmp_path):
     """The Dask path (a local two-process cluster) gives the same runs as local worker processes, and this process
     writes the run files and records."""

@@ -124,6 +124,7 @@ def test_elastic_jkr_sphere_bouncing_off_the_wall_dissipates_w():
     assert res.energy_dissipated == pytest.approx(work_to_separate(WALL), rel=0.1)
 
 
+@pytest.mark.slow  # a 300-sphere throw, ~17 s: CI's second step
 def test_jkr_aggregate_on_a_non_adhesive_wall_closes_its_energy_budget():
     """The case that gained kinetic energy (1.7x at the stop): the aggregate, built at delta0, folds and makes new
     contacts; the contact energy released is counted, and the total dissipated is positive."""

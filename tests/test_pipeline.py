@@ -90,6 +90,15 @@ def test_rolling_without_friction_is_refused_before_anything_runs():
 
 
 @pytest.mark.parametrize("text,name", [("[physics]\ngravity = true\n", "physics.gravity"),
+                                       ("[physics]\nfriction = \"guessed\"\n", "physics.friction"),
+                                       ("[physics]\nfriction = 0.5\nrolling = \"measured\"\n", "physics.rolling"),
+                                       ("[atomistic]\nepsilon_cross = 0.2\n[physics]\ntwisting = \"measured\"\n",
+                                        "physics.friction"),
+                                       ("[physics]\nfriction = 0.5\nrolling = \"table\"\n", "physics.rolling"),
+                                       ("[bridge]\nfriction_angles = [0.0, 30.0]\n", "bridge.friction_angles"),
+                                       ("[bridge]\nfriction_angles = [30.0, 85.0]\n", "bridge.friction_angles"),
+                                       ("[bridge]\nfriction_angles = []\n", "bridge.friction_angles"),
+                                       ("[bridge]\nfriction_speed = -0.5\n", "bridge.friction_speed"),
                                        ("[physics]\nadhesion = false\n", "physics.adhesion"),
                                        ("[physics]\nmagnetism = 1\n", "physics.magnetism"),
                                        ("[weather]\nrain = 1\n", "[weather]"),
@@ -101,6 +110,49 @@ def test_scene_refusals(tmp_path, text, name):
     with pytest.raises(ParameterError) as err:
         load_scene(path)
     assert err.value.name == name
+
+
+MEASURED_PHYSICS = {"atomistic": {"radius": 3.0, "velocities": [0.4, 0.8, 1.2, 1.8, 2.5], "seeds": 2,
+                                   "thermostat_steps": 300, "epsilon_cross": 0.05},
+                    "bridge": {"friction_angles": [40.0, 20.0], "friction_speed": 1.0},
+                    "mesoscale": {"spheres": 40, "clusters": 2, "velocities": [0.1, 3.0, 30.0]},
+                    "physics": {"friction": "measured", "rolling": "measured"},
+                    "outputs": {"plots": False, "trajectories": False}}
+
+
+def test_a_scene_asks_the_atoms_only_for_the_terms_it_lists():
+    """Model only what a scene requires: an angle series for a measured friction, moments for each measured
+    resistance (rolling here, not twisting), none for a scene that chooses its numbers."""
+    from multiscale.pipeline import plan_pipeline
+    scene = Scene.from_dict(MEASURED_PHYSICS)
+    assert scene.bridge.friction_angles == (20.0, 40.0) and scene.physics.measured_modes() == ["rolling"]
+    assert scene.physics.sub_models() == {"rolling": None, "twisting": None}
+    stages = {s["stage"]: s for s in plan_pipeline(scene)["stages"]}
+    assert stages["friction (oblique sweeps)"]["runs"] == 2 * 2
+    assert stages["rolling/twisting moments"]["runs"] == 2 and "twisting" not in stages["rolling/twisting moments"][
+        "detail"]
+    plain = {s["stage"] for s in plan_pipeline(load_scene())["stages"]}
+    assert plain == {"atomistic sweep", "bridge (fit, calibration, hand-off)", "impact campaign"}
+
+
+@pytest.mark.slow
+def test_a_pipeline_measures_friction_and_rolling_when_the_scene_says_so(tmp_path):
+    """End to end (~60 s): the scene's measured friction and rolling come from an angle series and the moments of
+    the adhesive pair, the hand-off says so, the campaign's law carries them and the report lists them."""
+    summary = run_pipeline(Scene.from_dict(MEASURED_PHYSICS), tmp_path / "out", workers=2, progress=False)
+    assert summary["failed"] == 0
+    doc = json.loads((tmp_path / "out" / "handoff.json").read_text())
+    p = doc["parameters"]
+    assert p["friction"]["origin"] == p["rolling_friction"]["origin"] == p["rolling_stiffness"]["origin"] == \
+        p["surface_energy"]["origin"] == "measured"
+    assert p["rolling_damping"]["origin"] == "scene" and not any(k.startswith("twisting") for k in p)
+    assert [r["angle"] for r in doc["notes"]["friction"]["table"]] == [20.0, 40.0]  # (at 50 degrees and more the
+    # adhesive pair does not part within the run: no reliable bounce, no impulse ratio)
+    law = from_handoff(doc)[1]
+    assert law.rolling.friction == p["rolling_friction"]["value"] and law.tangential.friction == p["friction"]["value"]
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "Contact terms measured on the atoms: surface_energy" in report and "rolling_friction" in report
+    assert (tmp_path / "out" / "oblique_20").is_dir() and (tmp_path / "out" / "oblique_40").is_dir()
 
 
 def test_default_scenes_load():

@@ -78,6 +78,7 @@ def test_dry_run_estimates_less_wall_time_on_more_ranks(capsys):
     assert two["memory_mib"] > one["memory_mib"]  # every rank holds its own Python and LAMMPS
 
 
+@pytest.mark.slow  # two sweeps end to end, ~7 s (one collision on two ranks stays in the default run)
 @needs_two_cores
 def test_sweep_on_two_ranks_gives_the_one_rank_table_and_says_how_it_ran(tmp_path, capsys):
     args = ["sweep", "--radius", "3", "--velocities", "1.0", "--seeds", "1", "--thermostat-steps", "500", "--json"]

@@ -357,7 +357,8 @@ def test_a_forged_handoff_is_refused_by_every_reader(handoff_file, tmp_path, cap
 
 
 def test_the_genuine_handoff_verifies_and_names_its_sources(handoff_file, capsys):
-    assert main(["provenance", str(handoff_file), "--verify", "--json"]) == 0
+    """The records' part (the LAMMPS re-runs of the same file: test_the_honest_handoff_re_derives_its_tables)."""
+    assert main(["provenance", str(handoff_file), "--verify", "--quick", "--json"]) == 0
     doc = json.loads(handoff_file.read_text())
     assert "timestep" not in doc["parameters"] and doc["notes"]["timestep"]["dt"] > 0
     assert all(p["source"].split(":")[0] in p["parents"] for p in doc["parameters"].values())
@@ -381,8 +382,8 @@ def test_a_handoff_with_its_store_copied_elsewhere_keeps_its_id_and_verifies(han
     moved = dict(doc, store=str(tmp_path / "copy"))
     assert handoff.handoff_id(moved) == doc["id"]
     (tmp_path / "moved.json").write_text(json.dumps(moved))
-    assert main(["provenance", str(tmp_path / "moved.json"), "--verify", "--json"]) == 0
-    assert json.loads(capsys.readouterr().out)["handoff"] == doc["id"]
+    assert main(["provenance", str(tmp_path / "moved.json"), "--verify", "--quick", "--json"]) == 0  # the records
+    assert json.loads(capsys.readouterr().out)["handoff"] == doc["id"]  # found in the copy (LAMMPS needs no store)
 
 
 # ---------------------------------------------------------------- 5. one process owns an output folder
