@@ -151,6 +151,7 @@ def test_every_public_callable_has_a_docstring(path):
     assert not missing, f"public callables without a docstring: {missing}"
 
 
+@pytest.mark.slow  # pip builds and installs a wheel, ~7 s: CI's second step
 def test_a_built_wheel_ships_the_scenes_and_finds_the_default_from_anywhere(tmp_path):
     """``pip install .`` (not editable) gets the scenes: build the wheel, unpack it elsewhere and load the default
     scene from another directory with only the unpacked package on the path."""

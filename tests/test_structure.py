@@ -92,6 +92,7 @@ def test_a_speed_where_only_some_seeds_go_plastic_is_called_bimodal():
     assert [(r["plastic_runs"], r["bimodal"]) for r in table] == [(0, False), (1, True), (2, False)]
 
 
+@pytest.mark.slow  # two sweeps end to end, ~11 s: CI's second step
 def test_independent_states_thermalise_every_speed_and_seed_on_its_own(tmp_path, capsys):
     from multiscale.atomistic.sweep import thermal_seed
     from multiscale.provenance.records import Store

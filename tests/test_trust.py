@@ -193,7 +193,9 @@ def test_the_honest_handoff_re_derives_its_tables(handoff_file, capsys):
     assert out["ok"] and out["rederived"] == "records and LAMMPS re-runs"
 
 
-@pytest.mark.parametrize("change,named,lammps", [
+#: Edits of a hand-off's tables (recomputed id): what each changes, the field it must be named by, and whether only
+#: the LAMMPS re-runs can see it (the DEM columns) or the records already do.
+TABLE_EDITS = [
     (lambda d: d["restitution_check"][1].update(e_dem=d["restitution_check"][1]["e_dem"] + 1e-6),
      "restitution_check[1].e_dem", True),
     (lambda d: d["restitution_check"][0].update(e_atomistic=0.5), "restitution_check[0].e_atomistic", False),
@@ -203,25 +205,36 @@ def test_the_honest_handoff_re_derives_its_tables(handoff_file, capsys):
      "notes.beyond_fitted_range[0].e_pair", True),
     (lambda d: d["notes"]["fit"]["parameters"].update(v_y=7.0), "notes.fit.parameters.v_y", False),
     (lambda d: d["notes"]["calibration"]["residuals"].__setitem__(0, 0.3), "notes.calibration.residuals", False),
-])
-def test_an_edited_table_with_a_recomputed_id_is_refused(handoff_file, tmp_path, capsys, change, named, lammps):
-    """Issue 27 #1: a table nobody re-derived was believed. --verify recomputes it (from the records, and the DEM
-    columns from real LAMMPS impacts with the hand-off's law); --quick skips the impacts and says so; the verbs that
-    take --params check the records' part before anything runs."""
+]
+
+
+@pytest.mark.parametrize("change,named", [(c, n) for c, n, lammps in TABLE_EDITS if not lammps])
+def test_an_edited_table_with_a_recomputed_id_is_refused(handoff_file, tmp_path, capsys, change, named):
+    """Issue 27 #1: a table nobody re-derived was believed. --verify recomputes it from the records (--quick: no
+    LAMMPS re-runs, and it says so; the full verify runs the same record checks and more); the verbs that take
+    --params check the records' part before anything runs."""
     forged = _forged_doc(handoff_file, tmp_path, change)
-    if lammps:  # only the LAMMPS re-runs can see it (the full verify finds the rest too: same records, same code)
-        assert main(["provenance", str(forged), "--verify", "--json"]) == 1
-        out = json.loads(capsys.readouterr().out)
-        assert any(named in e for e in out["errors"]), out["errors"]
-    assert main(["provenance", str(forged), "--verify", "--quick", "--json"]) == (0 if lammps else 1)
+    assert main(["provenance", str(forged), "--verify", "--quick", "--json"]) == 1
     out = json.loads(capsys.readouterr().out)
-    assert "--quick" in out["rederived"] and (lammps or any(named in e for e in out["errors"])), out["errors"]
-    if not lammps:
-        assert main(["restitution", "--params", str(forged), "--velocities", "1"]) == 2
-        assert named in capsys.readouterr().err
-        assert main(["campaign", "--params", str(forged), "--n", "10", "--clusters", "1", "--velocities", "1",
-                     "--out", str(tmp_path / "c")]) == 2
-        assert named in capsys.readouterr().err and not (tmp_path / "c").exists()
+    assert "--quick" in out["rederived"] and any(named in e for e in out["errors"]), out["errors"]
+    assert main(["restitution", "--params", str(forged), "--velocities", "1"]) == 2
+    assert named in capsys.readouterr().err
+    assert main(["campaign", "--params", str(forged), "--n", "10", "--clusters", "1", "--velocities", "1",
+                 "--out", str(tmp_path / "c")]) == 2
+    assert named in capsys.readouterr().err and not (tmp_path / "c").exists()
+
+
+def test_edits_only_lammps_can_see_are_named_by_the_full_verify(handoff_file, tmp_path, capsys):
+    """The DEM columns re-derive from real LAMMPS impacts with the hand-off's law: each edit is named by the full
+    verify (all three in one file: one re-run names every value that differs), none by --quick."""
+    edits = [(c, n) for c, n, lammps in TABLE_EDITS if lammps]
+    forged = _forged_doc(handoff_file, tmp_path, lambda d: [c(d) for c, _ in edits])
+    assert main(["provenance", str(forged), "--verify", "--json"]) == 1
+    errors = json.loads(capsys.readouterr().out)["errors"]
+    for _, named in edits:
+        assert any(named in e for e in errors), (named, errors)
+    assert main(["provenance", str(forged), "--verify", "--quick", "--json"]) == 0
+    assert "--quick" in json.loads(capsys.readouterr().out)["rederived"]
 
 
 def _self_consistent_forgery(handoff_file: Path, tmp_path: Path, kind: str) -> Path:
