@@ -32,6 +32,13 @@ def test_campaign_statistics_and_report(tmp_path):
     for name in ("report", "statistics", "size_distribution"):
         assert os.path.isfile(res.files[name])
     assert "| 10 | 3 |" in Path(res.files["report"]).read_text() and "no fit" in Path(res.files["report"]).read_text()
+    saved = json.loads(Path(res.files["statistics"]).read_text())["stats"]  # the report's estimator, per speed
+    for r in saved:
+        assert [w["sizes"] for w in r["report_estimator"]] == [[1, 5], [1, 10]]
+        assert all({"value", "ci", "runs_used"} <= set(w) for w in r["report_estimator"])
+    w = by_v[10.0]["report_estimator"][0]
+    assert w["value"] is not None and w["runs_used"] == 3 and w["ci"][0] <= w["value"] <= w["ci"][1]
+    assert "alpha_report N = 1-5" in Path(res.files["report"]).read_text()
     again = run_campaign(60, 3, SPEEDS, tmp_path, workers=2, progress=False)
     assert again.ran == 0 and again.reused == 9 and again.stats == res.stats
 

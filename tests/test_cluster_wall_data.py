@@ -89,3 +89,19 @@ def test_the_report_fits_both_alpha_laws_over_every_speed():
         assert f"\n| {v} |" in section
     assert section.count("power law: alpha = A v^b") == 2 and section.count("log-linear: alpha = c0") == 2
     assert (DATA / "alpha_v.png").stat().st_size > 10_000
+
+
+def test_the_committed_report_estimator_is_what_the_code_gives_from_the_runs():
+    """data/cluster_wall/report_estimator.json (workflows/figure8_estimator.py) against report_estimator on the
+    committed run files, v = 1 and 3 (no resamples: the values, not the intervals)."""
+    from multiscale.statistics import report_estimator
+    doc = json.loads((DATA / "report_estimator.json").read_text())
+    for v, name in ((1.0, "campaign"), (3.0, "between")):
+        sets = [r["ejected_sizes"] for r in _runs(DATA / name) if r["velocity"] == v]
+        saved = next(r for r in doc["speeds"] if r["velocity"] == v)["report_estimator"]
+        fresh = report_estimator(sets, [tuple(w) for w in doc["windows"]], n_resamples=0)
+        assert [w["value"] for w in saved] == pytest.approx([w["value"] for w in fresh], rel=1e-12)
+        assert [w["runs_used"] for w in saved] == [w["runs_used"] for w in fresh]
+    b = doc["b_report_speeds"][1]
+    assert b["sizes"] == [1, 5] and b["ci"][0] <= b["value"] <= b["ci"][1] and abs(b["value"] - 0.3) < 0.05
+

@@ -90,8 +90,8 @@ def test_speed_statistics_always_give_the_object_and_fit_alpha_skips_the_unfitte
     rng = np.random.default_rng(7)
     runs = _runs(0.5, [[], [1, 1]])  # nothing to fit
     for v, alpha in ((2.0, 3.5), (5.0, 3.0), (10.0, 2.6)):
-        runs += _runs(v, [power_law_sample(alpha, 12, 150, seed=int(rng.integers(1 << 30))).tolist()
-                          for _ in range(2)])
+        runs += _runs(v, [power_law_sample(alpha, 12, 60, seed=int(rng.integers(1 << 30))).tolist()
+                          for _ in range(5)])  # five runs: their resamples (the interval's) are not degenerate
     stats = statistics(runs)
     assert [r["velocity"] for r in stats] == [0.5, 2.0, 5.0, 10.0]
     slow = stats[0]
@@ -102,7 +102,7 @@ def test_speed_statistics_always_give_the_object_and_fit_alpha_skips_the_unfitte
         a = r["alpha"]
         assert set(a) >= KEYS and a["value"] > 1 and a["ci"][0] < a["value"] < a["ci"][1] and "alpha_note" not in r
         assert a["x_min"] >= 1 and a["x_max"] <= 12 and 0 <= a["p_value"] <= 1
-    assert speed_statistics(runs[2:4]) == stats[1]  # the seeded bootstrap: same runs, same statistics
+    assert speed_statistics(runs[2:7]) == stats[1]  # the seeded bootstrap: same runs, same statistics
     json.dumps(stats, allow_nan=False)
     fit = fit_alpha(stats)
     assert fit["points"] == 3 and fit["power_law"]["points"] == 3 and fit["log_linear"]["few_points"]

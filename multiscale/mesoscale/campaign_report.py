@@ -14,13 +14,29 @@ def _alpha_cell(a: dict | None) -> str:
     return f"{a['value']:.3f} [{ci[0]:.3f}, {ci[1]:.3f}]" if ci else f"{a['value']:.3f} (no interval)"
 
 
+def _estimator_cells(r: dict) -> str:
+    """The report's Figure 8 slope of each window, "value [95 % CI] (runs)", or "-" where it has none."""
+    cells = []
+    for w in r.get("report_estimator") or []:
+        cells.append("-" if w["value"] is None else _alpha_cell(w) + f" ({w['runs_used']})")
+    return " | ".join(cells)
+
+
 def _table(result) -> list[str]:
-    lines = ["| v | runs | P(stick) | P(bounce) | P(break-up) | shattering | ejected | alpha [95 % bootstrap CI] |",
-             "|---|---|---|---|---|---|---|---|"]
+    windows = [w["sizes"] for w in (result.stats[0].get("report_estimator") or [])] if result.stats else []
+    heads = "".join(f" alpha_report N = {lo}-{hi} |" for lo, hi in windows)
+    lines = ["| v | runs | P(stick) | P(bounce) | P(break-up) | shattering | ejected | alpha [95 % CI, runs "
+             f"resampled] |{heads}", "|---|---|---|---|---|---|---|---|" + "---|" * len(windows)]
     for r in result.stats:
         p, alpha = r["outcome_probability"], _alpha_cell(r.get("alpha"))
         lines.append(f"| {r['velocity']:g} | {r['runs']} | {p['stick']:.2f} | {p['bounce']:.2f} | "
-                     f"{p['break-up']:.2f} | {r['shattering_mean']:.3f} | {r['ejected_fragments']} | {alpha} |")
+                     f"{p['break-up']:.2f} | {r['shattering_mean']:.3f} | {r['ejected_fragments']} | {alpha} |"
+                     + (f" {_estimator_cells(r)} |" if windows else ""))
+    if windows:
+        lines += ["", "alpha: Clauset et al.'s fit of all ejected sizes pooled; alpha_report: the report's Figure 8 "
+                      "estimator, minus the log-log slope of the mean over runs of each run's fraction of ejected "
+                      "fragments of size N (runs that ejected nothing left out; their count in brackets) over the "
+                      "window; both intervals resample runs, the independent units."]
     return lines
 
 

@@ -11,6 +11,7 @@ from scipy.stats import chi2 as chi2_distribution
 from scipy.stats import linregress
 
 from .fragments import size_fractions
+from ..statistics.figure8 import report_estimator
 from ..statistics.powerlaw import fit_power_law_clauset
 
 #: Outcome labels of :func:`multiscale.mesoscale.impact.throw`, in report order.
@@ -41,22 +42,24 @@ def speed_statistics(group: list[dict]) -> dict:
         ``shattering_std`` (fraction of spheres outside the largest fragment; std None for one run),
         ``ejected_fragments``, ``sizes`` with ``fraction_mean`` and ``fraction_std`` (zeros for one run), and
         ``alpha``: always the dict of :meth:`~multiscale.statistics.powerlaw.ClausetFit.to_dict` of the pooled
-        ejected sizes (:func:`~multiscale.statistics.powerlaw.fit_power_law_clauset`, bootstrap seeded by
-        :data:`ALPHA_BOOTSTRAP_SEED`), whose ``value`` is None with a ``reason`` where there is no fit; then
-        ``alpha_note`` repeats the reason.
+        ejected sizes (:func:`~multiscale.statistics.powerlaw.fit_power_law_clauset`, its interval resampling runs,
+        seeded by :data:`ALPHA_BOOTSTRAP_SEED`), whose ``value`` is None with a ``reason`` where there is no fit;
+        then ``alpha_note`` repeats the reason; ``report_estimator``: the report's Figure 8 slope over the windows
+        1-5 and 1-10 sizes, runs resampled (:func:`~multiscale.statistics.figure8.report_estimator`).
     """
     k = len(group)
     shattering = [(r["n_spheres"] - r["largest_fragment"]) / r["n_spheres"] for r in group]
     sizes, table = size_fractions([r["ejected_sizes"] for r in group])
     pooled = [s for r in group for s in r["ejected_sizes"]]
-    fit = fit_power_law_clauset(pooled, rng=ALPHA_BOOTSTRAP_SEED)
+    fit = fit_power_law_clauset(pooled, rng=ALPHA_BOOTSTRAP_SEED, groups=[r["ejected_sizes"] for r in group])
     row = dict(velocity=group[0]["velocity"], runs=k,
                outcome_probability={o: sum(r["outcome"] == o for r in group) / k for o in OUTCOMES},
                shattering_mean=float(np.mean(shattering)),
                shattering_std=float(np.std(shattering, ddof=1)) if k > 1 else None,
                ejected_fragments=len(pooled), sizes=sizes.tolist(), fraction_mean=table.mean(axis=0).tolist(),
                fraction_std=(table.std(axis=0, ddof=1) if k > 1 else np.zeros(len(sizes))).tolist(),
-               alpha=fit.to_dict())
+               alpha=fit.to_dict(),
+               report_estimator=report_estimator([r["ejected_sizes"] for r in group], rng=ALPHA_BOOTSTRAP_SEED))
     if fit.value is None:
         row["alpha_note"] = fit.reason
     return row

@@ -428,9 +428,15 @@ def _goodness_of_fit(x, fit: PowerLawFit, ks_data: float, grid, choices, n_boots
     return (float(np.mean(np.asarray(ks) >= ks_data)) if ks else None), len(ks)
 
 
-def _bootstrap_alphas(x, grid, choices, n_bootstrap: int, rng) -> np.ndarray:
-    """alpha of each nonparametric bootstrap sample (the data resampled with replacement, range refitted)."""
-    fits = [_refit(rng.choice(x, x.size), grid, choices) for _ in range(n_bootstrap)]
+def _bootstrap_alphas(x, grid, choices, n_bootstrap: int, rng, groups=None) -> np.ndarray:
+    """alpha of each nonparametric bootstrap sample, range refitted: the fragments resampled with replacement, or,
+    with ``groups`` (the sizes of each run), the runs resampled (their fragments pooled); samples too small to fit
+    are left out."""
+    def sample():
+        if groups is None:
+            return rng.choice(x, x.size)
+        return np.concatenate([groups[i] for i in rng.integers(0, len(groups), len(groups))])
+    fits = [None if _too_few(y := sample()) else _refit(y, grid, choices) for _ in range(n_bootstrap)]
     return np.array([f[0].alpha for f in fits if f is not None])
 
 
@@ -491,7 +497,7 @@ def _likelihood_ratios(x, fit: PowerLawFit) -> tuple[LikelihoodRatio, Likelihood
 
 
 def fit_power_law_clauset(sizes, *, x_min_choices="auto", x_max_choices="auto", n_bootstrap: int = N_BOOTSTRAP,
-                          rng=None, min_fragments: int = MIN_FRAGMENTS_IN_RANGE) -> ClausetFit:
+                          rng=None, min_fragments: int = MIN_FRAGMENTS_IN_RANGE, groups=None) -> ClausetFit:
     """Fit and test a discrete, truncated power law P(N) ~ N^-alpha, N in [x_min, x_max], by the procedure of
     Clauset, Shalizi & Newman, SIAM Rev. 51 (2009) 661.
 
@@ -510,6 +516,9 @@ def fit_power_law_clauset(sizes, *, x_min_choices="auto", x_max_choices="auto", 
         Source of the bootstrap samples (an int seeds :func:`numpy.random.default_rng`: reproducible).
     min_fragments : int
         Fewest fragments a candidate range must hold.
+    groups : sequence of int sequences, optional
+        ``sizes`` split by the run (cluster) they came from, the independent units: the interval then resamples
+        runs, not fragments (their concatenation must be ``sizes``, in any order).
 
     Returns
     -------
@@ -534,11 +543,16 @@ def fit_power_law_clauset(sizes, *, x_min_choices="auto", x_max_choices="auto", 
     With x_min free, the scan may keep only a tail (a short tail of an exponential passes for a power law); fix
     ``x_min_choices=[1]`` to test the law over all sizes. p-value: semi-parametric bootstrap (section 4.1), each
     sample refitted with its own range; small (< 0.1) rules the power law out. Interval: 2.5 and 97.5 percentiles
-    of the alphas of nonparametric bootstrap samples (section 3.4), ranges refitted. Likelihood ratios (section 5,
-    Vuong's test) on [x_min, x_max] against a lognormal and an exponential, each normalised on the same integers
-    and fitted there by maximum likelihood. Samples that give no fit are left out (counted in ``n_bootstrap``).
+    of the alphas of nonparametric bootstrap samples (section 3.4; of runs with ``groups``), ranges refitted.
+    Likelihood ratios (section 5, Vuong's test) on [x_min, x_max] against a lognormal and an exponential, each
+    normalised on the same integers and fitted there by maximum likelihood. Samples that give no fit are left out
+    (counted in ``n_bootstrap``).
     """
     x = _as_sizes(sizes)
+    if groups is not None:
+        groups = [_as_sizes(g) for g in groups]
+        if sorted(np.concatenate(groups + [x[:0]]).tolist()) != sorted(x.tolist()):
+            raise ParameterError("groups", f"{len(groups)} groups", "the sizes split by run (their concatenation)")
     n_bootstrap = check_int("n_bootstrap", n_bootstrap, 0, None)
     choices = (_choices("x_min_choices", x_min_choices, ("auto",)),
                _choices("x_max_choices", x_max_choices, ("auto", "max")),
@@ -556,7 +570,7 @@ def fit_power_law_clauset(sizes, *, x_min_choices="auto", x_max_choices="auto", 
     two = fit.x_max - fit.x_min < 2
     ks = _ks_distance(x, fit.alpha, fit.x_min, fit.x_max)
     p_value, n_gof = (None, 0) if two else _goodness_of_fit(x, fit, ks, grid, choices, n_bootstrap, rng)
-    alphas = _bootstrap_alphas(x, grid, choices, n_bootstrap, rng)
+    alphas = _bootstrap_alphas(x, grid, choices, n_bootstrap, rng, groups)
     notes = [f"the range holds two sizes only ({fit.x_min} and {fit.x_max}): their ratio fixes alpha and no test "
              "of the law is possible"] if two else []
     lost = 2 * n_bootstrap - n_gof - alphas.size - (n_bootstrap if two else 0)
