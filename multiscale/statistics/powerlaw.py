@@ -496,6 +496,16 @@ def _likelihood_ratios(x, fit: PowerLawFit) -> tuple[LikelihoodRatio, Likelihood
             _vuong("exponential", log_pl, _exponential(u, c, support), c))
 
 
+def _checked_groups(groups, x: np.ndarray) -> list[np.ndarray] | None:
+    """``groups`` as int64 arrays, refused unless their concatenation is ``x`` in some order; None stays None."""
+    if groups is None:
+        return None
+    groups = [_as_sizes(g) for g in groups]
+    if sorted(np.concatenate(groups + [x[:0]]).tolist()) != sorted(x.tolist()):
+        raise ParameterError("groups", f"{len(groups)} groups", "the sizes split by run (their concatenation)")
+    return groups
+
+
 def fit_power_law_clauset(sizes, *, x_min_choices="auto", x_max_choices="auto", n_bootstrap: int = N_BOOTSTRAP,
                           rng=None, min_fragments: int = MIN_FRAGMENTS_IN_RANGE, groups=None) -> ClausetFit:
     """Fit and test a discrete, truncated power law P(N) ~ N^-alpha, N in [x_min, x_max], by the procedure of
@@ -505,20 +515,16 @@ def fit_power_law_clauset(sizes, *, x_min_choices="auto", x_max_choices="auto", 
     ----------
     sizes : array_like of int
         Fragment sizes (sphere counts, positive integers); may be empty.
-    x_min_choices : "auto" or sequence of int
-        Sizes (sphere counts) that may be x_min: ``"auto"``, every distinct observed size (section 3.3).
-    x_max_choices : "auto", "max" or sequence of int
-        Sizes (sphere counts) that may be x_max (the distributions are truncated by the cluster size): ``"auto"``,
-        every distinct observed size; ``"max"``, the largest observed. x_min and x_max are observed sizes.
+    x_min_choices, x_max_choices : "auto" (every distinct observed size), "max" (x_max only: the largest) or int list
+        Sizes (sphere counts) that may be x_min (section 3.3) and x_max (truncated by the cluster size).
     n_bootstrap : int
         Bootstrap samples for the p-value, and as many again for the interval; 0: neither.
     rng : None, int or numpy.random.Generator
-        Source of the bootstrap samples (an int seeds :func:`numpy.random.default_rng`: reproducible).
+        Source of the bootstrap samples (an int seeds :func:`numpy.random.default_rng`).
     min_fragments : int
         Fewest fragments a candidate range must hold.
     groups : sequence of int sequences, optional
-        ``sizes`` split by the run (cluster) they came from, the independent units: the interval then resamples
-        runs, not fragments (their concatenation must be ``sizes``, in any order).
+        ``sizes`` split by run (cluster), the independent units: the interval then resamples runs, not fragments.
 
     Returns
     -------
@@ -544,15 +550,11 @@ def fit_power_law_clauset(sizes, *, x_min_choices="auto", x_max_choices="auto", 
     ``x_min_choices=[1]`` to test the law over all sizes. p-value: semi-parametric bootstrap (section 4.1), each
     sample refitted with its own range; small (< 0.1) rules the power law out. Interval: 2.5 and 97.5 percentiles
     of the alphas of nonparametric bootstrap samples (section 3.4; of runs with ``groups``), ranges refitted.
-    Likelihood ratios (section 5, Vuong's test) on [x_min, x_max] against a lognormal and an exponential, each
-    normalised on the same integers and fitted there by maximum likelihood. Samples that give no fit are left out
-    (counted in ``n_bootstrap``).
+    Likelihood ratios (section 5, Vuong's test) on [x_min, x_max] against a lognormal and an exponential, fitted
+    there by maximum likelihood. Samples that give no fit are left out (counted in ``n_bootstrap``).
     """
     x = _as_sizes(sizes)
-    if groups is not None:
-        groups = [_as_sizes(g) for g in groups]
-        if sorted(np.concatenate(groups + [x[:0]]).tolist()) != sorted(x.tolist()):
-            raise ParameterError("groups", f"{len(groups)} groups", "the sizes split by run (their concatenation)")
+    groups = _checked_groups(groups, x)
     n_bootstrap = check_int("n_bootstrap", n_bootstrap, 0, None)
     choices = (_choices("x_min_choices", x_min_choices, ("auto",)),
                _choices("x_max_choices", x_max_choices, ("auto", "max")),
