@@ -137,10 +137,11 @@ def campaign_coverage(swept, campaign, n_per_particle: int, radius: float) -> li
 
     The speed factor is estimated with the crystal's Hill E* (:func:`~.atomistic.elastic.elastic_constants`, one
     static LAMMPS stress evaluation of a small cell) in place of the faceted particles' loading-curve E*, which the
-    sweep then measures (76.6 against 51.7 at R = 6.5: the mapped atomistic speeds come out ~1.2 x higher; the
-    estimate is a guide). Per speed: ``velocity_dem``, ``velocity_atomistic`` (sigma/tau), ``inside`` (bool),
-    ``outside_by`` (factor below or above, None inside), ``below_thermal`` (below the pair's thermal
-    centre-of-mass speed sqrt(kT/M), M = N m_atom) and ``speed_factor_estimate`` ((d/sqrt(d/g)) per (sigma/tau)).
+    sweep then measures (at R = 6.5, 51.7 against 26.2 from the thermal states and 76.6 with the facets held: the
+    measured mapping puts the campaign's speeds at 0.71 x and 1.2 x the estimate; the estimate is a guide). Per
+    speed: ``velocity_dem``, ``velocity_atomistic`` (sigma/tau), ``inside`` (bool), ``outside_by`` (factor below or
+    above, None inside), ``below_thermal`` (below the pair's thermal centre-of-mass speed sqrt(kT/M), M = N m_atom)
+    and ``speed_factor_estimate`` ((d/sqrt(d/g)) per (sigma/tau)).
     """
     contact = REPORT_REGIME.pair_contact()
     rho_atom = n_per_particle / (4.0 / 3.0 * math.pi * radius ** 3)
