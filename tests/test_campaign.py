@@ -178,3 +178,33 @@ def test_a_resumed_campaign_reuses_only_runs_of_its_own_code(tmp_path):
         study.code = "0" * 64  # as after an edit of the package
         assert _finished_runs(study, specs, store, False) == []  # made again
         assert len(_finished_runs(study, specs, store, True)) == 2
+
+
+def test_a_campaign_verifies_from_its_impact_records_and_an_edit_is_named(tmp_path, capsys):
+    """Issue 27: statistics.json re-derived from the raw impact records (provenance CAMPAIGN --verify); an edited
+    statistic, an edited run file and a missing record are each named, exit 1."""
+    import shutil
+    out = tmp_path / "c"
+    run_campaign(30, 2, [3.0, 10.0], out, workers=2, progress=False, plots=False)
+    assert main(["provenance", str(out), "--verify", "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res["ok"] and res["runs"] == 4 and "4 impact records" in res["rederived"]
+    edited = tmp_path / "edited"
+    shutil.copytree(out, edited)
+    doc = json.loads((edited / "statistics.json").read_text())
+    doc["stats"][1]["shattering_mean"] *= 1.01
+    (edited / "statistics.json").write_text(json.dumps(doc))
+    assert main(["provenance", str(edited), "--verify", "--json"]) == 1
+    assert any("stats[1].shattering_mean" in e for e in json.loads(capsys.readouterr().out)["errors"])
+    run_file = sorted((out / "runs").glob("s*_v*.json"))[0]
+    shutil.rmtree(edited)
+    shutil.copytree(out, edited)
+    run = json.loads((edited / "runs" / run_file.name).read_text())
+    run["largest_fragment"] += 1
+    (edited / "runs" / run_file.name).write_text(json.dumps(run))
+    assert main(["provenance", str(edited), "--verify", "--json"]) == 1
+    assert any(run_file.name in e for e in json.loads(capsys.readouterr().out)["errors"])
+    shutil.rmtree(edited / "store" / json.loads(run_file.read_text())["record"])
+    assert main(["provenance", str(edited), "--verify", "--json"]) == 1
+    assert main(["provenance", str(out), "--verify", "--quick"]) == 2  # a campaign has no LAMMPS part to skip
+    assert "CAMPAIGN" in capsys.readouterr().err

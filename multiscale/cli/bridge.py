@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 from ..bridge.calibration import law_restitution, law_restitutions
 from ..bridge.rederive import check_tables
@@ -12,6 +13,7 @@ from ..errors import ParameterError, check_int, check_reals
 from ..io import write_json
 from ..laws import DampingTable
 from ..mesoscale.campaign import MAX_IMPACT_SPEED, load_params
+from ..mesoscale.campaign_verify import verify_campaign
 from ..mesoscale.contact_law import damping_table, from_handoff
 from ..mesoscale.timestep import choose_timestep
 from ..provenance import RecordError, Store
@@ -32,6 +34,19 @@ def _check_store(args) -> dict:
               f"{len(result['bad_cache'])} bad cache entries" + (" (removed)" if args.repair else ""))
         for bad in result["bad_records"] + result["bad_cache"]:
             print(f"BAD: {bad['path']}: {bad['error']}", file=sys.stderr)
+    return result
+
+
+def _verify_campaign(args) -> dict:
+    """``provenance CAMPAIGN_DIR --verify``: its statistics re-derived from its impact records."""
+    if not args.verify or args.quick or args.rerun or args.prov_json:
+        raise ParameterError("CAMPAIGN", args.handoff, "a campaign folder with --verify alone (no --quick, --rerun, "
+                                                      "--prov-json)")
+    result = verify_campaign(args.handoff)
+    if not args.json:
+        print(f"campaign {result['campaign']}: {result['rederived']}")
+        for e in result["errors"]:
+            print(f"ERROR: {e}", file=sys.stderr)
     return result
 
 
@@ -131,7 +146,8 @@ def do_restitution(args) -> list[dict]:
 
 def add_provenance(sp) -> None:
     """The options of ``provenance``."""
-    sp.add_argument("handoff", nargs="?", default=None, help="HANDOFF.json")
+    sp.add_argument("handoff", nargs="?", default=None,
+                    help="HANDOFF.json, or a campaign folder (with --verify: its statistics from its impact records)")
     sp.add_argument("--verify", action="store_true",
                     help="check every hash and re-derive every parameter from its parents; exit 1 on any mismatch")
     sp.add_argument("--quick", action="store_true",
@@ -151,7 +167,9 @@ def do_provenance(args) -> dict:
     if args.repair:
         raise ParameterError("--repair", True, "used with --check STORE")
     if args.handoff is None:
-        raise ParameterError("HANDOFF", None, "a hand-off file (or --check STORE)")
+        raise ParameterError("HANDOFF", None, "a hand-off file, a campaign folder with --verify (or --check STORE)")
+    if Path(args.handoff).is_dir():
+        return _verify_campaign(args)
     if args.quick and not args.verify:
         raise ParameterError("--quick", True, "used with --verify")
     if args.rerun and not args.verify:
