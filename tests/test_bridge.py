@@ -223,6 +223,7 @@ def test_content_id_is_fixed_independent_of_key_order_and_sees_every_bit():
     assert content_id({"v": 1}) != content_id({"v": 1.0})
 
 
+@pytest.mark.slow  # a sweep and a fit made twice, ~7 s: CI's second step
 def test_force_reruns_what_the_store_has(tmp_path):
     from multiscale.atomistic.sweep import run_sweep
     first = run_sweep(2.0, [0.5], 1, tmp_path, workers=1, thermostat_steps=50, progress=False)

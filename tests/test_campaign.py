@@ -135,6 +135,7 @@ def test_infeasible_campaigns_refused_before_any_run(tmp_path, kwargs, name):
     assert not list(tmp_path.glob("runs/*"))
 
 
+@pytest.mark.slow  # a campaign whose worker is killed, ~7 s: CI's second step
 def test_a_worker_killed_mid_run_is_retried_and_the_campaign_finishes(tmp_path):
     """The out-of-memory killer's case: SIGKILL one worker process while it runs. The broken pool is rebuilt, the
     runs that were in a worker count one attempt and run again, and every run is present exactly once."""

@@ -41,7 +41,8 @@ def test_time_to_answer_estimates_follow_from_their_runs():
         assert f"| {name} |" in text and f"| {h:.2f} |" in text
 
 
-@pytest.mark.parametrize("name,velocities", [("campaign", [0.1, 1.0, 100.0]), ("between", [3.0, 10.0, 30.0])])
+@pytest.mark.parametrize("name,velocities", [("campaign", [0.1, 1.0, 100.0]),
+                                             pytest.param("between", [3.0, 10.0, 30.0], marks=pytest.mark.slow)])
 def test_campaign_statistics_are_those_of_its_runs_and_keep_the_alpha_contract(name, velocities):
     folder = DATA / name
     runs = _runs(folder)

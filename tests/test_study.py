@@ -78,6 +78,7 @@ else:
 """
 
 
+@pytest.mark.slow  # 5 x 8 processes, the owner holding 1.5 s each time, ~13 s: CI's second step
 def test_one_owner_even_when_many_try_in_the_same_instant(tmp_path):
     """Eight processes released at the same instant on a fresh folder, five times: exactly one owns it each time
     (a lock file created but not yet written is no stale lock; a stale one is taken over by one only)."""
