@@ -16,6 +16,7 @@ import numpy as np
 from ..errors import ParameterError, check_int, check_real
 from ..lammps import Engine
 from ..provenance import Store, quantity
+from ..statistics.spread import mean_sem
 from .adhesion import DEFAULT_CONTACT_STEPS, GRIP_LAYERS, contact_pair, pull_off, relax, setup_grips
 from .build import MAX_RADIUS, MIN_RADIUS
 from .pair_engine import start_pair
@@ -103,22 +104,16 @@ def contact_moments(radius: float, epsilon_cross: float, cutoff_cross: float = D
     return out
 
 
-def _mean_sem(x) -> tuple[float, float | None]:
-    """Mean and standard error (ddof=1; None for one value) of ``x``."""
-    x = np.asarray(x, dtype=float)
-    return float(x.mean()), (float(x.std(ddof=1) / math.sqrt(x.size)) if x.size > 1 else None)
-
-
 def moments_outputs(per_seed: list[dict], modes) -> dict:
     """The outputs of an ``atomistic.moments`` record from its ``per_seed`` rows (each: ``seed``,
     ``pull_off_force`` epsilon/sigma and per mode ``critical_moment`` epsilon, ``stiffness`` epsilon/rad,
     ``at_angle`` degrees, ``peaked``): means with standard errors over seeds, and the rows."""
-    f, f_sem = _mean_sem([r["pull_off_force"] for r in per_seed])
+    f, f_sem = mean_sem([r["pull_off_force"] for r in per_seed])
     out = {"pull_off_force": quantity(f, "epsilon/sigma", f_sem), "per_seed": per_seed}
     for mode in modes:
         rows = [r[mode] for r in per_seed]
-        m, s = _mean_sem([r["critical_moment"] for r in rows])
-        k, ks = _mean_sem([r["stiffness"] for r in rows])
+        m, s = mean_sem([r["critical_moment"] for r in rows])
+        k, ks = mean_sem([r["stiffness"] for r in rows])
         out[mode] = {"critical_moment": quantity(m, "epsilon", s), "stiffness": quantity(k, "epsilon/rad", ks),
                      "peaked": all(r["peaked"] for r in rows)}
     return out

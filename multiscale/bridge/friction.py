@@ -20,6 +20,7 @@ import numpy as np
 from ..atomistic.sweep import summary_from_record
 from ..errors import ParameterError
 from ..provenance import Store, quantity
+from ..statistics.spread import mean_sem
 from .adhesion import sweep_parents
 
 #: How mu is measured, as recorded.
@@ -58,9 +59,7 @@ def friction_table(runs: list[dict]) -> list[dict]:
         row = {"angle": a, "n_runs": len(group), "velocity": sorted({r["velocity"] for r in group})}
         for key, x in (("impulse_ratio", ratio), ("restitution_normal", [r["restitution_cm"] for r in group]),
                        ("restitution_tangential", [r["restitution_tangential"] for r in group])):
-            x = np.asarray(x, dtype=float)
-            row[f"{key}_mean"] = float(x.mean())
-            row[f"{key}_sem"] = float(x.std(ddof=1) / math.sqrt(x.size)) if x.size > 1 else None
+            row[f"{key}_mean"], row[f"{key}_sem"] = mean_sem(x)
         rows.append(row)
     return rows
 

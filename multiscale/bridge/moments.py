@@ -14,14 +14,11 @@ no rate). LJ units in (epsilon, epsilon/sigma, sigma), DEM reduced units out.
 """
 from __future__ import annotations
 
-import math
-
-import numpy as np
-
 from ..errors import ParameterError
 from ..laws import lookup
 from ..mesoscale.material import Material
 from ..provenance import RecordError, Store, quantity
+from ..statistics.spread import mean_sem
 
 #: The rule of the mapping, as recorded.
 MOMENTS_RULE = ("mu_r = M_r / (R*_a 2 F_c,a), k_r = mu_r 2 F_c,d / (theta_r R*_d); mu_t = M_t R*_d / (R*_a 2 F_c,a), "
@@ -85,9 +82,8 @@ def moment_table(record: dict, material: Material, normal: str) -> dict[str, dic
     out = {}
     for mode in record["inputs"]["modes"]:
         for field, unit in FIELDS[mode].items():
-            x = np.array([r[field] for r in rows])
-            out[field] = quantity(float(x.mean()), unit, float(x.std(ddof=1) / math.sqrt(x.size)) if x.size > 1
-                                  else None)
+            mean, err = mean_sem([r[field] for r in rows])
+            out[field] = quantity(mean, unit, err)
     return out
 
 

@@ -25,7 +25,7 @@ from ..lammps import engine_info, lammps_path
 from ..provenance import Store
 from ..progress import on_terminal, terminal_bar
 from ..units import describe_lj_mapping
-from .options import Verb, floats
+from .options import Verb, floats, words
 
 
 def protocol(sp) -> None:
@@ -114,18 +114,25 @@ def do_collide(args) -> dict:
     return summary
 
 
-def add_adhesion(sp) -> None:
-    """The options of ``adhesion``."""
-    sp.add_argument("--radius", type=float, required=True, help="particle radius of the pull-off run, sigma")
-    sp.add_argument("--epsilon-cross", type=float, default=DEFAULT_EPSILON_CROSS,
+def contact_state(sp, epsilon_cross: float | None) -> None:
+    """The options of an adhesive pair held in contact (``adhesion``, ``moments``): radius (sigma), the cross
+    interaction (epsilon, sigma; required where ``epsilon_cross`` is None), the contact state's thermostat target
+    (epsilon/kB) and Nose-Hoover steps."""
+    sp.add_argument("--radius", type=float, required=True, help="particle radius, sigma")
+    sp.add_argument("--epsilon-cross", type=float, default=epsilon_cross, required=epsilon_cross is None,
                     help="depth of the LJ cross interaction between the particles, epsilon")
     sp.add_argument("--cutoff-cross", type=float, default=DEFAULT_CUTOFF_CROSS,
                     help="its cutoff (shifted there), above 2^(1/6) sigma")
-    sp.add_argument("--seed", type=int, default=1, help="thermal seed of the contact state")
     sp.add_argument("--temperature", type=float, default=DEFAULT_TEMPERATURE,
                     help="thermostat target of the contact state before the quench, epsilon/kB (0: none)")
     sp.add_argument("--contact-steps", type=int, default=DEFAULT_CONTACT_STEPS,
                     help="Nose-Hoover steps (0.005 tau) of the contact state")
+
+
+def add_adhesion(sp) -> None:
+    """The options of ``adhesion``."""
+    contact_state(sp, DEFAULT_EPSILON_CROSS)
+    sp.add_argument("--seed", type=int, default=1, help="thermal seed of the contact state")
     sp.add_argument("--out", help="folder for adhesion.json and the two quasi-static curves (CSV)")
 
 
@@ -152,17 +159,11 @@ def do_adhesion(args) -> dict:
 
 def add_moments(sp) -> None:
     """The options of ``moments``."""
-    sp.add_argument("--radius", type=float, required=True, help="particle radius, sigma")
-    sp.add_argument("--epsilon-cross", type=float, required=True,
-                    help="depth of the LJ cross interaction between the particles, epsilon")
-    sp.add_argument("--cutoff-cross", type=float, default=DEFAULT_CUTOFF_CROSS,
-                    help="its cutoff (shifted there), above 2^(1/6) sigma")
+    contact_state(sp, None)
     sp.add_argument("--seeds", type=floats, default=[1.0], metavar="S[,S...]",
                     help="thermal seeds of the contact state (1 to 100 different integers)")
-    sp.add_argument("--modes", type=lambda t: [x for x in t.split(",") if x], default=["rolling", "twisting"],
-                    metavar="MODE[,MODE]", help="rolling, twisting or both")
-    sp.add_argument("--contact-steps", type=int, default=DEFAULT_CONTACT_STEPS,
-                    help="Nose-Hoover steps (0.005 tau) of the contact state")
+    sp.add_argument("--modes", type=words, default=["rolling", "twisting"], metavar="MODE[,MODE]",
+                    help="rolling, twisting or both")
     sp.add_argument("--store", help="record store to write the atomistic.moments record to (a sweep's store, for "
                                     "fit-dissipation --moments); one made from the same inputs is reused")
     sp.add_argument("--out", help="folder for moments.json (the result, its record id and store)")
@@ -177,7 +178,8 @@ def do_moments(args) -> dict:
         raise ParameterError("--out", str(out), "given with --store (moments.json names the record it wrote)")
     seeds = [int(s) if float(s).is_integer() else s for s in args.seeds]
     res = measure_moments(args.radius, args.epsilon_cross, args.cutoff_cross, seeds, args.modes,
-                          contact_steps=args.contact_steps, store=None if args.store is None else Store(args.store))
+                          temperature=args.temperature, contact_steps=args.contact_steps,
+                          store=None if args.store is None else Store(args.store))
     summary = {"id": res.get("id"), "store": None if args.store is None else str(Path(args.store).resolve()),
                "inputs": res["inputs"], "outputs": res["outputs"], "units": "lj"}
     if out is not None:

@@ -17,7 +17,7 @@ from ..mesoscale.campaign_verify import verify_campaign
 from ..mesoscale.contact_law import damping_table, from_handoff
 from ..mesoscale.timestep import choose_timestep
 from ..provenance import RecordError, Store
-from .options import Verb, floats
+from .options import Verb, floats, words
 
 
 def _check_store(args) -> dict:
@@ -57,7 +57,7 @@ def add_fit_dissipation(sp) -> None:
     sp.add_argument("--max-impact-speed", type=float, default=DEFAULT_MAX_IMPACT_SPEED,
                     help="top impact speed, d/sqrt(d/g), for the recommended dt")
     sp.add_argument("--friction", type=float, default=None, help="Mindlin friction coefficient handed over")
-    sp.add_argument("--friction-sweeps", type=lambda t: [x for x in t.split(",") if x], default=None,
+    sp.add_argument("--friction-sweeps", type=words, default=None,
                     metavar="DIR[,DIR...]", help="oblique sweeps (sweep --angle DEG --store SWEEP_DIR/store) of the "
                                                  "same particles: the friction is measured from them")
     sp.add_argument("--moments", default=None, metavar="DIR|ID",

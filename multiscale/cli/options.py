@@ -24,4 +24,9 @@ def floats(text: str) -> list[float]:
         raise argparse.ArgumentTypeError(f"{text!r} is not a comma-separated list of numbers") from None
 
 
-__all__ = ["Verb", "floats"]
+def words(text: str) -> list[str]:
+    """A comma-separated list of words (an argparse ``type``): names or folders, empty items dropped."""
+    return [x for x in text.split(",") if x]
+
+
+__all__ = ["Verb", "floats", "words"]

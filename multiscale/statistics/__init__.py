@@ -2,6 +2,7 @@
 bootstrap and likelihood-ratio tests (:mod:`.powerlaw`), and the report's Figure 8 slope (:mod:`.figure8`). Inputs are
 dimensionless counts; nothing here knows about spheres, walls or LAMMPS."""
 from .figure8 import report_estimator
-from .powerlaw import ClausetFit, LikelihoodRatio, PowerLawFit, fit_power_law, fit_power_law_clauset
+from .alternatives import LikelihoodRatio
+from .powerlaw import ClausetFit, PowerLawFit, fit_power_law, fit_power_law_clauset
 
 __all__ = ["report_estimator", "ClausetFit", "LikelihoodRatio", "PowerLawFit", "fit_power_law", "fit_power_law_clauset"]

@@ -2,9 +2,8 @@
 Newman, SIAM Rev. 51 (2009) 661: the maximum-likelihood exponent (:func:`fit_power_law`, their section 3 and
 appendix B) and the whole procedure (:func:`fit_power_law_clauset`): the range [x_min, x_max] by the least
 Kolmogorov-Smirnov distance (section 3.3), a bootstrap goodness-of-fit p-value (section 4.1), likelihood-ratio tests
-against a lognormal and an exponential (section 5) and a bootstrap interval of alpha.
-
-Background: ``docs/aggregates.md``.
+against a lognormal and an exponential (section 5, :mod:`.alternatives`) and a bootstrap interval of alpha
+(background: ``docs/aggregates.md``).
 """
 from __future__ import annotations
 
@@ -12,10 +11,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize, minimize_scalar
-from scipy.special import erfc, logsumexp, zeta
+from scipy.optimize import minimize_scalar
+from scipy.special import zeta
 
 from ..errors import ParameterError, check_int
+from .alternatives import LikelihoodRatio, likelihood_ratios
 
 #: Upper end of the alpha search (both laws); a maximum there is a bound, not an estimate.
 ALPHA_MAX = 10.0
@@ -64,40 +64,6 @@ class PowerLawFit:
     x_max: int | None
     n: int
     ks: float
-
-
-@dataclass(frozen=True)
-class LikelihoodRatio:
-    """Vuong's test of the power law against another law fitted to the same sizes (Clauset et al. section 5).
-
-    Attributes
-    ----------
-    alternative : str
-        ``"lognormal"`` or ``"exponential"``.
-    ratio : float
-        Normalised log-likelihood ratio R / (sigma sqrt(n)) (dimensionless; R the summed log-likelihood ratio,
-        sigma the standard deviation of its per-fragment terms, n the fragments); positive favours the power law.
-    p_value : float
-        Two-sided p-value erfc(|ratio| / sqrt(2)): when small, the sign of ``ratio`` is significant.
-    parameters : tuple of (str, float or None)
-        The alternative's maximum-likelihood parameters: ``mu`` and ``sigma`` of ln N (None where the best
-        lognormal is its power-law limit, sigma -> inf), or ``lambda`` (per sphere) of exp(-lambda N).
-    """
-    alternative: str
-    ratio: float
-    p_value: float
-    parameters: tuple
-
-    def to_dict(self) -> dict:
-        """The test as plain data.
-
-        Returns
-        -------
-        dict
-            ``ratio``, ``p_value``, ``alternative`` and ``parameters`` (a dict; dimensionless, lambda per sphere).
-        """
-        return dict(ratio=self.ratio, p_value=self.p_value, alternative=self.alternative,
-                    parameters=dict(self.parameters))
 
 
 @dataclass(frozen=True)
@@ -433,67 +399,10 @@ def _bootstrap_alphas(x, grid, choices, n_bootstrap: int, rng, groups=None) -> n
     with ``groups`` (the sizes of each run), the runs resampled (their fragments pooled); samples too small to fit
     are left out."""
     def sample():
-        if groups is None:
-            return rng.choice(x, x.size)
-        return np.concatenate([groups[i] for i in rng.integers(0, len(groups), len(groups))])
+        return rng.choice(x, x.size) if groups is None else \
+            np.concatenate([groups[i] for i in rng.integers(0, len(groups), len(groups))])
     fits = [None if _too_few(y := sample()) else _refit(y, grid, choices) for _ in range(n_bootstrap)]
     return np.array([f[0].alpha for f in fits if f is not None])
-
-
-def _lognormal(u, c, support, alpha: float):
-    """Lognormal p(N) ~ exp(t1 ln N + t2 ln^2 N), t2 <= 0 (t1 = mu/sigma^2 - 1, t2 = -1/(2 sigma^2)), fitted by
-    maximum likelihood on ``support`` (convex in t1, t2; scipy L-BFGS-B, started at the power law): log pmf at the
-    sizes u (None at the power-law limit t2 = 0) and the parameters mu, sigma of ln N."""
-    feats_u = np.stack([np.log(u), np.log(u) ** 2])
-    feats_s = np.stack([np.log(support), np.log(support) ** 2])
-    n, obs = c.sum(), feats_u @ c
-
-    def nll(theta):
-        logp = theta @ feats_s
-        lz = logsumexp(logp)
-        return n * lz - theta @ obs, n * (feats_s @ np.exp(logp - lz)) - obs
-
-    res = minimize(nll, np.array([-alpha, -1e-3]), jac=True, method="L-BFGS-B", bounds=[(None, None), (None, 0.0)],
-                   options={"ftol": 1e-15, "gtol": 1e-10, "maxiter": 2000})
-    t1, t2 = (float(v) for v in res.x)
-    if t2 > -1e-9:
-        return None, (("mu", None), ("sigma", None))
-    var = -0.5 / t2
-    logp = t1 * feats_u[0] + t2 * feats_u[1] - logsumexp(t1 * feats_s[0] + t2 * feats_s[1])
-    return logp, (("mu", (t1 + 1.0) * var), ("sigma", math.sqrt(var)))
-
-
-def _exponential(u, c, support):
-    """Exponential p(N) ~ exp(-lambda N) fitted by maximum likelihood on ``support`` (any sign of lambda on a
-    finite support; scipy bounded Brent in [-50, 50] per sphere): log pmf at the sizes u and lambda."""
-    n, total = c.sum(), float(u @ c)
-    res = minimize_scalar(lambda lam: lam * total + n * logsumexp(-lam * support), bounds=(-50.0, 50.0),
-                          method="bounded", options={"xatol": 1e-12})
-    lam = float(res.x)
-    return -lam * u - logsumexp(-lam * support), (("lambda", lam),)
-
-
-def _vuong(name: str, log_pl, fitted, c) -> LikelihoodRatio:
-    """Normalised log-likelihood ratio (Clauset et al. eqs. 5.3-5.6) of the power law against ``fitted`` (log
-    pmf at the distinct sizes or None where it equals the power law, and its parameters); c the counts."""
-    log_alt, params = fitted
-    if log_alt is None:
-        return LikelihoodRatio(name, 0.0, 1.0, params)
-    n, diff = c.sum(), log_pl - log_alt
-    mean = float(diff @ c) / n
-    sd = math.sqrt(float(((diff - mean) ** 2) @ c) / n)
-    ratio = mean * math.sqrt(n) / sd if sd > 1e-12 else 0.0
-    return LikelihoodRatio(name, float(ratio), float(erfc(abs(ratio) / math.sqrt(2.0))), params)
-
-
-def _likelihood_ratios(x, fit: PowerLawFit) -> tuple[LikelihoodRatio, LikelihoodRatio]:
-    """The power law against a lognormal and an exponential, each fitted on [x_min, x_max] of ``fit``."""
-    u, c = np.unique(x[(x >= fit.x_min) & (x <= fit.x_max)], return_counts=True)
-    u = u.astype(float)
-    support = np.arange(fit.x_min, fit.x_max + 1, dtype=float)
-    log_pl = -fit.alpha * np.log(u) - logsumexp(-fit.alpha * np.log(support))
-    return (_vuong("lognormal", log_pl, _lognormal(u, c, support, fit.alpha), c),
-            _vuong("exponential", log_pl, _exponential(u, c, support), c))
 
 
 def _checked_groups(groups, x: np.ndarray) -> list[np.ndarray] | None:
@@ -579,7 +488,7 @@ def fit_power_law_clauset(sizes, *, x_min_choices="auto", x_max_choices="auto", 
     if lost:
         notes.append(f"{lost} of {n_bootstrap if two else 2 * n_bootstrap} bootstrap samples gave no fit and are "
                      "left out")
-    tests = (None, None) if two else _likelihood_ratios(x, fit)
+    tests = (None, None) if two else likelihood_ratios(x, fit.alpha, fit.x_min, fit.x_max)
     ci = (float(np.percentile(alphas, 2.5)), float(np.percentile(alphas, 97.5))) if alphas.size >= 2 else None
     return ClausetFit(fit.alpha, ci, float(np.std(alphas, ddof=1)) if alphas.size >= 2 else None, fit.x_min,
                       fit.x_max, p_value, ks, fit.n, int(x.size), int(np.sum(x > 1)), tests[0], tests[1], None,
@@ -587,5 +496,5 @@ def fit_power_law_clauset(sizes, *, x_min_choices="auto", x_max_choices="auto", 
 
 
 __all__ = ["ALPHA_MAX", "ALPHA_MIN_TRUNCATED", "BOUND_TOLERANCE", "MIN_NON_MONOMER", "MIN_FRAGMENTS_IN_RANGE",
-           "MIN_SIZES_IN_RANGE", "N_BOOTSTRAP", "GRID_STEP", "PowerLawFit", "LikelihoodRatio", "ClausetFit",
-           "fit_power_law", "fit_power_law_clauset"]
+           "MIN_SIZES_IN_RANGE", "N_BOOTSTRAP", "GRID_STEP", "PowerLawFit", "ClausetFit", "fit_power_law",
+           "fit_power_law_clauset"]
