@@ -148,7 +148,7 @@ def plot_restitution(table: list[dict], path: str | Path | None = None, title: s
 def plot_size_distribution(stats: list[dict], path: str | Path | None = None, closeup: int | None = None, ax=None):
     """Fraction of ejected clusters of each size N per impact speed (the report's Figure 8).
 
-    Mean +- std over clusters, log-log.
+    Mean +- std over the clusters that ejected any fragment (the report's average), log-log.
 
     Parameters
     ----------

@@ -8,6 +8,7 @@ import pytest
 
 from multiscale.mesoscale.contact_law import REPORT_DAMPING, REPORT_FRICTION
 from multiscale.mesoscale.campaign import run_campaign
+from multiscale.mesoscale.campaign_verify import verify_campaign
 from multiscale.mesoscale.ensemble import statistics
 from multiscale.provenance import Store
 
@@ -106,3 +107,13 @@ def test_the_committed_report_estimator_is_what_the_code_gives_from_the_runs():
     b = doc["b_report_speeds"][1]
     assert b["sizes"] == [1, 5] and b["ci"][0] <= b["value"] <= b["ci"][1] and abs(b["value"] - 0.3) < 0.05
 
+
+
+@pytest.mark.parametrize("name", ["campaign", pytest.param("between", marks=pytest.mark.slow)])
+def test_the_committed_campaign_folders_verify(name):
+    """`provenance --verify` re-derives each committed folder's statistics from its impact records, in the
+    campaign's order of runs (by speed, then seed: s10 sorts before s2 by name, and the resamples of runs are drawn
+    by position)."""
+    result = verify_campaign(DATA / name)
+    assert result["ok"], result["errors"][:5]
+    assert result["runs"] == len(_runs(DATA / name)) and max(r["seed"] for r in _runs(DATA / name)) >= 10

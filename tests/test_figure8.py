@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from multiscale.errors import ParameterError
+from multiscale.mesoscale.ensemble import speed_statistics
 from multiscale.statistics import fit_power_law_clauset, report_estimator
 
 #: One run whose ejected sizes 1..4 come 144 / N^2 times: fractions exactly proportional to N^-2.
@@ -56,3 +57,16 @@ def test_the_clauset_interval_resamples_runs_when_it_is_told_them():
     assert by_fragments.ci[1] - by_fragments.ci[0] > 0.02
     with pytest.raises(ParameterError, match="groups"):
         fit_power_law_clauset(run * 5, groups=[run] * 4)
+
+
+def test_the_campaign_curve_is_the_estimators_curve():
+    """speed_statistics' fraction_mean (figure8.png, the report's Figure 8) averages over the runs that ejected
+    something, as the estimator does: an empty run changes neither curve nor slope."""
+    runs = [dict(outcome="break-up", n_spheres=50, largest_fragment=50 - sum(s), ejected_sizes=s, velocity=1.0)
+            for s in ([1, 1, 2], [1, 3], [2, 2, 1, 1], [])]
+    with_empty, without = speed_statistics(runs), speed_statistics(runs[:3])
+    assert with_empty["fraction_runs"] == without["fraction_runs"] == 3
+    assert with_empty["fraction_mean"] == without["fraction_mean"]
+    assert with_empty["fraction_mean"][:3] == pytest.approx([(2 / 3 + 1 / 2 + 1 / 2) / 3, (1 / 3 + 1 / 2) / 3,
+                                                            (1 / 2) / 3])
+    assert with_empty["report_estimator"][0]["value"] == without["report_estimator"][0]["value"]

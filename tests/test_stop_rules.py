@@ -157,3 +157,44 @@ def test_throw_takes_a_settle_rule_of_ones_own(law):
     assert res.settled and res.stop_time < full.stop_time
     with pytest.raises(ParameterError, match="settle_rule"):
         throw(one, material, contact, 1.0, settle_rule=object)
+
+
+def test_the_quick_unsettled_test_never_refuses_a_settled_state(law):
+    """surely_unsettled (mean approach faster than the rest speed) is a sufficient condition of failing the full
+    test: at the boundary, fragments all drifting at a hair under rest_speed v0 towards the wall are settled and
+    not refused; a hair over, both tests refuse."""
+    rng = np.random.default_rng(3)
+    x = np.column_stack([rng.uniform(0, 20, 120), rng.uniform(0, 20, 120), rng.uniform(0.5, 8, 120)])
+    for adhesive in (True, False):
+        rule = _settle(law, np.full(120, 0.5), adhesive=adhesive)
+        for drift, settled in ((-REST_SPEED * (1 - 1e-8), True), (-REST_SPEED * (1 + 1e-6), False)):
+            state = SphereState(x, np.tile([0.0, 0.0, drift], (120, 1)), np.zeros((120, 3)), 10.0)
+            assert rule.classify(state).settled is settled and rule.surely_unsettled(state) is not settled
+    # random states: whenever the quick test refuses, so does the full one (and it does refuse some)
+    rule, refused = _settle(law, np.full(120, 0.5), adhesive=False), 0
+    for k in range(200):
+        v = rng.normal(0.0, 0.05, (120, 3)) + [0.0, 0.0, rng.uniform(-0.2, 0.1)]
+        state = SphereState(x, v, rng.normal(0.0, 0.05, (120, 3)), 10.0)
+        if rule.surely_unsettled(state):
+            refused += 1
+            assert not rule.classify(state).settled, k
+    assert 20 < refused < 200
+
+
+class _FullTestOnly(SettleRule):
+    """The settle rule without its quick test: every check finds the fragments (the rule as it was)."""
+    quick = 0
+
+    def surely_unsettled(self, state):
+        _FullTestOnly.quick += super().surely_unsettled(state)
+        return False
+
+
+def test_the_quick_test_leaves_a_throw_unchanged(law):
+    material, contact = law
+    cluster = generate(120, 2.05, 1.3, "pca", seed=2)
+    fast = throw(cluster, material, contact, 0.3, wall_adhesion=False)
+    full = throw(cluster, material, contact, 0.3, wall_adhesion=False, settle_rule=_FullTestOnly)
+    assert _FullTestOnly.quick > 10  # checks the quick test would have decided
+    for key in ("outcome", "fragment_sizes", "ejected_sizes", "stop_time", "steps", "stop_reason", "kinetic_after"):
+        assert getattr(fast, key) == getattr(full, key), key

@@ -17,7 +17,8 @@ all runs on disk only analyses):
   change at a time on 1,024 spheres at v = 1 (``SENSITIVITY_CLUSTERS`` aggregates, the same seeds per setting).
 
 Then ``report.md``, ``alpha_v.png`` (alpha at every speed, both weighted laws) and ``figure8.png`` (ejected-size
-fractions, mean +- std over clusters, as the report's Figure 8: (a) all sizes, (b) close-up of the small ones).
+fractions, mean +- std over the clusters that ejected any, as the report's Figure 8: (a) all sizes, (b) close-up
+of the small ones).
 DEM reduced units throughout (d = 1, m = 1, time sqrt(d/g)).
 """
 from __future__ import annotations
@@ -230,7 +231,8 @@ def report(out: Path, scene: dict, camp, finite: dict, sens: dict, wall: float, 
              f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} ({platform.machine()}, Python "
              f"{platform.python_version()}); this invocation {wall:.0f} s. Scene: "
              f"`data/scenes/report_cluster_wall.toml` (why each choice: there). DEM reduced units.", "",
-             "## Per speed (Figure 8 form: fraction of ejected clusters of size N, mean +- std over clusters)", "",
+             "## Per speed (Figure 8 form: fraction of ejected clusters of size N, mean +- std over the clusters "
+             "that ejected any)", "",
              *HEADER]
     by_v = {v: _with_pool([r for r in camp.runs if r["velocity"] == v]) for v in scene["velocities"]}
     for v, st in by_v.items():

@@ -90,7 +90,8 @@ def verify_campaign(folder: str | Path) -> dict:
         saved = read_json(folder / "statistics.json")
     except (RecordError, OSError, ValueError) as err:
         return {"ok": False, "campaign": str(folder), "runs": 0, "errors": [str(err)], "rederived": None}
-    outputs = _run_records(folder, store, errors)
+    # the campaign's order (its resamples of runs are drawn by position): by speed, then seed (not s10 before s2)
+    outputs = sorted(_run_records(folder, store, errors), key=lambda r: (r["velocity"], r["seed"]))
     fresh = statistics(outputs) if outputs else []
     _differences(saved.get("stats"), fresh, "stats", errors)
     _differences(saved.get("alpha_fit"), fit_alpha(fresh) if fresh else None, "alpha_fit", errors)

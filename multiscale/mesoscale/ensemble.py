@@ -40,7 +40,9 @@ def speed_statistics(group: list[dict]) -> dict:
     dict
         ``velocity``, ``runs``, ``outcome_probability`` (per label of :data:`OUTCOMES`), ``shattering_mean`` and
         ``shattering_std`` (fraction of spheres outside the largest fragment; std None for one run),
-        ``ejected_fragments``, ``sizes`` with ``fraction_mean`` and ``fraction_std`` (zeros for one run), and
+        ``ejected_fragments``, ``sizes`` with ``fraction_mean`` and ``fraction_std``: the fraction of a run's
+        ejected fragments that have each size, mean and std over the ``fraction_runs`` runs that ejected any (the
+        report's Figure 8 curve; zeros without two such runs for the std, without any for the mean), and
         ``alpha``: always the dict of :meth:`~multiscale.statistics.powerlaw.ClausetFit.to_dict` of the pooled
         ejected sizes (:func:`~multiscale.statistics.powerlaw.fit_power_law_clauset`, its interval resampling runs,
         seeded by :data:`ALPHA_BOOTSTRAP_SEED`), whose ``value`` is None with a ``reason`` where there is no fit;
@@ -50,14 +52,16 @@ def speed_statistics(group: list[dict]) -> dict:
     k = len(group)
     shattering = [(r["n_spheres"] - r["largest_fragment"]) / r["n_spheres"] for r in group]
     sizes, table = size_fractions([r["ejected_sizes"] for r in group])
+    table = table[[bool(r["ejected_sizes"]) for r in group]]  # the report's Figure 8: runs that ejected some
     pooled = [s for r in group for s in r["ejected_sizes"]]
     fit = fit_power_law_clauset(pooled, rng=ALPHA_BOOTSTRAP_SEED, groups=[r["ejected_sizes"] for r in group])
     row = dict(velocity=group[0]["velocity"], runs=k,
                outcome_probability={o: sum(r["outcome"] == o for r in group) / k for o in OUTCOMES},
                shattering_mean=float(np.mean(shattering)),
                shattering_std=float(np.std(shattering, ddof=1)) if k > 1 else None,
-               ejected_fragments=len(pooled), sizes=sizes.tolist(), fraction_mean=table.mean(axis=0).tolist(),
-               fraction_std=(table.std(axis=0, ddof=1) if k > 1 else np.zeros(len(sizes))).tolist(),
+               ejected_fragments=len(pooled), sizes=sizes.tolist(), fraction_runs=len(table),
+               fraction_mean=(table.mean(axis=0) if len(table) else np.zeros(len(sizes))).tolist(),
+               fraction_std=(table.std(axis=0, ddof=1) if len(table) > 1 else np.zeros(len(sizes))).tolist(),
                alpha=fit.to_dict(),
                report_estimator=report_estimator([r["ejected_sizes"] for r in group], rng=ALPHA_BOOTSTRAP_SEED))
     if fit.value is None:

@@ -284,9 +284,26 @@ class SettleRule:
         on_wall = int(frag.sizes[resting].sum())
         return SettleState(settled, ejected, on_wall, frag)
 
+    def surely_unsettled(self, state: SphereState) -> bool:
+        """Whether ``state`` fails the settle test for certain, decided without its fragments (O(N), no neighbour
+        search): the mean normal velocity of all spheres (d/sqrt(d/g)) is below -``rest_speed`` x v0.
+
+        Every settled fragment moves at vz >= -rest_speed v0 (leaving: vz > 0 or drifting back slower than that;
+        resting: |vz| <= rest_speed v0), and equal masses make the mean over spheres the size-weighted mean over
+        fragments; so a faster mean approach means some fragment is neither leaving nor resting. A margin of
+        1e-9 v0 keeps round-off on the side of running the full test.
+        """
+        vz = float(np.mean(state.velocities[:, 2]))
+        return vz < -(self.rest_speed + 1e-9) * self.v0
+
     def update(self, state: SphereState) -> bool:
-        """Record one check (:meth:`classify` of ``state``) in ``history``; True once the last ``window`` checks
-        are settled and equal (the same ejected sizes and spheres on the wall)."""
+        """Record one check in ``history``; True once the last ``window`` checks are settled and equal (the same
+        ejected sizes and spheres on the wall). A state :meth:`surely_unsettled` is recorded as unsettled without
+        finding its fragments (``last`` is then None); any other gets the full test (:meth:`classify`)."""
+        if self.surely_unsettled(state):
+            self.last = None
+            self.history.append(None)
+            return False
         verdict = self.last = self.classify(state)
         self.history.append((verdict.ejected, verdict.on_wall) if verdict.settled else None)
         last = self.history[-self.window:]
