@@ -209,3 +209,23 @@ def test_a_campaign_verifies_from_its_impact_records_and_an_edit_is_named(tmp_pa
     assert main(["provenance", str(edited), "--verify", "--json"]) == 1
     assert main(["provenance", str(out), "--verify", "--quick"]) == 2  # a campaign has no LAMMPS part to skip
     assert "CAMPAIGN" in capsys.readouterr().err
+    # a forged raw record: a self-consistent impact record and run file, the campaign resumed on them (statistics
+    # and campaign record agree with the forgery): --verify believes it, --verify --rerun 4 throws again and names it
+    forged = tmp_path / "forged"
+    shutil.copytree(out, forged)
+    victim = forged / "runs" / run_file.name
+    run = json.loads(victim.read_text())
+    store = Store(forged / "store")
+    rec = store.load(run["record"])
+    outputs = rec["outputs"] | {"outcome": "stick", "fragment_sizes": [30], "ejected_sizes": [], "largest_fragment": 30}
+    fake = store.write("mesoscale.impact", rec["inputs"], outputs, timings={"wall_seconds": 1.0})
+    victim.write_text(json.dumps(outputs | {"spec": run["spec"], "record": fake["id"], "wall_seconds": 1.0}))
+    assert run_campaign(30, 2, [3.0, 10.0], forged, workers=2, progress=False, plots=False).reused == 4
+    assert main(["provenance", str(forged), "--verify", "--json"]) == 0
+    capsys.readouterr()
+    assert main(["provenance", str(forged), "--verify", "--rerun", "4", "--json"]) == 1
+    res = json.loads(capsys.readouterr().out)
+    assert "4 impact(s) re-run" in res["rederived"]
+    assert len(res["errors"]) >= 1 and all(fake["id"][:16] in e for e in res["errors"])
+    assert any("outcome re-run is" in e for e in res["errors"])
+    assert main(["provenance", str(out), "--verify", "--rerun", "4"]) == 0  # the genuine folder re-runs the same

@@ -39,10 +39,10 @@ def _check_store(args) -> dict:
 
 def _verify_campaign(args) -> dict:
     """``provenance CAMPAIGN_DIR --verify``: its statistics re-derived from its impact records."""
-    if not args.verify or args.quick or args.rerun or args.prov_json:
-        raise ParameterError("CAMPAIGN", args.handoff, "a campaign folder with --verify alone (no --quick, --rerun, "
+    if not args.verify or args.quick or args.prov_json:
+        raise ParameterError("CAMPAIGN", args.handoff, "a campaign folder with --verify [--rerun K] (no --quick, "
                                                       "--prov-json)")
-    result = verify_campaign(args.handoff)
+    result = verify_campaign(args.handoff, rerun=args.rerun)
     if not args.json:
         print(f"campaign {result['campaign']}: {result['rederived']}")
         for e in result["errors"]:
@@ -153,7 +153,8 @@ def add_provenance(sp) -> None:
     sp.add_argument("--quick", action="store_true",
                     help="with --verify: re-derive the tables from the records only, without the LAMMPS re-runs")
     sp.add_argument("--rerun", type=int, default=0, metavar="K",
-                    help="with --verify: also re-run K of the raw collision records and compare (~10 s each)")
+                    help="with --verify: also re-run K of the raw records and compare: collisions of a hand-off "
+                         "(~10 s each), impacts of a campaign folder (minutes each at 4,096 spheres)")
     sp.add_argument("--check", metavar="STORE", default=None,
                     help="check every record and cache entry of a store instead; exit 1 if any is bad")
     sp.add_argument("--repair", action="store_true", help="with --check: remove the bad ones (a rerun rebuilds them)")
@@ -168,13 +169,13 @@ def do_provenance(args) -> dict:
         raise ParameterError("--repair", True, "used with --check STORE")
     if args.handoff is None:
         raise ParameterError("HANDOFF", None, "a hand-off file, a campaign folder with --verify (or --check STORE)")
+    check_int("--rerun", args.rerun, 0, 10_000)
     if Path(args.handoff).is_dir():
         return _verify_campaign(args)
     if args.quick and not args.verify:
         raise ParameterError("--quick", True, "used with --verify")
     if args.rerun and not args.verify:
         raise ParameterError("--rerun", args.rerun, "used with --verify")
-    check_int("--rerun", args.rerun, 0, 10_000)
     lineage = provenance(args.handoff, verify=args.verify, quick=args.quick, rerun=args.rerun)
     if args.prov_json and lineage["handoff"]:
         write_json(args.prov_json, prov_json(lineage["handoff"], lineage))

@@ -98,6 +98,23 @@ def _simulate(run: ImpactRun) -> dict:
     return {"summary": summary, "inputs": inputs}
 
 
+#: What an impact record's inputs name besides the impact settings set otherwise than their defaults.
+_IDENTITY_FIELDS = ("n", "direction", "handoff_id", "fractal_dimension", "prefactor", "method", "wall_adhesion",
+                    "trajectory", "seed", "velocity")
+
+
+def run_again(inputs: dict, params: dict | None = None) -> dict:
+    """The throw of a ``mesoscale.impact`` record made again from the record's ``inputs`` (DEM reduced units): the
+    aggregate rebuilt from its seed and the run thrown in LAMMPS in this process, without a trajectory, nothing
+    written. ``params``: the hand-off document the inputs name (None: the report regime). Returns the worker's
+    ``{"summary", "inputs"}`` (:func:`_simulate`)."""
+    changed = tuple((k, v) for k, v in inputs.items() if k not in _IDENTITY_FIELDS + _RUN_EXTRAS)
+    run = ImpactRun(inputs["seed"], inputs["velocity"], "", inputs["n"], tuple(inputs["direction"]),
+                    inputs["handoff_id"], inputs["fractal_dimension"], inputs["prefactor"], inputs["method"],
+                    inputs["wall_adhesion"], "", False, changed=changed, params_doc=params)
+    return _simulate(run)
+
+
 def _commit(run: ImpactRun, done: dict) -> dict:
     """Write the run's record into the store and its summary to its file (atomically); return the summary."""
     summary = done["summary"]
@@ -394,4 +411,4 @@ def check_feasible(n: int, velocities: list, doc: dict | None, fractal_dimension
 
 __all__ = ["MAX_CLUSTERS", "MAX_IMPACT_SPEED", "RETRIES", "FEASIBILITY_PROBE_SPHERES", "SPEC_IMPACT_FIELDS",
            "ImpactRun", "CampaignSettings", "campaign_settings", "CampaignResult",
-           "check_feasible", "load_params", "run_campaign"]
+           "check_feasible", "load_params", "run_campaign", "run_again"]
