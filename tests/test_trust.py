@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from multiscale.atomistic.sweep import run_sweep
 from multiscale.cli import main
 from multiscale.errors import ParameterError
 from multiscale.lock import LOCK_NAME, FolderLock
@@ -605,3 +606,22 @@ def test_results_of_a_sweep_whose_tables_cannot_be_written_are_kept_and_named(tm
     kept = json.loads(rescue.read_text())
     assert len(kept["runs"]) == 2 and kept["table"] and kept["record"]
     rescue.unlink()
+
+
+def test_a_collision_whose_thermalisation_record_was_repaired_away_is_made_again(tmp_path, capsys):
+    """A damaged thermalisation record removed by --repair left its collisions cached: the sweep reused them and
+    --verify failed from then on while the fit accepted. The fit now refuses a sweep whose lineage is broken; a cached
+    collision is reused only with intact parents, so the rerun rebuilds the thermalisation record (the same id: the
+    same state) and the lineage is whole again."""
+    res = run_sweep(2.0, [0.5], 1, tmp_path / "sw", thermostat_steps=100, progress=False, plots=False)
+    store = Store(res.store)
+    collision = store.load(res.runs[0]["record"])
+    thermal = collision["parents"][0]
+    (Path(res.store) / thermal / "record.json").write_text("{}")  # damaged ...
+    assert main(["provenance", "--check", str(res.store), "--repair", "--json"]) == 0  # ... and repaired away
+    assert not store.parents_intact(collision) and store.broken_ancestors(store.load(res.record["id"])) == [thermal]
+    assert main(["fit-dissipation", str(tmp_path / "sw"), "--out", str(tmp_path / "h.json")]) == 1
+    assert "ancestor records are missing or damaged" in capsys.readouterr().err  # the fit refuses, naming the way
+    again = run_sweep(2.0, [0.5], 1, tmp_path / "sw", thermostat_steps=100, progress=False, plots=False)
+    assert again.ran == 1 and store.load(thermal)["kind"] == "atomistic.thermalization"
+    assert store.parents_intact(store.load(again.runs[0]["record"]))

@@ -193,7 +193,7 @@ def _plan(out: Path, store: Store, params: dict, velocities: list, seed_list: li
         for v in velocities:
             inputs = dict(params, velocity=v, seed=seed)
             old = None if force else store.lookup("atomistic.collision", inputs)
-            if old is not None:
+            if old is not None and store.parents_intact(old):  # else made again: that rebuilds its thermalisation
                 runs.append(summary_from_record(old))
                 run_ids.append(old["id"])
                 continue

@@ -11,7 +11,7 @@ from ..contact import hertz_max_overlap
 from ..laws import ContactModel, DampingTable, SubModel, lookup
 from ..mesoscale.material import REPORT_REGIME, Material
 from ..mesoscale.timestep import check_speed, choose_timestep
-from ..provenance import Store, handoff, quantity
+from ..provenance import RecordError, Store, handoff, quantity
 from .adhesion import fitted_runs, surface_energy_record, with_surface_energy
 from .calibration import calibrate, law_restitution
 from .friction import friction_record
@@ -58,7 +58,12 @@ def _sweep_record(sweep_dir: Path) -> tuple[Store, dict]:
     if not isinstance(meta, dict) or not meta.get("record"):
         raise ParameterError("SWEEP_DIR", str(sweep_dir), "a sweep that finished without failed runs")
     store = Store(meta["store"])
-    return store, store.load(meta["record"])
+    sweep = store.load(meta["record"])
+    if broken := store.broken_ancestors(sweep):
+        raise RecordError(f"sweep record {sweep['id'][:16]} of {sweep_dir}: {len(broken)} of its ancestor records "
+                          f"are missing or damaged (first {broken[0][:16]}); run the same 'multiscale sweep' again "
+                          f"to rebuild them")
+    return store, sweep
 
 
 def _fit_record(store: Store, sweep: dict, chosen: DissipationFit, fits: list[DissipationFit], target: str,

@@ -223,6 +223,26 @@ class Store:
                               f"'multiscale provenance --check {self.path} --repair'")
         return record
 
+    def broken_ancestors(self, record: dict) -> list[str]:
+        """The ids of the ancestors of ``record`` (parents, their parents, ...) that do not load intact from this
+        store (missing, damaged, repaired away), in the order met; empty when its lineage is whole."""
+        broken, seen, todo = [], set(), list(record.get("parents") or ())
+        while todo:
+            rid = todo.pop(0)
+            if rid in seen:
+                continue
+            seen.add(rid)
+            try:
+                todo += list(self.load(rid).get("parents") or ())
+            except RecordError:
+                broken.append(rid)
+        return broken
+
+    def parents_intact(self, record: dict) -> bool:
+        """Whether the whole lineage of ``record`` loads intact (:meth:`broken_ancestors`): a cached result whose
+        lineage was damaged or repaired away is not reused, and running it again rebuilds the parents."""
+        return not self.broken_ancestors(record)
+
     def write(self, kind: str, inputs: dict, outputs: dict, parents: list[str] = (), extra: dict | None = None,
               engines: bool = True, timings: dict | None = None) -> dict:
         """Create a record, store it atomically (never overwriting) and index it in the cache.
