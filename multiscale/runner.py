@@ -10,6 +10,7 @@ other task is resubmitted as it was. A task that raises is retried up to ``retri
 """
 from __future__ import annotations
 
+import multiprocessing
 import os
 import signal
 import tempfile
@@ -54,6 +55,12 @@ def _terminated(signum, frame):
     raise SystemExit(128 + signum)
 
 
+def _worker_start() -> None:
+    """Worker initializer: Ctrl-C is the parent's to handle (it kills the running workers, :meth:`Runner.abort`);
+    a worker that saw it too would print a traceback from wherever it waits."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _marked_call(marker: str, fn: Callable, args: tuple):
     """Worker side: hold ``marker`` (this process's pid) while ``fn(*args)`` runs. It stays behind only if the
     process dies without unwinding (SIGKILL, out of memory, a crash): a worker that the broken pool terminates
@@ -68,6 +75,8 @@ def _marked_call(marker: str, fn: Callable, args: tuple):
 
 #: Most worker processes accepted.
 MAX_WORKERS = 1024
+#: Seconds to wait for each killed worker to be reaped when a run is interrupted.
+ABORT_JOIN_SECONDS = 5.0
 
 
 #: Seconds to wait for a Dask scheduler to answer.
@@ -181,7 +190,8 @@ class Runner:
         else:
             if self._pool is None:
                 self.workers = self.workers or (os.cpu_count() or 1)
-                self._pool = ProcessPoolExecutor(max_workers=self.workers, max_tasks_per_child=1)
+                self._pool = ProcessPoolExecutor(max_workers=self.workers, max_tasks_per_child=1,
+                                                 initializer=_worker_start)
             fut = self._pool.submit(_marked_call, str(task.marker), task.fn, task.args)
         self._pending[fut] = task
 
@@ -263,6 +273,22 @@ class Runner:
                 self._start(task)
 
     # ------------------------------------------------------------------------------------------------ clean-up
+    def abort(self) -> None:
+        """Stop at once (Ctrl-C): kill the local workers (LAMMPS inside them would only see a signal when its
+        current command returns) and drop the queued tasks. Finished tasks stay committed; the markers left behind
+        are a dead process's, which a resumed study removes."""
+        if self._pool is None:
+            return
+        # every worker of this process's pool (idle ones too: the pool would feed them the queued tasks), never a
+        # stale marker's unrelated pid
+        for proc in multiprocessing.active_children():
+            proc.kill()
+        for proc in multiprocessing.active_children():
+            proc.join(ABORT_JOIN_SECONDS)
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        self._pool, self._pending = None, {}
+        self._backlog.clear()
+
     def close(self) -> None:
         """Shut the pool (or the Dask client) down and remove the private marker folder."""
         if self._pool is not None:
@@ -277,7 +303,9 @@ class Runner:
     def __enter__(self) -> Runner:
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is not None and issubclass(exc_type, KeyboardInterrupt):
+            self.abort()
         self.close()
 
 

@@ -2,6 +2,8 @@
 import numpy as np
 import pytest
 from ase import Atoms
+from ase.build import bulk, fcc100
+from ase.calculators.lj import LennardJones
 
 from multiscale.atomistic.lattice import lj_pair_energy
 from multiscale.atomistic.potential import lj_calculator
@@ -67,3 +69,26 @@ def test_interleaved_labels_are_typed_atom_by_atom():
     assert types.tolist() == [1, 2, 1, 2]
     # neighbours are all cross-particle (WCA, 0 beyond 2^(1/6)); the 1-3 and 2-4 pairs at 2 sigma are LJ
     assert e == pytest.approx(3 * float(wca(1.0)) + 2 * float(lj_pair_energy(2.0, 2.5)), abs=1e-12)
+
+
+@pytest.mark.parametrize("shape", ["slab", "wire", "bulk", "free"])
+def test_lj_calculator_equals_ases_lennard_jones_for_every_periodicity(shape):
+    """Energy and forces against ASE's own LennardJones (sigma = epsilon = 1, shifted at rc = 2.5) on a slab
+    (pbc T, T, F: ase.build.fcc100), a wire (F, F, T), bulk (T, T, T) and a free cluster, rattled off the lattice."""
+    a = 2 ** (1 / 6) * np.sqrt(2) * 1.02
+    cell = bulk("Ar", "fcc", a=a, cubic=True)
+    if shape == "slab":
+        atoms = fcc100("Ar", size=(3, 3, 4), a=a, vacuum=4.0, orthogonal=True)
+    elif shape == "wire":
+        atoms = cell.repeat((1, 1, 4))
+        atoms.pbc = (False, False, True)
+        atoms.center(vacuum=4.0, axis=(0, 1))
+    else:
+        atoms = cell.repeat((3, 3, 3))
+        atoms.pbc = shape == "bulk"
+    atoms.rattle(0.02, seed=2)
+    ref = atoms.copy()
+    ref.calc = LennardJones(sigma=1.0, epsilon=1.0, rc=2.5, smooth=False)
+    atoms.calc = lj_calculator(atoms)
+    assert atoms.get_potential_energy() == pytest.approx(ref.get_potential_energy(), rel=1e-12, abs=1e-10)
+    assert np.abs(atoms.get_forces() - ref.get_forces()).max() < 1e-10

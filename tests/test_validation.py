@@ -25,7 +25,7 @@ def no_engine(monkeypatch):
     (dict(radius=6.5, velocity=-1.0), "velocity", "(0.0, 20.0]"),
     (dict(radius=6.5, velocity=math.nan), "velocity", "(0.0, 20.0]"),
     (dict(radius=6.5, velocity=math.inf), "velocity", "(0.0, 20.0]"),
-    (dict(radius=6.5, velocity=0.1, temperature=-0.01), "temperature", "[0.0, 2.0]"),
+    (dict(radius=6.5, velocity=0.1, temperature=-0.01), "temperature", "[0.0, 1.0]"),
     (dict(radius=6.5, velocity=0.1, dt=0.0), "dt", "(0.0, 0.02]"),
     (dict(radius=6.5, velocity=0.1, dt=-0.005), "dt", "(0.0, 0.02]"),
     (dict(radius=6.5, velocity=0.1, dt=0.05), "dt", "(0.0, 0.02]"),

@@ -22,8 +22,10 @@ DEFAULT_MAX_BUDGET_ERROR = 0.02
 MAX_DT = 0.02
 #: Largest relative collision speed accepted, sigma/tau (the report goes to 3.3; v_coll = 5 splashes R = 3 apart).
 MAX_VELOCITY = 20.0
-#: Largest temperature accepted, epsilon/kB (the LJ triple point is at ~0.69).
-MAX_TEMPERATURE = 2.0
+#: Largest temperature accepted, epsilon/kB: below the critical point of the LJ potential truncated and shifted at
+#: 2.5 sigma, T_c = 1.085 (Smit, J. Chem. Phys. 96 (1992) 8639), above which no condensed particle exists to collide
+#: (the triple point is at ~0.69: between the two the particles are liquid droplets).
+MAX_TEMPERATURE = 1.0
 #: Largest thermostat length and seed accepted (LAMMPS ``velocity create`` needs a seed below 2^31).
 MAX_THERMOSTAT_STEPS, MAX_SEED = 10_000_000, 900_000_000
 #: Above this internal temperature (epsilon/kB) a particle cannot stay condensed: the LJ critical temperature,

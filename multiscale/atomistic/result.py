@@ -60,7 +60,11 @@ class CollisionResult:
     reliable : bool
         False when the drift exceeds ``max_drift``, when the energy error exceeds ``max_budget_error`` x K_cm, when
         the run hit ``max_time`` undecided, when the particles never came within the cutoff, or when the budget is
-        inconsistent (1 - (dE_thermal + dE_pot)/K_cm < 0).
+        inconsistent (1 - (dE_thermal + dE_pot)/K_cm < 0), and when either restitution exceeds 1 (the particles'
+        thermal and potential energy dominate the rebound).
+    integration_ok : bool
+        The run itself holds (energy conserved within the bounds, the particles met, the run decided): only the
+        restitution > 1 warnings, if any; the loading curve of such a run measures the contact stiffness.
     warnings : list of str
         The reasons ``reliable`` is False, one per line; empty when reliable.
     initial_temperature, final_temperature : float
@@ -134,6 +138,7 @@ class CollisionResult:
     energy_drift_abs: float
     max_drift: float
     reliable: bool
+    integration_ok: bool
     warnings: list[str]
     initial_temperature: float
     final_temperature: float
@@ -207,6 +212,11 @@ def assemble_result(budget: EnergyBudget, final: Atoms, thermalized: Atoms, radi
         warnings.append(f"energy error {drift_abs:.3g} epsilon exceeds {settings.max_budget_error:g} x K_cm = "
                         f"{settings.max_budget_error * k0:.3g} epsilon: the budget restitution is dominated by "
                         "integration error (reduce dt)")
+    integration_ok = not warnings and outcome != "undecided" and touched
+    for name, e in (("budget", e_budget), ("centre-of-mass", e_cm)):
+        if e > 1.0:  # more rebound than impact: thermal or elastic energy of the particles went into the rebound
+            warnings.append(f"{name} restitution {e:.4g} > 1: the particles' thermal and potential energy, not the "
+                            "impact, dominate the rebound (a faster impact or larger particles measure e)")
     t_final = float(budget.temperature[-1])
     if outcome == "bounce" and t_final > VAPOUR_TEMPERATURE:
         outcome, stop_reason = "shatter", (f"separated, but at T = {t_final:.3g} epsilon/kB, above the LJ critical "
@@ -221,7 +231,7 @@ def assemble_result(budget: EnergyBudget, final: Atoms, thermalized: Atoms, radi
         n_atoms=len(final), n_per_particle=budget.n1, outcome=outcome, stop_reason=stop_reason, stop_time=stop_time,
         restitution=e_budget, restitution_cm=float(e_cm), angle=angle, restitution_tangential=e_t,
         energy_drift=float(drift), energy_drift_abs=float(drift_abs),
-        max_drift=max_drift, reliable=not warnings, warnings=warnings,
+        max_drift=max_drift, reliable=not warnings, integration_ok=integration_ok, warnings=warnings,
         initial_temperature=float(budget.temperature[0]), final_temperature=float(budget.temperature[-1]),
         kinetic_cm_initial=float(k0), kinetic_cm_final=float(budget.kinetic_cm[-1]),
         rotational_final=float(budget.rotational[-1]), dissipated_thermal=float(d_thermal),

@@ -90,7 +90,8 @@ def _collision_outputs(summary: dict) -> dict:
     if summary.get("angle"):  # an oblique collision: its tangential restitution
         out.update(angle=quantity(summary["angle"], "degree"),
                    restitution_tangential=quantity(summary["restitution_tangential"], "1"))
-    out.update(outcome=summary["outcome"], reliable=summary["reliable"], warnings=summary["warnings"],
+    out.update(outcome=summary["outcome"], reliable=summary["reliable"], integration_ok=summary["integration_ok"],
+               warnings=summary["warnings"],
                n_atoms=summary["n_atoms"], stop_reason=summary["stop_reason"], channels=summary["channels"],
                registry=summary.get("registry", {}), loading=summary.get("loading"))
     return out
@@ -121,6 +122,7 @@ def summary_from_record(record: dict) -> dict:
     """
     s = {k: v["value"] for k, v in record["outputs"].items() if isinstance(v, dict) and "value" in v}
     s.update({k: record["outputs"][k] for k in ("outcome", "reliable", "warnings", "n_atoms", "stop_reason")})
+    s["integration_ok"] = record["outputs"].get("integration_ok", s["reliable"])  # older records: reliable
     s["channels"] = record["outputs"].get("channels", {})
     s["registry"] = record["outputs"].get("registry", {})
     s["loading"] = record["outputs"].get("loading")

@@ -15,7 +15,7 @@ from dataclasses import asdict, dataclass
 
 from scipy.optimize import brentq
 
-from ..contact import hertz_contact_time
+from ..contact import hertz_contact_time, hertz_max_overlap
 from ..errors import MultiscaleError, ParameterError, check_real
 from ..laws import ContactModel
 from ..mesoscale.material import Material
@@ -30,6 +30,31 @@ BRACKET_GROWTH, MAX_DAMPING_SCALE = 4.0, 1e6
 BRENTQ_XTOL, BRENTQ_RTOL, BRENTQ_MAXITER = 1e-6, 1e-10, 60
 #: Relative step of the central difference de/deta that gives eta's uncertainty.
 _DAMPING_STEP = 0.01
+
+
+#: Largest Hertz estimate of the maximum overlap (fraction of the sphere radius) a head-on impact may reach: past one
+#: radius the spheres pass through each other (e < 0 at ~4 R), and no restitution is defined.
+PASS_THROUGH_FRACTION = 1.0
+
+
+def check_impact_speeds(material: Material, velocities, wall: bool = False, name: str = "velocity") -> None:
+    """Refuse, before any run, a head-on impact speed (d/sqrt(d/g)) whose Hertz maximum overlap (Johnson 1985,
+    eq. 11.24) exceeds :data:`PASS_THROUGH_FRACTION` of the sphere radius.
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        Naming ``name`` and the largest speed the contact takes.
+    """
+    contact = material.wall_contact() if wall else material.pair_contact()
+    limit = PASS_THROUGH_FRACTION * contact.sphere_radius
+    for v in velocities:
+        overlap = hertz_max_overlap(contact, v)
+        if overlap > limit:  # the Hertz overlap grows as v^(4/5)
+            top = v * (limit / overlap) ** 1.25
+            raise ParameterError(name, v, f"a speed whose Hertz overlap stays within {PASS_THROUGH_FRACTION:g} "
+                                          f"sphere radius, <= {top:.4g} d/sqrt(d/g) for this contact (past it the "
+                                          f"spheres pass through each other: no restitution)")
 
 
 class CalibrationError(MultiscaleError, ValueError):
@@ -138,7 +163,8 @@ def law_restitution(material: Material, law: ContactModel, velocity: float, wall
     """Normal restitution and outcome of one real LAMMPS head-on impact with ``law``: two spheres at relative speed
     ``velocity`` (d/sqrt(d/g)), or one sphere onto the flat wall (``wall``). Time step t_c /
     :data:`STEPS_PER_CONTACT`, :data:`RUN_CONTACT_TIMES` t_c. Returns (e, ``"stick"`` or ``"bounce"``); e is 0 for a
-    stick."""
+    stick. Speeds past :func:`check_impact_speeds` are refused before the run."""
+    check_impact_speeds(material, [velocity], wall)
     contact = material.wall_contact() if wall else material.pair_contact()
     t_c = hertz_contact_time(contact, velocity)
     res = impact(material, law, velocity, t_c / STEPS_PER_CONTACT, RUN_CONTACT_TIMES * t_c, wall=wall)
@@ -149,7 +175,8 @@ def law_restitutions(material: Material, law: ContactModel, velocities, wall: bo
     """:func:`law_restitution` at every speed of ``velocities`` (d/sqrt(d/g)), all pairs in ONE LAMMPS run
     (:func:`~multiscale.mesoscale.two_body.pairs_impact`): time step the fastest pair's t_c /
     :data:`STEPS_PER_CONTACT`, run length :data:`RUN_CONTACT_TIMES` times the slowest pair's t_c. Returns one (e,
-    outcome) per speed, in order."""
+    outcome) per speed, in order; speeds past :func:`check_impact_speeds` are refused before the run."""
+    check_impact_speeds(material, velocities, wall, "velocities")
     contact = material.wall_contact() if wall else material.pair_contact()
     t_c = [hertz_contact_time(contact, v) for v in velocities]
     res = pairs_impact(material, law, velocities, min(t_c) / STEPS_PER_CONTACT, RUN_CONTACT_TIMES * max(t_c),
@@ -277,6 +304,7 @@ def calibrate(speeds_atomistic, targets, target_sems, speed_factor: float, mater
                        [s - float(t) for s, t in zip(simulated, targets, strict=True)], undamped, runs)
 
 
-__all__ = ["STEPS_PER_CONTACT", "RUN_CONTACT_TIMES", "BRACKET_GROWTH", "MAX_DAMPING_SCALE", "BRENTQ_XTOL",
+__all__ = ["PASS_THROUGH_FRACTION", "check_impact_speeds",
+           "STEPS_PER_CONTACT", "RUN_CONTACT_TIMES", "BRACKET_GROWTH", "MAX_DAMPING_SCALE", "BRENTQ_XTOL",
            "BRENTQ_RTOL", "BRENTQ_MAXITER", "CalibrationError", "Calibration", "calibrate",
            "law_restitution", "law_restitutions", "simulated_restitution"]

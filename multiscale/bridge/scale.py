@@ -26,8 +26,8 @@ from ..provenance import handoff
 ELASTIC_FRACTION = 0.5
 #: How the modulus is measured, as recorded.
 MODULUS_METHOD = ("Hertz fit U = (8/15) E* sqrt(R*) delta^(5/2) of the loading curve (centre-of-mass normal kinetic "
-                  "energy lost against approach) of each reliable collision at v <= 0.5 v_y; mean and standard error "
-                  "over the collisions")
+                  "energy lost against approach) of each collision whose integration holds (integration_ok) at "
+                  "v <= 0.5 v_y; mean and standard error over the collisions")
 
 
 @dataclass(frozen=True)
@@ -111,7 +111,8 @@ def measure_scale(runs: list[dict], yield_speed: float, material: Material) -> S
         ``runs``: no reliable collision with a loading curve (a sweep made before loading curves were recorded),
         or radii or atom counts that differ between runs.
     """
-    usable = [r for r in runs if r.get("reliable") and r.get("loading")]
+    # a run flagged only for e > 1 (thermal energy in the rebound) still measures the stiffness on its approach
+    usable = [r for r in runs if r.get("integration_ok", r.get("reliable")) and r.get("loading")]
     if not usable:
         raise ParameterError("SWEEP_DIR", "runs", "a sweep whose collisions record their loading curve (made with "
                                                   "this version: rerun the sweep)")

@@ -110,6 +110,10 @@ def main(argv: list[str] | None = None) -> int:
     except MultiscaleError as err:
         print(f"multiscale {args.verb}: failed: {err}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:  # Ctrl-C: what finished is kept (records, run files); the same command resumes
+        print(f"\nmultiscale {args.verb}: interrupted; rerun the same command to resume (finished runs are kept)",
+              file=sys.stderr)
+        return 130
     except OSError as err:  # the disk, not the input: a late write failed (full disk, a folder made read-only)
         print(f"multiscale {args.verb}: failed: could not write {err.filename or ''}: {err.strerror or err}",
               file=sys.stderr)

@@ -4,7 +4,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ..bridge.calibration import law_restitution, law_restitutions
+from ..bridge.calibration import check_impact_speeds, law_restitution, law_restitutions
 from ..bridge.rederive import check_tables
 from ..bridge.chain import DEFAULT_MAX_IMPACT_SPEED, DEFAULT_TARGET, TARGETS, fit_dissipation, handoff_dem_velocity
 from ..bridge.lineage import prov_json, provenance
@@ -123,6 +123,11 @@ def do_restitution(args) -> list[dict]:
                 raise ParameterError(option, v if args.units == "dem" else f"{v} sigma/tau = {dem[v]:.6g} d/tau",
                                      err.allowed) from None
         check_reals(f"{option} in DEM units", [dem[v]], 0.0, MAX_IMPACT_SPEED, lo_open=True)
+        try:
+            check_impact_speeds(material, [dem[v]], args.wall)
+        except ParameterError as err:
+            raise ParameterError(option, v if args.units == "dem" else f"{v} sigma/tau = {dem[v]:.6g} d/tau",
+                                 err.allowed) from None
     if args.pairs is not None:
         results = law_restitutions(material, law, [dem[v] for v in velocities], wall=args.wall)
     else:

@@ -38,6 +38,11 @@ def do_validate_contact(args) -> list[dict]:
     """Two-body LAMMPS runs of the contact law against theory; one dict per check."""
     friction, units = args.friction, None
     if args.params:
+        given = [f for f in ("youngs_modulus", "poisson", "diameter", "density") if getattr(args, f) is not None]
+        given += ["surface_energy"] * (args.surface_energy != 0.0)
+        if given:  # the hand-off is the material: an SI value beside it would be ignored
+            raise ParameterError("--" + given[0].replace("_", "-"), getattr(args, given[0]),
+                                 "left out with --params (the hand-off file gives the material)")
         material, law = from_handoff(args.params)
         friction = friction if friction is not None else (law.tangential.friction if law.tangential else None)
         header = f"material from the hand-off file {args.params} (reduced units)"

@@ -14,7 +14,7 @@ from ..bridge.rederive import check_tables
 from ..mesoscale.campaign import load_params, run_campaign
 from ..mesoscale.contact_law import contact_from
 from ..mesoscale.dem import read_spheres
-from ..mesoscale.equilibrium import check_equilibrium
+from ..mesoscale.equilibrium import check_equilibrium, check_overlaps
 from ..mesoscale.impact import throw
 from ..mesoscale.impact_settings import DOWN
 from ..mesoscale.timestep import CONTACT_FRACTION, DEFAULT_MAX_STEPS
@@ -77,6 +77,7 @@ def do_impact(args) -> dict:
         check_reals("--figure-times", args.figure_times, 0.0, None)
     args.trajectory = args.trajectory or args.figures or args.figure_times is not None  # figures draw its frames
     atoms = read_spheres(args.aggregate, "--aggregate")
+    check_overlaps(atoms, "--aggregate")
     doc = check_tables(load_params(args.params))
     material, law = contact_from(doc, parents=False)  # load_params checked the parents
     if not args.any_overlap:

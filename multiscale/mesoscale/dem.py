@@ -70,7 +70,8 @@ def read_spheres(path, name: str = "FILE") -> Atoms:
     Raises
     ------
     ParameterError
-        The file does not exist or has no per-sphere radii.
+        The file does not exist, holds no sphere, has no per-sphere radii, a non-finite position or radius, a
+        radius <= 0 or two coincident centres.
     """
     path = Path(path)
     if not path.is_file():
@@ -82,6 +83,11 @@ def read_spheres(path, name: str = "FILE") -> Atoms:
                              f"{str(err).strip()[:200]})") from None
     if "radius" not in atoms.arrays:
         raise ParameterError(name, str(path), "a file with per-sphere radii (extxyz column 'radius')")
+    if len(atoms) == 0:
+        raise ParameterError(name, str(path), "a file with at least one sphere")
+    r = np.asarray(atoms.arrays["radius"], dtype=float)
+    if not np.all(np.isfinite(atoms.positions)) or not np.all(np.isfinite(r) & (r > 0)):
+        raise ParameterError(name, str(path), "finite sphere positions and finite positive radii (d)")
     if len(atoms) > 1 and cKDTree(atoms.positions).query_pairs(COINCIDENT, output_type="ndarray").size:
         raise ParameterError(name, str(path), f"spheres with distinct centres (two lie within {COINCIDENT:g} d of each "
                                               f"other)")

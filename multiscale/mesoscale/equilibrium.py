@@ -16,6 +16,7 @@ from ..laws import ContactModel
 from .contact_law import bond_overlap
 from .fragments import TOUCH_TOLERANCE, link_pairs, pair_overlaps
 from .material import Material
+from .timestep import MAX_OVERLAP_FRACTION
 
 #: Allowed difference between the median overlap of the bonded pairs and the law's delta0: this fraction of delta0
 #: plus :data:`ABSOLUTE_TOLERANCE` d (extxyz keeps positions to ~1e-8 d).
@@ -37,6 +38,29 @@ def bonded_overlaps(atoms: Atoms) -> np.ndarray:
     """
     x, r = atoms.positions, atoms.arrays["radius"]
     return pair_overlaps(x, r, link_pairs(x, r, TOUCH_TOLERANCE))
+
+
+def check_overlaps(atoms: Atoms, name: str = "atoms") -> None:
+    """Refuse spheres that overlap a neighbour by more than :data:`~.timestep.MAX_OVERLAP_FRACTION` of the smaller
+    radius: no contact law of the toolkit holds there (the step rule refuses impacts that would get so far), so a
+    throw of them would report the explosion of the overlap as an outcome. Positions and radii in d.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``name``, the worst pair and its overlap.
+    """
+    x, r = atoms.positions, atoms.arrays["radius"]
+    pairs = link_pairs(x, r, TOUCH_TOLERANCE)
+    if len(pairs) == 0:
+        return
+    ratio = pair_overlaps(x, r, pairs) / np.minimum(r[pairs[:, 0]], r[pairs[:, 1]])
+    k = int(np.argmax(ratio))
+    if ratio[k] > MAX_OVERLAP_FRACTION:
+        i, j = (int(v) for v in pairs[k])
+        raise ParameterError(name, f"spheres {i} and {j} overlapping by {ratio[k]:.3g} of the smaller radius",
+                             f"spheres overlapping by at most {MAX_OVERLAP_FRACTION:g} radius (no contact law holds "
+                             f"past it)")
 
 
 def check_equilibrium(atoms: Atoms, material: Material, law: ContactModel, name: str = "aggregate") -> float:
@@ -76,4 +100,4 @@ def check_equilibrium(atoms: Atoms, material: Material, law: ContactModel, name:
     return delta0
 
 
-__all__ = ["RELATIVE_TOLERANCE", "ABSOLUTE_TOLERANCE", "bonded_overlaps", "check_equilibrium"]
+__all__ = ["RELATIVE_TOLERANCE", "ABSOLUTE_TOLERANCE", "bonded_overlaps", "check_overlaps", "check_equilibrium"]

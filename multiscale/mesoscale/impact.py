@@ -23,6 +23,7 @@ from .contact_energy import ContactEnergy, contact_energy
 from ..laws import ContactModel, FlatWall
 from .dem import sphere_radii, start_dem
 from .departure import Departures, departed
+from .equilibrium import check_overlaps
 from .fragments import link_pairs
 from .material import Material
 from .impact_settings import ImpactSettings, impact_settings
@@ -243,10 +244,11 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float,
     Raises
     ------
     multiscale.errors.ParameterError
-        Before LAMMPS starts, for any bad value (a setting, the speed, a time step above the stability limit, a
-        run that would need more than ``max_steps`` steps).
+        Before LAMMPS starts, for any bad value (a setting, the speed, spheres overlapping by more than half a
+        radius, a time step above the stability limit, a run that would need more than ``max_steps`` steps).
     """
     t0, radii = time.perf_counter(), sphere_radii(atoms)
+    check_overlaps(atoms)
     cfg = impact_settings(settings, settings_kwargs)
     v0, u = check_speed("velocity", velocity), np.asarray(cfg.direction)
     ts, max_time = _checked_steps(material, law, v0, cfg)

@@ -8,6 +8,7 @@ reduced units (:class:`multiscale.units.DEMUnits`: d, m, sqrt(d/g)). Background:
 from __future__ import annotations
 
 import json
+import os
 import math
 from pathlib import Path
 
@@ -326,12 +327,17 @@ def verify(doc: dict, source: str = "hand-off document") -> dict:
     return doc
 
 
-def load(path: str | Path) -> dict:
-    """Read and verify a hand-off file (schema, id, units, provenance); see :func:`verify`."""
+def load(path: str | Path | dict) -> dict:
+    """Read and verify a hand-off file (schema, id, units, provenance); see :func:`verify`. A dict is taken as the
+    document itself and verified; anything else but a path is refused (HandoffError)."""
+    if isinstance(path, dict):
+        return verify(path, "the hand-off document given")
+    if not isinstance(path, (str, os.PathLike)):
+        raise HandoffError(f"a hand-off is a file path or its document (a dict), not {type(path).__name__}")
     path = Path(path)
     try:
         doc = json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError) as err:
+    except (OSError, ValueError) as err:  # ValueError: invalid JSON, or bytes that are not UTF-8 text
         raise HandoffError(f"{path} is not a readable JSON hand-off file: {err}") from err
     return verify(doc, str(path))
 

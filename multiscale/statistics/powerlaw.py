@@ -23,6 +23,8 @@ ALPHA_MAX = 10.0
 ALPHA_MIN_TRUNCATED = -5.0
 #: An optimum this close to a search bound (in alpha) counts as sitting at the bound.
 BOUND_TOLERANCE = 1e-6
+#: Fewest fragments in range for which :func:`fit_power_law` estimates alpha (two fix it and test nothing).
+MIN_FIT_FRAGMENTS = 10
 #: Fewest fragments larger than a monomer for which :func:`fit_power_law_clauset` fits an exponent.
 MIN_NON_MONOMER = 10
 #: Default fewest fragments a candidate range [x_min, x_max] must hold.
@@ -42,16 +44,13 @@ class PowerLawFit:
 
     Attributes
     ----------
-    alpha : float
-        Maximum-likelihood exponent of P(N) ~ N^-alpha.
-    stderr : float
-        Standard error of alpha, 1/sqrt(observed Fisher information); inf when the curvature is not positive.
+    alpha, stderr : float
+        Maximum-likelihood exponent of P(N) ~ N^-alpha; its standard error, 1/sqrt(observed Fisher information)
+        (inf when the curvature is not positive).
     ci95 : tuple of float
         95 % interval alpha -+ 1.96 stderr.
-    x_min : int
-        Smallest size used (sphere count).
-    x_max : int or None
-        Largest size used (sphere count); None for the untruncated law.
+    x_min, x_max : int, int or None
+        Smallest and largest size used (sphere counts); x_max None for the untruncated law.
     n : int
         Number of sizes in [x_min, x_max].
     ks : float
@@ -168,9 +167,9 @@ def fit_power_law(sizes, x_min: int = 1, x_max: int | None = None) -> PowerLawFi
     ------
     ParameterError
         ``sizes`` is empty or holds a non-positive or non-integer value, ``x_min`` or ``x_max`` is out of range,
-        fewer than two different sizes lie in [x_min, x_max], or the likelihood is largest at (within
-        :data:`BOUND_TOLERANCE` of) a bound of the search (e.g. one dimer among 3,000 monomers, whose alpha is
-        log2(3000) = 11.6 > 10): the message names the bound.
+        fewer than :data:`MIN_FIT_FRAGMENTS` fragments or two different sizes lie in [x_min, x_max], or the
+        likelihood is largest at (within :data:`BOUND_TOLERANCE` of) a bound of the search (e.g. one dimer among
+        3,000 monomers, whose alpha is log2(3000) = 11.6 > 10): the message names the bound.
 
     Notes
     -----
@@ -187,8 +186,9 @@ def fit_power_law(sizes, x_min: int = 1, x_max: int | None = None) -> PowerLawFi
         x_max = check_int("x_max", x_max, x_min, None)
     sel = x[(x >= x_min) & (x <= (x_max if x_max is not None else np.inf))].astype(float)
     n = sel.size
-    if n < 2 or np.all(sel == sel[0]):
-        raise ParameterError("sizes", f"{n} sizes in [{x_min}, {x_max}]", "at least two different sizes in range")
+    if n < MIN_FIT_FRAGMENTS or np.all(sel == sel[0]):
+        raise ParameterError("sizes", f"{n} sizes in [{x_min}, {x_max}]",
+                             f"at least {MIN_FIT_FRAGMENTS} fragments of at least two different sizes in range")
     logs_sum = float(np.log(sel).sum())
     lo = 1.0 + 1e-6 if x_max is None else ALPHA_MIN_TRUNCATED
     res = minimize_scalar(_neg_loglike, bounds=(lo, ALPHA_MAX), method="bounded",
@@ -495,6 +495,6 @@ def fit_power_law_clauset(sizes, *, x_min_choices="auto", x_max_choices="auto", 
                       "; ".join(notes) or None, (n_bootstrap, n_gof, int(alphas.size)))
 
 
-__all__ = ["ALPHA_MAX", "ALPHA_MIN_TRUNCATED", "BOUND_TOLERANCE", "MIN_NON_MONOMER", "MIN_FRAGMENTS_IN_RANGE",
-           "MIN_SIZES_IN_RANGE", "N_BOOTSTRAP", "GRID_STEP", "PowerLawFit", "ClausetFit", "fit_power_law",
-           "fit_power_law_clauset"]
+__all__ = ["ALPHA_MAX", "ALPHA_MIN_TRUNCATED", "BOUND_TOLERANCE", "MIN_FIT_FRAGMENTS", "MIN_NON_MONOMER",
+           "MIN_FRAGMENTS_IN_RANGE", "MIN_SIZES_IN_RANGE", "N_BOOTSTRAP", "GRID_STEP", "PowerLawFit", "ClausetFit",
+           "fit_power_law", "fit_power_law_clauset"]

@@ -1,0 +1,118 @@
+"""A newcomer's first hour (issue 28): answers that are physically meaningless are refused before anything runs,
+by the Python API as by the command line, and bad files give one clear line, never a traceback."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+from ase import Atoms
+
+from multiscale.bridge import load_handoff
+from multiscale.bridge.calibration import check_impact_speeds
+from multiscale.cli import main
+from multiscale.errors import ParameterError
+from multiscale.mesoscale import throw
+from multiscale.mesoscale.contact_law import contact_from
+from multiscale.provenance.handoff import HandoffError
+from multiscale.statistics import fit_power_law
+
+
+def test_restitution_refuses_speeds_where_the_spheres_pass_through(r3_chain, capsys):
+    """e = -0.52 'bounce' at 5,000 d/sqrt(d/g) was a pair passing through itself: past one radius of Hertz overlap
+    the speed is refused before any run, naming the largest one the contact takes; below it e is in [0, 1]."""
+    handoff = str(r3_chain.handoff)
+    assert main(["restitution", "--params", handoff, "--velocities", "100,5000"]) == 2
+    err = capsys.readouterr().err
+    assert "--velocities=5000" in err and "pass through" in err and "Traceback" not in err
+    top = float(err.split("<= ")[1].split(" d/sqrt")[0])
+    assert main(["restitution", "--params", handoff, "--velocities", f"{0.9 * top:.6g}", "--json"]) == 0
+    row = json.loads(capsys.readouterr().out)[0]
+    assert 0.0 <= row["restitution"] <= 1.0 and row["hertz_overlap"] <= 1.0
+    material, _ = contact_from(None)
+    with pytest.raises(ParameterError, match="pass through"):  # the API: the same check
+        check_impact_speeds(material, [1e4])
+
+
+def test_no_collision_above_the_critical_point(capsys):
+    assert main(["collide", "--radius", "3", "--velocity", "0.5", "--temperature", "2"]) == 2
+    assert "--temperature" in capsys.readouterr().err
+
+
+def test_a_rebound_above_the_impact_is_not_reliable(capsys):
+    """R = 3 at v = 0.1 sigma/tau, seed 5: both restitutions exceed 1 (the particles' thermal energy in the rebound):
+    flagged and not reliable; the run itself holds (integration_ok), so its loading curve still measures E*."""
+    assert main(["collide", "--radius", "3", "--velocity", "0.1", "--seed", "5", "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res["restitution"] > 1.0 and res["restitution_cm"] > 1.0
+    assert not res["reliable"] and res["integration_ok"] and sum("> 1" in w for w in res["warnings"]) == 2
+
+
+def test_a_power_law_needs_fragments_enough_to_test_it():
+    with pytest.raises(ParameterError, match="at least 10 fragments"):
+        fit_power_law([1, 2])
+    assert fit_power_law([1] * 8 + [2] * 3 + [3]).n == 12
+
+
+def test_throw_refuses_spheres_overlapping_past_half_a_radius(tmp_path, capsys):
+    material, law = contact_from(None)
+    pair = Atoms("H2", positions=[[0, 0, 1.0], [0, 0, 1.1]])
+    pair.arrays["radius"] = np.full(2, 0.5)
+    with pytest.raises(ParameterError, match="spheres 0 and 1 overlapping by 1.8"):
+        throw(pair, material, law, 1.0)
+    path = tmp_path / "overlapped.extxyz"
+    pair.write(path, format="extxyz")
+    assert main(["impact", "--aggregate", str(path), "--velocity", "1", "--any-overlap"]) == 2
+    assert "--aggregate" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("content,said", [
+    ("0\nProperties=species:S:1:pos:R:3:radius:R:1\n", "at least one sphere"),
+    ("2\nProperties=species:S:1:pos:R:3:radius:R:1\nH 0 0 nan 0.5\nH 0 0 3 0.5\n", "finite sphere positions"),
+    ("1\nProperties=species:S:1:pos:R:3:radius:R:1\nH 0 0 1 -0.5\n", "positive radii")])
+def test_fragments_refuses_files_without_real_spheres(tmp_path, capsys, content, said):
+    path = tmp_path / "spheres.extxyz"
+    path.write_text(content)
+    assert main(["fragments", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert said in err and "Traceback" not in err
+
+
+def test_validate_contact_refuses_si_values_beside_a_handoff(r3_chain, capsys):
+    assert main(["validate-contact", "--params", str(r3_chain.handoff), "--youngs-modulus", "-5"]) == 2
+    assert "--youngs-modulus" in capsys.readouterr().err
+
+
+def test_a_handoff_of_random_bytes_or_of_no_file_is_refused_in_one_line(tmp_path, capsys):
+    junk = tmp_path / "junk.json"
+    junk.write_bytes(bytes(range(256)) * 2)
+    assert main(["restitution", "--params", str(junk), "--velocities", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "not a readable JSON hand-off file" in err and "Traceback" not in err
+    with pytest.raises(HandoffError, match="schema"):
+        load_handoff({"a": 1})  # a dict is a document: verified
+    with pytest.raises(HandoffError, match="file path or its document"):
+        load_handoff(3)
+
+
+@pytest.mark.slow  # a real sweep interrupted and resumed, ~25 s: CI's second step
+def test_ctrl_c_ends_a_sweep_in_seconds_with_one_line_and_the_rerun_resumes(tmp_path):
+    """Ctrl-C (SIGINT to the whole process group, as a terminal sends it) while the workers run LAMMPS: exit 130
+    within a few seconds (the workers are killed, not waited for), one line, no traceback; the same command then
+    finishes, reusing what had finished."""
+    cmd = [sys.executable, "-m", "multiscale", "sweep", "--radius", "4", "--velocities", "0.5,1.0,1.5", "--seeds",
+           "2", "--workers", "2", "--out", str(tmp_path / "sw")]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    time.sleep(10.0)
+    t0 = time.monotonic()
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and time.monotonic() - t0 < 5.0
+    assert "interrupted; rerun the same command to resume" in err and "Traceback" not in err
+    again = subprocess.run(cmd + ["--json"], capture_output=True, text=True, timeout=300)
+    assert again.returncode == 0, again.stderr[-2000:]
+    res = json.loads(again.stdout)
+    assert res["ran"] + res["reused"] == 6 and not res["failed"]
