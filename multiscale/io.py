@@ -209,5 +209,18 @@ def read_json(path: str | Path):
     return json.loads(Path(path).read_text())
 
 
+def relative_to_folder(path: str | Path, folder: str | Path) -> str:
+    """``path`` as a folder file names it: relative to ``folder`` (POSIX separators), so that the folder and what
+    it names can be copied or moved together; :func:`resolve_in_folder` reads it back."""
+    return Path(os.path.relpath(Path(path).resolve(), Path(folder).resolve())).as_posix()
+
+
+def resolve_in_folder(name: str | Path, folder: str | Path) -> Path:
+    """The absolute path a folder file's ``name`` means: an absolute one as it is (files of older versions), a
+    relative one from ``folder`` (:func:`relative_to_folder`)."""
+    p = Path(name)
+    return p if p.is_absolute() else (Path(folder).resolve() / p).resolve()
+
+
 __all__ = ["rescued", "TEMP_MARK", "TEMP_SUFFIX", "atomic_target", "remove_temporaries", "to_json", "write_atomic",
-           "write_json", "read_json"]
+           "write_json", "read_json", "relative_to_folder", "resolve_in_folder"]

@@ -5,6 +5,7 @@ import math
 
 import pytest
 
+from multiscale.io import resolve_in_folder
 from multiscale.bridge.chain import fit_dissipation
 from multiscale.bridge.lineage import provenance
 from multiscale.bridge.friction import friction_table, impulse_ratio
@@ -38,7 +39,8 @@ def friction_chain(r3_chain, tmp_path_factory):
     """Two oblique sweeps (30 and 60 degrees, v = 0.5, one seed) of the chain's particles into its store, and the
     hand-off that measures mu from them."""
     tmp = tmp_path_factory.mktemp("friction")
-    store = json.loads((r3_chain.sweep / "sweep.json").read_text())["store"]
+    # sweep.json names its store from the folder (relocatable)
+    store = str(resolve_in_folder(json.loads((r3_chain.sweep / "sweep.json").read_text())["store"], r3_chain.sweep))
     dirs = []
     for a in ("30", "60"):
         d = tmp / f"obl{a}"

@@ -11,7 +11,9 @@ import numpy as np
 import pytest
 from ase import Atoms
 
+from multiscale.atomistic.sweep import run_sweep
 from multiscale.bridge import load_handoff
+from multiscale.bridge.chain import sweep_store_and_record
 from multiscale.bridge.calibration import check_impact_speeds
 from multiscale.cli import main
 from multiscale.errors import ParameterError
@@ -116,3 +118,17 @@ def test_ctrl_c_ends_a_sweep_in_seconds_with_one_line_and_the_rerun_resumes(tmp_
     assert again.returncode == 0, again.stderr[-2000:]
     res = json.loads(again.stdout)
     assert res["ran"] + res["reused"] == 6 and not res["failed"]
+
+
+def test_a_moved_sweep_folder_keeps_its_store(tmp_path):
+    """sweep.json names its store from the folder: a sweep moved elsewhere reruns from its own store (nothing run
+    again, nothing made at the old place) and its fit reads the moved store."""
+    first = run_sweep(2.0, [0.5], 1, tmp_path / "a" / "sw", thermostat_steps=100, progress=False, plots=False)
+    assert json.loads((tmp_path / "a" / "sw" / "sweep.json").read_text())["store"] == "store"
+    (tmp_path / "b").mkdir()
+    (tmp_path / "a" / "sw").rename(tmp_path / "b" / "sw")
+    again = run_sweep(2.0, [0.5], 1, tmp_path / "b" / "sw", thermostat_steps=100, progress=False, plots=False)
+    assert again.ran == 0 and again.reused == 1 and again.record["id"] == first.record["id"]
+    assert not (tmp_path / "a" / "sw").exists()
+    store, sweep = sweep_store_and_record(tmp_path / "b" / "sw")
+    assert store.path == (tmp_path / "b" / "sw" / "store").resolve() and sweep["id"] == first.record["id"]

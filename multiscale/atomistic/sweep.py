@@ -15,7 +15,7 @@ from pathlib import Path
 
 
 from ..errors import ParameterError, check_int, check_real, check_reals
-from ..io import atomic_target, read_json, write_json
+from ..io import atomic_target, read_json, relative_to_folder, write_json
 from ..plots import plot_restitution
 from ..provenance import Store, atoms_hash, quantity
 from ..runner import MAX_WORKERS
@@ -338,7 +338,7 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
         with study.rescue("sweep", {"runs": runs, "table": table, "record": record and record["id"]}):
             files = write_tables(out, runs, table, plots)
             write_json(out / SWEEP_FILE, {"record": None if record is None else record["id"], "settings": params,
-                                          "store": str(store.path.resolve()), "files": files,
+                                          "store": relative_to_folder(store.path, out), "files": files,
                                           "parallel": dict(zip(("workers", "ranks", "thermalization_ranks",
                                                                 "rule"), cores, strict=True)), "units": "lj"})
     return SweepResult(out=out, runs=runs, table=table, failed=failed, reused=reused, ran=len(new_runs),

@@ -6,7 +6,7 @@ from pathlib import Path
 
 
 from ..errors import ParameterError, check_real
-from ..io import read_json
+from ..io import read_json, resolve_in_folder
 from ..contact import hertz_max_overlap
 from ..laws import ContactModel, DampingTable, SubModel, lookup
 from ..mesoscale.material import REPORT_REGIME, Material
@@ -45,8 +45,9 @@ DEFAULT_REPORT_SPEEDS = (0.1, 1.0, 3.0, 10.0, 100.0)
 _GRADIENT_STEP = 1e-6
 
 
-def _sweep_record(sweep_dir: Path) -> tuple[Store, dict]:
-    """The store and the sweep record of a folder written by ``multiscale sweep``."""
+def sweep_store_and_record(sweep_dir: Path) -> tuple[Store, dict]:
+    """The store and the sweep record of a folder written by ``multiscale sweep`` (its ``sweep.json`` names the
+    store from the folder, or absolutely in folders of older versions); refused if the record's lineage is broken."""
     meta_path = sweep_dir / "sweep.json"
     if not meta_path.is_file():
         raise ParameterError("SWEEP_DIR", str(sweep_dir), "a folder written by 'multiscale sweep' (with sweep.json)")
@@ -57,7 +58,7 @@ def _sweep_record(sweep_dir: Path) -> tuple[Store, dict]:
             from None
     if not isinstance(meta, dict) or not meta.get("record"):
         raise ParameterError("SWEEP_DIR", str(sweep_dir), "a sweep that finished without failed runs")
-    store = Store(meta["store"])
+    store = Store(resolve_in_folder(meta["store"], sweep_dir))  # relative to the folder (absolute: older)
     sweep = store.load(meta["record"])
     if broken := store.broken_ancestors(sweep):
         raise RecordError(f"sweep record {sweep['id'][:16]} of {sweep_dir}: {len(broken)} of its ancestor records "
@@ -371,7 +372,7 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
     report_speeds = _check_inputs(max_impact_speed, normal, friction, rolling, twisting, target, report_speeds,
                                   friction_sweeps, moments)
     timestep = _timestep_note(material, max_impact_speed)  # a top speed the contact cannot take: refused now
-    store, sweep = _sweep_record(Path(sweep_dir))
+    store, sweep = sweep_store_and_record(Path(sweep_dir))
     adhesion, runs = fitted_runs(store, sweep)  # adhesion None for WCA; an adhesive sweep's stuck runs left out
     chosen, fits = fit_restitution(runs, key=TARGETS[target])
     scale = measure_scale(runs, chosen.values[chosen.names.index("v_y")], material)
@@ -405,8 +406,8 @@ def _measured(store: Store, sweep: dict, adhesion: dict | None, scale: tuple, ma
     (given, friction_sweeps), (rolling, twisting, moments) = friction, subs
     measured = {"surface_energy": None if adhesion is None else surface_energy_record(store, adhesion, *scale,
                                                                                        material),
-                "friction": None if not friction_sweeps else friction_record(store, friction_sweeps,
-                                                                             lambda d: _sweep_record(Path(d)), sweep)}
+                "friction": None if not friction_sweeps else friction_record(
+                    store, friction_sweeps, lambda d: sweep_store_and_record(Path(d)), sweep)}
     material = with_surface_energy(material, measured_value(measured["surface_energy"]))
     if moments is not None:  # mapped onto the pair contact as handed over (its surface energy measured or not)
         measured["moments"] = moments_record(store, moments_id(moments, store.path), sweep, material, normal)
@@ -425,4 +426,4 @@ def _written(doc: dict, out, store: Store, params: dict, parents: list) -> dict:
 
 __all__ = ["TARGETS", "DEFAULT_TARGET", "DEFAULT_NORMAL", "CONTACT_LAW", "contact_law", "DEFAULT_MAX_IMPACT_SPEED",
            "DEFAULT_REPORT_SPEEDS",
-           "restitution_check", "beyond_range", "handoff_dem_velocity", "fit_dissipation"]
+           "restitution_check", "beyond_range", "handoff_dem_velocity", "fit_dissipation", "sweep_store_and_record"]
