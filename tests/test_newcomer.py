@@ -132,3 +132,20 @@ def test_a_moved_sweep_folder_keeps_its_store(tmp_path):
     assert not (tmp_path / "a" / "sw").exists()
     store, sweep = sweep_store_and_record(tmp_path / "b" / "sw")
     assert store.path == (tmp_path / "b" / "sw" / "store").resolve() and sweep["id"] == first.record["id"]
+
+
+def test_an_impact_into_a_used_folder_is_refused_before_it_runs(tmp_path, capsys):
+    """impact --out does not resume: a folder holding an earlier run's files is refused at once (its figure,
+    trajectory and frames would stay beside the new result); an empty one is taken."""
+    used, empty = tmp_path / "used", tmp_path / "empty"
+    used.mkdir()
+    (used / "impact.png").write_text("an earlier run's figure")
+    empty.mkdir()
+    spheres = tmp_path / "one.extxyz"
+    one = Atoms("H", positions=[[0, 0, 0.6]])
+    one.arrays["radius"] = np.full(1, 0.5)
+    one.write(spheres, format="extxyz")
+    assert main(["impact", "--aggregate", str(spheres), "--velocity", "1", "--out", str(used)]) == 2
+    assert "--out" in capsys.readouterr().err and sorted(p.name for p in used.iterdir()) == ["impact.png"]
+    assert main(["collide", "--radius", "3", "--velocity", "0.5", "--out", str(used)]) == 2
+    assert main(["impact", "--aggregate", str(spheres), "--velocity", "1", "--out", str(empty), "--json"]) == 0

@@ -369,6 +369,8 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
     multiscale.bridge.calibration.CalibrationError
         No damping reproduces the target at some speed.
     """
+    if Path(out).is_dir():  # refused before the fit plot is written beside it
+        raise ParameterError("out", str(out), "a hand-off file name (HANDOFF.json), not a folder")
     report_speeds = _check_inputs(max_impact_speed, normal, friction, rolling, twisting, target, report_speeds,
                                   friction_sweeps, moments)
     timestep = _timestep_note(material, max_impact_speed)  # a top speed the contact cannot take: refused now

@@ -25,7 +25,7 @@ from ..lammps import engine_info, lammps_path
 from ..provenance import Store
 from ..progress import on_terminal, terminal_bar
 from ..units import describe_lj_mapping
-from .options import Verb, floats, words
+from .options import Verb, floats, fresh_folder, words
 
 
 def protocol(sp) -> None:
@@ -90,7 +90,7 @@ def do_collide(args) -> dict:
         raise ParameterError("--trajectory", True, "used together with --out DIR (the trajectory goes there)")
     kwargs = {}
     if out is not None:
-        lammps_path("--out", out)  # the log and trajectory paths go to LAMMPS: checked before anything is made
+        lammps_path("--out", fresh_folder("--out", out))  # the log and trajectory paths go to LAMMPS: checked
         out.mkdir(parents=True, exist_ok=True)
         kwargs["log_file"] = out / "log.lammps"
         if args.trajectory:
@@ -140,7 +140,7 @@ def do_adhesion(args) -> dict:
     """Work of adhesion, pull-off force and the Tabor parameter from real LAMMPS runs (LJ units)."""
     out = None if args.out is None else Path(args.out)
     if out is not None:
-        lammps_path("--out", out)
+        lammps_path("--out", fresh_folder("--out", out))
     res = measure_adhesion(args.radius, args.epsilon_cross, args.cutoff_cross, args.seed, args.temperature,
                            args.contact_steps)
     summary = {k: v for k, v in res.items() if k not in ("slabs", "particles")}
@@ -173,7 +173,7 @@ def do_moments(args) -> dict:
     """Critical rolling and twisting moments and the pull-off force of an adhesive pair (LJ units), over seeds."""
     out = None if args.out is None else Path(args.out)
     if out is not None:
-        lammps_path("--out", out)
+        lammps_path("--out", fresh_folder("--out", out))
     if out is not None and args.store is None:
         raise ParameterError("--out", str(out), "given with --store (moments.json names the record it wrote)")
     seeds = [int(s) if float(s).is_integer() else s for s in args.seeds]

@@ -21,7 +21,7 @@ from ..mesoscale.timestep import CONTACT_FRACTION, DEFAULT_MAX_STEPS
 from ..plots import plot_impact
 from ..progress import on_terminal, terminal_bar
 from ..runner import DASK_TIMEOUT
-from .options import Verb, floats
+from .options import Verb, floats, fresh_folder
 
 
 def impact_options(sp) -> None:
@@ -85,7 +85,7 @@ def do_impact(args) -> dict:
     out = None if args.out is None else Path(args.out)
     traj = None
     if out is not None:
-        lammps_path("--out", out)  # the trajectory path goes to LAMMPS: checked before anything is made
+        lammps_path("--out", fresh_folder("--out", out))  # the trajectory path goes to LAMMPS: checked before
         out.mkdir(parents=True, exist_ok=True)
         traj = out / "trajectory.lammpstrj" if args.trajectory else None
     with terminal_bar("impact", not args.json) as observer:  # a bar on a terminal only

@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Callable
+from pathlib import Path
 from typing import NamedTuple
+
+from ..errors import ParameterError
 
 
 
@@ -29,4 +32,15 @@ def words(text: str) -> list[str]:
     return [x for x in text.split(",") if x]
 
 
-__all__ = ["Verb", "floats", "words"]
+def fresh_folder(flag: str, path: str | Path) -> Path:
+    """The ``--out`` folder of a verb that does not resume: refused before anything runs if it exists with
+    anything in it (the new files would sit beside an earlier run's, e.g. its figure or trajectory)."""
+    path = Path(path)
+    if path.exists() and (not path.is_dir() or any(path.iterdir())):
+        raise ParameterError(flag, str(path), "a new or empty folder (this verb does not resume: the files of an "
+                                              "earlier run would stay beside the new ones); choose another or "
+                                              "remove it")
+    return path
+
+
+__all__ = ["Verb", "floats", "words", "fresh_folder"]
