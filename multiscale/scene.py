@@ -17,6 +17,7 @@ from .atomistic.protocol import (DEFAULT_REGISTRY, DEFAULT_THERMOSTAT_STEPS, MAX
                                  MAX_VELOCITY, REGISTRIES)
 from .atomistic.sweep import DEFAULT_SEEDS, DEFAULT_VELOCITIES, MAX_SEEDS
 from .bridge.chain import DEFAULT_TARGET, TARGETS
+from .bridge.dissipation import MIN_SPEEDS
 from .errors import ParameterError, check_int, check_real, check_reals
 from .mesoscale.aggregate import DEFAULT_FRACTAL_DIMENSION, DEFAULT_METHOD, DEFAULT_PREFACTOR, MAX_SPHERES, METHODS
 from .mesoscale.campaign import MAX_CLUSTERS, MAX_IMPACT_SPEED
@@ -81,6 +82,10 @@ class AtomisticScene:
         check_real("atomistic.radius", self.radius, MIN_RADIUS, MAX_RADIUS)
         v = check_reals("atomistic.velocities", self.velocities, 0.0, MAX_VELOCITY, lo_open=True)
         object.__setattr__(self, "velocities", tuple(v))
+        if len(set(v)) < MIN_SPEEDS:  # the bridge's fit would refuse them after the whole sweep
+            raise ParameterError("atomistic.velocities", list(v), f"at least {MIN_SPEEDS} different speeds (the "
+                                 f"fit of e(v) needs more speeds than its smallest form's {MIN_SPEEDS - 1} "
+                                 f"parameters)")
         check_int("atomistic.seeds", self.seeds, 1, MAX_SEEDS)
         check_int("atomistic.thermostat_steps", self.thermostat_steps, 0, MAX_THERMOSTAT_STEPS)
         if self.registry not in REGISTRIES:

@@ -149,3 +149,12 @@ def test_an_impact_into_a_used_folder_is_refused_before_it_runs(tmp_path, capsys
     assert "--out" in capsys.readouterr().err and sorted(p.name for p in used.iterdir()) == ["impact.png"]
     assert main(["collide", "--radius", "3", "--velocity", "0.5", "--out", str(used)]) == 2
     assert main(["impact", "--aggregate", str(spheres), "--velocity", "1", "--out", str(empty), "--json"]) == 0
+
+
+def test_a_scene_with_too_few_atomistic_speeds_is_refused_by_check(tmp_path, capsys):
+    """Two atomistic speeds passed --check, ran the sweep, then failed at the fit: refused when the scene loads."""
+    scene = tmp_path / "scene.toml"
+    scene.write_text("[atomistic]\nradius = 3.0\nvelocities = [0.5, 1.0]\n")
+    assert main(["pipeline", "--scene", str(scene), "--check"]) == 2
+    err = capsys.readouterr().err
+    assert "atomistic.velocities" in err and "at least 3 different speeds" in err

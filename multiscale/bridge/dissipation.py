@@ -89,6 +89,8 @@ def plateau_power(v, e0, v_y, p):
 
 #: The fit forms: name -> (function of (v, *parameters), parameter names).
 FORMS = {"thornton": (thornton, ("e0", "v_y")), "plateau_power": (plateau_power, ("e0", "v_y", "p"))}
+#: Fewest different speeds a fit of e(v) needs: more than the parameters of the smallest form.
+MIN_SPEEDS = min(len(names) for _, names in FORMS.values()) + 1
 
 
 @dataclass
@@ -324,5 +326,5 @@ def plot_fit(chosen: DissipationFit, fits: list[DissipationFit], path=None, dem:
     return fig
 
 
-__all__ = ["MAX_BUDGET_ERROR", "SINGLE_SEED_STDERR", "STDERR_FLOOR", "FORMS", "FitError", "DissipationFit",
-           "thornton", "plateau_power", "speed_table", "fit_restitution", "plot_fit"]
+__all__ = ["MAX_BUDGET_ERROR", "SINGLE_SEED_STDERR", "STDERR_FLOOR", "FORMS", "MIN_SPEEDS", "FitError",
+           "DissipationFit", "thornton", "plateau_power", "speed_table", "fit_restitution", "plot_fit"]
