@@ -7,6 +7,7 @@ every number in the report is linked to its record id. Units: atomistic LJ, meso
 from __future__ import annotations
 
 import math
+import sys
 import time
 from pathlib import Path
 
@@ -175,8 +176,15 @@ def format_plan(plan: dict) -> str:
     return "\n".join(lines)
 
 
+def _stage_line(log: bool, text: str) -> None:
+    """One line on stderr per stage (``log``): what a piped or logged run shows while it works (the bars are
+    a terminal's only)."""
+    if log:
+        print(f"pipeline: {text}", file=sys.stderr, flush=True)
+
+
 def run_pipeline(scene: Scene | str | Path | None = None, out: str | Path = "results/pipeline",
-                 workers: int | None = None, progress: bool = True) -> dict:
+                 workers: int | None = None, progress: bool = True, stage_lines: bool = False) -> dict:
     """Run the whole chain for ``scene`` into ``out``.
 
     Parameters
@@ -189,6 +197,8 @@ def run_pipeline(scene: Scene | str | Path | None = None, out: str | Path = "res
         Worker processes of each stage (default: one per core).
     progress : bool
         Progress bars.
+    stage_lines : bool
+        One line on stderr as each stage starts and ends (stage, runs, wall seconds).
 
     Returns
     -------
@@ -199,28 +209,34 @@ def run_pipeline(scene: Scene | str | Path | None = None, out: str | Path = "res
     scene = scene if isinstance(scene, Scene) else load_scene(scene)
     check_scene(scene, workers)
     with Study(out, "multiscale pipeline") as study:
-        return _run_in(scene, study, workers, progress)
+        return _run_in(scene, study, workers, progress, stage_lines)
 
 
-def _run_in(scene: Scene, study: Study, workers, progress) -> dict:
-    """The pipeline inside its held folder (arguments as :func:`run_pipeline`)."""
+def _run_in(scene: Scene, study: Study, workers, progress, log: bool = False) -> dict:
+    """The pipeline inside its held folder (arguments as :func:`run_pipeline`; ``log``: its ``stage_lines``)."""
     out = study.out
     a, m, p, plots = scene.atomistic, scene.mesoscale, scene.physics, scene.outputs.plots
     t0 = time.perf_counter()
+    _stage_line(log, f"atomistic sweep: R = {a.radius:g} sigma, {len(a.velocities)} speeds x {a.seeds} seeds ...")
     sweep = run_sweep(a.radius, a.velocities, a.seeds, out / "atomistic", workers=workers,
                       thermostat_steps=a.thermostat_steps, registry=a.registry, epsilon_cross=a.epsilon_cross,
                       cutoff_cross=a.cutoff_cross, progress=progress, plots=plots)
     measured, oblique = _measure_contact(scene, out, workers, progress, plots)
     t_sweep = time.perf_counter() - t0
+    _stage_line(log, f"atomistic sweep done in {t_sweep:.0f} s ({sweep.ran} run, {sweep.reused} reused); bridge "
+                     "(fit, scale, damping table, hand-off) ...")
     doc = fit_dissipation(out / "atomistic", out / "handoff.json", max_impact_speed=max(m.velocities),
                           friction=None if p.friction == MEASURED else p.friction, **p.sub_models(), plots=plots,
                           target=scene.bridge.target, report_speeds=m.velocities, **measured)
     t_bridge = time.perf_counter() - t0 - t_sweep
+    _stage_line(log, f"bridge done in {t_bridge:.0f} s; impact campaign: {m.clusters} aggregates of {m.spheres} "
+                     f"spheres x {len(m.velocities)} speeds ...")
     camp = run_campaign(m.spheres, m.clusters, m.velocities, out / "campaign", params=doc, workers=workers,
                         fractal_dimension=m.fractal_dimension, prefactor=m.prefactor, method=m.method,
                         wall_adhesion=p.wall_adhesion, progress=progress, plots=plots,
                         trajectories=scene.outputs.trajectories)
     t_total = time.perf_counter() - t0
+    _stage_line(log, f"impact campaign done in {t_total - t_sweep - t_bridge:.0f} s; total {t_total:.0f} s")
     summary = {"scene": scene.source, "out": str(out), "sweep_record": sweep.record["id"] if sweep.record else None,
                "handoff": doc["id"], "campaign_record": camp.record["id"] if camp.record else None,
                "seconds": {"sweep": t_sweep, "bridge": t_bridge, "campaign": t_total - t_sweep - t_bridge,

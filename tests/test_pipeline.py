@@ -1,4 +1,6 @@
 """The pipeline on a tiny scene: only what the scene lists is simulated and written."""
+import contextlib
+import io
 import json
 
 import pytest
@@ -44,12 +46,17 @@ def tiny(tmp_path_factory):
     root = tmp_path_factory.mktemp("pipe")
     scene = root / "tiny.toml"
     scene.write_text(TINY.format(extra_physics=""))
-    summary = run_pipeline(scene, root / "out", workers=2, progress=False)
-    return root / "out", summary
+    lines = io.StringIO()
+    with contextlib.redirect_stderr(lines):  # as a piped run: no bars, one line per stage
+        summary = run_pipeline(scene, root / "out", workers=2, progress=False, stage_lines=True)
+    return root / "out", summary | {"_stderr": lines.getvalue()}
 
 
 def test_tiny_pipeline_writes_report_with_record_ids(tiny):
     out, summary = tiny
+    stages = [line for line in summary["_stderr"].splitlines() if line.startswith("pipeline: ")]
+    assert len(stages) == 4 and "atomistic sweep: R = 3 sigma, 6 speeds x 2 seeds" in stages[0]
+    assert "bridge done" in stages[2] and stages[3].startswith("pipeline: impact campaign done")
     report = (out / "report.md").read_text()
     for key in ("sweep_record", "handoff", "campaign_record"):
         assert summary[key] and summary[key] in report

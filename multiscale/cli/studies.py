@@ -28,7 +28,8 @@ def do_pipeline(args) -> dict:
         if not args.json:
             print(format_plan(plan))
         return plan | {"failed": 0}
-    summary = run_pipeline(scene, args.out, workers=args.workers, progress=on_terminal(not args.json))
+    bars = on_terminal(not args.json)  # bars on a terminal; piped or logged, one line per stage instead
+    summary = run_pipeline(scene, args.out, workers=args.workers, progress=bars, stage_lines=not bars)
     if not args.json:
         print((Path(args.out) / "report.md").read_text())
     return summary
