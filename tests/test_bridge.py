@@ -120,6 +120,17 @@ def test_fit_refusals():
         fit_restitution(_runs([0.1, 0.5, 1.0], [1.0, 0.8, 0.4]), form="plateau_power")
 
 
+def test_a_fit_at_a_bound_of_its_parameters_is_not_an_answer():
+    """A tiny scene's Thornton fit put e0 at its bound 1.5 and missed every point: a form whose fit stops at a
+    bound is never chosen, and with every form there the fit is refused naming each (one speed of plateau, then
+    a cliff: neither form can place e0)."""
+    with pytest.raises(FitError, match=r"thornton \(e0 = 1\.5 at its upper bound\); plateau_power"):
+        fit_restitution(_runs([0.1, 0.2, 0.4, 0.8], [0.9, 0.1, 0.1, 0.1]))
+    v = [0.1, 0.2, 0.4, 0.8, 1.6, 3.2]  # the same plateau with enough speeds for both forms: an answer
+    chosen, _ = fit_restitution(_runs(v, [thornton(x, 0.9, 0.5) for x in v]))
+    assert 0.0 < chosen.values[0] < 1.5
+
+
 def test_fit_recovers_known_parameters_and_picks_the_better_form():
     import numpy as np
     v = np.geomspace(0.05, 5, 12)

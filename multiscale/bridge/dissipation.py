@@ -236,8 +236,8 @@ def fit_restitution(runs: list[dict], form: str | None = None,
     ParameterError
         ``form`` is not a key of :data:`FORMS`.
     FitError
-        A run has a missing or NaN value, fewer than two usable speeds, too few speeds for the form(s), or a fit did
-        not converge.
+        A run has a missing or NaN value, fewer than two usable speeds, too few speeds for the form(s), a fit did
+        not converge, or every form's fit sits at a bound of its parameters (a form that does is never chosen).
 
     Notes
     -----
@@ -257,7 +257,7 @@ def fit_restitution(runs: list[dict], form: str | None = None,
     sigma = np.array([s if math.isfinite(s) else SINGLE_SEED_STDERR for s in stderr])
     sigma = np.maximum(sigma, STDERR_FLOOR)
     v, e = np.array(speeds), np.array(means)
-    fits = []
+    fits, at_bounds = [], []
     for name in ([form] if form else list(FORMS)):
         fn, names = FORMS[name]
         if len(speeds) <= len(names):
@@ -273,6 +273,9 @@ def fit_restitution(runs: list[dict], form: str | None = None,
             popt, pcov = curve_fit(fn, v, e, p0=p0, sigma=sigma, absolute_sigma=True, bounds=bounds, maxfev=20000)
         except (RuntimeError, ValueError) as err:
             raise FitError(f"the {name} fit did not converge: {err}") from err
+        if edge := _at_bound(names, popt, bounds):  # the data do not place it: not an estimate (issue 28)
+            at_bounds.append(f"{name} ({edge})")
+            continue
         resid = e - fn(v, *popt)
         chi2 = float(np.sum((resid / sigma) ** 2))
         dof = len(v) - len(names)
@@ -280,9 +283,23 @@ def fit_restitution(runs: list[dict], form: str | None = None,
         fits.append(DissipationFit(name, names, popt.tolist(), (pcov * scale).tolist(),
                                    (float(v.min()), float(v.max())), resid.tolist(), chi2, chi2 + 2 * len(names),
                                    speeds, means, stderr, counts, uncertainty_scale=float(np.sqrt(scale))))
+    if not fits and at_bounds:
+        raise FitError(f"every fit of e(v) over {len(speeds)} speeds sits at a bound of its parameters: "
+                       f"{'; '.join(at_bounds)}; the speeds do not determine the form (add speeds across the "
+                       f"plateau and the decay)")
     if not fits:
         raise FitError(f"{len(speeds)} speeds are too few for any form (the smallest has 2 parameters)")
     return min(fits, key=lambda f: f.aic), fits
+
+
+def _at_bound(names, values, bounds) -> str | None:
+    """'name = value at its lower/upper bound' for the first fitted parameter within 1e-6 x (hi - lo) of a bound of
+    ``bounds`` (a value the optimiser stopped at, not one the data placed), else None."""
+    for n, x, lo, hi in zip(names, values, bounds[0], bounds[1], strict=True):
+        tol = 1e-6 * (hi - lo)
+        if x - lo <= tol or hi - x <= tol:
+            return f"{n} = {x:.6g} at its {'lower' if x - lo <= tol else 'upper'} bound"
+    return None
 
 
 def plot_fit(chosen: DissipationFit, fits: list[DissipationFit], path=None, dem: list[dict] | None = None,
