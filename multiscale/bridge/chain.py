@@ -264,9 +264,11 @@ def _scale_section(scale_rec: dict) -> dict:
 
 
 def _check_inputs(max_impact_speed, normal, friction, rolling, twisting, target, report_speeds,
-                 friction_sweeps=None, moments=None) -> list:
+                 friction_sweeps=None, moments=None, out=None) -> list:
     """Every input of :func:`fit_dissipation` that is not the sweep, checked before anything is read or run; returns
     the report speeds (default :data:`DEFAULT_REPORT_SPEEDS` up to ``max_impact_speed``, and that)."""
+    if out is not None and Path(out).is_dir():  # refused before the fit plot is written beside it
+        raise ParameterError("out", str(out), "a hand-off file name (HANDOFF.json), not a folder")
     check_speed("max_impact_speed", max_impact_speed)
     if report_speeds is None:
         report_speeds = sorted({v for v in DEFAULT_REPORT_SPEEDS if v <= max_impact_speed} | {max_impact_speed})
@@ -369,10 +371,8 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
     multiscale.bridge.calibration.CalibrationError
         No damping reproduces the target at some speed.
     """
-    if Path(out).is_dir():  # refused before the fit plot is written beside it
-        raise ParameterError("out", str(out), "a hand-off file name (HANDOFF.json), not a folder")
     report_speeds = _check_inputs(max_impact_speed, normal, friction, rolling, twisting, target, report_speeds,
-                                  friction_sweeps, moments)
+                                  friction_sweeps, moments, out)
     timestep = _timestep_note(material, max_impact_speed)  # a top speed the contact cannot take: refused now
     store, sweep = sweep_store_and_record(Path(sweep_dir))
     adhesion, runs = fitted_runs(store, sweep)  # adhesion None for WCA; an adhesive sweep's stuck runs left out
