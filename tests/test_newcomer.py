@@ -158,3 +158,10 @@ def test_a_scene_with_too_few_atomistic_speeds_is_refused_by_check(tmp_path, cap
     assert main(["pipeline", "--scene", str(scene), "--check"]) == 2
     err = capsys.readouterr().err
     assert "atomistic.velocities" in err and "at least 3 different speeds" in err
+
+
+def test_fit_dissipation_refuses_a_folder_as_its_handoff_before_writing_anything(r3_chain, tmp_path, capsys):
+    folder = tmp_path / "h"
+    folder.mkdir()
+    assert main(["fit-dissipation", str(r3_chain.sweep), "--out", str(folder)]) == 2
+    assert "--out" in capsys.readouterr().err and list(tmp_path.iterdir()) == [folder]  # no h.fit.png beside it
