@@ -165,3 +165,20 @@ def test_fit_dissipation_refuses_a_folder_as_its_handoff_before_writing_anything
     folder.mkdir()
     assert main(["fit-dissipation", str(r3_chain.sweep), "--out", str(folder)]) == 2
     assert "--out" in capsys.readouterr().err and list(tmp_path.iterdir()) == [folder]  # no h.fit.png beside it
+
+
+def test_messages_name_the_flag_the_user_typed(capsys):
+    """A negative first item of a list parses and is refused by range (argparse said 'expected one argument'); an
+    internal name (equilibrium_separation) reaches the user as its flag; list defaults read as the user types them."""
+    assert main(["collide", "--radius", "3", "--velocity", "-1"]) == 2
+    assert "--velocity=-1.0" in capsys.readouterr().err
+    assert main(["campaign", "--n", "10", "--clusters", "1", "--velocities", "-1,0.5", "--out", "never"]) == 2
+    err = capsys.readouterr().err
+    assert "--velocities" in err and "expected one argument" not in err
+    assert main(["validate-contact", "--youngs-modulus", "1e9", "--poisson", "0.3", "--diameter", "1e-6",
+                 "--density", "2000", "--surface-energy", "0.1", "--z0", "0"]) == 2
+    assert "--z0=0.0" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["sweep", "--help"])
+    text = capsys.readouterr().out
+    assert "0.03,0.1,0.2" in text and "[0.03" not in text and "seeds 1 to K" in text

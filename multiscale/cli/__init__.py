@@ -8,6 +8,7 @@ reduced units (sigma, sigma/tau, tau, epsilon/kB, epsilon), mesoscale verbs DEM 
 from __future__ import annotations
 
 import argparse
+import copy
 import importlib
 import re
 import sys
@@ -37,10 +38,17 @@ VERBS = {
 
 
 class _DefaultsHelp(argparse.ArgumentDefaultsHelpFormatter):
-    """argparse's formatter that appends each option's default, except to a required option (it has none)."""
+    """argparse's formatter that appends each option's default, except to a required option (it has none); a
+    list default reads as the comma-separated text the option takes (``0.1,0.5``, not ``[0.1, 0.5]``)."""
 
     def _get_help_string(self, action):
         return action.help if action.required else super()._get_help_string(action)
+
+    def _expand_help(self, action):
+        if isinstance(action.default, (list, tuple)):
+            action = copy.copy(action)
+            action.default = ",".join(f"{v:g}" if isinstance(v, float) else str(v) for v in action.default)
+        return super()._expand_help(action)
 
 
 def verb(name: str):
@@ -61,12 +69,15 @@ def build_parser(verbs=None) -> argparse.ArgumentParser:
     return p
 
 
-#: A negative number as an option's value (argparse takes ``-70e9`` for an option, not for a number).
-_NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+#: A negative number as an option's value, alone or first of a comma-separated list (argparse takes ``-70e9`` and
+#: ``-1,0.5`` for options, not for numbers).
+_NUMBER = r"(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?"
+_NEGATIVE_NUMBER = re.compile(rf"^-{_NUMBER}(,\s*[-+]?{_NUMBER})*,?$")
 
 
 def _joined_negatives(argv: list[str]) -> list[str]:
-    """``--flag -70e9`` as ``--flag=-70e9``, so that negative numbers in any notation parse (and are then checked)."""
+    """``--flag -70e9`` as ``--flag=-70e9`` (also ``--flag -1,0.5``), so that negative numbers in any notation
+    parse (and are then checked, naming the flag)."""
     out: list[str] = []
     for word in argv:
         if _NEGATIVE_NUMBER.match(word) and out and out[-1].startswith("--") and "=" not in out[-1]:
@@ -78,7 +89,7 @@ def _joined_negatives(argv: list[str]) -> list[str]:
 
 #: Internal parameter names that reach the user under another flag (the first one the verb has is used).
 _FLAG_OF = {"max_speed": ("--velocity", "--velocities", "--max-impact-speed"), "log_file": ("--out",),
-            "trajectory": ("--out",), "velocities": ("--velocities",)}
+            "trajectory": ("--out",), "velocities": ("--velocities",), "equilibrium_separation": ("--z0",)}
 
 
 def _user_words(err: ParameterError, parser: argparse.ArgumentParser, verb: str) -> str:

@@ -198,7 +198,7 @@ def add_sweep(sp) -> None:
     sp.add_argument("--radius", type=float, default=DEFAULT_RADIUS, help="particle radius, sigma")
     sp.add_argument("--velocities", type=floats, default=list(DEFAULT_VELOCITIES),
                     help="comma-separated speeds, sigma/tau")
-    sp.add_argument("--seeds", type=int, default=DEFAULT_SEEDS, help="number of thermal seeds (1..K)")
+    sp.add_argument("--seeds", type=int, default=DEFAULT_SEEDS, help="number of thermal seeds K: seeds 1 to K")
     sp.add_argument("--workers", type=int, default=None, help="worker processes (None: one per core)")
     sp.add_argument("--out", default="results/sweep", help="output folder")
     sp.add_argument("--force", action="store_true", help="rerun collisions even if the record store has them")

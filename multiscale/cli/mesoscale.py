@@ -34,8 +34,8 @@ def impact_options(sp) -> None:
     sp.add_argument("--max-steps", type=int, default=None,
                     help=f"most steps a run may take (None: {DEFAULT_MAX_STEPS:.0e}); longer runs are refused up front")
     sp.add_argument("--contact-fraction", type=float, default=CONTACT_FRACTION,
-                    help="time step as a fraction of the impact's Hertz contact time (1/20: the faster setting of "
-                         "workflows/benchmarks/time_to_answer.py)")
+                    help="time step as a fraction of the impact's Hertz contact time (e.g. 0.05 = t_c/20 or "
+                         "0.0667 = t_c/15, the settings of workflows/benchmarks/time_to_answer.py)")
     sp.add_argument("--follow-contacts", action="store_true",
                     help="re-choose the step at each check for the fastest closing contact")
     sp.add_argument("--drop-departed", action="store_true",
