@@ -182,3 +182,13 @@ def test_messages_name_the_flag_the_user_typed(capsys):
         main(["sweep", "--help"])
     text = capsys.readouterr().out
     assert "0.03,0.1,0.2" in text and "[0.03" not in text and "seeds 1 to K" in text
+
+
+def test_refusals_name_the_real_cause(capsys):
+    """aggregate --overlap 0.99 blamed kf and Df; validate-contact at d = 1 nm failed on a velocity never given."""
+    assert main(["aggregate", "--n", "50", "--overlap", "0.99"]) == 2
+    assert "--overlap" in capsys.readouterr().err
+    assert main(["validate-contact", "--youngs-modulus", "1e9", "--poisson", "0.3", "--diameter", "1e-9",
+                 "--density", "2000", "--surface-energy", "0.1"]) == 2
+    err = capsys.readouterr().err
+    assert "sticking speed" in err and "larger diameter" in err and "velocity=" not in err

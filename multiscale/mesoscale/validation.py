@@ -17,7 +17,7 @@ import numpy as np
 from ..laws import PLUGIN_MODELS, ContactModel, DampingTable, Tangential, lookup
 from .material import Material
 from ..units import DEMUnits
-from .timestep import choose_timestep
+from .timestep import MAX_SPEED, choose_timestep
 from .two_body import force_at_overlap, impact, pull_off, three_body_forces
 
 
@@ -251,6 +251,13 @@ def validate_contact(material: Material, model: str = "jkr", impact_speed: float
         raise ParameterError("surface_energy", material.surface_energy, f"> 0 for model {model}")
     if friction is not None:
         Tangential(friction)  # checked before any run
+    if normal.cohesive and normal.work_to_separate(material.pair_contact()) > 0:  # the sticking checks' speeds
+        top = 4.0 * max(normal.sticking_velocity(c) for c in (material.pair_contact(), material.wall_contact()))
+        if top > MAX_SPEED:
+            raise ParameterError("material", f"JKR sticking speed V_s = {top / 4:.4g} d/sqrt(d/g)",
+                                 f"a material whose sticking checks (up to 4 V_s) stay within {MAX_SPEED:g} "
+                                 f"d/sqrt(d/g): adhesion that strong against the sphere's weight (a tiny diameter "
+                                 f"or a large surface energy) needs a larger diameter or a smaller surface energy")
     f = friction
     checks = [_hertz_contact_time_check(material, impact_speed, f), _hertz_fast_check(material, f)]
     if normal.cohesive:
