@@ -7,11 +7,12 @@ records, stays with the study; how it runs them is here.
 """
 from __future__ import annotations
 
+import multiprocessing
 from collections.abc import Callable, Hashable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import ParameterError
+from .errors import MultiscaleError, ParameterError
 from .io import remove_temporaries, rescued, write_json
 from .lock import FolderLock, process_start
 from .provenance.records import source_hash
@@ -67,6 +68,13 @@ class Execution:
     retried: int = 0
 
 
+def _importing_main_in_worker() -> bool:
+    """Whether this is a spawned worker process running the user's script as ``__mp_main__`` (a script without
+    the ``__main__`` guard starts its study again in every worker, which then waits on the parent's lock)."""
+    # the flag multiprocessing's own spawn check reads while a child re-imports the main module (_inheriting)
+    return bool(getattr(multiprocessing.current_process(), "_inheriting", False))
+
+
 class Study:
     """A study's folder, held while the ``with`` block runs.
 
@@ -90,6 +98,10 @@ class Study:
         self._lock = FolderLock(self.out, command, flag)
 
     def __enter__(self) -> Study:
+        if _importing_main_in_worker():
+            raise MultiscaleError(f"{self.command} was started by a worker process importing your script: put the "
+                                  "call under 'if __name__ == \"__main__\":' (worker processes are spawned and "
+                                  "import the main module again)")
         self.code = source_hash()  # the sources this process runs: its workers must run the same
         self._lock.acquire()
         remove_temporaries(self.out)

@@ -192,3 +192,16 @@ def test_refusals_name_the_real_cause(capsys):
                  "--density", "2000", "--surface-energy", "0.1"]) == 2
     err = capsys.readouterr().err
     assert "sticking speed" in err and "larger diameter" in err and "velocity=" not in err
+
+
+def test_a_script_without_the_main_guard_ends_and_says_why(tmp_path):
+    """Spawned workers import the main module again: a script calling run_sweep at top level made every worker
+    start the sweep anew (and wait on the lock). The worker now stops at once with the fix in one line, and the
+    script ends with its runs failed instead of hanging."""
+    script = tmp_path / "noguard.py"
+    script.write_text("from multiscale.atomistic import run_sweep\n"
+                      f"res = run_sweep(2.0, [0.5], 1, {str(tmp_path / 'sw')!r}, thermostat_steps=100, "
+                      "progress=False, plots=False, workers=1)\nprint('failed', len(res.failed))\n")
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
+    assert "failed 1" in done.stdout
+    assert "put the call under 'if __name__ == \"__main__\":'" in done.stderr
