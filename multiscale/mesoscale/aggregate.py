@@ -360,9 +360,8 @@ def generate(n: int, fractal_dimension: float = DEFAULT_FRACTAL_DIMENSION, prefa
     seed : int or None, default None
         Seed of :func:`numpy.random.default_rng`; an int makes the aggregate reproducible (None is recorded as -1).
     overlap : float, default 0.0
-        Overlap of the contacts, in the caller's length unit (d = 1 in DEM), in [0, MAX_OVERLAP_FRACTION x
-        ``radius``] (half a radius): contacts are made at centre distance 2 ``radius`` - ``overlap`` (for JKR, the
-        equilibrium overlap).
+        Contact overlap, in the caller's length unit (d = 1 in DEM), in [0, ``radius`` / 2]: contacts are made at
+        centre distance 2 ``radius`` - ``overlap`` (for JKR, the equilibrium overlap).
     radius : float, default 0.5
         Sphere radius a > 0, in the caller's length unit (0.5 = d/2 in DEM).
     subcluster : int, default 16
@@ -402,8 +401,7 @@ def generate(n: int, fractal_dimension: float = DEFAULT_FRACTAL_DIMENSION, prefa
     if method not in METHODS:
         raise ParameterError("method", method, f"one of {', '.join(METHODS)}")
     a = check_real("radius", radius, 0.0, None, lo_open=True)
-    # past half a radius no contact law holds (impact.throw refuses such spheres): refused here, not as a (Df, kf)
-    overlap = check_real("overlap", overlap, 0.0, MAX_OVERLAP_FRACTION * a)
+    overlap = check_real("overlap", overlap, 0.0, MAX_OVERLAP_FRACTION * a)  # no contact law holds past it
     subcluster = check_int("subcluster", subcluster, 2, 10_000)
     attempts = check_int("attempts", attempts, 1, 10_000_000)
     seed = None if seed is None else check_int("seed", seed, 0, MAX_SEED)
