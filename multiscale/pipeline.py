@@ -18,7 +18,7 @@ from .atomistic.potential import DEFAULT_CUTOFF_CROSS
 from .atomistic.protocol import DEFAULT_TEMPERATURE
 from .atomistic.sweep import run_sweep
 from .bridge.chain import fit_dissipation
-from .io import write_atomic, write_json
+from .io import read_json, write_atomic, write_json
 from .study import Study
 from .mesoscale.campaign import check_feasible, run_campaign
 from .mesoscale.material import REPORT_REGIME
@@ -212,9 +212,25 @@ def run_pipeline(scene: Scene | str | Path | None = None, out: str | Path = "res
         return _run_in(scene, study, workers, progress, stage_lines)
 
 
+#: The scene a pipeline folder was made with (written before its first stage, compared on every rerun).
+SCENE_FILE = "scene.json"
+
+
+def _same_scene(study: Study, scene: Scene) -> None:
+    """Refuse, before any stage, a folder made with another scene (naming the keys that differ; a rerun of the
+    same scene resumes), and record this one there."""
+    path, new = study.out / SCENE_FILE, scene.settings()
+    if path.is_file():
+        old = read_json(path).get("settings", {})
+        study.refuse_changed(old, new, "pipeline stages", keys=sorted(set(old) | set(new)))
+    else:
+        write_json(path, {"settings": new, "scene": scene.source, "units": "per section (see the scene file)"})
+
+
 def _run_in(scene: Scene, study: Study, workers, progress, log: bool = False) -> dict:
     """The pipeline inside its held folder (arguments as :func:`run_pipeline`; ``log``: its ``stage_lines``)."""
     out = study.out
+    _same_scene(study, scene)
     a, m, p, plots = scene.atomistic, scene.mesoscale, scene.physics, scene.outputs.plots
     t0 = time.perf_counter()
     _stage_line(log, f"atomistic sweep: R = {a.radius:g} sigma, {len(a.velocities)} speeds x {a.seeds} seeds ...")

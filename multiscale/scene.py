@@ -7,8 +7,9 @@ reduced (d, d/sqrt(d/g)).
 """
 from __future__ import annotations
 
+import json
 import tomllib
-from dataclasses import dataclass, field, fields
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
 from .atomistic.build import DEFAULT_RADIUS, MAX_RADIUS, MIN_RADIUS
@@ -291,6 +292,12 @@ class Scene:
         if modes and self.atomistic.epsilon_cross is None:
             raise ParameterError(f"physics.{modes[0]}", MEASURED, "a table, or 'measured' with atomistic."
                                  "epsilon_cross (WCA particles do not adhere: there is no contact to turn)")
+
+    def settings(self) -> dict:
+        """Every key of the scene as ``{"section.key": value}`` (JSON values: lists for tuples), its file left out:
+        what a pipeline folder was made with."""
+        return {f"{name}.{k}": v for name in _SECTIONS
+                for k, v in json.loads(json.dumps(asdict(getattr(self, name)), default=str)).items()}
 
     @classmethod
     def from_dict(cls, data: dict, source: str = "") -> Scene:

@@ -63,6 +63,20 @@ def test_tiny_pipeline_writes_report_with_record_ids(tiny):
     assert summary["failed"] == 0 and set(summary["outcomes"]) == {0.1, 3.0, 30.0}
 
 
+def test_a_pipeline_folder_of_another_scene_is_refused_before_any_stage(tiny, tmp_path):
+    """The folder records its scene (scene.json) before the first stage: a rerun of another scene is refused at
+    once, naming the keys (it used to go through the sweep and the bridge and fail at the campaign); the same
+    scene resumes."""
+    out, _ = tiny
+    other = tmp_path / "other.toml"
+    other.write_text(TINY.format(extra_physics="").replace("clusters = 2", "clusters = 3"))
+    before = sorted(p.name for p in out.iterdir())
+    with pytest.raises(ParameterError, match="mesoscale.clusters"):
+        run_pipeline(other, out, workers=2, progress=False)
+    assert sorted(p.name for p in out.iterdir()) == before
+    assert json.loads((out / "scene.json").read_text())["settings"]["mesoscale.clusters"] == 2
+
+
 def test_only_listed_terms_and_outputs(tiny):
     out, _ = tiny
     assert not list(out.rglob("*.png")) and not list(out.rglob("*.lammpstrj"))  # plots and trajectories off
