@@ -11,6 +11,8 @@ import numpy as np
 import pytest
 from ase import Atoms
 
+from multiscale.atomistic import cost
+from multiscale.atomistic.build import colliding_pair
 from multiscale.atomistic.sweep import run_sweep
 from multiscale.bridge import load_handoff
 from multiscale.bridge.chain import sweep_store_and_record
@@ -205,3 +207,14 @@ def test_a_script_without_the_main_guard_ends_and_says_why(tmp_path):
     done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
     assert "failed 1" in done.stdout
     assert "put the call under 'if __name__ == \"__main__\":'" in done.stderr
+
+
+def test_a_plan_builds_each_particle_size_once(monkeypatch):
+    """pipeline --check at R = 60 took 80 s silently: it built the 1.8-million-atom pair once per speed to count
+    its atoms. The count is kept per radius (10 s now, the one build)."""
+    built = []
+    monkeypatch.setattr(cost, "colliding_pair", lambda r: built.append(r) or colliding_pair(r))
+    cost.pair_atoms.cache_clear()
+    rows = [cost.estimate_collision(3.0, v) for v in (0.1, 0.5, 1.0, 2.0)]
+    assert built == [3.0] and len({r["n_atoms"] for r in rows}) == 1
+    cost.pair_atoms.cache_clear()

@@ -4,6 +4,8 @@ core-second, memory from a measured per-atom footprint. Estimates, checked again
 """
 from __future__ import annotations
 
+import functools
+
 from ..errors import check_int, check_real
 from .build import DEFAULT_GAP, MAX_RADIUS, MIN_RADIUS, WCA_CUTOFF, colliding_pair
 from .protocol import (DEFAULT_DT, DEFAULT_THERMOSTAT_STEPS, MAX_DT, MAX_THERMOSTAT_STEPS, MAX_VELOCITY,
@@ -21,6 +23,13 @@ BASE_MEMORY_MIB, MEMORY_PER_ATOM_KIB = 133.5, 1.62
 #: the Python start-up of every rank, s (workflows/benchmarks/ranks.py, this VM: speed-up 1.64 at R = 8, 1.45 and
 #: 1.68 at R = 11.4 in two runs, medians of 3 seeds at v = 1; 1.77 for the thermostat at R = 29.4; launch 0.9 s).
 PARALLEL_EFFICIENCY, MPI_LAUNCH_SECONDS = 0.75, 0.9
+
+
+@functools.lru_cache(maxsize=64)
+def pair_atoms(radius: float) -> int:
+    """Atoms of the colliding pair of particles of ``radius`` (sigma), built once per radius and process: a plan
+    of many speeds at R = 60 built 11 pairs of 1.8 million atoms (80 s) to count them."""
+    return len(colliding_pair(radius))
 
 
 def estimate_collision(radius: float, velocity: float, thermostat_steps: int = DEFAULT_THERMOSTAT_STEPS,
@@ -52,7 +61,7 @@ def estimate_collision(radius: float, velocity: float, thermostat_steps: int = D
     steps = check_int("thermostat_steps", thermostat_steps, 0, MAX_THERMOSTAT_STEPS)
     dt = check_real("dt", dt, 0.0, MAX_DT, lo_open=True)
     ranks = checked_ranks(ranks)
-    n = len(colliding_pair(radius))
+    n = pair_atoms(radius)
     nve_tau = (DEFAULT_GAP - WCA_CUTOFF) / velocity + max(STICK_WINDOW_MIN, STICK_WINDOW_RADII * radius)
     nve_steps = int(round(nve_tau / dt))
     serial = n * (steps + nve_steps) / ATOM_STEPS_PER_SECOND
@@ -66,5 +75,5 @@ def estimate_collision(radius: float, velocity: float, thermostat_steps: int = D
             "memory_mib": BASE_MEMORY_MIB * ranks + MEMORY_PER_ATOM_KIB * n / 1024.0, "rule": rule}
 
 
-__all__ = ["ATOM_STEPS_PER_SECOND", "BASE_MEMORY_MIB", "MEMORY_PER_ATOM_KIB", "PARALLEL_EFFICIENCY",
+__all__ = ["pair_atoms", "ATOM_STEPS_PER_SECOND", "BASE_MEMORY_MIB", "MEMORY_PER_ATOM_KIB", "PARALLEL_EFFICIENCY",
            "MPI_LAUNCH_SECONDS", "estimate_collision"]
