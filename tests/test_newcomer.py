@@ -218,3 +218,18 @@ def test_a_plan_builds_each_particle_size_once(monkeypatch):
     rows = [cost.estimate_collision(3.0, v) for v in (0.1, 0.5, 1.0, 2.0)]
     assert built == [3.0] and len({r["n_atoms"] for r in rows}) == 1
     cost.pair_atoms.cache_clear()
+
+
+def test_a_bundled_handoff_travels_with_its_lineage(r3_chain, tmp_path, capsys):
+    """provenance H --bundle DIR copies the hand-off and every record it derives from; the folder, moved, verifies
+    on its own (its store named relatively) and keeps the hand-off's id."""
+    assert main(["provenance", str(r3_chain.handoff), "--bundle", str(tmp_path / "b"), "--json"]) == 0
+    copied = json.loads(capsys.readouterr().out)["records"]
+    (tmp_path / "b").rename(tmp_path / "elsewhere")
+    moved = tmp_path / "elsewhere" / "handoff.json"
+    assert json.loads(moved.read_text())["store"] == "store"
+    assert main(["provenance", str(moved), "--verify", "--quick", "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res["ok"] and res["handoff"] == json.loads(r3_chain.handoff.read_text())["id"]
+    assert len(res["records"]) == copied > 10
+    assert main(["provenance", str(r3_chain.handoff), "--bundle", str(tmp_path / "elsewhere")]) == 2  # not empty

@@ -1,10 +1,15 @@
 """The lineage of a hand-off file: its records walked down to the raw runs, every hash and parameter checked and,
-asked, every derived table re-derived (:mod:`.rederive`); and that lineage as W3C PROV-JSON.
+asked, every derived table re-derived (:mod:`.rederive`); that lineage as W3C PROV-JSON; and a bundle of the
+hand-off with its lineage, to travel.
 """
 from __future__ import annotations
 
+import json
+import shutil
 from pathlib import Path
 
+from ..errors import ParameterError
+from ..io import write_atomic
 from ..provenance import RecordError, Store, handoff
 from .rederive import rederive_errors, rerun_errors
 
@@ -88,6 +93,46 @@ def provenance(path: str | Path, verify: bool = False, quick: bool = False, reru
             + (f"; {rerun} raw collision(s) re-run" if rerun else "") if verify else None}
 
 
+def bundle(path: str | Path, dest: str | Path) -> dict:
+    """A hand-off that travels with its lineage: ``dest/handoff.json`` (the same document and id, its store named
+    ``store``, relative) and ``dest/store/`` holding every record the hand-off derives from, so that
+    ``provenance dest/handoff.json --verify`` works wherever the folder is copied.
+
+    Parameters
+    ----------
+    path : path
+        A hand-off file whose lineage is whole (:func:`provenance` finds no error).
+    dest : path
+        A new or empty folder.
+
+    Returns
+    -------
+    dict
+        ``handoff`` (the new file), ``records`` (how many were copied), ``store``.
+
+    Raises
+    ------
+    multiscale.errors.ParameterError
+        ``dest`` exists and is not empty.
+    multiscale.provenance.HandoffError
+        The hand-off does not load, or its lineage has a missing or changed record (named).
+    """
+    dest = Path(dest)
+    if dest.exists() and (not dest.is_dir() or any(dest.iterdir())):
+        raise ParameterError("bundle", str(dest), "a new or empty folder")
+    lineage = provenance(path)
+    if not lineage["ok"]:
+        raise handoff.HandoffError(f"{path}: its lineage does not hold, nothing bundled: {lineage['errors'][0]}")
+    doc = handoff.load(path)
+    source = Path(doc["store"])
+    (dest / "store" / "cache").mkdir(parents=True)
+    for rec in lineage["records"]:
+        shutil.copytree(source / rec["id"], dest / "store" / rec["id"])
+    out = dest / "handoff.json"
+    write_atomic(out, json.dumps(doc | {"store": "store"}, indent=2, sort_keys=True, allow_nan=False) + "\n")
+    return {"handoff": str(out), "records": len(lineage["records"]), "store": str(dest / "store")}
+
+
 def prov_json(doc_id: str, lineage: dict) -> dict:
     """The lineage as W3C PROV-JSON.
 
@@ -125,4 +170,4 @@ def prov_json(doc_id: str, lineage: dict) -> dict:
     return out
 
 
-__all__ = ["provenance", "prov_json"]
+__all__ = ["provenance", "prov_json", "bundle"]

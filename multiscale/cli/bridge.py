@@ -7,7 +7,7 @@ from pathlib import Path
 from ..bridge.calibration import check_impact_speeds, law_restitution, law_restitutions
 from ..bridge.rederive import check_tables
 from ..bridge.chain import DEFAULT_MAX_IMPACT_SPEED, DEFAULT_TARGET, TARGETS, fit_dissipation, handoff_dem_velocity
-from ..bridge.lineage import prov_json, provenance
+from ..bridge.lineage import bundle, prov_json, provenance
 from ..contact import hertz_max_overlap
 from ..errors import ParameterError, check_int, check_reals
 from ..io import write_json
@@ -164,6 +164,9 @@ def add_provenance(sp) -> None:
                     help="check every record and cache entry of a store instead; exit 1 if any is bad")
     sp.add_argument("--repair", action="store_true", help="with --check: remove the bad ones (a rerun rebuilds them)")
     sp.add_argument("--prov-json", help="write W3C PROV-JSON here")
+    sp.add_argument("--bundle", metavar="DIR", default=None,
+                    help="copy the hand-off and every record of its lineage into DIR (new or empty): "
+                         "DIR/handoff.json verifies wherever DIR goes")
 
 
 def do_provenance(args) -> dict:
@@ -177,6 +180,13 @@ def do_provenance(args) -> dict:
     check_int("--rerun", args.rerun, 0, 10_000)
     if Path(args.handoff).is_dir():
         return _verify_campaign(args)
+    if args.bundle is not None:
+        if args.verify or args.prov_json:
+            raise ParameterError("--bundle", args.bundle, "given alone (then run --verify on DIR/handoff.json)")
+        result = bundle(args.handoff, args.bundle)
+        if not args.json:
+            print(f"bundled {result['records']} records with {result['handoff']}")
+        return result | {"ok": True}
     if args.quick and not args.verify:
         raise ParameterError("--quick", True, "used with --verify")
     if args.rerun and not args.verify:

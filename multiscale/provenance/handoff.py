@@ -328,8 +328,10 @@ def verify(doc: dict, source: str = "hand-off document") -> dict:
 
 
 def load(path: str | Path | dict) -> dict:
-    """Read and verify a hand-off file (schema, id, units, provenance); see :func:`verify`. A dict is taken as the
-    document itself and verified; anything else but a path is refused (HandoffError)."""
+    """Read and verify a hand-off file (schema, id, units, provenance); see :func:`verify`. A relative ``store``
+    (a bundle's, :func:`multiscale.bridge.lineage.bundle`) is resolved from the file's folder; the document returned
+    names it absolutely. A dict is taken as the document itself and verified; anything else but a path is refused
+    (HandoffError)."""
     if isinstance(path, dict):
         return verify(path, "the hand-off document given")
     if not isinstance(path, (str, os.PathLike)):
@@ -339,7 +341,10 @@ def load(path: str | Path | dict) -> dict:
         doc = json.loads(path.read_text())
     except (OSError, ValueError) as err:  # ValueError: invalid JSON, or bytes that are not UTF-8 text
         raise HandoffError(f"{path} is not a readable JSON hand-off file: {err}") from err
-    return verify(doc, str(path))
+    doc = verify(doc, str(path))
+    if isinstance(doc.get("store"), str) and not Path(doc["store"]).is_absolute():  # a bundle's: beside the file
+        doc["store"] = str((path.resolve().parent / doc["store"]).resolve())
+    return doc
 
 
 def _at(record: dict, path: str):
