@@ -216,15 +216,21 @@ def run_pipeline(scene: Scene | str | Path | None = None, out: str | Path = "res
 SCENE_FILE = "scene.json"
 
 
-def _same_scene(study: Study, scene: Scene) -> None:
-    """Refuse, before any stage, a folder made with another scene (naming the keys that differ; a rerun of the
-    same scene resumes), and record this one there."""
-    path, new = study.out / SCENE_FILE, scene.settings()
+def check_out(scene: Scene, out: str | Path) -> None:
+    """Refuse an output folder made with another scene (its ``scene.json``), naming the keys that differ; a new
+    folder or one of the same scene (a rerun resumes it) passes. Read only: ``pipeline --check`` asks it too."""
+    path = Path(out) / SCENE_FILE
     if path.is_file():
-        old = read_json(path).get("settings", {})
-        study.refuse_changed(old, new, "pipeline stages", keys=sorted(set(old) | set(new)))
-    else:
-        write_json(path, {"settings": new, "scene": scene.source, "units": "per section (see the scene file)"})
+        old, new = read_json(path).get("settings", {}), scene.settings()
+        Study(out, "multiscale pipeline").refuse_changed(old, new, "pipeline stages", keys=sorted(set(old) | set(new)))
+
+
+def _same_scene(study: Study, scene: Scene) -> None:
+    """Refuse, before any stage, a folder made with another scene (:func:`check_out`), and record this one."""
+    check_out(scene, study.out)
+    if not (study.out / SCENE_FILE).is_file():
+        write_json(study.out / SCENE_FILE, {"settings": scene.settings(), "scene": scene.source,
+                                            "units": "per section (see the scene file)"})
 
 
 def _run_in(scene: Scene, study: Study, workers, progress, log: bool = False) -> dict:
@@ -392,6 +398,6 @@ def _report(out: Path, scene: Scene, sweep, doc, camp, summary: dict, plots: boo
     write_atomic(out / "report.md", "\n".join(lines) + "\n")
 
 
-__all__ = ["check_scene", "ATOM_STEPS_PER_SECOND", "BRIDGE_SECONDS", "MESO_REFERENCE_SPHERES",
-           "MESO_REFERENCE_SECONDS",
-           "MESO_EXPONENT", "plan_pipeline", "format_plan", "run_pipeline"]
+__all__ = ["check_scene", "check_out", "SCENE_FILE", "ATOM_STEPS_PER_SECOND", "BRIDGE_SECONDS",
+           "MESO_REFERENCE_SPHERES", "MESO_REFERENCE_SECONDS", "MESO_EXPONENT", "plan_pipeline", "format_plan",
+           "run_pipeline"]

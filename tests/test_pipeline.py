@@ -5,6 +5,7 @@ import json
 
 import pytest
 
+from multiscale.cli import main
 from multiscale.errors import ParameterError
 from multiscale.pipeline import run_pipeline
 from multiscale.bridge.chain import fit_dissipation
@@ -75,6 +76,7 @@ def test_a_pipeline_folder_of_another_scene_is_refused_before_any_stage(tiny, tm
         run_pipeline(other, out, workers=2, progress=False)
     assert sorted(p.name for p in out.iterdir()) == before
     assert json.loads((out / "scene.json").read_text())["settings"]["mesoscale.clusters"] == 2
+    assert main(["pipeline", "--scene", str(other), "--out", str(out), "--check"]) == 2  # the check says so too
 
 
 def test_only_listed_terms_and_outputs(tiny):

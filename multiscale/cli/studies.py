@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..pipeline import format_plan, plan_pipeline, run_pipeline
+from ..pipeline import check_out, format_plan, plan_pipeline, run_pipeline
 from ..progress import on_terminal
 from ..scene import load_scene, shipped_scenes
 from ..tradeoff import QUICK, run_tradeoff
@@ -24,6 +24,7 @@ def do_pipeline(args) -> dict:
     """The pipeline on a scene, or its plan with --check."""
     scene = load_scene(args.scene)
     if args.check:
+        check_out(scene, args.out)  # a folder of another scene would be refused by the run: so by the check
         plan = plan_pipeline(scene, args.workers)
         if not args.json:
             print(format_plan(plan))
