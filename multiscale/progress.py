@@ -97,6 +97,16 @@ def on_terminal(enabled: bool = True) -> bool:
     return bool(enabled) and sys.stdout.isatty() and sys.stderr.isatty()
 
 
+#: Whether runs of fresh processes report one line on stderr now and then (set by the command line when its output
+#: is piped or logged, where there are no bars), and at most how often, s.
+PROGRESS_LINES = {"on": False, "every": 30.0}
+
+
+def progress_lines(on: bool) -> None:
+    """Turn the piped-output progress lines of :class:`multiscale.runner.Runner` on or off (the CLI does this)."""
+    PROGRESS_LINES["on"] = bool(on)
+
+
 class TerminalBar:
     """A tqdm bar of simulated time for the command line, as an observer; off unless both standard output and
     standard error are terminals and ``enabled`` (the CLI passes ``not --json``), so nothing extra is printed to
@@ -157,4 +167,5 @@ def terminal_bar(desc: str, enabled: bool = True):
         bar.close()
 
 
-__all__ = ["DEFAULT_OBSERVE_EVERY", "Progress", "Observer", "on_terminal", "TerminalBar", "terminal_bar"]
+__all__ = ["DEFAULT_OBSERVE_EVERY", "Progress", "Observer", "on_terminal", "PROGRESS_LINES", "progress_lines",
+           "TerminalBar", "terminal_bar"]

@@ -13,7 +13,9 @@ from __future__ import annotations
 import multiprocessing
 import os
 import signal
+import sys
 import tempfile
+import time
 from collections import deque
 from collections.abc import Callable, Hashable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -25,6 +27,7 @@ from tqdm import tqdm
 
 from .errors import ParameterError, SimulationError, check_int, check_real
 from .io import write_atomic
+from .progress import PROGRESS_LINES
 
 
 @dataclass
@@ -154,6 +157,7 @@ class Runner:
             self._client = dask_client(dask_scheduler, self._dask_timeout)
         self._marker_dir = Path(tempfile.mkdtemp(prefix="multiscale-runner-"))
         self._bar = tqdm(total=0, desc=desc, unit="run", disable=not progress)
+        self._desc, self._last_line, self._done = desc, time.monotonic(), 0
 
     # ------------------------------------------------------------------------------------------------ submission
     def submit(self, key: Hashable, fn: Callable, *args, marker: str | Path | None = None) -> None:
@@ -205,7 +209,17 @@ class Runner:
             while self._ready:
                 outcome = self._ready.popleft()
                 self._bar.update()
+                self._line()
                 yield outcome
+
+    def _line(self) -> None:
+        """One line on stderr (piped output, :data:`~multiscale.progress.PROGRESS_LINES`): at most every ``every``
+        seconds, and when the last task is done."""
+        self._done += 1
+        done, total, now = self._done, self._count, time.monotonic()
+        if PROGRESS_LINES["on"] and (done >= total or now - self._last_line >= PROGRESS_LINES["every"]):
+            self._last_line = now
+            print(f"{self._desc}: {done}/{total} done", file=sys.stderr, flush=True)
 
     def _next_done(self):
         if self._client is not None:

@@ -233,3 +233,12 @@ def test_a_bundled_handoff_travels_with_its_lineage(r3_chain, tmp_path, capsys):
     assert res["ok"] and res["handoff"] == json.loads(r3_chain.handoff.read_text())["id"]
     assert len(res["records"]) == copied > 10
     assert main(["provenance", str(r3_chain.handoff), "--bundle", str(tmp_path / "elsewhere")]) == 2  # not empty
+
+
+def test_a_piped_campaign_says_how_far_it_is(tmp_path):
+    """Piped, there are no bars: the runner prints a line now and then (every 30 s at most) and at the end."""
+    done = subprocess.run([sys.executable, "-m", "multiscale", "campaign", "--n", "20", "--clusters", "2",
+                           "--velocities", "1", "--workers", "2", "--out", str(tmp_path / "c")],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "campaign: 2/2 done" in done.stderr.splitlines()

@@ -15,6 +15,7 @@ import sys
 
 from ..errors import MultiscaleError, ParameterError
 from ..io import to_json
+from ..progress import progress_lines
 from ..provenance import HandoffError
 
 #: Every verb: (its group module in this package, one line of help), in the order ``--help`` lists them.
@@ -110,6 +111,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser([name])  # only the verb asked for is imported
     args = parser.parse_args(argv)
     command = verb(args.verb)
+    progress_lines(not args.json and not (sys.stdout.isatty() and sys.stderr.isatty()))  # piped: lines, no bars
     try:
         result = command.run(args)
     except ParameterError as err:
@@ -129,6 +131,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"multiscale {args.verb}: failed: could not write {err.filename or ''}: {err.strerror or err}",
               file=sys.stderr)
         return 1
+    finally:
+        progress_lines(False)  # a caller's later library calls in this process print no lines
     if args.json:
         print(to_json(result, indent=None))
     elif args.verb == "info":
