@@ -216,6 +216,11 @@ def run_pipeline(scene: Scene | str | Path | None = None, out: str | Path = "res
 SCENE_FILE = "scene.json"
 
 
+def _pm(uncertainty) -> str:
+    """' +- u', or what its absence means: one collision measured it (no spread, not a zero error)."""
+    return f" +- {uncertainty:.2g}" if uncertainty is not None else " (one collision: no spread to give an error)"
+
+
 def check_out(scene: Scene, out: str | Path) -> None:
     """Refuse an output folder made with another scene (its ``scene.json``), naming the keys that differ; a new
     folder or one of the same scene (a rerun resumes it) passes. Read only: ``pipeline --check`` asks it too."""
@@ -369,9 +374,9 @@ def _report(out: Path, scene: Scene, sweep, doc, camp, summary: dict, plots: boo
     lines += ["", "## Bridge", "", f"Fit `{fit['form']}` (record `{fit['record']}`): "
               + ", ".join(f"{k} = {v:.4g}" for k, v in fit["parameters"].items()) + ".",
               f"Scale measured from the atoms (record `{cal['scale_record']}`): E*_atom = "
-              f"{sc['modulus_atomistic']['value']:.4g} +- {sc['modulus_atomistic']['uncertainty'] or 0:.2g} "
-              f"epsilon/sigma^3 (loading curves), 1 sigma/tau = {sc['speed']['value']:.4g} +- "
-              f"{sc['speed']['uncertainty'] or 0:.2g} d/tau (elastic similarity).",
+              f"{sc['modulus_atomistic']['value']:.4g}{_pm(sc['modulus_atomistic']['uncertainty'])} "
+              f"epsilon/sigma^3 (loading curves), 1 sigma/tau = {sc['speed']['value']:.4g}"
+              f"{_pm(sc['speed']['uncertainty'])} d/tau (elastic similarity).",
               f"Contact: {cal['law']}; damping table at {len(cal['speeds'])} speeds, "
               f"{min(doc['parameters']['damping_coefficients']['value']):.4g}-"
               f"{max(doc['parameters']['damping_coefficients']['value']):.4g} {damping['unit']} (record "
