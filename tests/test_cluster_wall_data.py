@@ -117,3 +117,23 @@ def test_the_committed_campaign_folders_verify(name):
     result = verify_campaign(DATA / name)
     assert result["ok"], result["errors"][:5]
     assert result["runs"] == len(_runs(DATA / name)) and max(r["seed"] for r in _runs(DATA / name)) >= 10
+
+
+@pytest.mark.parametrize("name", ["campaign_100", "between_20"])
+def test_the_campaigns_in_progress_are_resumable_as_they_stand(name):
+    """The folders of the campaigns still running (issue 26): every run file is what its impact record holds, the
+    identity the workflow gives it (4,096 spheres, the scene's Df, kf, method, step), and each speed's seeds run
+    from 1 without a gap, so the workflow resumes them."""
+    folder = DATA / name
+    runs, store, scene = _runs(folder), Store(folder / "store", create=False), tomllib.loads(SCENE.read_text())
+    assert len(runs) >= 30
+    for r in runs:
+        rec = store.load(r["record"])
+        assert rec["kind"] == "mesoscale.impact" and rec["outputs"]["ejected_sizes"] == r["ejected_sizes"]
+        spec = r["spec"]
+        assert spec["n"] == 4096 and spec["fractal_dimension"] == scene["mesoscale"]["fractal_dimension"]
+        assert spec["prefactor"] == scene["mesoscale"]["prefactor"] and spec["wall_adhesion"] is False
+        assert spec["contact_fraction"] == scene["integration"]["contact_fraction"]
+    for v in {r["velocity"] for r in runs}:
+        seeds = sorted(r["seed"] for r in runs if r["velocity"] == v)
+        assert seeds == list(range(1, len(seeds) + 1)), v
