@@ -39,7 +39,8 @@ def _differences(saved, fresh, path: str, out: list) -> None:
 
 
 def _run_records(folder: Path, store: Store, errors: list) -> list[dict]:
-    """The outputs of the impact record of every run file (errors named for a missing, damaged or differing one)."""
+    """The impact record of every run file that holds the same outputs (errors named for a missing, damaged or
+    differing one)."""
     records = []
     for f in sorted((folder / "runs").glob("s*_v*.json")):
         if f.name.endswith(".error.json"):
@@ -111,9 +112,9 @@ def verify_campaign(folder: str | Path, rerun: int = 0) -> dict:
     Raises
     ------
     multiscale.errors.ParameterError
-        Not a campaign folder.
+        Not a campaign folder, or ``rerun`` not an integer >= 0.
     """
-    folder = Path(folder)
+    folder, rerun = Path(folder), check_int("rerun", rerun, 0, None)
     if not (folder / "statistics.json").is_file() or not (folder / "runs").is_dir():
         raise ParameterError("CAMPAIGN", str(folder), "a campaign folder (runs/, store/, statistics.json)")
     errors: list[str] = []
@@ -132,7 +133,6 @@ def verify_campaign(folder: str | Path, rerun: int = 0) -> dict:
     if not errors and not any(r["kind"] == "mesoscale.campaign" and canonical_json(r["outputs"]["stats"])
                               == canonical_json(saved["stats"]) for r in _intact_records(store)):
         errors.append("no mesoscale.campaign record in the store holds these statistics")
-    rerun = check_int("rerun", rerun, 0, None)
     if rerun:
         errors += rerun_errors(records, rerun)
     return {"ok": not errors, "campaign": str(folder), "runs": len(outputs), "errors": errors,
