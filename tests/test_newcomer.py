@@ -107,10 +107,15 @@ def test_ctrl_c_ends_a_sweep_in_seconds_with_one_line_and_the_rerun_resumes(tmp_
     """Ctrl-C (SIGINT to the whole process group, as a terminal sends it) while the workers run LAMMPS: exit 130
     within a few seconds (the workers are killed, not waited for), one line, no traceback; the same command then
     finishes, reusing what had finished."""
+    # a thermostat long enough (~10 s a state) that the signal lands while both workers run LAMMPS, on any machine
     cmd = [sys.executable, "-m", "multiscale", "sweep", "--radius", "4", "--velocities", "0.5,1.0,1.5", "--seeds",
-           "2", "--workers", "2", "--out", str(tmp_path / "sw")]
+           "2", "--thermostat-steps", "80000", "--workers", "2", "--out", str(tmp_path / "sw")]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
-    time.sleep(10.0)
+    deadline = time.monotonic() + 60.0
+    while not (tmp_path / "sw" / "runs").is_dir() and time.monotonic() < deadline:  # the plan is made: workers next
+        time.sleep(0.2)
+    time.sleep(3.0)
+    assert proc.poll() is None, "the sweep ended before it could be interrupted"
     t0 = time.monotonic()
     os.killpg(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=60)
