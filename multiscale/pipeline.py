@@ -56,7 +56,12 @@ def check_scene(scene: Scene, workers: int | None = None) -> None:
     try:
         check_feasible(m.spheres, list(m.velocities), None, m.fractal_dimension, m.prefactor, m.method, 1, None)
     except ParameterError as err:  # named as the scene names it
-        key = "velocities" if err.name in ("max_speed", "max_steps") else err.name
+        if err.name == "max_steps":  # the speed whose run is too long, not the cap (a scene cannot raise it)
+            need = err.allowed.split(": raise")[0].replace("at least the ", "").replace(" this run may need", "")
+            raise ParameterError("mesoscale.velocities", min(m.velocities), f"speeds whose impact runs fit the "
+                                 f"campaign's cap of {err.value:.3g} steps (the slowest needs {need}): raise "
+                                 f"the slowest speed") from None
+        key = "velocities" if err.name == "max_speed" else err.name
         raise ParameterError(f"mesoscale.{key}", err.value, err.allowed) from None
 
 
@@ -254,7 +259,7 @@ def _run_in(scene: Scene, study: Study, workers, progress, log: bool = False) ->
                      "(fit, scale, damping table, hand-off) ...")
     doc = fit_dissipation(out / "atomistic", out / "handoff.json", max_impact_speed=max(m.velocities),
                           friction=None if p.friction == MEASURED else p.friction, **p.sub_models(), plots=plots,
-                          target=scene.bridge.target, report_speeds=m.velocities, **measured)
+                          target=scene.bridge.target, report_speeds=m.velocities, progress=progress, **measured)
     t_bridge = time.perf_counter() - t0 - t_sweep
     _stage_line(log, f"bridge done in {t_bridge:.0f} s; impact campaign: {m.clusters} aggregates of {m.spheres} "
                      f"spheres x {len(m.velocities)} speeds ...")

@@ -167,5 +167,38 @@ def terminal_bar(desc: str, enabled: bool = True):
         bar.close()
 
 
+class StepBar:
+    """A tqdm bar over named steps, for work without a simulated clock (the bridge stage: fit, scale, damping
+    table, checks, hand-off); off unless on a terminal and ``enabled``, as :class:`TerminalBar`.
+
+    Parameters
+    ----------
+    desc : str
+        Label at the left of the bar.
+    steps : int
+        How many steps :meth:`step` will announce.
+    enabled : bool
+        False: no bar (every call does nothing).
+    """
+
+    def __init__(self, desc: str, steps: int, enabled: bool = True):
+        self._bar = tqdm(total=steps, desc=desc, leave=False, unit=" step") if on_terminal(enabled) else None
+        self._started = False
+
+    def step(self, name: str) -> None:
+        """The previous step is done and ``name`` begins (shown beside the bar)."""
+        if self._bar is not None:
+            if self._started:
+                self._bar.update(1)
+            self._started = True
+            self._bar.set_postfix_str(name)
+
+    def close(self) -> None:
+        """Remove the bar from the terminal."""
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
+
+
 __all__ = ["DEFAULT_OBSERVE_EVERY", "Progress", "Observer", "on_terminal", "PROGRESS_LINES", "progress_lines",
-           "TerminalBar", "terminal_bar"]
+           "TerminalBar", "terminal_bar", "StepBar"]

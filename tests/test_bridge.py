@@ -345,7 +345,7 @@ def test_the_scale_section_is_measured_consistent_and_rederived(chain, tmp_path)
     assert 10.0 < sc["modulus_atomistic"] < 500.0  # an LJ solid: E* of order 10-100 epsilon/sigma^3
     m = doc["scale"]["modulus_atomistic"]
     assert m["uncertainty"] > 0 and len(m["parents"]) > 2 and "loading curve" in m["method"]
-    forged = json.loads(out.read_text())
+    forged = json.loads(json.dumps(doc))  # (the loaded document names its store absolutely)
     forged["scale"]["speed"]["value"] *= 2
     forged.pop("id")
     forged["id"] = handoff.handoff_id(forged)

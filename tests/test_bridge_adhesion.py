@@ -91,3 +91,20 @@ def test_an_adhesive_sweep_without_its_own_adhesion_record_is_refused(adhesive):
     with pytest.raises(RecordError, match="work-of-adhesion"):
         sweep_parents(store, forged)
     assert sweep_parents(store, sweep.record)[0]["inputs"]["epsilon_cross"] == 0.05
+
+
+def test_an_adhesive_sweep_that_mostly_sticks_is_refused_in_its_own_words(adhesive, monkeypatch):
+    """An adhesive scene whose particles stuck at most speeds failed in the bridge with the fit's '1 usable
+    speed(s)': it now names the stuck speeds and what to change. The sweep's real records, with the runs at
+    0.5-1.2 sigma/tau read as stuck (the fixture's bounce there)."""
+    from multiscale.bridge import adhesion as adh
+    from multiscale.bridge.dissipation import FitError
+    sweep, doc, _ = adhesive
+    real = adh.summary_from_record
+    monkeypatch.setattr(adh, "summary_from_record",
+                        lambda r: dict(real(r), outcome="stick") if 0.4 < real(r)["velocity"] < 1.5 else real(r))
+    with pytest.raises(FitError, match=r"stuck in every seed at 4 of the sweep's 5 speeds \(0.2, 0.5, 0.8, 1.2 "
+                                       r"sigma/tau\).*>= 3 speeds, here 1"):
+        adh.fitted_runs(Store(doc["store"]), sweep.record)
+    monkeypatch.undo()
+    assert len({r["velocity"] for r in adh.fitted_runs(Store(doc["store"]), sweep.record)[1]}) == 4

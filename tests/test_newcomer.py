@@ -2,15 +2,18 @@
 by the Python API as by the command line, and bad files give one clear line, never a traceback."""
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 from ase import Atoms
 
+from multiscale import progress
 from multiscale.atomistic import cost
 from multiscale.atomistic.build import colliding_pair
 from multiscale.atomistic.sweep import run_sweep
@@ -223,6 +226,37 @@ def test_a_plan_builds_each_particle_size_once(monkeypatch):
     rows = [cost.estimate_collision(3.0, v) for v in (0.1, 0.5, 1.0, 2.0)]
     assert built == [3.0] and len({r["n_atoms"] for r in rows}) == 1
     cost.pair_atoms.cache_clear()
+
+
+def test_the_bridge_stage_shows_its_steps_on_a_terminal(r3_chain, tmp_path, monkeypatch, capsys):
+    """The bridge had no bar (fit-dissipation and the pipeline's bridge stage were silent on a terminal): its
+    steps are named on one (StepBar), and nothing is added when the output is not a terminal."""
+    monkeypatch.setattr(progress, "on_terminal", lambda enabled=True: bool(enabled))
+    assert main(["fit-dissipation", str(r3_chain.sweep), "--out", str(tmp_path / "h.json")]) == 0
+    err = capsys.readouterr().err
+    assert "bridge" in err and "damping table (LAMMPS)" in err and "hand-off" in err, err
+    monkeypatch.undo()
+    assert main(["fit-dissipation", str(r3_chain.sweep), "--out", str(tmp_path / "h2.json")]) == 0
+    assert "damping table" not in capsys.readouterr().err
+
+
+def test_a_fit_folder_moves_with_its_store(r3_chain, tmp_path, capsys):
+    """fit-dissipation's hand-off names its store relative to its own folder (and its bridge.handoff record names
+    the file relative to the store): the folder holding both, copied elsewhere, verifies from the copy."""
+    doc = json.loads(r3_chain.handoff.read_text())
+    assert doc["store"] == "sweep/store"
+    shutil.copytree(r3_chain.root, tmp_path / "copy")
+    moved = tmp_path / "copy" / "handoff.json"
+    assert Path(load_handoff(moved)["store"]) == (tmp_path / "copy" / "sweep" / "store").resolve()
+    assert main(["provenance", str(moved), "--verify", "--quick", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["handoff"] == doc["id"]
+    (tmp_path / "alone").mkdir()
+    shutil.copy2(moved, tmp_path / "alone" / "handoff.json")  # the file without its records: told how to carry them
+    assert main(["provenance", str(tmp_path / "alone" / "handoff.json"), "--verify", "--json"]) == 1
+    assert "--bundle" in capsys.readouterr().out
+    records = [json.loads(p.read_text()) for p in (tmp_path / "copy" / "sweep" / "store").glob("*/record.json")]
+    paths = [r["outputs"]["path"] for r in records if r["kind"] == "bridge.handoff"]  # (other tests' too)
+    assert "../../handoff.json" in paths and not any(p.startswith("/") for p in paths), paths
 
 
 def test_a_bundled_handoff_travels_with_its_lineage(r3_chain, tmp_path, capsys):

@@ -207,13 +207,17 @@ def test_pipeline_check_prints_the_plan_and_runs_nothing(tmp_path, monkeypatch, 
 @pytest.mark.parametrize("text,name", [("[outputs]\nplots = \"yes\"\n", "outputs.plots"),
                                        ("[mesoscale]\nmethod = \"dla\"\n", "mesoscale.method"),
                                        ("[atomistic]\nvelocities = [0.5, -1.0]\n", "atomistic.velocities"),
-                                       ("[physics]\nrolling = {stiffness = 1.0}\n", "physics.rolling")])
+                                       ("[physics]\nrolling = {stiffness = 1.0}\n", "physics.rolling"),
+                                       ("[mesoscale]\nvelocities = [0.0001, 3.0]\n", "mesoscale.velocities=0.0001")])
 def test_pipeline_check_names_the_bad_key(tmp_path, capsys, text, name):
+    """The key and its value as the scene writes them (a too-slow speed was reported as 'velocities=100000000',
+    the step cap, with advice to raise a --max-steps the pipeline does not have)."""
     from multiscale.cli import main
     path = tmp_path / "bad.toml"
     path.write_text(text)
     assert main(["pipeline", "--check", "--scene", str(path)]) == 2
-    assert f"{name}=" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert (f"{name}=" in err or name in err) and "--max-steps" not in err, err
 
 
 def test_scenes_are_typed_and_frozen():

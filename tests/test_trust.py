@@ -14,6 +14,7 @@ import pytest
 from multiscale.atomistic.sweep import run_sweep
 from multiscale.cli import main
 from multiscale.errors import ParameterError
+from multiscale.io import resolve_in_folder
 from multiscale.lock import LOCK_NAME, FolderLock
 from multiscale.provenance import RecordError, Store, handoff, records
 
@@ -167,8 +168,15 @@ def handoff_file(r3_chain):
     return r3_chain.handoff
 
 
+def _raw(path: Path) -> dict:
+    """A hand-off file's JSON as a forger copying it elsewhere would keep it: its store named absolutely."""
+    doc = json.loads(path.read_text())
+    doc["store"] = str(resolve_in_folder(doc["store"], path.parent))
+    return doc
+
+
 def _forged(good: Path, tmp_path: Path, change) -> Path:
-    doc = json.loads(good.read_text())
+    doc = _raw(good)
     change(doc["parameters"])
     doc.pop("id")
     doc["id"] = handoff.handoff_id(doc)  # a consistent id: only the parents can tell
@@ -179,7 +187,7 @@ def _forged(good: Path, tmp_path: Path, change) -> Path:
 
 def _forged_doc(good: Path, tmp_path: Path, change) -> Path:
     """``good`` with ``change(doc)`` applied to the whole document and a consistent id."""
-    doc = json.loads(good.read_text())
+    doc = _raw(good)
     change(doc)
     doc.pop("id")
     doc["id"] = handoff.handoff_id(doc)
@@ -241,7 +249,7 @@ def test_edits_only_lammps_can_see_are_named_by_the_full_verify(handoff_file, tm
 def _self_consistent_forgery(handoff_file: Path, tmp_path: Path, kind: str) -> Path:
     """A copy of the chain's store with a new, self-hashing record of ``kind`` (calibration: damping x10; fit: v_y
     x1.5) written into it, and a hand-off (recomputed id) that points at it wherever the original pointed."""
-    doc = json.loads(handoff_file.read_text())
+    doc = _raw(handoff_file)
     shutil.copytree(doc["store"], tmp_path / "store")
     store = Store(tmp_path / "store")
     cal_id = doc["parameters"]["damping_coefficients"]["source"].split(":", 1)[0]
@@ -296,7 +304,7 @@ def test_rerun_reproduces_the_raw_collisions_and_names_a_forged_one(handoff_file
     assert "1 raw collision(s) re-run" in json.loads(capsys.readouterr().out)["rederived"]
     assert main(["provenance", str(handoff_file), "--rerun", "1"]) == 2  # only with --verify
     capsys.readouterr()
-    doc = json.loads(handoff_file.read_text())
+    doc = _raw(handoff_file)
     shutil.copytree(doc["store"], tmp_path / "store")
     store = Store(tmp_path / "store")
     cal_id = doc["parameters"]["damping_coefficients"]["source"].split(":", 1)[0]
@@ -326,7 +334,7 @@ def test_rerun_reproduces_the_raw_collisions_and_names_a_forged_one(handoff_file
 def test_a_source_is_bound_to_its_field(handoff_file, field, to):
     """A parameter re-pointed at another field of its record (and given that field's value, so that the value
     'matches') is refused: each field has its one source (handoff.SOURCES)."""
-    doc = json.loads(handoff_file.read_text())
+    doc = _raw(handoff_file)
     p = doc["parameters"][field]
     rid = p["source"].split(":", 1)[0]
     record = Store(doc["store"]).load(rid)
@@ -341,7 +349,7 @@ def test_a_source_is_bound_to_its_field(handoff_file, field, to):
 
 
 def test_a_scale_factor_needs_its_own_unit(handoff_file):
-    doc = json.loads(handoff_file.read_text())
+    doc = _raw(handoff_file)
     doc["scale"]["speed"]["unit"] = doc["scale"]["length"]["unit"]
     doc.pop("id")
     with pytest.raises(handoff.HandoffError, match="scale factor 'speed' has unit"):
@@ -373,13 +381,13 @@ def test_a_forged_handoff_is_refused_by_every_reader(handoff_file, tmp_path, cap
 def test_the_genuine_handoff_verifies_and_names_its_sources(handoff_file, capsys):
     """The records' part (the LAMMPS re-runs of the same file: test_the_honest_handoff_re_derives_its_tables)."""
     assert main(["provenance", str(handoff_file), "--verify", "--quick", "--json"]) == 0
-    doc = json.loads(handoff_file.read_text())
+    doc = _raw(handoff_file)
     assert "timestep" not in doc["parameters"] and doc["notes"]["timestep"]["dt"] > 0
     assert all(p["source"].split(":")[0] in p["parents"] for p in doc["parameters"].values())
 
 
 def test_a_handoff_whose_store_is_gone_is_refused(handoff_file, tmp_path, capsys):
-    doc = json.loads(handoff_file.read_text())
+    doc = _raw(handoff_file)
     doc["store"] = str(tmp_path / "nowhere")
     doc.pop("id")
     doc["id"] = handoff.handoff_id(doc)
@@ -387,11 +395,11 @@ def test_a_handoff_whose_store_is_gone_is_refused(handoff_file, tmp_path, capsys
     moved.write_text(json.dumps(doc))
     assert main(["provenance", str(moved), "--verify", "--json"]) == 1
     assert "nowhere" in capsys.readouterr().out and not (tmp_path / "nowhere").exists()
-    assert doc["id"] == json.loads(handoff_file.read_text())["id"]  # where the store lies is not in the id
+    assert doc["id"] == _raw(handoff_file)["id"]  # where the store lies is not in the id
 
 
 def test_a_handoff_with_its_store_copied_elsewhere_keeps_its_id_and_verifies(handoff_file, tmp_path, capsys):
-    doc = json.loads(handoff_file.read_text())
+    doc = _raw(handoff_file)
     shutil.copytree(doc["store"], tmp_path / "copy")
     moved = dict(doc, store=str(tmp_path / "copy"))
     assert handoff.handoff_id(moved) == doc["id"]

@@ -14,6 +14,7 @@ from ..laws import ContactModel, DampingTable
 from ..mesoscale.material import Material
 from ..provenance import RecordError, Store, quantity
 from .calibration import law_restitutions
+from .dissipation import MIN_SPEEDS, FitError
 from .scale import ScaleMap
 
 #: The rule of the mapping, as recorded.
@@ -58,7 +59,17 @@ def fitted_runs(store: Store, sweep: dict) -> tuple[dict | None, list[dict]]:
     have no rebound: their e_cm is the contact's vibration, not a restitution)."""
     adhesion, collisions = sweep_parents(store, sweep)
     runs = [summary_from_record(r) for r in collisions]
-    return adhesion, runs if adhesion is None else [r for r in runs if r["outcome"] != "stick"]
+    if adhesion is None:
+        return None, runs
+    kept = [r for r in runs if r["outcome"] != "stick"]
+    bouncing = sorted({r["velocity"] for r in kept})
+    if len(bouncing) < MIN_SPEEDS:  # said in the words of the adhesive sweep, not the fit's
+        stuck = sorted({r["velocity"] for r in runs} - set(bouncing))
+        raise FitError(f"the adhesive particles stuck in every seed at {len(stuck)} of the sweep's "
+                       f"{len(stuck) + len(bouncing)} speeds ({', '.join(f'{v:g}' for v in stuck)} sigma/tau); a "
+                       f"dissipation fit needs runs that bounce at >= {MIN_SPEEDS} speeds, here {len(bouncing)}: "
+                       f"add faster speeds or weaken epsilon_cross (the runs made are reused)")
+    return adhesion, kept
 
 
 def surface_energy_record(store: Store, adhesion: dict, scale_rec: dict, scale: ScaleMap,

@@ -6,11 +6,12 @@ from pathlib import Path
 
 
 from ..errors import ParameterError, check_real
-from ..io import read_json, resolve_in_folder
+from ..io import read_json, relative_to_folder, resolve_in_folder
 from ..contact import hertz_max_overlap
 from ..laws import ContactModel, DampingTable, SubModel, lookup
 from ..mesoscale.material import REPORT_REGIME, Material
 from ..mesoscale.timestep import check_speed, choose_timestep
+from ..progress import StepBar
 from ..provenance import RecordError, Store, handoff, quantity
 from .adhesion import fitted_runs, surface_energy_record, with_surface_energy
 from .calibration import calibrate, law_restitution
@@ -320,7 +321,7 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
                     max_impact_speed: float = DEFAULT_MAX_IMPACT_SPEED, friction: float | None = None,
                     rolling: SubModel | None = None, twisting: SubModel | None = None, plots: bool = True,
                     target: str = DEFAULT_TARGET, report_speeds=None, normal: str = DEFAULT_NORMAL,
-                    friction_sweeps=None, moments=None) -> dict:
+                    friction_sweeps=None, moments=None, progress: bool = False) -> dict:
     """Fit a sweep's e(v), measure the scale mapping, calibrate the damping table and write the hand-off file.
 
     Parameters
@@ -355,6 +356,8 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
     normal : str
         The normal model handed over and calibrated, a name of ``multiscale.laws.REGISTRY['normal']`` (default
         :data:`DEFAULT_NORMAL`, the report's JKR).
+    progress : bool
+        A bar of its steps on a terminal (:class:`multiscale.progress.StepBar`; nothing when piped).
 
     Returns
     -------
@@ -374,7 +377,22 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
     report_speeds = _check_inputs(max_impact_speed, normal, friction, rolling, twisting, target, report_speeds,
                                   friction_sweeps, moments, out)
     timestep = _timestep_note(material, max_impact_speed)  # a top speed the contact cannot take: refused now
-    store, sweep = sweep_store_and_record(Path(sweep_dir))
+    bar = StepBar("bridge", 4, progress)
+    try:
+        return _bridged(Path(sweep_dir), out, material, timestep, (friction, rolling, twisting, friction_sweeps,
+                                                                    moments), target, report_speeds, normal,
+                        plots, bar)
+    finally:
+        bar.close()
+
+
+def _bridged(sweep_dir: Path, out, material: Material, timestep: dict, given: tuple, target: str, report_speeds,
+             normal: str, plots: bool, bar: StepBar) -> dict:
+    """:func:`fit_dissipation` after its checks (``given``: friction, rolling, twisting, friction sweeps,
+    moments), announcing its steps on ``bar``."""
+    friction, rolling, twisting, friction_sweeps, moments = given
+    bar.step("fit e(v) and scale")
+    store, sweep = sweep_store_and_record(sweep_dir)
     adhesion, runs = fitted_runs(store, sweep)  # adhesion None for WCA; an adhesive sweep's stuck runs left out
     chosen, fits = fit_restitution(runs, key=TARGETS[target])
     scale = measure_scale(runs, chosen.values[chosen.names.index("v_y")], material)
@@ -384,14 +402,17 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
         _scale_record(store, sweep, scale, material)
     measured, material, friction, subs = _measured(store, sweep, adhesion, (scale_rec, scale), material, normal,
                                                    (friction, friction_sweeps), (rolling, twisting, moments))
+    bar.step("damping table (LAMMPS)")
     cal_rec = _calibration_record(store, fit_rec, scale_rec, chosen, material, friction, normal, adhesion is not None)
     inputs_rec = _inputs_record(store, cal_rec, normal, friction, subs["rolling"], subs["twisting"])
     params = _handoff_parameters(material, cal_rec, inputs_rec, subs, measured)
     table = DampingTable.from_handoff({k: v["value"] for k, v in params.items()})
+    bar.step("restitution checks (LAMMPS)")
     check = restitution_check(chosen, material, table, friction, scale.speed, normal)
     beyond = beyond_range(material, table, friction, scale.speed, report_speeds, normal)
     if plots:  # the atomistic points, the fit and what the DEM contact does at the same speeds
         plot_fit(chosen, fits, plot_path, dem=check)
+    bar.step("hand-off")
     notes = _notes(chosen, fit_rec, cal_rec, scale_rec, target, plot_path, timestep, material, beyond, normal)
     notes.update(measured_notes(measured, sweep, scale.speed, material, normal, table, friction))
     doc = handoff.build(params, store.path, restitution_check=check, notes=notes, scale=_scale_section(scale_rec))
@@ -419,10 +440,11 @@ def _measured(store: Store, sweep: dict, adhesion: dict | None, scale: tuple, ma
 
 
 def _written(doc: dict, out, store: Store, params: dict, parents: list) -> dict:
-    """Write the hand-off file and its ``bridge.handoff`` record; return ``doc``."""
+    """Write the hand-off file and its ``bridge.handoff`` record (the file's path relative to the store, so that
+    the pair moves as one); return ``doc``."""
     handoff.write(doc, out)
     store.write("bridge.handoff", {"handoff_id": doc["id"]},
-                {"path": str(Path(out).resolve()), "parameters": sorted(params)}, parents)
+                {"path": relative_to_folder(out, store.path), "parameters": sorted(params)}, parents)
     return doc
 
 

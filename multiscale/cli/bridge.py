@@ -70,7 +70,8 @@ def add_fit_dissipation(sp) -> None:
 def do_fit_dissipation(args) -> dict:
     """Sweep -> fit -> calibration -> hand-off file; the verified document."""
     doc = fit_dissipation(args.sweep_dir, args.out, max_impact_speed=args.max_impact_speed, friction=args.friction,
-                          target=args.target, friction_sweeps=args.friction_sweeps, moments=args.moments)
+                          target=args.target, friction_sweeps=args.friction_sweeps, moments=args.moments,
+                          progress=not args.json)
     if not args.json:
         f, sc = doc["notes"]["fit"], doc["scale"]
         print(f"fit {f['form']}: " + ", ".join(f"{k} = {v:.4g}" for k, v in f["parameters"].items())

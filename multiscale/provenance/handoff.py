@@ -14,7 +14,7 @@ from pathlib import Path
 
 from .. import laws
 from ..errors import MultiscaleError, ParameterError
-from ..io import write_atomic
+from ..io import relative_to_folder, resolve_in_folder, write_atomic
 from .records import RecordError, Store, canonical_json, content_id
 
 SCHEMA = "multiscale.handoff/5"
@@ -182,7 +182,9 @@ def write(doc: dict, path: str | Path) -> Path:
     """Write ``doc`` to ``path`` atomically, as indented JSON with sorted keys.
 
     An existing file with the same ``id`` is rewritten; any other existing file there (different id, or not JSON)
-    is refused. ``doc`` itself is not verified here (:func:`build` made it valid).
+    is refused. ``doc`` itself is not verified here (:func:`build` made it valid). The file names its store
+    relative to its own folder (the ``store`` is not in the id), so a folder holding both moves as one;
+    :func:`load` resolves it back.
 
     Parameters
     ----------
@@ -212,6 +214,8 @@ def write(doc: dict, path: str | Path) -> Path:
         old = old if isinstance(old, dict) else {}
         if old.get("id") != doc["id"]:
             raise HandoffError(f"{path} exists with other content (id {old.get('id')}); choose another name")
+    if isinstance(doc.get("store"), str):
+        doc = dict(doc, store=relative_to_folder(resolve_in_folder(doc["store"], path.parent), path.parent))
     return write_atomic(path, json.dumps(doc, indent=2, sort_keys=True, allow_nan=False) + "\n")
 
 
@@ -328,10 +332,10 @@ def verify(doc: dict, source: str = "hand-off document") -> dict:
 
 
 def load(path: str | Path | dict) -> dict:
-    """Read and verify a hand-off file (schema, id, units, provenance); see :func:`verify`. A relative ``store``
-    (a bundle's, :func:`multiscale.bridge.lineage.bundle`) is resolved from the file's folder; the document returned
-    names it absolutely. A dict is taken as the document itself and verified; anything else but a path is refused
-    (HandoffError)."""
+    """Read and verify a hand-off file (schema, id, units, provenance); see :func:`verify`. The file's relative
+    ``store`` (:func:`write`, a bundle's: :func:`multiscale.bridge.lineage.bundle`) is resolved from the file's
+    folder; the document returned names it absolutely. A dict is taken as the document itself and verified
+    (a relative store then reads from the current folder); anything else but a path is refused (HandoffError)."""
     if isinstance(path, dict):
         return verify(path, "the hand-off document given")
     if not isinstance(path, (str, os.PathLike)):
@@ -342,8 +346,8 @@ def load(path: str | Path | dict) -> dict:
     except (OSError, ValueError) as err:  # ValueError: invalid JSON, or bytes that are not UTF-8 text
         raise HandoffError(f"{path} is not a readable JSON hand-off file: {err}") from err
     doc = verify(doc, str(path))
-    if isinstance(doc.get("store"), str) and not Path(doc["store"]).is_absolute():  # a bundle's: beside the file
-        doc["store"] = str((path.resolve().parent / doc["store"]).resolve())
+    if isinstance(doc.get("store"), str):  # relative to the file's folder (absolute: older files)
+        doc["store"] = str(resolve_in_folder(doc["store"], path.parent))
     return doc
 
 
@@ -373,7 +377,8 @@ def parent_errors(doc: dict) -> list[str]:
     try:
         store = Store(doc["store"], create=False)
     except RecordError as err:
-        return [f"the store of the hand-off: {err}"]
+        return [f"the store of the hand-off: {err} (a hand-off file travels with its records as a bundle: "
+                f"`multiscale provenance HANDOFF --bundle DIR` where both lie)"]
     errors = []
     entries = sorted(doc["parameters"].items()) + sorted((f"scale.{k}", v) for k, v in doc.get("scale", {}).items())
     for name, p in entries:
