@@ -15,6 +15,7 @@ import os
 import signal
 import sys
 import tempfile
+import threading
 import time
 from collections import deque
 from collections.abc import Callable, Hashable, Iterator
@@ -58,10 +59,24 @@ def _terminated(signum, frame):
     raise SystemExit(128 + signum)
 
 
+#: How often a worker looks whether the process that started it is still there, s.
+ORPHAN_CHECK_SECONDS = 1.0
+
+
+def _exit_when_orphaned(parent: int) -> None:
+    """Worker side, a daemon thread: end this process once ``parent`` is gone (killed with SIGKILL, it could not
+    stop its workers; an orphan would run its simulation to the end for nobody). LAMMPS holds no lock it needs."""
+    while os.getppid() == parent:
+        time.sleep(ORPHAN_CHECK_SECONDS)
+    os._exit(1)
+
+
 def _worker_start() -> None:
     """Worker initializer: Ctrl-C is the parent's to handle (it kills the running workers, :meth:`Runner.abort`);
-    a worker that saw it too would print a traceback from wherever it waits."""
+    a worker that saw it too would print a traceback from wherever it waits. A worker whose parent dies ends
+    itself within :data:`ORPHAN_CHECK_SECONDS`."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_exit_when_orphaned, args=(os.getppid(),), daemon=True).start()
 
 
 def _marked_call(marker: str, fn: Callable, args: tuple):
@@ -323,4 +338,4 @@ class Runner:
         self.close()
 
 
-__all__ = ["DASK_TIMEOUT", "dask_client", "MAX_WORKERS", "Outcome", "Runner", "default_workers"]
+__all__ = ["DASK_TIMEOUT", "dask_client", "MAX_WORKERS", "ORPHAN_CHECK_SECONDS", "Outcome", "Runner", "default_workers"]

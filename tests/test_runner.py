@@ -138,3 +138,49 @@ def test_workers_that_die_before_their_marker_still_count_attempts():
     assert not outcomes["doomed"].ok and outcomes["doomed"].attempts == 3
     assert "worker process died" in outcomes["doomed"].error
     assert outcomes["fine"].ok and outcomes["fine"].value == 9 and outcomes["fine"].attempts == 1  # not charged
+
+
+ORPHAN_SCRIPT = """
+import os, sys, time
+from pathlib import Path
+from multiscale.runner import Runner
+
+def sleeper(path):
+    Path(path).write_text(str(os.getpid()))
+    time.sleep(120)
+
+if __name__ == "__main__":
+    with Runner(1, retries=0, progress=False) as runner:
+        runner.submit("long", sleeper, sys.argv[1])
+        list(runner)
+"""
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    return True
+
+
+def test_a_worker_whose_parent_is_killed_ends_itself(tmp_path):
+    """SIGKILL of the parent (it cannot stop its workers then): the worker used to run its task to the end for
+    nobody; it now ends within a few seconds (ORPHAN_CHECK_SECONDS)."""
+    import subprocess
+    import sys
+    import time
+    script, flag = tmp_path / "orphan.py", tmp_path / "worker.pid"
+    script.write_text(ORPHAN_SCRIPT)
+    parent = subprocess.Popen([sys.executable, str(script), str(flag)], cwd=tmp_path)
+    deadline = time.monotonic() + 60
+    while not flag.exists() or not flag.read_text():
+        assert time.monotonic() < deadline and parent.poll() is None, "the worker never started"
+        time.sleep(0.1)
+    worker = int(flag.read_text())
+    parent.kill()
+    parent.wait()
+    deadline = time.monotonic() + 10
+    while _alive(worker) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not _alive(worker), "the orphaned worker is still running"
