@@ -193,6 +193,12 @@ def lammps_word(name: str, text: str) -> str:
     return text
 
 
+#: Most atom-steps (atoms x steps) of one LAMMPS ``run`` call made by :meth:`Engine.run`: about a second of one
+#: core (the atomistic stage runs ~4.5e6 atom-steps/s, the DEM ~4e6 sphere-steps/s), so Ctrl-C, which Python acts
+#: on only between LAMMPS calls, ends a long run within about a second (a 100,000-step thermostat took 49 s).
+INTERRUPT_ATOM_STEPS = 4_000_000
+#: Fewest steps of one such call (tiny systems: no point in cutting finer).
+INTERRUPT_MIN_STEPS = 100
 #: Characters a path may not hold where it goes into a LAMMPS command (quotes, variables, comments, continuation).
 _PATH_REFUSED = set("\"'$#&\n\r\0")
 
@@ -440,7 +446,9 @@ class Engine:
             return bool(self.lmp.has_style(kind, name))
 
     def run(self, n_steps: int, first: bool = True) -> None:
-        """``run n_steps`` (subsequent chunks skip the set-up with ``pre no``).
+        """``run n_steps`` (subsequent chunks skip the set-up with ``pre no``), as LAMMPS runs of at most
+        :data:`INTERRUPT_ATOM_STEPS` atom-steps each (about a second on one core): Python sees Ctrl-C only between
+        LAMMPS calls, and a run continued with ``pre no post no`` is the same trajectory as one long run.
 
         Parameters
         ----------
@@ -454,7 +462,16 @@ class Engine:
         LammpsError
             If the run fails.
         """
-        self.command(f"run {int(n_steps)}" + ("" if first else " pre no post no"))
+        n_steps = int(n_steps)
+        chunk = max(INTERRUPT_MIN_STEPS, INTERRUPT_ATOM_STEPS // max(self.natoms(), 1))
+        done = 0
+        while True:  # (run 0 too: one call)
+            n = min(chunk, n_steps - done)
+            self.command(f"run {n}" + ("" if first and done == 0 else " pre no post no"))
+            done += n
+            if done >= n_steps:
+                return
 
 
-__all__ = ["lammps_path", "load", "lammps_errors", "new_instance", "engine_info", "number", "lammps_word", "Engine"]
+__all__ = ["INTERRUPT_ATOM_STEPS", "INTERRUPT_MIN_STEPS",
+           "lammps_path", "load", "lammps_errors", "new_instance", "engine_info", "number", "lammps_word", "Engine"]

@@ -105,6 +105,42 @@ def test_a_handoff_of_random_bytes_or_of_no_file_is_refused_in_one_line(tmp_path
         load_handoff(3)
 
 
+def test_long_lammps_runs_are_cut_into_exact_chunks_so_ctrl_c_is_seen(monkeypatch):
+    """Python acts on Ctrl-C only between LAMMPS calls: a 100,000-step thermostat (R = 6.5, --json) took 49 s to
+    exit. Engine.run now cuts a run into calls of INTERRUPT_ATOM_STEPS; continued with 'pre no post no', the
+    trajectory is the very same as one long call (bit for bit)."""
+    from multiscale import lammps
+    from multiscale.atomistic import thermalize
+    pair = colliding_pair(3.0)
+    whole = thermalize(pair, temperature=0.02, steps=1000, seed=3)
+    calls = []
+    real_command = lammps.Engine.command
+    monkeypatch.setattr(lammps, "INTERRUPT_ATOM_STEPS", len(pair) * 150)  # 150 steps a call
+    monkeypatch.setattr(lammps.Engine, "command", lambda self, *c: calls.extend(c) or real_command(self, *c))
+    cut = thermalize(pair, temperature=0.02, steps=1000, seed=3)
+    runs = [c for c in calls if c.startswith("run ") and c != "run 0"]  # (run 0: the engine's set-up)
+    assert runs[0] == "run 150" and runs[-1] == "run 100 pre no post no" and len(runs) == 7, runs
+    assert np.array_equal(cut.get_positions(), whole.get_positions())
+    assert np.array_equal(cut.get_velocities(), whole.get_velocities())
+
+
+@pytest.mark.slow  # ~10 s: CI's second step
+def test_ctrl_c_ends_a_long_thermostat_within_seconds(tmp_path):
+    """collide --json (no bar, so no observer cutting the run) with a 100,000-step thermostat: Ctrl-C waited for
+    the whole LAMMPS run (49 s); it now ends the command within a few seconds, exit 130, one line."""
+    cmd = [sys.executable, "-m", "multiscale", "collide", "--radius", "6.5", "--velocity", "0.5",
+           "--thermostat-steps", "100000", "--json"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            cwd=tmp_path)
+    time.sleep(6.0)  # imports, the pair built, the thermostat running
+    assert proc.poll() is None, "the collision ended before it could be interrupted"
+    t0 = time.monotonic()
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130 and time.monotonic() - t0 < 5.0, (proc.returncode, time.monotonic() - t0)
+    assert "interrupted" in err and "Traceback" not in err
+
+
 @pytest.mark.slow  # a real sweep interrupted and resumed, ~25 s: CI's second step
 def test_ctrl_c_ends_a_sweep_in_seconds_with_one_line_and_the_rerun_resumes(tmp_path):
     """Ctrl-C (SIGINT to the whole process group, as a terminal sends it) while the workers run LAMMPS: exit 130
