@@ -76,6 +76,17 @@ def test_throw_refuses_spheres_overlapping_past_half_a_radius(tmp_path, capsys):
     assert "--aggregate" in capsys.readouterr().err
 
 
+def test_throw_refuses_a_material_or_law_of_another_type():
+    """throw(agg, material, None, v) ended in an AttributeError deep inside; it names the argument now."""
+    material, law = contact_from(None)
+    pair = Atoms("H2", positions=[[0, 0, 1.0], [0, 0, 2.0]])
+    pair.arrays["radius"] = np.full(2, 0.5)
+    with pytest.raises(ParameterError, match="law='NoneType'.*ContactModel"):
+        throw(pair, material, None, 1.0)
+    with pytest.raises(ParameterError, match="material='str'.*Material"):
+        throw(pair, "jkr", law, 1.0)
+
+
 @pytest.mark.parametrize("content,said", [
     ("0\nProperties=species:S:1:pos:R:3:radius:R:1\n", "at least one sphere"),
     ("2\nProperties=species:S:1:pos:R:3:radius:R:1\nH 0 0 nan 0.5\nH 0 0 3 0.5\n", "finite sphere positions"),

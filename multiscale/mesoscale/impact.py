@@ -289,7 +289,10 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float,
 
 def _checked_steps(material: Material, law: ContactModel, v0: float, cfg: ImpactSettings) -> tuple[TimeStep, float]:
     """The time step and time limit (sqrt(d/g)) of a throw at ``v0`` under ``cfg``: the step checked against both
-    contacts, the step count against ``cfg.max_steps``."""
+    contacts, the step count against ``cfg.max_steps``; a ``material`` or ``law`` of another type is refused."""
+    for name, value, kind in (("material", material, Material), ("law", law, ContactModel)):
+        if not isinstance(value, kind):
+            raise ParameterError(name, type(value).__name__, f"a {kind.__name__} (e.g. from_handoff(doc))")
     ts = impact_timestep(material, v0, cfg.dt, cfg.contact_fraction)
     max_time = default_max_time(material, law, v0, ts.contact_time) if cfg.max_time is None else cfg.max_time
     check_steps(max_time, ts, cfg.max_steps)
