@@ -6,6 +6,7 @@
 from __future__ import annotations
 
 import math
+import os
 from numbers import Integral, Real
 
 
@@ -217,3 +218,11 @@ def check_reals(name: str, values, lo: float | None = None, hi: float | None = N
 
 __all__ = ["NAME_DIGITS", "MultiscaleError", "ParameterError", "LammpsError", "SimulationError", "WriteError",
            "check_real", "check_int", "check_reals"]
+
+
+def check_path(name: str, value) -> str | os.PathLike:
+    """Return ``value`` if it is a file-system path (str or os.PathLike, not empty); ParameterError naming
+    ``name`` otherwise (a number or None where a folder was meant)."""
+    if not isinstance(value, (str, os.PathLike)) or not os.fspath(value):
+        raise ParameterError(name, value if value is None else type(value).__name__, "a path (str or os.PathLike)")
+    return value

@@ -10,6 +10,7 @@ other task is resubmitted as it was. A task that raises is retried up to ``retri
 """
 from __future__ import annotations
 
+import ast
 import multiprocessing
 import os
 import signal
@@ -26,7 +27,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from .errors import ParameterError, SimulationError, check_int, check_real
+from .errors import MultiscaleError, ParameterError, SimulationError, check_int, check_real
 from .io import write_atomic
 from .progress import PROGRESS_LINES
 
@@ -89,6 +90,42 @@ def _marked_call(marker: str, fn: Callable, args: tuple):
         return fn(*args)
     finally:
         Path(marker).unlink(missing_ok=True)
+
+
+def _is_main_test(test: ast.expr) -> bool:
+    """Whether ``test`` is ``__name__ == "__main__"`` (either way round)."""
+    if not (isinstance(test, ast.Compare) and len(test.ops) == 1 and isinstance(test.ops[0], ast.Eq)):
+        return False
+    sides = {type(x).__name__: x for x in (test.left, test.comparators[0])}
+    name, const = sides.get("Name"), sides.get("Constant")
+    return name is not None and const is not None and name.id == "__name__" and const.value == "__main__"
+
+
+def unguarded_main_line() -> int | None:
+    """The line of the main script's top level that led here outside an ``if __name__ == "__main__":`` block, or
+    None (guarded, called from a function of an imported module only, an interactive session, an unreadable
+    script). Spawned workers import the main script again: unguarded, each would start the study anew."""
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    spec_name = getattr(getattr(main, "__spec__", None), "name", None) or ""
+    if spec_name == "__main__" or spec_name.endswith(".__main__"):  # python -m pkg: spawn does not import it again
+        return None
+    frame = sys._getframe(1)
+    while frame is not None and not (frame.f_globals is getattr(main, "__dict__", None)
+                                     and frame.f_code.co_name == "<module>"):
+        frame = frame.f_back
+    if frame is None or not path:
+        return None
+    try:
+        tree = ast.parse(Path(path).read_text(encoding="utf-8"))
+    except (OSError, SyntaxError, ValueError):
+        return None
+    line = frame.f_lineno
+    for node in ast.walk(tree):
+        if isinstance(node, ast.If) and _is_main_test(node.test) and node.body[0].lineno <= line <= (
+                node.body[-1].end_lineno or line):
+            return None
+    return line
 
 
 #: Most worker processes accepted.
@@ -170,6 +207,10 @@ class Runner:
         self._dask_timeout = check_real("dask_timeout", dask_timeout, 0.0, None, lo_open=True)
         if dask_scheduler:
             self._client = dask_client(dask_scheduler, self._dask_timeout)
+        if not dask_scheduler and (line := unguarded_main_line()) is not None:
+            main = sys.modules["__main__"].__file__
+            raise MultiscaleError(f"{main}, line {line}: runs start worker processes, which import the main script "
+                                  "again; put the call under 'if __name__ == \"__main__\":' (nothing has run)")
         self._marker_dir = Path(tempfile.mkdtemp(prefix="multiscale-runner-"))
         self._bar = tqdm(total=0, desc=desc, unit="run", disable=not progress)
         self._desc, self._last_line, self._done = desc, time.monotonic(), 0

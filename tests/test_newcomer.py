@@ -18,8 +18,8 @@ from multiscale.atomistic import cost
 from multiscale.atomistic.build import colliding_pair
 from multiscale.atomistic.sweep import run_sweep
 from multiscale.bridge import load_handoff
-from multiscale.bridge.chain import sweep_store_and_record
-from multiscale.bridge.calibration import check_impact_speeds
+from multiscale.bridge.chain import fit_dissipation, sweep_store_and_record
+from multiscale.bridge.calibration import check_impact_speeds, law_restitution, law_restitutions
 from multiscale.cli import main
 from multiscale.errors import ParameterError
 from multiscale.mesoscale import throw
@@ -85,6 +85,24 @@ def test_throw_refuses_a_material_or_law_of_another_type():
         throw(pair, material, None, 1.0)
     with pytest.raises(ParameterError, match="material='str'.*Material"):
         throw(pair, "jkr", law, 1.0)
+
+
+def test_the_bridge_and_statistics_refuse_arguments_of_another_type(tmp_path):
+    """law_restitution(M, None, v) and fit_dissipation(3, ...) ended in AttributeError/TypeError, fit_power_law("abc")
+    in numpy's UFuncTypeError: each names its argument now, before anything runs."""
+    material, law = contact_from(None)
+    with pytest.raises(ParameterError, match="law='NoneType'"):
+        law_restitution(material, None, 1.0)
+    with pytest.raises(ParameterError, match="material='str'"):
+        law_restitutions("jkr", law, [1.0])
+    with pytest.raises(ParameterError, match="sweep_dir='int'.*path"):
+        fit_dissipation(3, tmp_path / "h.json")
+    with pytest.raises(ParameterError, match="material='str'"):
+        fit_dissipation(tmp_path, tmp_path / "h.json", material="jkr")
+    for bad in ("abc", [1, 2, "x"], [[1, 2], [3, 4]]):
+        with pytest.raises(ParameterError, match="sizes="):
+            fit_power_law(bad)
+    assert not (tmp_path / "h.json").exists()
 
 
 @pytest.mark.parametrize("content,said", [
@@ -251,17 +269,19 @@ def test_refusals_name_the_real_cause(capsys):
     assert "sticking speed" in err and "larger diameter" in err and "velocity=" not in err
 
 
-def test_a_script_without_the_main_guard_ends_and_says_why(tmp_path):
+def test_a_script_without_the_main_guard_is_refused_and_says_why(tmp_path):
     """Spawned workers import the main module again: a script calling run_sweep at top level made every worker
-    start the sweep anew (and wait on the lock). The worker now stops at once with the fix in one line, and the
-    script ends with its runs failed instead of hanging."""
+    start the sweep anew (and wait on the lock), later every worker died with a traceback and the runs "failed".
+    The parent now refuses it before any worker starts, naming the script's line and the fix."""
     script = tmp_path / "noguard.py"
     script.write_text("from multiscale.atomistic import run_sweep\n"
                       f"res = run_sweep(2.0, [0.5], 1, {str(tmp_path / 'sw')!r}, thermostat_steps=100, "
                       "progress=False, plots=False, workers=1)\nprint('failed', len(res.failed))\n")
     done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
-    assert "failed 1" in done.stdout
+    assert done.returncode == 1 and "failed" not in done.stdout
+    assert "noguard.py, line 2:" in done.stderr
     assert "put the call under 'if __name__ == \"__main__\":'" in done.stderr
+    assert "spawn_main" not in done.stderr  # no worker was started
 
 
 def test_a_plan_builds_each_particle_size_once(monkeypatch):

@@ -1,6 +1,8 @@
 """The one runner for fresh-process work: results by key, retries, a dead worker, a fresh process per task."""
 import os
 import signal
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -184,3 +186,46 @@ def test_a_worker_whose_parent_is_killed_ends_itself(tmp_path):
     while _alive(worker) and time.monotonic() < deadline:
         time.sleep(0.1)
     assert not _alive(worker), "the orphaned worker is still running"
+
+
+UNGUARDED = """import os
+from multiscale.runner import Runner
+
+with Runner(1, progress=False) as r:
+    r.submit(1, os.getpid)
+"""
+GUARDED = """import os
+from multiscale.runner import Runner
+
+
+def main():
+    with Runner(1, progress=False) as r:
+        r.submit(1, os.getpid)
+        print([o.ok for o in r])
+
+
+if __name__ == "__main__":
+    main()
+"""
+OTHER_IF = """import os
+from multiscale.runner import Runner
+
+if __name__ != "x":
+    Runner(1, progress=False)
+"""
+
+
+@pytest.mark.parametrize("script,line", [(UNGUARDED, 4), (OTHER_IF, 5), (GUARDED, None)])
+def test_a_script_without_the_main_guard_is_refused_before_a_worker_starts(tmp_path, script, line):
+    """Spawned workers import the main script again: unguarded, every worker died starting the study anew (a
+    traceback each, the run "died" with no reason given); the parent refuses it now, naming the line."""
+    path = tmp_path / "study.py"
+    path.write_text(script)
+    done = subprocess.run([sys.executable, str(path)], capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    if line is None:
+        assert done.returncode == 0, done.stderr
+        assert done.stdout.strip() == "[True]"
+    else:
+        assert done.returncode == 1
+        assert f"study.py, line {line}:" in done.stderr and "if __name__ == \"__main__\":" in done.stderr
+        assert "spawn_main" not in done.stderr  # no worker was started

@@ -18,7 +18,7 @@ from scipy.optimize import brentq
 from ..contact import hertz_contact_time, hertz_max_overlap
 from ..errors import MultiscaleError, ParameterError, check_real
 from ..laws import ContactModel
-from ..mesoscale.material import Material
+from ..mesoscale.material import Material, check_material_and_law
 from ..mesoscale.two_body import impact, pairs_impact
 
 
@@ -163,7 +163,8 @@ def law_restitution(material: Material, law: ContactModel, velocity: float, wall
     """Normal restitution and outcome of one real LAMMPS head-on impact with ``law``: two spheres at relative speed
     ``velocity`` (d/sqrt(d/g)), or one sphere onto the flat wall (``wall``). Time step t_c /
     :data:`STEPS_PER_CONTACT`, :data:`RUN_CONTACT_TIMES` t_c. Returns (e, ``"stick"`` or ``"bounce"``); e is 0 for a
-    stick. Speeds past :func:`check_impact_speeds` are refused before the run."""
+    stick. Speeds past :func:`check_impact_speeds`, and arguments of other types, are refused before the run."""
+    check_material_and_law(material, law)
     check_impact_speeds(material, [velocity], wall)
     contact = material.wall_contact() if wall else material.pair_contact()
     t_c = hertz_contact_time(contact, velocity)
@@ -175,7 +176,9 @@ def law_restitutions(material: Material, law: ContactModel, velocities, wall: bo
     """:func:`law_restitution` at every speed of ``velocities`` (d/sqrt(d/g)), all pairs in ONE LAMMPS run
     (:func:`~multiscale.mesoscale.two_body.pairs_impact`): time step the fastest pair's t_c /
     :data:`STEPS_PER_CONTACT`, run length :data:`RUN_CONTACT_TIMES` times the slowest pair's t_c. Returns one (e,
-    outcome) per speed, in order; speeds past :func:`check_impact_speeds` are refused before the run."""
+    outcome) per speed, in order; speeds past :func:`check_impact_speeds` (and arguments of other types) are
+    refused before the run."""
+    check_material_and_law(material, law)
     check_impact_speeds(material, velocities, wall, "velocities")
     contact = material.wall_contact() if wall else material.pair_contact()
     t_c = [hertz_contact_time(contact, v) for v in velocities]

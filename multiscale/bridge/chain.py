@@ -5,7 +5,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 
-from ..errors import ParameterError, check_real
+from ..errors import ParameterError, check_path, check_real
 from ..io import read_json, relative_to_folder, resolve_in_folder
 from ..contact import hertz_max_overlap
 from ..laws import ContactModel, DampingTable, SubModel, lookup
@@ -374,6 +374,9 @@ def fit_dissipation(sweep_dir: str | Path, out: str | Path, material: Material =
     multiscale.bridge.calibration.CalibrationError
         No damping reproduces the target at some speed.
     """
+    check_path("sweep_dir", sweep_dir), check_path("out", out)
+    if not isinstance(material, Material):
+        raise ParameterError("material", type(material).__name__, "a Material (multiscale.mesoscale.material)")
     report_speeds = _check_inputs(max_impact_speed, normal, friction, rolling, twisting, target, report_speeds,
                                   friction_sweeps, moments, out)
     timestep = _timestep_note(material, max_impact_speed)  # a top speed the contact cannot take: refused now

@@ -25,7 +25,7 @@ from .dem import sphere_radii, start_dem
 from .departure import Departures, departed
 from .equilibrium import check_overlaps
 from .fragments import link_pairs
-from .material import Material
+from .material import Material, check_material_and_law
 from .impact_settings import ImpactSettings, impact_settings
 from .settle import SettleRule, kinetic_energy
 from .state import SphereState
@@ -290,9 +290,7 @@ def throw(atoms: Atoms, material: Material, law: ContactModel, velocity: float,
 def _checked_steps(material: Material, law: ContactModel, v0: float, cfg: ImpactSettings) -> tuple[TimeStep, float]:
     """The time step and time limit (sqrt(d/g)) of a throw at ``v0`` under ``cfg``: the step checked against both
     contacts, the step count against ``cfg.max_steps``; a ``material`` or ``law`` of another type is refused."""
-    for name, value, kind in (("material", material, Material), ("law", law, ContactModel)):
-        if not isinstance(value, kind):
-            raise ParameterError(name, type(value).__name__, f"a {kind.__name__} (e.g. from_handoff(doc))")
+    check_material_and_law(material, law)
     ts = impact_timestep(material, v0, cfg.dt, cfg.contact_fraction)
     max_time = default_max_time(material, law, v0, ts.contact_time) if cfg.max_time is None else cfg.max_time
     check_steps(max_time, ts, cfg.max_steps)

@@ -12,7 +12,7 @@ from dataclasses import asdict, dataclass, field, replace
 
 from ..contact import Contact, sphere_sphere, sphere_wall
 from ..errors import ParameterError, check_real
-from ..laws import MATERIAL_PARAMETERS
+from ..laws import MATERIAL_PARAMETERS, ContactModel
 from ..units import DEMUnits
 
 
@@ -257,3 +257,12 @@ REPORT_REGIME = Material(youngs_modulus=1e6, poisson=0.3,
 SILICA_SI = dict(youngs_modulus=70e9, poisson=0.17, surface_energy=0.025, diameter=1e-6, density=2200.0)
 
 __all__ = ["Material", "from_si", "soften", "soften_at_fixed_speed", "softened_speed", "REPORT_REGIME", "SILICA_SI"]
+
+
+def check_material_and_law(material, law) -> None:
+    """Refuse a ``material`` that is not a :class:`Material` or a ``law`` that is not a
+    :class:`~multiscale.laws.ContactModel` (a script's slip, e.g. None or a model name), naming the argument."""
+    for name, value, kind in (("material", material, Material), ("law", law, ContactModel)):
+        if not isinstance(value, kind):
+            raise ParameterError(name, type(value).__name__,
+                                 f"a {kind.__name__} (e.g. from multiscale.mesoscale.contact_law.contact_from)")

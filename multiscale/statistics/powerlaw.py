@@ -178,8 +178,11 @@ def fit_power_law(sizes, x_min: int = 1, x_max: int | None = None) -> PowerLawFi
     in (1, 10] untruncated, [-5, 10] truncated); the standard error is 1/sqrt(-L''(alpha)) by a central difference.
     Clauset et al. eq. 3.5 is the untruncated case.
     """
-    x = np.asarray(sizes)
-    if x.size == 0 or np.any(x < 1) or np.any(x != np.round(x)):
+    try:
+        x = np.asarray(sizes, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError("sizes", type(sizes).__name__, "a sequence of positive integers") from None
+    if x.ndim != 1 or x.size == 0 or np.any(x < 1) or np.any(x != np.round(x)):
         raise ParameterError("sizes", "empty or non-positive/non-integer sizes", "positive integers")
     x_min = check_int("x_min", x_min, 1, None)
     if x_max is not None:
