@@ -15,7 +15,6 @@ from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
-import ase.io
 import numpy as np
 from ase import Atoms
 
@@ -209,6 +208,7 @@ def write_extxyz(path: str | Path, images: Iterable[Atoms]) -> int:
     int
         Frames written, count.
     """
+    import ase.io  # here, not at the top: ase.io costs ~0.3 s of every MPI rank's start-up (issue 29)
     n = 0
     with atomic_target(path) as tmp, open(tmp, "w") as fh:
         for atoms in images:

@@ -109,7 +109,7 @@ def plan_pipeline(scene: Scene, workers: int | None = None) -> dict:
     stages += _measured_stages(scene, atoms, workers)
     total = {k: sum(s[k] for s in stages) for k in ("runs", "core_seconds", "wall_seconds")}
     coverage = campaign_coverage(a.velocities, m.velocities, runs[0]["n_per_particle"], a.radius)
-    rule = (f"atomistic: {ATOM_STEPS_PER_SECOND:.3g} atom-steps per core-second, NVE ~ approach + stick window; "
+    rule = (f"atomistic: {ATOM_STEPS_PER_SECOND:.3g} atom-steps per core-second, NVE ~ approach + bounce window; "
             f"bridge: {BRIDGE_SECONDS:g} s per swept speed; impacts: {MESO_REFERENCE_SECONDS:g} s x "
             f"(N/{MESO_REFERENCE_SPHERES})^{MESO_EXPONENT:g} per run (two measured points); wall time assumes the runs "
             "spread evenly")

@@ -2,6 +2,7 @@
 imports hidden in functions, a docstring on every public callable, the user's matplotlib backend left alone, and
 the scene files shipped inside the package."""
 import ast
+import importlib
 import subprocess
 import sys
 import zipfile
@@ -15,8 +16,10 @@ MODULES = sorted(p for p in PACKAGE.rglob("*.py") if p.name != "__main__.py")
 #: library has been preloaded (multiscale.lammps.load); matplotlib, 0.5 s to import, only where a figure is drawn
 #: (worker processes, which import the stage modules, never draw); multiscale.cli from the console command (spawned
 #: workers re-import the command's script).
+#: Imports allowed inside a function: optional (dask), heavy for what uses them (matplotlib), or kept out of an MPI
+#: rank's start-up (ase.build, ase.io: ~0.65 s of each rank's, issue 29).
 LAZY_ALLOWED = {"dask.distributed", "lammps", "matplotlib.collections", "matplotlib.figure", "matplotlib.ticker",
-                "multiscale.cli"}
+                "multiscale.cli", "ase.build", "ase.io"}
 MAX_FUNCTION_LINES = 80
 
 
@@ -59,6 +62,8 @@ def test_every_module_declares_all_and_it_names_real_things(path):
             defined.add(node.target.id)
         elif isinstance(node, (ast.Import, ast.ImportFrom)):
             defined |= {(a.asname or a.name).split(".")[0] for a in node.names}
+        if isinstance(node, ast.Assign) and [t.id for t in node.targets if isinstance(t, ast.Name)] == ["_LAZY"]:
+            defined |= set(ast.literal_eval(node.value))  # PEP 562: names its __getattr__ imports on first use
     missing = [n for n in names if n not in defined]
     assert not missing, f"__all__ names what the module does not define: {missing}"
     assert not [n for n in names if n.startswith("_")]
@@ -181,3 +186,15 @@ def test_the_console_command_and_the_stage_modules_stay_light():
             "print(sorted(m for m in ('multiscale.cli', 'multiscale.pipeline', 'matplotlib') if m in sys.modules))")
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert res.stdout.strip() == "[]"
+
+
+def test_a_lazy_package_gives_every_name_it_promises():
+    """multiscale.atomistic imports its names on first use (PEP 562): each name of its ``__all__`` resolves to the
+    object of the submodule ``_LAZY`` names, and an unknown name is an AttributeError."""
+    import multiscale.atomistic as atomistic
+    for name in atomistic.__all__:
+        module = importlib.import_module(f"multiscale.atomistic.{atomistic._LAZY[name]}")
+        assert getattr(atomistic, name) is getattr(module, name)
+    assert set(atomistic.__all__) == set(atomistic._LAZY) and "run_sweep" in dir(atomistic)
+    with pytest.raises(AttributeError, match="no_such_name"):
+        _ = atomistic.no_such_name

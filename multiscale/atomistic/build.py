@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import numpy as np
 from ase import Atoms
-from ase.build import bulk
 
 from ..errors import check_real
 from .lattice import INTRA_CUTOFF, fcc_lattice_constant
@@ -54,6 +53,8 @@ def lj_sphere(radius: float, lattice_constant: float | None = None, symbol: str 
     a = fcc_lattice_constant(INTRA_CUTOFF) if lattice_constant is None else check_real(
         "lattice_constant", lattice_constant, 1.0, 3.0)
     n = int(np.ceil(radius / a)) + 1
+    from ase.build import bulk  # here, not at the top: ase.build (scipy.sparse.csgraph) costs ~0.35 s of an MPI
+    # rank's start-up, and ranks get their pair built (issue 29)
     crystal = bulk(symbol, "fcc", a=a, cubic=True).repeat((2 * n, 2 * n, 2 * n))
     crystal.translate(-n * a * np.ones(3))
     keep = np.linalg.norm(crystal.positions, axis=1) <= radius + 1e-9

@@ -391,18 +391,27 @@ def run_collision(radius: float, velocity: float, seed: int = 1, temperature: fl
                     observe_every=collide_kwargs.pop("observe_every", DEFAULT_OBSERVE_EVERY))
     Observer(observed["observer"], observed["observe_every"])  # refuse a bad one before anything runs
     settings = nve_settings(collide_kwargs.pop("settings", None), collide_kwargs)
+    protocol, stage = (temperature, thermostat_steps, seed, dt), dict(settings=settings, trajectory=trajectory,
+                                                                       log_file=log_file, angle=angle)
     if checked_ranks(ranks) > 1:
         if observed["observer"] is not None:
             raise ParameterError("observer", "a callable", "None with ranks > 1 (the run happens in the MPI "
                                                            "processes, not in this one)")
-        result = on_ranks(ranks, run_collision, radius, velocity, seed, temperature, thermostat_steps, dt,
-                          registry=registry, angle=angle, epsilon_cross=epsilon_cross, cutoff_cross=cutoff_cross,
-                          settings=settings, trajectory=trajectory, log_file=log_file)
-        return replace(result, wall_seconds=time.perf_counter() - t0)
-    hot = thermalize(pair, temperature, thermostat_steps, seed, dt, registry=registry, **observed)
-    result = collide(hot, velocity, dt, settings=settings, trajectory=trajectory, log_file=log_file, angle=angle,
-                     **observed)
+        # the pair built here travels to the ranks: they neither build it again nor import ase.build
+        result = on_ranks(ranks, _thermalize_and_collide, pair, velocity, protocol, dict(registry=registry), stage)
+    else:
+        result = _thermalize_and_collide(pair, velocity, protocol, dict(registry=registry, **observed),
+                                         dict(stage, **observed))
     return replace(result, wall_seconds=time.perf_counter() - t0)
+
+
+def _thermalize_and_collide(pair: Atoms, velocity: float, protocol: tuple, thermalize_kwargs: dict,
+                            collide_kwargs: dict) -> CollisionResult:
+    """Both stages of :func:`run_collision` on a built ``pair`` (protocol = temperature, steps, seed, dt; LJ
+    units), in this process or on each MPI rank."""
+    temperature, steps, seed, dt = protocol
+    hot = thermalize(pair, temperature, steps, seed, dt, **thermalize_kwargs)
+    return collide(hot, velocity, dt, **collide_kwargs)
 
 
 __all__ = ["StopRule", "DUMP_COLUMNS", "adhesive_pair", "collide", "run_collision"]

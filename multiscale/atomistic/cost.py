@@ -8,21 +8,26 @@ import functools
 
 from ..errors import check_int, check_real
 from .build import DEFAULT_GAP, MAX_RADIUS, MIN_RADIUS, WCA_CUTOFF, colliding_pair
-from .protocol import (DEFAULT_DT, DEFAULT_THERMOSTAT_STEPS, MAX_DT, MAX_THERMOSTAT_STEPS, MAX_VELOCITY,
-                       STICK_WINDOW_MIN, STICK_WINDOW_RADII)
+from .protocol import (DEFAULT_DT, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, MAX_DT, MAX_THERMOSTAT_STEPS,
+                       MAX_VELOCITY, STICK_WINDOW_MIN, STICK_WINDOW_RADII, drift_gap)
 from .ranks import checked_ranks
 
-#: LJ atom-steps per core-second of the collision protocol on this 2-core x86_64 VM (LAMMPS 22Jul2025, one rank):
-#: 4.95 M at R = 6.5 and 3.95 M at R = 11.4 (collision benchmark); at v = 1 the estimate gives 8 s and 50 s for the
-#: measured 7.1 s and 46.9 s.
-ATOM_STEPS_PER_SECOND = 4.5e6
+#: LJ atom-steps per core-second of the collision protocol on this 2-core x86_64 VM (LAMMPS 22Jul2025, one rank),
+#: counted with the steps the runs took: 3.27 M at R = 6.5 (2,000 NVT), 3.44 M (10,000 NVT), 2.91 M at R = 8, 2.79 M
+#: at R = 10 and 2.76 M at R = 11.4 (`multiscale collide --json`, v = 0.2-0.5, seed 3, 2026-12-25).
+ATOM_STEPS_PER_SECOND = 3.1e6
+#: The NVE stage of a bounce: approach over the gap, then max(BOUNCE_WINDOW_MIN, BOUNCE_WINDOW_RADII R) tau of
+#: contact, recoil and the stop rule's check (measured 11-16 tau at R = 6.5-11.4, v = 0.2-0.5); a pair that sticks
+#: runs to the stick window instead (``nve_steps_max``).
+BOUNCE_WINDOW_MIN, BOUNCE_WINDOW_RADII = 11.0, 1.1
 #: Resident memory of a collision process: a fixed part (Python, ASE, the LAMMPS library), MiB, and a part per atom,
 #: KiB (the maximum RSS of `multiscale collide` at v = 1: 137.5 MiB for 2,506 atoms, 154.8 MiB for 13,398).
 BASE_MEMORY_MIB, MEMORY_PER_ATOM_KIB = 133.5, 1.62
-#: Parallel efficiency of one collision on 2 MPI ranks (speed-up / ranks) and the launch cost of ``mpiexec`` with
-#: the Python start-up of every rank, s (workflows/benchmarks/ranks.py, this VM: speed-up 1.64 at R = 8, 1.45 and
-#: 1.68 at R = 11.4 in two runs, medians of 3 seeds at v = 1; 1.77 for the thermostat at R = 29.4; launch 0.9 s).
-PARALLEL_EFFICIENCY, MPI_LAUNCH_SECONDS = 0.75, 0.9
+#: Parallel efficiency of one collision on 2 MPI ranks (LAMMPS speed-up / ranks) and the launch cost of
+#: ``mpiexec`` with the Python start-up of every rank, s: speed-ups 1.26, 1.42, 1.73, 1.67 at R = 6.5, 8, 10, 11.4
+#: with the start-up (the same runs as the rate), ``mpiexec -n 2 python -c 'import
+#: multiscale.atomistic.collision'`` 0.84-0.98 s.
+PARALLEL_EFFICIENCY, MPI_LAUNCH_SECONDS = 0.85, 0.9
 
 
 @functools.lru_cache(maxsize=64)
@@ -52,8 +57,9 @@ def estimate_collision(radius: float, velocity: float, thermostat_steps: int = D
     Returns
     -------
     dict
-        ``n_atoms``, ``n_per_particle`` (counts), ``ranks``, ``thermostat_steps`` and ``nve_steps`` (the NVE length
-        to a bounce: approach over the gap plus the stick window, steps), ``estimated_seconds`` (wall, s),
+        ``n_atoms``, ``n_per_particle`` (counts), ``ranks``, ``thermostat_steps``, ``nve_steps`` (the NVE length
+        of a bounce: approach over the thermal registry's gap plus the bounce window, steps), ``nve_steps_max``
+        (to the end of the stick window, steps), ``estimated_seconds`` (wall, s, a bounce),
         ``memory_mib`` (resident, all ranks together, MiB) and ``rule`` (how, in words).
     """
     radius = check_real("radius", radius, MIN_RADIUS, MAX_RADIUS)
@@ -62,18 +68,19 @@ def estimate_collision(radius: float, velocity: float, thermostat_steps: int = D
     dt = check_real("dt", dt, 0.0, MAX_DT, lo_open=True)
     ranks = checked_ranks(ranks)
     n = pair_atoms(radius)
-    nve_tau = (DEFAULT_GAP - WCA_CUTOFF) / velocity + max(STICK_WINDOW_MIN, STICK_WINDOW_RADII * radius)
-    nve_steps = int(round(nve_tau / dt))
+    approach = (DEFAULT_GAP - WCA_CUTOFF + drift_gap(n // 2, DEFAULT_TEMPERATURE, steps, dt)) / velocity
+    nve_steps = int(round((approach + max(BOUNCE_WINDOW_MIN, BOUNCE_WINDOW_RADII * radius)) / dt))
+    nve_max = int(round((approach + max(STICK_WINDOW_MIN, STICK_WINDOW_RADII * radius)) / dt))
     serial = n * (steps + nve_steps) / ATOM_STEPS_PER_SECOND
     seconds = serial if ranks == 1 else serial / (ranks * PARALLEL_EFFICIENCY) + MPI_LAUNCH_SECONDS
-    rule = f"{ATOM_STEPS_PER_SECOND:.3g} atom-steps per core-second; NVE ~ approach + stick window; memory " \
-           f"{BASE_MEMORY_MIB:g} MiB per rank + {MEMORY_PER_ATOM_KIB:g} KiB per atom"
+    rule = f"{ATOM_STEPS_PER_SECOND:.3g} atom-steps per core-second; NVE ~ approach + bounce window (a stick: " \
+           f"{nve_max} steps); memory {BASE_MEMORY_MIB:g} MiB per rank + {MEMORY_PER_ATOM_KIB:g} KiB per atom"
     if ranks > 1:
         rule += f"; {ranks} ranks at efficiency {PARALLEL_EFFICIENCY:g} + {MPI_LAUNCH_SECONDS:g} s launch"
     return {"n_atoms": n, "n_per_particle": n // 2, "ranks": ranks, "thermostat_steps": steps,
-            "nve_steps": nve_steps, "estimated_seconds": seconds,
+            "nve_steps": nve_steps, "nve_steps_max": nve_max, "estimated_seconds": seconds,
             "memory_mib": BASE_MEMORY_MIB * ranks + MEMORY_PER_ATOM_KIB * n / 1024.0, "rule": rule}
 
 
-__all__ = ["pair_atoms", "ATOM_STEPS_PER_SECOND", "BASE_MEMORY_MIB", "MEMORY_PER_ATOM_KIB", "PARALLEL_EFFICIENCY",
-           "MPI_LAUNCH_SECONDS", "estimate_collision"]
+__all__ = ["pair_atoms", "ATOM_STEPS_PER_SECOND", "BOUNCE_WINDOW_MIN", "BOUNCE_WINDOW_RADII", "BASE_MEMORY_MIB",
+           "MEMORY_PER_ATOM_KIB", "PARALLEL_EFFICIENCY", "MPI_LAUNCH_SECONDS", "estimate_collision"]

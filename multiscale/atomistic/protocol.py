@@ -3,6 +3,7 @@ once: what every atomistic run (thermalisation, collision, sweep, estimate, scen
 reduced units (epsilon, sigma, tau, epsilon/kB)."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from ..errors import ParameterError, check_int, check_real
@@ -157,8 +158,15 @@ def nve_settings(settings: NVESettings | None, fields: dict) -> NVESettings:
     return settings or NVESettings(**fields)
 
 
+def drift_gap(n_per_particle: int, temperature: float, steps: int, dt: float) -> float:
+    """How far the thermal registry widens the start gap, sigma: :data:`WANDER_SIGMAS` x sqrt(2 kT / M) x steps x
+    dt, the particles' ballistic thermal drift over the thermostat (M = atoms per particle x m; T in epsilon/kB,
+    dt in tau)."""
+    return WANDER_SIGMAS * math.sqrt(2.0 * temperature / n_per_particle) * steps * dt
+
+
 __all__ = ["DEFAULT_TEMPERATURE", "DEFAULT_THERMOSTAT_STEPS", "DEFAULT_DT", "DEFAULT_MAX_DRIFT",
            "DEFAULT_MAX_BUDGET_ERROR", "MAX_DT", "MAX_VELOCITY", "MAX_TEMPERATURE", "MAX_THERMOSTAT_STEPS", "MAX_SEED",
            "TDAMP_STEPS", "HOLD_EVERY", "HOLD", "NO_HOLD", "REGISTRIES", "MAX_ANGLE", "DEFAULT_REGISTRY",
            "WANDER_SIGMAS", "VAPOUR_TEMPERATURE", "NVE_TIME_RADII", "STICK_WINDOW_RADII",
-           "STICK_WINDOW_MIN", "checked_protocol", "checked_registry", "NVESettings", "nve_settings"]
+           "STICK_WINDOW_MIN", "drift_gap", "checked_protocol", "checked_registry", "NVESettings", "nve_settings"]

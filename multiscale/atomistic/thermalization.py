@@ -8,7 +8,6 @@ from pathlib import Path
 
 from ase import Atoms
 
-import numpy as np
 
 from ..errors import ParameterError, check_real
 from ..lammps import Engine
@@ -18,7 +17,7 @@ from .build import DEFAULT_GAP, WCA_CUTOFF, colliding_pair
 from .pair_engine import check_pair, finish, start_pair
 from .potential import adhesive_cross
 from .protocol import (DEFAULT_DT, DEFAULT_REGISTRY, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS, HOLD, HOLD_EVERY,
-                       NO_HOLD, TDAMP_STEPS, WANDER_SIGMAS, checked_protocol, checked_registry)
+                       NO_HOLD, TDAMP_STEPS, checked_protocol, checked_registry, drift_gap)
 from .registry import registry as pair_registry
 
 
@@ -59,7 +58,7 @@ def thermal_pair(radius: float, temperature: float = DEFAULT_TEMPERATURE, steps:
     gap = DEFAULT_GAP if cross is None else max(DEFAULT_GAP, cross["cutoff_cross"] + DEFAULT_GAP - WCA_CUTOFF)
     pair = colliding_pair(radius, gap=gap)
     if registry == "thermal" and temperature > 0 and steps > 0:
-        gap += WANDER_SIGMAS * np.sqrt(2.0 * temperature / pair.info["n_per_particle"]) * steps * dt
+        gap += drift_gap(pair.info["n_per_particle"], temperature, steps, dt)
         if gap > 50.0:
             raise ParameterError("thermostat_steps", steps, f"short enough that the particles' thermal drift fits a "
                                                             f"gap of 50 sigma (it needs {gap:.1f}); or registry='held'")
