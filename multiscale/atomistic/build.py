@@ -5,6 +5,8 @@ normal to the collision axis z are (100) planes and the particle's extreme z lay
 """
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from ase import Atoms
 
@@ -24,6 +26,20 @@ DEFAULT_RADIUS = 6.5
 DEFAULT_VACUUM = 5.0
 #: Default facet-to-facet gap: just outside the inter-particle cutoff (sigma).
 DEFAULT_GAP = WCA_CUTOFF + 0.25
+
+
+@functools.lru_cache(maxsize=16)
+def _sphere_sites(radius: float, a: float) -> np.ndarray:
+    """Positions (sigma) of the fcc sites (lattice constant ``a``) within ``radius`` of a site at the origin, in
+    ASE's order; kept per (radius, a) and process, read-only (a pair builds two spheres, a sweep many pairs)."""
+    from ase.build import bulk  # here, not at the top: ase.build (scipy.sparse.csgraph) costs ~0.35 s of an MPI
+    # rank's start-up, and ranks get their pair built (issue 29)
+    n = int(np.ceil(radius / a)) + 1
+    crystal = bulk("X", "fcc", a=a, cubic=True).repeat((2 * n, 2 * n, 2 * n))
+    crystal.translate(-n * a * np.ones(3))
+    sites = crystal.positions[np.linalg.norm(crystal.positions, axis=1) <= radius + 1e-9]
+    sites.flags.writeable = False
+    return sites
 
 
 def lj_sphere(radius: float, lattice_constant: float | None = None, symbol: str = PARTICLE_SYMBOLS[0]) -> Atoms:
@@ -52,15 +68,8 @@ def lj_sphere(radius: float, lattice_constant: float | None = None, symbol: str 
     radius = check_real("radius", radius, MIN_RADIUS, MAX_RADIUS)
     a = fcc_lattice_constant(INTRA_CUTOFF) if lattice_constant is None else check_real(
         "lattice_constant", lattice_constant, 1.0, 3.0)
-    n = int(np.ceil(radius / a)) + 1
-    from ase.build import bulk  # here, not at the top: ase.build (scipy.sparse.csgraph) costs ~0.35 s of an MPI
-    # rank's start-up, and ranks get their pair built (issue 29)
-    crystal = bulk(symbol, "fcc", a=a, cubic=True).repeat((2 * n, 2 * n, 2 * n))
-    crystal.translate(-n * a * np.ones(3))
-    keep = np.linalg.norm(crystal.positions, axis=1) <= radius + 1e-9
-    sphere = crystal[keep]
+    sphere = Atoms([symbol] * len(sites := _sphere_sites(radius, a)), positions=sites)
     sphere.set_masses(np.ones(len(sphere)))
-    sphere.cell = None
     sphere.pbc = False
     sphere.info.update(radius_sigma=radius, lattice_constant_sigma=a, facet="(100) normal to z")
     return sphere
