@@ -16,8 +16,10 @@ from ..provenance import RecordError, Store, canonical_json
 from .campaign import run_again
 from .ensemble import fit_alpha, statistics
 
-#: Relative tolerance of a re-derived number (the statistics are recomputed by the same arithmetic).
-RTOL = 1e-9
+#: Relative tolerance of a re-derived number. The statistics are recomputed by the same arithmetic, but not bit for
+#: bit on another CPU: the Clauset alpha's stderr (scipy's bounded minimiser, then a central difference of the
+#: likelihood at h = 1e-4) came out 2.3e-9 apart on two x86_64 VMs, failing 1e-9; a forged number is far outside.
+RTOL = 1e-6
 #: The outputs of an impact made again that must equal its record's (LAMMPS on one rank is deterministic).
 RERUN_KEYS = ("outcome", "fragment_sizes", "ejected_sizes", "largest_fragment", "steps", "stop_time",
               "kinetic_after", "contacts_broken")
