@@ -4,10 +4,15 @@ For each radius: seeds 1..K, each collided at ``--velocity`` on 1 rank and on 2 
 of the machine hits both), wall times and e_cm side by side, the speed-up (median over seeds, 1 rank / 2 ranks) and
 the largest |e_cm(2 ranks) - e_cm(1 rank)| next to the seed-to-seed std of e_cm: the two must agree within it.
 For the large radius only the thermostat stage is timed (``--large-steps`` NVT steps with the registry hold, the
-same per-step work as the NVE stage): a whole collision there takes ~20 min on one rank. Last, the rule of
-``share_cores``: two collisions at once on one rank each against the same two one after the other on 2 ranks.
+same per-step work as the NVE stage): a whole collision there takes ~20 min on one rank. Then the short case of
+issue 29 (``--short-radius`` 10, v = 0.5, seed 3, ``--short-steps`` 2,000 NVT, ``--pairs`` alternating pairs of
+1 and 2 ranks: ``wall_seconds`` and the speed-up of each pair) and what a launch costs before LAMMPS starts
+(``mpiexec -n 2`` of an empty Python, and of one that imports what a rank imports: the launch and each rank's
+start-up). Last, the rule of ``share_cores``: two collisions at once on one rank each against the same two one
+after the other on 2 ranks.
 
     python workflows/benchmarks/ranks.py [--radii 6.5,8,11.4] [--seeds 3] [--large-radius 29.4] [--large-steps 2000]
+        [--short-radius 10] [--short-steps 2000] [--pairs 3] [--split-radius 8]
 
 Units: LJ (sigma, sigma/tau); times in wall seconds.
 """
@@ -84,6 +89,32 @@ def compare_thermostat(radius: float, steps: int) -> float:
     return t1 / t2
 
 
+def compare_short(radius: float, velocity: float, steps: int, pairs: int) -> list[float]:
+    """``pairs`` alternating runs on 1 and 2 ranks of one short collision (seed 3, ``steps`` NVT); the speed-ups."""
+    speedups = []
+    for _ in range(pairs):
+        t1 = run_collision(radius, velocity, seed=3, thermostat_steps=steps, ranks=1).wall_seconds
+        t2 = run_collision(radius, velocity, seed=3, thermostat_steps=steps, ranks=2).wall_seconds
+        speedups.append(t1 / t2)
+        print(f"R = {radius:5.1f}, v = {velocity:g}, seed 3, {steps} NVT: 1 rank {t1:.2f} s, 2 ranks {t2:.2f} s, "
+              f"speed-up {t1 / t2:.2f}", flush=True)
+    return speedups
+
+
+def launch_cost(repeats: int = 3) -> tuple[float, float]:
+    """Median wall seconds of ``mpiexec -n 2`` running an empty Python, and one importing what a collision rank
+    imports (``multiscale.atomistic.collision``): the launch, and the launch with each rank's start-up."""
+    def timed(code: str) -> float:
+        t0 = time.perf_counter()
+        subprocess.run([str(mpiexec()), "-n", "2", sys.executable, "-c", code], check=True)
+        return time.perf_counter() - t0
+    empty = statistics.median(timed("pass") for _ in range(repeats))
+    rank = statistics.median(timed("import multiscale.atomistic.collision") for _ in range(repeats))
+    print(f"mpiexec -n 2: empty Python {empty:.2f} s, with a rank's imports {rank:.2f} s (median of {repeats})",
+          flush=True)
+    return empty, rank
+
+
 def _one_rank_run(radius: float, velocity: float, seed: int) -> float:
     return run_collision(radius, velocity, seed=seed).restitution_cm
 
@@ -110,6 +141,9 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=3, help="thermal seeds per radius")
     ap.add_argument("--large-radius", type=float, default=29.4, help="radius timed on the thermostat only (0: skip)")
     ap.add_argument("--large-steps", type=int, default=2000, help="thermostat steps timed at the large radius")
+    ap.add_argument("--short-radius", type=float, default=10.0, help="radius of the short case (0: skip)")
+    ap.add_argument("--short-steps", type=int, default=2000, help="thermostat steps of the short case")
+    ap.add_argument("--pairs", type=int, default=3, help="alternating 1- and 2-rank pairs of the short case")
     ap.add_argument("--split-radius", type=float, default=8.0, help="radius of the parallel-vs-ranks check (0: skip)")
     args = ap.parse_args()
     print(f"# {platform.processor() or platform.machine()}, {platform.python_version()}")
@@ -122,6 +156,9 @@ def main() -> None:
               f"{s['speedup'] / s['raw_speedup']:.2f} | {s['max_rank_difference']:.1e} | {s['seed_std']:.3f} |")
     if args.large_radius > 0:
         compare_thermostat(args.large_radius, args.large_steps)
+    if args.short_radius > 0:
+        compare_short(args.short_radius, 0.5, args.short_steps, args.pairs)
+    launch_cost()
     if args.split_radius > 0:
         compare_split(args.split_radius, args.velocity)
 
