@@ -65,6 +65,22 @@ def test_yield_onsets_from_structure_and_from_e():
         {"structure": None, "restitution": None}
 
 
+def test_the_dry_run_counts_the_nve_steps_a_bounce_takes():
+    """The dry-run's NVE length is that of a bounce (approach over the thermal gap, then 2 + 1.1 R tau), not the
+    stick window it took before (2-3x the steps of a bounce at R = 6.5-10): a real R = 3 and R = 4.5 bounce stop
+    within 25 % of it, and it never exceeds the stick window's nve_steps_max."""
+    from multiscale.atomistic import run_collision
+    from multiscale.atomistic.cost import estimate_collision
+    for radius in (3.0, 4.5):
+        est = estimate_collision(radius, 0.5, 2000)
+        res = run_collision(radius, 0.5, seed=3, thermostat_steps=2000)
+        assert res.outcome == "bounce"
+        assert round(res.stop_time / res.dt) == pytest.approx(est["nve_steps"], rel=0.25)
+        assert est["nve_steps"] <= est["nve_steps_max"]
+    tiny = estimate_collision(2.0, 3.0, 0)  # where the bounce window would outlast the stick window
+    assert tiny["nve_steps"] <= tiny["nve_steps_max"]
+
+
 def test_dry_run_sizes_a_report_scale_collision_without_running_it(tmp_path, monkeypatch, capsys):
     from multiscale.atomistic.build import colliding_pair
     monkeypatch.chdir(tmp_path)

@@ -16,10 +16,11 @@ from .ranks import checked_ranks
 #: counted with the steps the runs took: 3.27 M at R = 6.5 (2,000 NVT), 3.44 M (10,000 NVT), 2.91 M at R = 8, 2.79 M
 #: at R = 10 and 2.76 M at R = 11.4 (`multiscale collide --json`, v = 0.2-0.5, seed 3, 2026-12-25).
 ATOM_STEPS_PER_SECOND = 3.1e6
-#: The NVE stage of a bounce: approach over the gap, then max(BOUNCE_WINDOW_MIN, BOUNCE_WINDOW_RADII R) tau of
-#: contact, recoil and the stop rule's check (measured 11-16 tau at R = 6.5-11.4, v = 0.2-0.5); a pair that sticks
-#: runs to the stick window instead (``nve_steps_max``).
-BOUNCE_WINDOW_MIN, BOUNCE_WINDOW_RADII = 11.0, 1.1
+#: The NVE stage of a bounce: approach over the gap, then BOUNCE_WINDOW_BASE + BOUNCE_WINDOW_RADII R tau of contact,
+#: recoil and the stop rule's checks (measured, v = 0.5 unless said, seed 3: 6 tau at R = 3, 7 at R = 4.5, 11-12 at
+#: R = 6.5, 14 at R = 8 and v = 0.2, 12 at R = 10, 16 at R = 11.4); a pair that sticks runs to the stick window
+#: instead (``nve_steps_max``).
+BOUNCE_WINDOW_BASE, BOUNCE_WINDOW_RADII = 2.0, 1.1
 #: Resident memory of a collision process: a fixed part (Python, ASE, the LAMMPS library), MiB, and a part per atom,
 #: KiB (the maximum RSS of `multiscale collide` at v = 1: 137.5 MiB for 2,506 atoms, 154.8 MiB for 13,398).
 BASE_MEMORY_MIB, MEMORY_PER_ATOM_KIB = 133.5, 1.62
@@ -58,7 +59,8 @@ def estimate_collision(radius: float, velocity: float, thermostat_steps: int = D
     -------
     dict
         ``n_atoms``, ``n_per_particle`` (counts), ``ranks``, ``thermostat_steps``, ``nve_steps`` (the NVE length
-        of a bounce: approach over the thermal registry's gap plus the bounce window, steps), ``nve_steps_max``
+        of a bounce: approach over the thermal registry's gap plus the bounce window, at most ``nve_steps_max``,
+        steps), ``nve_steps_max``
         (to the end of the stick window, steps), ``estimated_seconds`` (wall, s, a bounce),
         ``memory_mib`` (resident, all ranks together, MiB) and ``rule`` (how, in words).
     """
@@ -69,8 +71,8 @@ def estimate_collision(radius: float, velocity: float, thermostat_steps: int = D
     ranks = checked_ranks(ranks)
     n = pair_atoms(radius)
     approach = (DEFAULT_GAP - WCA_CUTOFF + drift_gap(n // 2, DEFAULT_TEMPERATURE, steps, dt)) / velocity
-    nve_steps = int(round((approach + max(BOUNCE_WINDOW_MIN, BOUNCE_WINDOW_RADII * radius)) / dt))
     nve_max = int(round((approach + max(STICK_WINDOW_MIN, STICK_WINDOW_RADII * radius)) / dt))
+    nve_steps = min(nve_max, int(round((approach + BOUNCE_WINDOW_BASE + BOUNCE_WINDOW_RADII * radius) / dt)))
     serial = n * (steps + nve_steps) / ATOM_STEPS_PER_SECOND
     seconds = serial if ranks == 1 else serial / (ranks * PARALLEL_EFFICIENCY) + MPI_LAUNCH_SECONDS
     rule = f"{ATOM_STEPS_PER_SECOND:.3g} atom-steps per core-second; NVE ~ approach + bounce window (a stick: " \
@@ -82,5 +84,5 @@ def estimate_collision(radius: float, velocity: float, thermostat_steps: int = D
             "memory_mib": BASE_MEMORY_MIB * ranks + MEMORY_PER_ATOM_KIB * n / 1024.0, "rule": rule}
 
 
-__all__ = ["pair_atoms", "ATOM_STEPS_PER_SECOND", "BOUNCE_WINDOW_MIN", "BOUNCE_WINDOW_RADII", "BASE_MEMORY_MIB",
+__all__ = ["pair_atoms", "ATOM_STEPS_PER_SECOND", "BOUNCE_WINDOW_BASE", "BOUNCE_WINDOW_RADII", "BASE_MEMORY_MIB",
            "MEMORY_PER_ATOM_KIB", "PARALLEL_EFFICIENCY", "MPI_LAUNCH_SECONDS", "estimate_collision"]
