@@ -76,6 +76,19 @@ def test_throw_refuses_spheres_overlapping_past_half_a_radius(tmp_path, capsys):
     assert "--aggregate" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("extra,named", [
+    (["--temperature", "2"], "--temperature"), (["--angle", "95"], "--angle"),
+    (["--cutoff-cross", "2"], "--cutoff-cross"), (["--trajectory"], "--trajectory"),
+    (["--thermostat-steps", "20000000"], "--thermostat-steps")])
+def test_the_dry_run_refuses_what_the_run_would(tmp_path, monkeypatch, capsys, extra, named):
+    """collide --dry-run --temperature 2 printed an estimate for a run that is refused: it checks every input now,
+    as the run does, and makes nothing."""
+    monkeypatch.chdir(tmp_path)
+    assert main(["collide", "--radius", "3", "--velocity", "0.5", *extra, "--dry-run"]) == 2
+    assert f"{named}=" in capsys.readouterr().err
+    assert not list(tmp_path.iterdir())
+
+
 def test_throw_refuses_a_material_or_law_of_another_type():
     """throw(agg, material, None, v) ended in an AttributeError deep inside; it names the argument now."""
     material, law = contact_from(None)

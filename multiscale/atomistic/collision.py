@@ -323,6 +323,21 @@ def adhesive_pair(epsilon_cross: float | None, cutoff_cross: float | None) -> di
     return adhesive_cross(epsilon_cross, DEFAULT_CUTOFF_CROSS if cutoff_cross is None else cutoff_cross)
 
 
+def collision_pair(radius: float, velocity: float, seed: int = 1, temperature: float = DEFAULT_TEMPERATURE,
+                   thermostat_steps: int = DEFAULT_THERMOSTAT_STEPS, dt: float = DEFAULT_DT,
+                   registry: str = DEFAULT_REGISTRY, angle: float = 0.0, epsilon_cross: float | None = None,
+                   cutoff_cross: float | None = None) -> Atoms:
+    """Every input of :func:`run_collision` but the NVE settings checked, as it checks them (ParameterError naming
+    the first bad one, ranges as there; LJ units), and the pair it starts from (:func:`thermal_pair`, which checks
+    the registry, the widened gap and the cross interaction). ``collide --dry-run`` refuses what the run would."""
+    check_real("radius", radius, MIN_RADIUS, MAX_RADIUS)
+    check_real("velocity", velocity, 0.0, MAX_VELOCITY, lo_open=True)
+    check_real("angle", angle, 0.0, MAX_ANGLE, hi_open=True)
+    checked_protocol(temperature, thermostat_steps, dt, seed)
+    cross = adhesive_pair(epsilon_cross, cutoff_cross)
+    return thermal_pair(radius, temperature, thermostat_steps, dt, registry, cross)
+
+
 def run_collision(radius: float, velocity: float, seed: int = 1, temperature: float = DEFAULT_TEMPERATURE,
                   thermostat_steps: int = DEFAULT_THERMOSTAT_STEPS, dt: float = DEFAULT_DT, ranks: int = 1,
                   registry: str = DEFAULT_REGISTRY, angle: float = 0.0, epsilon_cross: float | None = None,
@@ -379,12 +394,8 @@ def run_collision(radius: float, velocity: float, seed: int = 1, temperature: fl
         LAMMPS failed (see :func:`collide`).
     """
     t0 = time.perf_counter()
-    check_real("radius", radius, MIN_RADIUS, MAX_RADIUS)
-    check_real("velocity", velocity, 0.0, MAX_VELOCITY, lo_open=True)
-    check_real("angle", angle, 0.0, MAX_ANGLE, hi_open=True)
-    checked_protocol(temperature, thermostat_steps, dt, seed)
-    cross = adhesive_pair(epsilon_cross, cutoff_cross)
-    pair = thermal_pair(radius, temperature, thermostat_steps, dt, registry, cross)  # checks registry, gap, cross
+    pair = collision_pair(radius, velocity, seed, temperature, thermostat_steps, dt, registry, angle, epsilon_cross,
+                          cutoff_cross)
     trajectory = _checked_trajectory(collide_kwargs.pop("trajectory", None))
     log_file = collide_kwargs.pop("log_file", None)
     observed = dict(observer=collide_kwargs.pop("observer", None),
@@ -414,4 +425,4 @@ def _thermalize_and_collide(pair: Atoms, velocity: float, protocol: tuple, therm
     return collide(hot, velocity, dt, **collide_kwargs)
 
 
-__all__ = ["StopRule", "DUMP_COLUMNS", "adhesive_pair", "collide", "run_collision"]
+__all__ = ["StopRule", "DUMP_COLUMNS", "adhesive_pair", "collide", "collision_pair", "run_collision"]

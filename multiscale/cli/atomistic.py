@@ -11,7 +11,7 @@ from .. import __version__
 from ..atomistic.adhesion import (DEFAULT_CONTACT_STEPS, DEFAULT_CUTOFF_CROSS, DEFAULT_EPSILON_CROSS,
                                   measure_adhesion, save_adhesion)
 from ..atomistic.build import DEFAULT_RADIUS
-from ..atomistic.collision import run_collision
+from ..atomistic.collision import collision_pair, run_collision
 from ..atomistic.protocol import (DEFAULT_DT, DEFAULT_REGISTRY, DEFAULT_TEMPERATURE, DEFAULT_THERMOSTAT_STEPS,
                                   REGISTRIES)
 from ..atomistic.cost import estimate_collision
@@ -77,7 +77,14 @@ def add_collide(sp) -> None:
 
 def do_collide(args) -> dict:
     """One collision (or its --dry-run estimate); result.json, budget.csv and a trajectory in --out."""
-    if args.dry_run:
+    out = None if args.out is None else Path(args.out)
+    if args.trajectory and out is None:
+        raise ParameterError("--trajectory", True, "used together with --out DIR (the trajectory goes there)")
+    if out is not None:
+        lammps_path("--out", fresh_folder("--out", out))  # the log and trajectory paths go to LAMMPS: checked
+    if args.dry_run:  # refuses what the run would: every input checked, nothing made
+        collision_pair(args.radius, args.velocity, args.seed, args.temperature, args.thermostat_steps, args.dt,
+                       args.registry, args.angle, args.epsilon_cross, args.cutoff_cross)
         est = estimate_collision(args.radius, args.velocity, args.thermostat_steps, args.dt, ranks=args.ranks)
         if not args.json:
             print(f"R = {args.radius:g} sigma: {est['n_atoms']} atoms ({est['n_per_particle']} per particle), "
@@ -85,12 +92,8 @@ def do_collide(args) -> dict:
                   f"rank{'s' if est['ranks'] > 1 else ''}: "
                   f"~{est['estimated_seconds']:.0f} s, ~{est['memory_mib']:.0f} MiB ({est['rule']})")
         return est
-    out = None if args.out is None else Path(args.out)
-    if args.trajectory and out is None:
-        raise ParameterError("--trajectory", True, "used together with --out DIR (the trajectory goes there)")
     kwargs = {}
     if out is not None:
-        lammps_path("--out", fresh_folder("--out", out))  # the log and trajectory paths go to LAMMPS: checked
         out.mkdir(parents=True, exist_ok=True)
         kwargs["log_file"] = out / "log.lammps"
         if args.trajectory:
