@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 from ase import Atoms
 
-from .errors import ParameterError
+from .errors import ParameterError, check_path
 from .io import atomic_target, read_json
 from .lammps import lammps_path
 
@@ -293,7 +293,7 @@ def run_trajectory(run_dir: str | Path, units: str) -> tuple[dict, Path]:
     ParameterError
         No such folder or ``result.json``, a result of another stage, or no trajectory written.
     """
-    folder = Path(run_dir)
+    folder = Path(check_path("run_dir", run_dir))
     try:
         result = read_json(folder / "result.json")
     except (OSError, ValueError):

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Iterable
 from numbers import Integral, Real
 
 
@@ -205,7 +206,11 @@ def check_reals(name: str, values, lo: float | None = None, hi: float | None = N
         two values print alike at :data:`NAME_DIGITS` significant digits (``1`` and ``1.0000001``): runs are named
         by their values, so such two would share a run folder.
     """
-    values = [values] if isinstance(values, Real) else list(values)
+    if isinstance(values, Real):
+        values = [values]
+    elif isinstance(values, (str, bytes)) or not isinstance(values, Iterable):
+        raise ParameterError(name, values, f"a number or a list of numbers in [{lo}, {hi}]")
+    values = list(values)
     out = sorted(check_real(name, v, lo, hi, lo_open=lo_open, hi_open=hi_open) for v in values)
     for a, b in zip(out, out[1:], strict=False):
         if f"{a:.{NAME_DIGITS}g}" == f"{b:.{NAME_DIGITS}g}":
@@ -216,13 +221,14 @@ def check_reals(name: str, values, lo: float | None = None, hi: float | None = N
     return out
 
 
-__all__ = ["NAME_DIGITS", "MultiscaleError", "ParameterError", "LammpsError", "SimulationError", "WriteError",
-           "check_real", "check_int", "check_reals"]
-
-
 def check_path(name: str, value) -> str | os.PathLike:
     """Return ``value`` if it is a file-system path (str or os.PathLike, not empty); ParameterError naming
     ``name`` otherwise (a number or None where a folder was meant)."""
     if not isinstance(value, (str, os.PathLike)) or not os.fspath(value):
         raise ParameterError(name, value if value is None else type(value).__name__, "a path (str or os.PathLike)")
     return value
+
+
+__all__ = ["NAME_DIGITS", "MultiscaleError", "ParameterError", "LammpsError", "SimulationError", "WriteError",
+           "check_real", "check_int", "check_reals", "check_path"]
+

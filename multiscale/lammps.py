@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import LammpsError, ParameterError
+from .errors import LammpsError, ParameterError, check_path
 
 _MPI_LIBRARY = "libmpi.so.12"
 _SAFE_WORD = re.compile(r"^[A-Za-z0-9_./+\-=:,@]+$")
@@ -223,9 +223,10 @@ def lammps_path(name: str, path, quoted: bool = True) -> str:
     Raises
     ------
     ParameterError
-        A quote, ``$``, ``#``, ``&`` or a line break in the path (LAMMPS would read them as syntax).
+        Not a path (str or os.PathLike), or a quote, ``$``, ``#``, ``&`` or a line break in it (LAMMPS would read
+        them as syntax).
     """
-    text = os.fspath(path)
+    text = os.fspath(check_path(name, path))
     if not isinstance(text, str) or not text or set(text) & _PATH_REFUSED:
         raise ParameterError(name, text, "a path without quotes, $, #, & or line breaks (it is passed to LAMMPS; "
                                          "spaces are fine)")

@@ -12,7 +12,7 @@ from collections.abc import Callable, Hashable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import MultiscaleError, ParameterError
+from .errors import MultiscaleError, ParameterError, check_path
 from .io import remove_temporaries, rescued, write_json
 from .lock import FolderLock, process_start
 from .provenance.records import source_hash
@@ -94,7 +94,7 @@ class Study:
     """
 
     def __init__(self, out: str | Path, command: str, flag: str = "--out"):
-        self.out, self.command, self.flag = Path(out), command, flag
+        self.out, self.command, self.flag = Path(check_path(flag.lstrip("-") or "out", out)), command, flag
         self._lock = FolderLock(self.out, command, flag)
 
     def __enter__(self) -> Study:

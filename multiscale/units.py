@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 
-from .errors import check_real
+from .errors import ParameterError, check_real
 
 #: LAMMPS ``units metal`` constants (src/update.cpp, LAMMPS 22Jul2025): mvv2e converts amu*A^2/ps^2 to eV,
 #: boltz is kB in eV/K. A test checks them against the running engine.
@@ -49,13 +49,13 @@ def lj_to_metal(value, quantity: str):
 
     Raises
     ------
-    ValueError
-        If ``quantity`` is not a key of :data:`LJ_TO_METAL`.
+    ParameterError
+        If ``quantity`` is not a key of :data:`LJ_TO_METAL` (a ValueError).
     """
     try:
         return value * LJ_TO_METAL[quantity]
     except KeyError:
-        raise ValueError(f"quantity={quantity!r} is not allowed: use one of {sorted(LJ_TO_METAL)}") from None
+        raise ParameterError("quantity", quantity, f"one of {sorted(LJ_TO_METAL)}") from None
 
 
 def metal_to_lj(value, quantity: str):
@@ -75,13 +75,13 @@ def metal_to_lj(value, quantity: str):
 
     Raises
     ------
-    ValueError
-        If ``quantity`` is not a key of :data:`LJ_TO_METAL`.
+    ParameterError
+        If ``quantity`` is not a key of :data:`LJ_TO_METAL` (a ValueError).
     """
     try:
         return value / LJ_TO_METAL[quantity]
     except KeyError:
-        raise ValueError(f"quantity={quantity!r} is not allowed: use one of {sorted(LJ_TO_METAL)}") from None
+        raise ParameterError("quantity", quantity, f"one of {sorted(LJ_TO_METAL)}") from None
 
 
 def describe_lj_mapping() -> dict:
@@ -175,7 +175,7 @@ class DEMUnits:
         try:
             l, m, t = self.DIMENSIONS[quantity]
         except KeyError:
-            raise ValueError(f"quantity={quantity!r} is not allowed: use one of {sorted(self.DIMENSIONS)}") from None
+            raise ParameterError("quantity", quantity, f"one of {sorted(self.DIMENSIONS)}") from None
         return self.diameter ** l * self.mass ** m * self.time ** t
 
     def to_reduced(self, value, quantity: str):

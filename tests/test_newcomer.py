@@ -16,6 +16,7 @@ from ase import Atoms
 from multiscale import progress
 from multiscale.atomistic import cost
 from multiscale.atomistic.build import colliding_pair
+from multiscale.atomistic import run_collision, to_universe
 from multiscale.atomistic.sweep import run_sweep
 from multiscale.bridge import load_handoff
 from multiscale.bridge.chain import fit_dissipation, sweep_store_and_record
@@ -23,9 +24,13 @@ from multiscale.bridge.calibration import check_impact_speeds, law_restitution, 
 from multiscale.cli import main
 from multiscale.errors import ParameterError
 from multiscale.mesoscale import throw
+from multiscale.mesoscale.campaign import run_campaign
 from multiscale.mesoscale.contact_law import contact_from
+from multiscale.mesoscale.fragments import find_fragments
+from multiscale.provenance import Store
 from multiscale.provenance.handoff import HandoffError
-from multiscale.statistics import fit_power_law
+from multiscale.statistics import fit_power_law, fit_power_law_clauset
+from multiscale.units import lj_to_metal
 
 
 def test_restitution_refuses_speeds_where_the_spheres_pass_through(r3_chain, capsys):
@@ -86,6 +91,36 @@ def test_the_dry_run_refuses_what_the_run_would(tmp_path, monkeypatch, capsys, e
     monkeypatch.chdir(tmp_path)
     assert main(["collide", "--radius", "3", "--velocity", "0.5", *extra, "--dry-run"]) == 2
     assert f"{named}=" in capsys.readouterr().err
+    assert not list(tmp_path.iterdir())
+
+
+def test_a_path_argument_of_another_type_is_named(tmp_path):
+    """run_collision(trajectory=5), run_sweep(..., out=5) and to_universe(None) ended in os.fspath's TypeError."""
+    with pytest.raises(ParameterError, match="trajectory='int'.*path"):
+        run_collision(3.0, 0.5, thermostat_steps=10, trajectory=5)
+    with pytest.raises(ParameterError, match="out='int'.*path"):
+        run_sweep(3.0, [0.5], 1, 5)
+    with pytest.raises(ParameterError, match="run_dir=None.*path"):
+        to_universe(None)
+
+
+def test_more_arguments_of_another_type_are_named(tmp_path):
+    """run_campaign(..., velocities=None / out=None), Store(5), find_fragments(None, ...), mismatched radii,
+    fit_power_law_clauset("abc") and an unknown unit quantity ended in TypeError/ValueError from deep inside."""
+    with pytest.raises(ParameterError, match="velocities=None"):
+        run_campaign(20, 1, None, tmp_path / "c")
+    with pytest.raises(ParameterError, match="out=None.*path"):
+        run_campaign(20, 1, [1.0], None)
+    with pytest.raises(ParameterError, match="path='int'"):
+        Store(5)
+    with pytest.raises(ParameterError, match="positions="):
+        find_fragments(None, np.ones(3), 0.1)
+    with pytest.raises(ParameterError, match="radii=.*one radius per sphere"):
+        find_fragments(np.zeros((3, 3)), np.ones(2), 0.1)
+    with pytest.raises(ParameterError, match="sizes='str'"):
+        fit_power_law_clauset("abc")
+    with pytest.raises(ParameterError, match="quantity='furlong'"):
+        lj_to_metal(1.0, "furlong")
     assert not list(tmp_path.iterdir())
 
 

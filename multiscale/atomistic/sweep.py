@@ -14,7 +14,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 
-from ..errors import ParameterError, check_int, check_real, check_reals
+from ..errors import ParameterError, check_int, check_path, check_real, check_reals
 from ..io import atomic_target, read_json, relative_to_folder, write_json
 from ..plots import plot_restitution
 from ..provenance import Store, atoms_hash, quantity
@@ -316,7 +316,7 @@ def run_sweep(radius: float, velocities=DEFAULT_VELOCITIES, seeds=DEFAULT_SEEDS,
     """
     radius, velocities, seed_list = _checked_sweep(radius, velocities, seeds)
     temperature, thermostat_steps, dt, _ = checked_protocol(temperature, thermostat_steps, dt, seed_list[0])
-    settings, out = NVESettings(**nve_kwargs), Path(out)
+    settings, out = NVESettings(**nve_kwargs), Path(check_path("out", out))
     workers = None if workers is None else check_int("workers", workers, 1, MAX_WORKERS)
     cross = adhesive_pair(epsilon_cross, cutoff_cross)
     pair_id = atoms_hash(pair := thermal_pair(radius, temperature, thermostat_steps, dt, registry, cross))

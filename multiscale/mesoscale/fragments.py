@@ -58,6 +58,17 @@ def contact_link_distance(material, normal: str = "jkr") -> float:
     return gap if gap > 0 else TOUCH_TOLERANCE
 
 
+def sphere_centres(positions) -> np.ndarray:
+    """``positions`` as a float (N, 3) array; ParameterError naming them otherwise (None, text, another shape)."""
+    try:
+        x = np.asarray(positions, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError("positions", type(positions).__name__, "an (N, 3) array of numbers") from None
+    if x.ndim != 2 or x.shape[1] != 3:
+        raise ParameterError("positions", x.shape, "an (N, 3) array")
+    return x
+
+
 def link_pairs(positions: np.ndarray, radii, link_distance: float = TOUCH_TOLERANCE) -> np.ndarray:
     """Index pairs of spheres whose surface gap |x_i - x_j| - r_i - r_j is at most ``link_distance``.
 
@@ -80,10 +91,11 @@ def link_pairs(positions: np.ndarray, radii, link_distance: float = TOUCH_TOLERA
     ParameterError
         ``positions`` is not an (N, 3) array, a position is not finite, a radius is <= 0, or ``link_distance`` < 0.
     """
-    x = np.asarray(positions, dtype=float)
-    if x.ndim != 2 or x.shape[1] != 3:
-        raise ParameterError("positions", x.shape, "an (N, 3) array")
-    r = np.broadcast_to(np.asarray(radii, dtype=float), (len(x),))
+    x = sphere_centres(positions)
+    try:
+        r = np.broadcast_to(np.asarray(radii, dtype=float), (len(x),))
+    except (TypeError, ValueError):
+        raise ParameterError("radii", np.shape(radii), f"a float or one radius per sphere ({len(x)},)") from None
     if np.any(r <= 0) or not np.all(np.isfinite(x)):
         raise ParameterError("radii", "non-positive radius or non-finite position", "finite positions, radii > 0")
     gap = check_real("link_distance", link_distance, 0.0, None)
@@ -223,7 +235,7 @@ def find_fragments(positions, radii=None, link_distance: float = TOUCH_TOLERANCE
     elif radii is None and pairs is None:
         raise ParameterError("radii", None, "sphere radii > 0 (a float or one per sphere), or Atoms with "
                                            "arrays['radius'] as positions")
-    x = np.asarray(positions, dtype=float)
+    x = sphere_centres(positions)
     n = len(x)
     if pairs is None:
         pairs = link_pairs(x, radii, link_distance)
@@ -305,4 +317,4 @@ def size_distribution(fragment_sets: list[Fragments], exclude_largest: bool = Fa
 
 
 __all__ = ["TOUCH_TOLERANCE", "Fragments", "contact_link_distance", "find_fragments", "link_pairs", "pair_overlaps",
-           "size_distribution", "size_fractions"]
+           "size_distribution", "size_fractions", "sphere_centres"]

@@ -17,7 +17,7 @@ import ase
 import scipy
 
 from .. import __version__
-from ..errors import MultiscaleError
+from ..errors import MultiscaleError, check_path
 from ..io import write_atomic
 from ..lammps import engine_info
 
@@ -154,7 +154,7 @@ class Store:
     """
 
     def __init__(self, path: str | Path, create: bool = True):
-        self.path = Path(path)
+        self.path = Path(check_path("path", path))
         if create:
             (self.path / "cache").mkdir(parents=True, exist_ok=True)
         elif not (self.path / "cache").is_dir():

@@ -216,7 +216,10 @@ def fit_power_law(sizes, x_min: int = 1, x_max: int | None = None) -> PowerLawFi
 
 def _as_sizes(sizes) -> np.ndarray:
     """Sizes as an int64 array (possibly empty), or ParameterError."""
-    x = np.asarray(sizes, dtype=float).ravel()
+    try:
+        x = np.asarray(sizes, dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise ParameterError("sizes", type(sizes).__name__, "a sequence of positive integers") from None
     if not np.all(np.isfinite(x)) or np.any(x < 1) or np.any(x != np.round(x)):
         raise ParameterError("sizes", "non-positive/non-integer sizes", "positive integers (sphere counts)")
     return x.astype(np.int64)
