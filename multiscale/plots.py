@@ -4,11 +4,12 @@ for a figure of several panels) or on a new figure otherwise, saves a PNG when g
 Units are those of the data passed in (named on the axes)."""
 from __future__ import annotations
 
+from collections.abc import Iterable
 from pathlib import Path
 
 import numpy as np
 
-from .errors import ParameterError
+from .errors import ParameterError, check_path
 from .io import atomic_target
 
 #: Resolution of saved figures (dots per inch).
@@ -96,7 +97,7 @@ def save(fig, path: str | Path | None, dpi: int = DPI) -> Path | None:
     """
     if path is None:
         return None
-    path = Path(path)
+    path = Path(check_path("path", path))
     with atomic_target(path) as tmp:
         fig.figure.savefig(tmp, dpi=dpi, format=path.suffix.lstrip(".") or "png")
     return path
@@ -265,7 +266,14 @@ def plot_impact(frames, labels=None, times=None, ax=None, path: str | Path | Non
     multiscale.errors.ParameterError
         No frames, ``times`` without ``info['time']``, a sphere without a label, or not one Axes per snapshot.
     """
-    frames = [frames] if hasattr(frames, "positions") else list(frames)
+    if path is not None:
+        check_path("path", path)  # before anything is drawn
+    if hasattr(frames, "positions"):
+        frames = [frames]
+    elif isinstance(frames, Iterable) and not isinstance(frames, (str, bytes)):
+        frames = list(frames)
+    else:
+        raise ParameterError("frames", type(frames).__name__, "an ase.Atoms or a list of them")
     chosen = [frames[i] for i in _impact_snapshots(frames, times, panels)]
     spheres = [_impact_ids(f) for f in chosen]
     colours = np.asarray(_fragment_colours(_impact_labels(frames, labels, spheres)), dtype=object)

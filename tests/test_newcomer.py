@@ -25,8 +25,9 @@ from multiscale.cli import main
 from multiscale.errors import ParameterError
 from multiscale.mesoscale import throw
 from multiscale.mesoscale.campaign import run_campaign
-from multiscale.mesoscale.contact_law import contact_from
+from multiscale.mesoscale.contact_law import bond_overlap, contact_from
 from multiscale.mesoscale.fragments import find_fragments
+from multiscale.plots import plot_impact
 from multiscale.provenance import Store
 from multiscale.provenance.handoff import HandoffError
 from multiscale.statistics import fit_power_law, fit_power_law_clauset
@@ -121,6 +122,13 @@ def test_more_arguments_of_another_type_are_named(tmp_path):
         fit_power_law_clauset("abc")
     with pytest.raises(ParameterError, match="quantity='furlong'"):
         lj_to_metal(1.0, "furlong")
+    material, law = contact_from(None)
+    with pytest.raises(ParameterError, match="law='NoneType'"):
+        bond_overlap(material, None)
+    with pytest.raises(ParameterError, match="frames='NoneType'"):
+        plot_impact(None)
+    with pytest.raises(ParameterError, match="path='int'"):
+        plot_impact([Atoms("H", positions=[[0, 0, 1]])], path=5)
     assert not list(tmp_path.iterdir())
 
 

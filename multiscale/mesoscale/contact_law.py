@@ -10,7 +10,7 @@ from pathlib import Path
 from .. import laws
 from ..laws import ContactModel, DampingTable
 from ..provenance import handoff
-from .material import REPORT_REGIME, Material
+from .material import REPORT_REGIME, Material, check_material_and_law
 
 #: The report's section 3.3 coefficients used when no hand-off file is given: eta_n = 50, mu = 0.5.
 REPORT_DAMPING, REPORT_FRICTION = 50.0, 0.5
@@ -88,6 +88,7 @@ def bond_overlap(material: Material, law: ContactModel) -> float:
     float
         The overlap delta0 >= 0, d.
     """
+    check_material_and_law(material, law)
     return law.normal.bond_overlap(material.pair_contact())
 
 

@@ -265,4 +265,4 @@ def check_material_and_law(material, law) -> None:
     for name, value, kind in (("material", material, Material), ("law", law, ContactModel)):
         if not isinstance(value, kind):
             raise ParameterError(name, type(value).__name__,
-                                 f"a {kind.__name__} (e.g. from multiscale.mesoscale.contact_law.contact_from)")
+                                 f"a {kind.__name__} (e.g. from multiscale.mesoscale.from_handoff(doc))")
