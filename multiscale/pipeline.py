@@ -50,6 +50,8 @@ def check_scene(scene: Scene, workers: int | None = None) -> None:
     multiscale.errors.ParameterError
         Naming the scene key (``mesoscale.prefactor``, ``mesoscale.velocities``) or ``workers``.
     """
+    if not isinstance(scene, Scene):
+        raise ParameterError("scene", type(scene).__name__, "a Scene (multiscale.scene.load_scene(path))")
     if workers is not None:
         check_int("workers", workers, 1, MAX_WORKERS)
     m = scene.mesoscale  # the campaign's speeds and aggregates are refused now, not after the sweep and the bridge

@@ -19,7 +19,7 @@ from .atomistic.protocol import (DEFAULT_REGISTRY, DEFAULT_THERMOSTAT_STEPS, MAX
 from .atomistic.sweep import DEFAULT_SEEDS, DEFAULT_VELOCITIES, MAX_SEEDS
 from .bridge.chain import DEFAULT_TARGET, TARGETS
 from .bridge.dissipation import MIN_SPEEDS
-from .errors import ParameterError, check_int, check_real, check_reals
+from .errors import ParameterError, check_int, check_path, check_real, check_reals
 from .mesoscale.aggregate import DEFAULT_FRACTAL_DIMENSION, DEFAULT_METHOD, DEFAULT_PREFACTOR, MAX_SPHERES, METHODS
 from .mesoscale.campaign import MAX_CLUSTERS, MAX_IMPACT_SPEED
 from .laws import lookup
@@ -358,6 +358,7 @@ def scene_path(path: str | Path | None = None) -> Path:
     """
     if path is None:
         return DEFAULT_SCENE
+    check_path("scene", path)
     shipped = SCENE_DIR / f"{path}.toml"
     if isinstance(path, str) and "/" not in path and not path.endswith(".toml") and shipped.is_file():
         return shipped

@@ -24,9 +24,11 @@ from multiscale.bridge.calibration import check_impact_speeds, law_restitution, 
 from multiscale.cli import main
 from multiscale.errors import ParameterError
 from multiscale.mesoscale import throw
+from multiscale.mesoscale import read_spheres, write_aggregate
 from multiscale.mesoscale.campaign import run_campaign
 from multiscale.mesoscale.contact_law import bond_overlap, contact_from
 from multiscale.mesoscale.fragments import find_fragments
+from multiscale.pipeline import plan_pipeline, run_pipeline
 from multiscale.plots import plot_impact
 from multiscale.provenance import Store
 from multiscale.provenance.handoff import HandoffError
@@ -129,6 +131,14 @@ def test_more_arguments_of_another_type_are_named(tmp_path):
         plot_impact(None)
     with pytest.raises(ParameterError, match="path='int'"):
         plot_impact([Atoms("H", positions=[[0, 0, 1]])], path=5)
+    with pytest.raises(ParameterError, match="atoms='NoneType'"):
+        write_aggregate(None, tmp_path / "a.extxyz")
+    with pytest.raises(ParameterError, match="FILE=None.*path"):
+        read_spheres(None)
+    with pytest.raises(ParameterError, match="scene='int'"):
+        run_pipeline(3, tmp_path / "p")
+    with pytest.raises(ParameterError, match="scene='NoneType'.*Scene"):
+        plan_pipeline(None)
     assert not list(tmp_path.iterdir())
 
 

@@ -17,7 +17,7 @@ from ase import Atoms
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
-from ..errors import MultiscaleError, ParameterError, check_int, check_real
+from ..errors import MultiscaleError, ParameterError, check_int, check_path, check_real
 from .timestep import MAX_OVERLAP_FRACTION
 
 #: Aggregation methods :func:`generate` accepts.
@@ -439,6 +439,9 @@ def write_aggregate(atoms: Atoms, path) -> None:
     -----
     ``atoms.info['growth']`` (the growth history) is not written: it stays in memory; ``atoms`` is not modified.
     """
+    if not isinstance(atoms, Atoms):
+        raise ParameterError("atoms", type(atoms).__name__, "an aggregate as ase.Atoms (generate(...))")
+    check_path("path", path)
     out = atoms.copy()
     out.info = {k: v for k, v in atoms.info.items() if k != "growth"}
     ase.io.write(path, out, format="extxyz")

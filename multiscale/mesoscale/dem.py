@@ -15,7 +15,7 @@ from ase import Atoms
 from ase.io.formats import UnknownFileTypeError
 from scipy.spatial import cKDTree
 
-from ..errors import ParameterError
+from ..errors import ParameterError, check_path
 from ..lammps import Engine, new_instance, number
 from ..laws import ContactModel, FlatWall
 from .material import Material
@@ -73,7 +73,7 @@ def read_spheres(path, name: str = "FILE") -> Atoms:
         The file does not exist, holds no sphere, has no per-sphere radii, a non-finite position or radius, a
         radius <= 0 or two coincident centres.
     """
-    path = Path(path)
+    path = Path(check_path(name, path))
     if not path.is_file():
         raise ParameterError(name, str(path), "an existing extxyz file with per-sphere radii")
     try:
