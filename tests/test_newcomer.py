@@ -32,7 +32,7 @@ from multiscale.pipeline import plan_pipeline, run_pipeline
 from multiscale.plots import plot_impact
 from multiscale.provenance import Store
 from multiscale.provenance.handoff import HandoffError
-from multiscale.statistics import fit_power_law, fit_power_law_clauset
+from multiscale.statistics import fit_power_law, fit_power_law_clauset, report_estimator
 from multiscale.units import lj_to_metal
 
 
@@ -139,6 +139,13 @@ def test_more_arguments_of_another_type_are_named(tmp_path):
         run_pipeline(3, tmp_path / "p")
     with pytest.raises(ParameterError, match="scene='NoneType'.*Scene"):
         plan_pipeline(None)
+    for bad, named in ((None, "size_sets="), ([[1, 2], "x"], "size_sets\\[1\\]=")):
+        with pytest.raises(ParameterError, match=named):
+            report_estimator(bad)
+    with pytest.raises(ParameterError, match="windows=\\[1\\]"):
+        report_estimator([[1, 2]], [(1,)])
+    with pytest.raises(ParameterError, match="rng='seed'"):
+        report_estimator([[1, 2]], rng="seed")
     assert not list(tmp_path.iterdir())
 
 

@@ -7,6 +7,9 @@ Sizes in spheres; fractions and alpha dimensionless.
 """
 from __future__ import annotations
 
+from collections.abc import Iterable
+from numbers import Integral
+
 import numpy as np
 
 from ..errors import ParameterError, check_int
@@ -19,9 +22,14 @@ N_RESAMPLES = 1000
 
 def _size_sets(size_sets) -> list[np.ndarray]:
     """Each run's ejected sizes as an int64 array, or ParameterError."""
+    if isinstance(size_sets, (str, bytes)) or not isinstance(size_sets, Iterable):
+        raise ParameterError("size_sets", type(size_sets).__name__, "one sequence of ejected sizes per run")
     out = []
     for k, s in enumerate(size_sets):
-        x = np.asarray(s, dtype=float).ravel()
+        try:
+            x = np.asarray(s, dtype=float).ravel()
+        except (TypeError, ValueError):
+            raise ParameterError(f"size_sets[{k}]", type(s).__name__, "a sequence of positive integers") from None
         if not np.all(np.isfinite(x)) or np.any(x < 1) or np.any(x != np.round(x)):
             raise ParameterError(f"size_sets[{k}]", "non-positive/non-integer sizes", "positive integers (spheres)")
         out.append(x.astype(np.int64))
@@ -73,13 +81,19 @@ def report_estimator(size_sets, windows=DEFAULT_WINDOWS, n_resamples: int = N_RE
     sets = _size_sets(size_sets)
     n_resamples = check_int("n_resamples", n_resamples, 0, None)
     wins = []
+    if isinstance(windows, (str, bytes)) or not isinstance(windows, Iterable):
+        raise ParameterError("windows", windows, "a sequence of [lo, hi] size windows")
     for w in windows:
+        if isinstance(w, (str, bytes)) or not isinstance(w, Iterable) or len(w := list(w)) != 2:
+            raise ParameterError("windows", w, "[lo, hi] with 1 <= lo < hi (spheres)")
         lo, hi = (check_int("windows", v, 1, None) for v in w)
         if hi <= lo:
             raise ParameterError("windows", list(w), "[lo, hi] with 1 <= lo < hi (spheres)")
         wins.append((lo, hi))
     top = max(hi for _, hi in wins)
     mean, used = mean_fractions(sets, top)
+    if not (rng is None or isinstance(rng, (np.random.Generator, Integral))):
+        raise ParameterError("rng", rng, "None, an int seed or a numpy.random.Generator")
     rng = np.random.default_rng(rng)
     picks = [rng.integers(0, len(sets), len(sets)) for _ in range(n_resamples)] if sets else []
     boot = [mean_fractions([sets[i] for i in p], top)[0] for p in picks]
