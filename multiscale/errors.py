@@ -229,6 +229,18 @@ def check_path(name: str, value) -> str | os.PathLike:
     return value
 
 
+def check_items(name: str, values, kind: type, what: str) -> list:
+    """``values`` as a list if it is a sequence (not text) of ``kind``; ParameterError naming ``name`` and ``what``
+    (e.g. "the run dicts of a campaign") otherwise."""
+    if isinstance(values, (str, bytes)) or not isinstance(values, Iterable):
+        raise ParameterError(name, type(values).__name__, what)
+    values = list(values)
+    bad = next((v for v in values if not isinstance(v, kind)), None)
+    if bad is not None:
+        raise ParameterError(name, f"an item of type {type(bad).__name__}", what)
+    return values
+
+
 __all__ = ["NAME_DIGITS", "MultiscaleError", "ParameterError", "LammpsError", "SimulationError", "WriteError",
-           "check_real", "check_int", "check_reals", "check_path"]
+           "check_real", "check_int", "check_reals", "check_path", "check_items"]
 

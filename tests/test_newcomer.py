@@ -24,7 +24,8 @@ from multiscale.bridge.calibration import check_impact_speeds, law_restitution, 
 from multiscale.cli import main
 from multiscale.errors import ParameterError
 from multiscale.mesoscale import throw
-from multiscale.mesoscale import read_spheres, write_aggregate
+from multiscale.bridge import fit_restitution
+from multiscale.mesoscale import fit_alpha, read_spheres, size_distribution, statistics, write_aggregate
 from multiscale.mesoscale.campaign import run_campaign
 from multiscale.mesoscale.contact_law import bond_overlap, contact_from
 from multiscale.mesoscale.fragments import find_fragments
@@ -146,6 +147,14 @@ def test_more_arguments_of_another_type_are_named(tmp_path):
         report_estimator([[1, 2]], [(1,)])
     with pytest.raises(ParameterError, match="rng='seed'"):
         report_estimator([[1, 2]], rng="seed")
+    with pytest.raises(ParameterError, match="runs='NoneType'"):
+        statistics(None)
+    with pytest.raises(ParameterError, match="stats=.*str"):
+        fit_alpha(["x"])
+    with pytest.raises(ParameterError, match="fragment_sets="):
+        size_distribution("abc")
+    with pytest.raises(ParameterError, match="runs='NoneType'"):
+        fit_restitution(None)
     assert not list(tmp_path.iterdir())
 
 

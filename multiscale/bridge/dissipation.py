@@ -14,7 +14,7 @@ import numpy as np
 from scipy.optimize import curve_fit
 
 from ..atomistic.protocol import DEFAULT_MAX_BUDGET_ERROR
-from ..errors import MultiscaleError, ParameterError
+from ..errors import MultiscaleError, ParameterError, check_items
 from ..plots import canvas, save
 
 #: Runs are used when |energy error| <= this fraction of the initial centre-of-mass kinetic energy (the bound that
@@ -250,6 +250,7 @@ def fit_restitution(runs: list[dict], form: str | None = None,
     """
     if form is not None and form not in FORMS:
         raise ParameterError("form", form, f"one of {', '.join(FORMS)}")
+    runs = check_items("runs", runs, dict, "a list of run dicts (a sweep's runs, velocity and restitution each)")
     speeds, means, stderr, counts = speed_table(runs, key)
     if len(speeds) < 2:
         raise FitError(f"{len(speeds)} usable speed(s): a dissipation fit needs several speeds spanning the plateau "

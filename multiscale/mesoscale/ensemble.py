@@ -10,6 +10,7 @@ from scipy.optimize import curve_fit
 from scipy.stats import chi2 as chi2_distribution
 from scipy.stats import linregress
 
+from ..errors import ParameterError, check_items
 from .fragments import size_fractions
 from ..statistics.figure8 import report_estimator
 from ..statistics.powerlaw import fit_power_law_clauset
@@ -49,6 +50,9 @@ def speed_statistics(group: list[dict]) -> dict:
         then ``alpha_note`` repeats the reason; ``report_estimator``: the report's Figure 8 slope over the windows
         1-5 and 1-10 sizes, runs resampled (:func:`~multiscale.statistics.figure8.report_estimator`).
     """
+    group = check_items("group", group, dict, "a non-empty list of one speed's run dicts (runs/*.json)")
+    if not group:
+        raise ParameterError("group", "[]", "a non-empty list of one speed's run dicts (runs/*.json)")
     k = len(group)
     shattering = [(r["n_spheres"] - r["largest_fragment"]) / r["n_spheres"] for r in group]
     sizes, table = size_fractions([r["ejected_sizes"] for r in group])
@@ -71,6 +75,7 @@ def speed_statistics(group: list[dict]) -> dict:
 
 def statistics(runs: list[dict]) -> list[dict]:
     """:func:`speed_statistics` of each speed present in ``runs``, in increasing speed."""
+    runs = check_items("runs", runs, dict, "a list of run dicts (a campaign's runs/*.json)")
     return [speed_statistics([r for r in runs if r["velocity"] == v]) for v in sorted({r["velocity"] for r in runs})]
 
 
@@ -138,6 +143,7 @@ def fit_alpha(stats: list[dict]) -> dict | None:
         parameters + 1) with a ``note``; None where fewer than :data:`MIN_ALPHA_POINTS` speeds have an interval.
         None altogether with fewer than :data:`MIN_ALPHA_POINTS` speeds that have a positive alpha.
     """
+    stats = check_items("stats", stats, dict, "the rows of statistics(runs)")
     rows = [r for r in stats if isinstance(r.get("alpha"), dict) and r["alpha"].get("value") is not None]
     pts = [(r["velocity"], r["alpha"]["value"]) for r in rows if r["alpha"]["value"] > 0]
     if len(pts) < MIN_ALPHA_POINTS:

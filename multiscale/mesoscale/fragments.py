@@ -15,7 +15,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from ..errors import ParameterError, check_real
+from ..errors import ParameterError, check_items, check_real
 from ..laws import lookup
 
 
@@ -309,6 +309,7 @@ def size_distribution(fragment_sets: list[Fragments], exclude_largest: bool = Fa
     For every configuration, f_k = (number of fragments of size k) / (number of fragments)
     (:func:`size_fractions`); then mean and standard deviation over the configurations.
     """
+    fragment_sets = check_items("fragment_sets", fragment_sets, Fragments, "a list of Fragments (find_fragments)")
     sets = [f.sizes[1:] if exclude_largest else f.sizes for f in fragment_sets]
     k, frac = size_fractions(sets, max_size)
     std = frac.std(axis=0, ddof=1) if len(frac) > 1 else np.full(len(k), np.nan)
