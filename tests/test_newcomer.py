@@ -25,7 +25,7 @@ from multiscale.cli import main
 from multiscale.errors import ParameterError
 from multiscale.mesoscale import throw
 from multiscale.bridge import fit_restitution
-from multiscale.mesoscale import fit_alpha, read_spheres, size_distribution, statistics, write_aggregate
+from multiscale.mesoscale import fit_alpha, from_handoff, read_spheres, size_distribution, statistics, write_aggregate
 from multiscale.mesoscale.campaign import run_campaign
 from multiscale.mesoscale.contact_law import bond_overlap, contact_from
 from multiscale.mesoscale.fragments import find_fragments
@@ -389,7 +389,7 @@ def test_the_bridge_stage_shows_its_steps_on_a_terminal(r3_chain, tmp_path, monk
     assert "damping table" not in capsys.readouterr().err
 
 
-def test_a_fit_folder_moves_with_its_store(r3_chain, tmp_path, capsys):
+def test_a_fit_folder_moves_with_its_store(r3_chain, tmp_path, capsys, monkeypatch):
     """fit-dissipation's hand-off names its store relative to its own folder (and its bridge.handoff record names
     the file relative to the store): the folder holding both, copied elsewhere, verifies from the copy."""
     doc = json.loads(r3_chain.handoff.read_text())
@@ -406,6 +406,10 @@ def test_a_fit_folder_moves_with_its_store(r3_chain, tmp_path, capsys):
     records = [json.loads(p.read_text()) for p in (tmp_path / "copy" / "sweep" / "store").glob("*/record.json")]
     paths = [r["outputs"]["path"] for r in records if r["kind"] == "bridge.handoff"]  # (other tests' too)
     assert "../../handoff.json" in paths and not any(p.startswith("/") for p in paths), paths
+    monkeypatch.chdir(tmp_path)  # the document read as a dict elsewhere: its relative store is not found, and said
+    with pytest.raises(HandoffError, match="load_handoff\\(path\\)"):
+        from_handoff(doc)
+    assert from_handoff(moved)[0] == from_handoff(load_handoff(moved))[0]
 
 
 def test_a_bundled_handoff_travels_with_its_lineage(r3_chain, tmp_path, capsys):

@@ -8,6 +8,7 @@ import pytest
 from multiscale.cli import main
 from multiscale.errors import ParameterError
 from multiscale.pipeline import run_pipeline
+from multiscale.bridge import load_handoff
 from multiscale.bridge.chain import fit_dissipation
 from multiscale.mesoscale.contact_law import from_handoff
 from multiscale.scene import DEFAULT_SCENE, Scene, load_scene
@@ -164,7 +165,7 @@ def test_a_pipeline_measures_friction_and_rolling_when_the_scene_says_so(tmp_pat
     the adhesive pair, the hand-off says so, the campaign's law carries them and the report lists them."""
     summary = run_pipeline(Scene.from_dict(MEASURED_PHYSICS), tmp_path / "out", workers=2, progress=False)
     assert summary["failed"] == 0
-    doc = json.loads((tmp_path / "out" / "handoff.json").read_text())
+    doc = load_handoff(tmp_path / "out" / "handoff.json")  # the store is named relative to the file's folder
     p = doc["parameters"]
     assert p["friction"]["origin"] == p["rolling_friction"]["origin"] == p["rolling_stiffness"]["origin"] == \
         p["surface_energy"]["origin"] == "measured"

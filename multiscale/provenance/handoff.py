@@ -377,8 +377,11 @@ def parent_errors(doc: dict) -> list[str]:
     try:
         store = Store(doc["store"], create=False)
     except RecordError as err:
+        relative = not Path(doc["store"]).is_absolute()
         return [f"the store of the hand-off: {err} (a hand-off file travels with its records as a bundle: "
-                f"`multiscale provenance HANDOFF --bundle DIR` where both lie)"]
+                f"`multiscale provenance HANDOFF --bundle DIR` where both lie"
+                + ("; a document read as a dict resolves its relative store from the current folder: pass the "
+                   "file's path, or load_handoff(path)" if relative else "") + ")"]
     errors = []
     entries = sorted(doc["parameters"].items()) + sorted((f"scale.{k}", v) for k, v in doc.get("scale", {}).items())
     for name, p in entries:
