@@ -25,10 +25,13 @@ from multiscale.cli import main
 from multiscale.errors import ParameterError
 from multiscale.mesoscale import throw
 from multiscale.bridge import fit_restitution
+from multiscale.bridge.lineage import bundle
 from multiscale.mesoscale import fit_alpha, from_handoff, read_spheres, size_distribution, statistics, write_aggregate
 from multiscale.mesoscale.campaign import run_campaign
+from multiscale.mesoscale.campaign_verify import verify_campaign
 from multiscale.mesoscale.contact_law import bond_overlap, contact_from
 from multiscale.mesoscale.fragments import find_fragments
+from multiscale.mesoscale.morphology import radius_of_gyration
 from multiscale.pipeline import plan_pipeline, run_pipeline
 from multiscale.plots import plot_impact
 from multiscale.provenance import Store
@@ -108,53 +111,44 @@ def test_a_path_argument_of_another_type_is_named(tmp_path):
         to_universe(None)
 
 
-def test_more_arguments_of_another_type_are_named(tmp_path):
-    """run_campaign(..., velocities=None / out=None), Store(5), find_fragments(None, ...), mismatched radii,
-    fit_power_law_clauset("abc") and an unknown unit quantity ended in TypeError/ValueError from deep inside."""
-    with pytest.raises(ParameterError, match="velocities=None"):
-        run_campaign(20, 1, None, tmp_path / "c")
-    with pytest.raises(ParameterError, match="out=None.*path"):
-        run_campaign(20, 1, [1.0], None)
-    with pytest.raises(ParameterError, match="path='int'"):
-        Store(5)
-    with pytest.raises(ParameterError, match="positions="):
-        find_fragments(None, np.ones(3), 0.1)
-    with pytest.raises(ParameterError, match="radii=.*one radius per sphere"):
-        find_fragments(np.zeros((3, 3)), np.ones(2), 0.1)
-    with pytest.raises(ParameterError, match="sizes='str'"):
-        fit_power_law_clauset("abc")
-    with pytest.raises(ParameterError, match="quantity='furlong'"):
-        lj_to_metal(1.0, "furlong")
-    material, law = contact_from(None)
-    with pytest.raises(ParameterError, match="law='NoneType'"):
-        bond_overlap(material, None)
-    with pytest.raises(ParameterError, match="frames='NoneType'"):
-        plot_impact(None)
-    with pytest.raises(ParameterError, match="path='int'"):
-        plot_impact([Atoms("H", positions=[[0, 0, 1]])], path=5)
-    with pytest.raises(ParameterError, match="atoms='NoneType'"):
-        write_aggregate(None, tmp_path / "a.extxyz")
-    with pytest.raises(ParameterError, match="FILE=None.*path"):
-        read_spheres(None)
-    with pytest.raises(ParameterError, match="scene='int'"):
-        run_pipeline(3, tmp_path / "p")
-    with pytest.raises(ParameterError, match="scene='NoneType'.*Scene"):
-        plan_pipeline(None)
-    for bad, named in ((None, "size_sets="), ([[1, 2], "x"], "size_sets\\[1\\]=")):
-        with pytest.raises(ParameterError, match=named):
-            report_estimator(bad)
-    with pytest.raises(ParameterError, match="windows=\\[1\\]"):
-        report_estimator([[1, 2]], [(1,)])
-    with pytest.raises(ParameterError, match="rng='seed'"):
-        report_estimator([[1, 2]], rng="seed")
-    with pytest.raises(ParameterError, match="runs='NoneType'"):
-        statistics(None)
-    with pytest.raises(ParameterError, match="stats=.*str"):
-        fit_alpha(["x"])
-    with pytest.raises(ParameterError, match="fragment_sets="):
-        size_distribution("abc")
-    with pytest.raises(ParameterError, match="runs='NoneType'"):
-        fit_restitution(None)
+MATERIAL = contact_from(None)[0]
+#: (call on a fresh folder, what the refusal names): each ended in a TypeError/AttributeError/ValueError from deep
+#: inside, or a numpy error, before the arguments were checked at the edge.
+WRONG_TYPES = [
+    (lambda tmp: run_campaign(20, 1, None, tmp / "c"), "velocities=None"),
+    (lambda tmp: run_campaign(20, 1, [1.0], None), "out=None.*path"),
+    (lambda tmp: Store(5), "path='int'"),
+    (lambda tmp: find_fragments(None, np.ones(3), 0.1), "positions="),
+    (lambda tmp: find_fragments(np.zeros((3, 3)), np.ones(2), 0.1), "radii=.*one radius per sphere"),
+    (lambda tmp: fit_power_law_clauset("abc"), "sizes='str'"),
+    (lambda tmp: lj_to_metal(1.0, "furlong"), "quantity='furlong'"),
+    (lambda tmp: bond_overlap(MATERIAL, None), "law='NoneType'"),
+    (lambda tmp: plot_impact(None), "frames='NoneType'"),
+    (lambda tmp: plot_impact([Atoms("H", positions=[[0, 0, 1]])], path=5), "path='int'"),
+    (lambda tmp: write_aggregate(None, tmp / "a.extxyz"), "atoms='NoneType'"),
+    (lambda tmp: read_spheres(None), "FILE=None.*path"),
+    (lambda tmp: run_pipeline(3, tmp / "p"), "scene='int'"),
+    (lambda tmp: plan_pipeline(None), "scene='NoneType'.*Scene"),
+    (lambda tmp: report_estimator(None), "size_sets="),
+    (lambda tmp: report_estimator([[1, 2], "x"]), "size_sets\\[1\\]="),
+    (lambda tmp: report_estimator([[1, 2]], [(1,)]), "windows=\\[1\\]"),
+    (lambda tmp: report_estimator([[1, 2]], rng="seed"), "rng='seed'"),
+    (lambda tmp: statistics(None), "runs='NoneType'"),
+    (lambda tmp: fit_alpha(["x"]), "stats=.*str"),
+    (lambda tmp: size_distribution("abc"), "fragment_sets="),
+    (lambda tmp: fit_restitution(None), "runs='NoneType'"),
+    (lambda tmp: verify_campaign(None), "folder=None"),
+    (lambda tmp: bundle(tmp / "h.json", 3), "bundle='int'"),
+    (lambda tmp: radius_of_gyration(None), "positions="),
+]
+
+
+@pytest.mark.parametrize("call,named", WRONG_TYPES, ids=[str(k) for k in range(len(WRONG_TYPES))])
+def test_more_arguments_of_another_type_are_named(tmp_path, call, named):
+    """Paths, Materials and laws, sizes, size sets, windows, run lists, positions of the wrong type: each refused
+    with a ParameterError naming the argument, and nothing made."""
+    with pytest.raises(ParameterError, match=named):
+        call(tmp_path)
     assert not list(tmp_path.iterdir())
 
 

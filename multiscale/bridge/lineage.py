@@ -8,7 +8,7 @@ import json
 import shutil
 from pathlib import Path
 
-from ..errors import ParameterError
+from ..errors import ParameterError, check_path
 from ..io import write_atomic
 from ..provenance import RecordError, Store, handoff
 from .rederive import rederive_errors, rerun_errors
@@ -117,7 +117,8 @@ def bundle(path: str | Path, dest: str | Path) -> dict:
     multiscale.provenance.HandoffError
         The hand-off does not load, or its lineage has a missing or changed record (named).
     """
-    dest = Path(dest)
+    dest = Path(check_path("bundle", dest))
+    check_path("path", path)
     if dest.exists() and (not dest.is_dir() or any(dest.iterdir())):
         raise ParameterError("bundle", str(dest), "a new or empty folder")
     lineage = provenance(path)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from ..errors import ParameterError, check_int
+from ..errors import ParameterError, check_int, check_path
 from ..io import read_json
 from ..provenance import RecordError, Store, canonical_json
 from .campaign import run_again
@@ -116,7 +116,7 @@ def verify_campaign(folder: str | Path, rerun: int = 0) -> dict:
     multiscale.errors.ParameterError
         Not a campaign folder, or ``rerun`` not an integer >= 0.
     """
-    folder, rerun = Path(folder), check_int("rerun", rerun, 0, None)
+    folder, rerun = Path(check_path("folder", folder)), check_int("rerun", rerun, 0, None)
     if not (folder / "statistics.json").is_file() or not (folder / "runs").is_dir():
         raise ParameterError("CAMPAIGN", str(folder), "a campaign folder (runs/, store/, statistics.json)")
     errors: list[str] = []

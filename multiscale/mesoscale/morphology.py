@@ -14,7 +14,7 @@ from scipy.stats import linregress
 
 from ..errors import ParameterError
 from .aggregate import OVERLAP_TOL
-from .fragments import find_fragments
+from .fragments import find_fragments, sphere_centres
 
 #: Logarithmic distance bins of the pair-correlation estimate of Df.
 CORRELATION_BINS = 30
@@ -47,7 +47,7 @@ def radius_of_gyration(positions, radii=None, inertia: bool = False) -> float:
     Point-mass Rg = sqrt(mean |x - x_cm|^2); with ``inertia`` each sphere's own moment adds 3/5 r^2 per sphere
     (solid spheres): Rg^2 + 3/5 <r^2> (equal masses).
     """
-    x = np.asarray(positions, dtype=float)
+    x = sphere_centres(positions)
     rg2 = float(np.mean(np.sum((x - x.mean(axis=0)) ** 2, axis=1)))
     if inertia:
         if radii is None:
@@ -149,7 +149,7 @@ def describe(positions, radii, fractal_dimension: float, prefactor: float, conta
     r_i + r_j - distance (2 a - distance for equal spheres), reported as the largest over all bonds. Components come
     from :func:`multiscale.mesoscale.fragments.find_fragments` on these bonds.
     """
-    x = np.asarray(positions, dtype=float)
+    x = sphere_centres(positions)
     r = np.broadcast_to(np.asarray(radii, dtype=float), (len(x),))
     a = float(r.mean())
     contact = 2 * a if contact_distance is None else float(contact_distance)
@@ -264,7 +264,7 @@ def pair_correlation_dimension(positions, a: float, r_min: float | None = None, 
     estimate runs 0.1-0.2 below the true Df at N ~ 10^3 (Sorensen & Roberts, J. Colloid Interface Sci. 186 (1997)
     447).
     """
-    x = np.asarray(positions, dtype=float)
+    x = sphere_centres(positions)
     rg = radius_of_gyration(x)
     lo, hi = (4 * a if r_min is None else r_min), (rg if r_max is None else r_max)
     if hi <= lo:
