@@ -93,12 +93,15 @@ def _marked_call(marker: str, fn: Callable, args: tuple):
 
 
 def _is_main_test(test: ast.expr) -> bool:
-    """Whether ``test`` is ``__name__ == "__main__"`` (either way round)."""
-    if not (isinstance(test, ast.Compare) and len(test.ops) == 1 and isinstance(test.ops[0], ast.Eq)):
-        return False
-    sides = {type(x).__name__: x for x in (test.left, test.comparators[0])}
-    name, const = sides.get("Name"), sides.get("Constant")
-    return name is not None and const is not None and name.id == "__name__" and const.value == "__main__"
+    """Whether ``test`` holds ``__name__ == "__main__"`` (either way round, also inside ``and``/``or``: a false
+    refusal would stop a guarded script, a missed one only leaves the workers' own check)."""
+    for node in ast.walk(test):
+        if isinstance(node, ast.Compare) and len(node.ops) == 1 and isinstance(node.ops[0], ast.Eq):
+            sides = {type(x).__name__: x for x in (node.left, node.comparators[0])}
+            name, const = sides.get("Name"), sides.get("Constant")
+            if name is not None and const is not None and name.id == "__name__" and const.value == "__main__":
+                return True
+    return False
 
 
 def unguarded_main_line() -> int | None:

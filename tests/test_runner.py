@@ -207,6 +207,15 @@ def main():
 if __name__ == "__main__":
     main()
 """
+GUARDED_AND = """import os
+import sys
+from multiscale.runner import Runner
+
+if __name__ == "__main__" and len(sys.argv) > 0:
+    with Runner(1, progress=False) as r:
+        r.submit(1, os.getpid)
+        print([o.ok for o in r])
+"""
 OTHER_IF = """import os
 from multiscale.runner import Runner
 
@@ -215,7 +224,7 @@ if __name__ != "x":
 """
 
 
-@pytest.mark.parametrize("script,line", [(UNGUARDED, 4), (OTHER_IF, 5), (GUARDED, None)])
+@pytest.mark.parametrize("script,line", [(UNGUARDED, 4), (OTHER_IF, 5), (GUARDED, None), (GUARDED_AND, None)])
 def test_a_script_without_the_main_guard_is_refused_before_a_worker_starts(tmp_path, script, line):
     """Spawned workers import the main script again: unguarded, every worker died starting the study anew (a
     traceback each, the run "died" with no reason given); the parent refuses it now, naming the line."""
