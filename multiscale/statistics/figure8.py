@@ -13,6 +13,7 @@ from numbers import Integral
 import numpy as np
 
 from ..errors import ParameterError, check_int
+from .powerlaw import as_sizes
 
 #: The windows of sizes [lo, hi] (spheres) the report's slope is read over, at least these two.
 DEFAULT_WINDOWS = ((1, 5), (1, 10))
@@ -24,16 +25,7 @@ def _size_sets(size_sets) -> list[np.ndarray]:
     """Each run's ejected sizes as an int64 array, or ParameterError."""
     if isinstance(size_sets, (str, bytes)) or not isinstance(size_sets, Iterable):
         raise ParameterError("size_sets", type(size_sets).__name__, "one sequence of ejected sizes per run")
-    out = []
-    for k, s in enumerate(size_sets):
-        try:
-            x = np.asarray(s, dtype=float).ravel()
-        except (TypeError, ValueError):
-            raise ParameterError(f"size_sets[{k}]", type(s).__name__, "a sequence of positive integers") from None
-        if not np.all(np.isfinite(x)) or np.any(x < 1) or np.any(x != np.round(x)):
-            raise ParameterError(f"size_sets[{k}]", "non-positive/non-integer sizes", "positive integers (spheres)")
-        out.append(x.astype(np.int64))
-    return out
+    return [as_sizes(s, f"size_sets[{k}]") for k, s in enumerate(size_sets)]
 
 
 def mean_fractions(size_sets, max_size: int) -> tuple[np.ndarray, int]:

@@ -178,12 +178,9 @@ def fit_power_law(sizes, x_min: int = 1, x_max: int | None = None) -> PowerLawFi
     in (1, 10] untruncated, [-5, 10] truncated); the standard error is 1/sqrt(-L''(alpha)) by a central difference.
     Clauset et al. eq. 3.5 is the untruncated case.
     """
-    try:
-        x = np.asarray(sizes, dtype=float)
-    except (TypeError, ValueError):
-        raise ParameterError("sizes", type(sizes).__name__, "a sequence of positive integers") from None
-    if x.ndim != 1 or x.size == 0 or np.any(x < 1) or np.any(x != np.round(x)):
-        raise ParameterError("sizes", "empty or non-positive/non-integer sizes", "positive integers")
+    x = as_sizes(sizes)
+    if x.size == 0:
+        raise ParameterError("sizes", "no sizes", "positive integers")
     x_min = check_int("x_min", x_min, 1, None)
     if x_max is not None:
         x_max = check_int("x_max", x_max, x_min, None)
@@ -214,14 +211,15 @@ def fit_power_law(sizes, x_min: int = 1, x_max: int | None = None) -> PowerLawFi
     return PowerLawFit(a, se, (a - 1.96 * se, a + 1.96 * se), x_min, x_max, n, float(np.max(np.abs(cdf_fit - cdf_emp))))
 
 
-def _as_sizes(sizes) -> np.ndarray:
-    """Sizes as an int64 array (possibly empty), or ParameterError."""
+def as_sizes(sizes, name: str = "sizes") -> np.ndarray:
+    """Sizes (sphere counts) as an int64 array, possibly empty; ParameterError naming ``name`` for anything but
+    finite positive integers (text, None, 1.5, 0)."""
     try:
         x = np.asarray(sizes, dtype=float).ravel()
     except (TypeError, ValueError):
-        raise ParameterError("sizes", type(sizes).__name__, "a sequence of positive integers") from None
+        raise ParameterError(name, type(sizes).__name__, "a sequence of positive integers") from None
     if not np.all(np.isfinite(x)) or np.any(x < 1) or np.any(x != np.round(x)):
-        raise ParameterError("sizes", "non-positive/non-integer sizes", "positive integers (sphere counts)")
+        raise ParameterError(name, "non-positive/non-integer sizes", "positive integers (sphere counts)")
     return x.astype(np.int64)
 
 
@@ -415,7 +413,7 @@ def _checked_groups(groups, x: np.ndarray) -> list[np.ndarray] | None:
     """``groups`` as int64 arrays, refused unless their concatenation is ``x`` in some order; None stays None."""
     if groups is None:
         return None
-    groups = [_as_sizes(g) for g in groups]
+    groups = [as_sizes(g) for g in groups]
     if sorted(np.concatenate(groups + [x[:0]]).tolist()) != sorted(x.tolist()):
         raise ParameterError("groups", f"{len(groups)} groups", "the sizes split by run (their concatenation)")
     return groups
@@ -468,7 +466,7 @@ def fit_power_law_clauset(sizes, *, x_min_choices="auto", x_max_choices="auto", 
     Likelihood ratios (section 5, Vuong's test) on [x_min, x_max] against a lognormal and an exponential, fitted
     there by maximum likelihood. Samples that give no fit are left out (counted in ``n_bootstrap``).
     """
-    x = _as_sizes(sizes)
+    x = as_sizes(sizes)
     groups = _checked_groups(groups, x)
     n_bootstrap = check_int("n_bootstrap", n_bootstrap, 0, None)
     choices = (_choices("x_min_choices", x_min_choices, ("auto",)),
@@ -503,4 +501,4 @@ def fit_power_law_clauset(sizes, *, x_min_choices="auto", x_max_choices="auto", 
 
 __all__ = ["ALPHA_MAX", "ALPHA_MIN_TRUNCATED", "BOUND_TOLERANCE", "MIN_FIT_FRAGMENTS", "MIN_NON_MONOMER",
            "MIN_FRAGMENTS_IN_RANGE", "MIN_SIZES_IN_RANGE", "N_BOOTSTRAP", "GRID_STEP", "PowerLawFit", "ClausetFit",
-           "fit_power_law", "fit_power_law_clauset"]
+           "as_sizes", "fit_power_law", "fit_power_law_clauset"]
