@@ -308,6 +308,11 @@ def _measure_contact(scene: Scene, out: Path, workers, progress, plots) -> tuple
     return kw, oblique
 
 
+def _overlap(row: dict) -> str:
+    """A restitution_check row's undamped Hertz overlap / R, or '-' in a hand-off written before it was kept."""
+    return "-" if row.get("hertz_overlap") is None else f"{row['hertz_overlap']:.2f}"
+
+
 def _check_lines(doc: dict) -> list[str]:
     """Report lines: the DEM contact's e against the atomistic e at every fitted speed, and the worst residual."""
     check = doc.get("restitution_check") or []
@@ -317,9 +322,15 @@ def _check_lines(doc: dict) -> list[str]:
     lines = ["", f"DEM contact against the atomistic e ({doc['notes']['fit'].get('target', 'restitution')}) at every "
              f"fitted speed: worst residual {worst['e_dem'] - worst['e_atomistic']:+.2g} at v = "
              f"{worst['velocity_atomistic']:g} sigma/tau (DEM {worst['velocity_dem']:.3g} d/tau).", "",
-             "| v (sigma/tau) | v (d/tau) | e atomistic | e DEM |", "|---|---|---|---|"]
-    return lines + [f"| {r['velocity_atomistic']:g} | {r['velocity_dem']:.3g} | {r['e_atomistic']:.3f} | "
-                    f"{r['e_dem']:.3f} |" for r in check]
+             "| v (sigma/tau) | v (d/tau) | e atomistic | e DEM | Hertz overlap / R |", "|---|---|---|---|---|"]
+    lines += [f"| {r['velocity_atomistic']:g} | {r['velocity_dem']:.3g} | {r['e_atomistic']:.3f} | "
+              f"{r['e_dem']:.3f} | {_overlap(r)} |" for r in check]
+    past = [r for r in check if (r.get("hertz_overlap") or 0.0) > 0.5]
+    if past:
+        lines += ["", f"At {len(past)} speed(s) the undamped Hertz overlap exceeds 0.5 R (past small-strain contact "
+                      "theory; above 1 R a user's speed is refused): the e there is the calibration, not a "
+                      "prediction."]
+    return lines
 
 
 def _origin_lines(doc: dict) -> list[str]:

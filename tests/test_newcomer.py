@@ -8,6 +8,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -19,13 +20,14 @@ from multiscale.atomistic.build import colliding_pair
 from multiscale.atomistic import run_collision, to_universe
 from multiscale.atomistic.sweep import run_sweep
 from multiscale.bridge import load_handoff
-from multiscale.bridge.chain import fit_dissipation, sweep_store_and_record
+from multiscale.bridge.chain import fit_dissipation, restitution_check, sweep_store_and_record
 from multiscale.bridge.calibration import check_impact_speeds, law_restitution, law_restitutions
 from multiscale.cli import main
 from multiscale.errors import ParameterError
 from multiscale.mesoscale import throw
 from multiscale.bridge import fit_restitution
 from multiscale.bridge.lineage import bundle
+from multiscale.contact.hertz import hertz_max_overlap
 from multiscale.mesoscale import fit_alpha, from_handoff, read_spheres, size_distribution, statistics, write_aggregate
 from multiscale.mesoscale.campaign import run_campaign
 from multiscale.mesoscale.campaign_verify import verify_campaign
@@ -54,6 +56,23 @@ def test_restitution_refuses_speeds_where_the_spheres_pass_through(r3_chain, cap
     material, _ = contact_from(None)
     with pytest.raises(ParameterError, match="pass through"):  # the API: the same check
         check_impact_speeds(material, [1e4])
+
+
+def test_the_bridge_checks_a_calibrated_speed_past_one_radius(r3_chain):
+    """The default pipeline's top speed (3.3 sigma/tau x 109 = 360 d/sqrt(d/g)) lies past the pass-through limit
+    (322): the user-facing refusal stopped the main job after its sweep. The bridge's own check of a calibrated
+    speed runs it and states the overlap (> 1 radius) in its row; a user's speed there is still refused."""
+    material, law = from_handoff(str(r3_chain.handoff))
+    contact = material.pair_contact()
+    top = 1e4 * (contact.sphere_radius / hertz_max_overlap(contact, 1e4)) ** 1.25  # the check's own inversion
+    with pytest.raises(ParameterError, match="pass through"):
+        check_impact_speeds(material, [1.1 * top])
+    fit = SimpleNamespace(speeds=[1.1], means=[0.5], stderrs=[float("nan")])
+    row, = restitution_check(fit, material, law.damping, None, top)  # 1.1 sigma/tau -> 1.1 x the limit
+    assert row["hertz_overlap"] == pytest.approx(1.1 ** 0.8, rel=1e-6) and row["hertz_overlap"] > 1.0
+    assert 0.0 <= row["e_dem"] < 1.0
+    with pytest.raises(ParameterError, match="pass through"):
+        law_restitution(material, law, 1.1 * top)
 
 
 def test_no_collision_above_the_critical_point(capsys):

@@ -18,3 +18,19 @@ def test_the_quick_start_runs_as_written(tmp_path):
     assert res.returncode == 0, res.stderr[-2000:]
     assert (tmp_path / "results" / "handoff.json").is_file() and (tmp_path / "impact.png").stat().st_size > 10_000
     assert (tmp_path / "run" / "trajectory.lammpstrj").is_file()
+
+
+@pytest.mark.slow  # the main job on its default scene, ~2-3 min: CI's second step
+def test_the_main_job_runs_as_written(tmp_path):
+    """The README's first command, after its install, in an empty folder: the whole default pipeline (it broke once
+    after its sweep, at the bridge's check of the top speed, and no test ran it)."""
+    line = next(ln.strip() for ln in README.read_text().splitlines() if ln.strip().startswith("python3 -m venv")
+                and "multiscale pipeline" in ln)
+    job = line.rsplit("&&", 1)[1].split()
+    assert job[0] == ".venv/bin/multiscale", line
+    res = subprocess.run([sys.executable, "-m", "multiscale", *job[1:]], cwd=tmp_path, capture_output=True,
+                         text=True, timeout=1800)
+    assert res.returncode == 0, res.stderr[-2000:]
+    report = (tmp_path / "results" / "pipeline" / "report.md").read_text()
+    assert "Hertz overlap / R" in report and "| 3.3 |" in report  # the top atomistic speed checked on the DEM law
+    assert (tmp_path / "results" / "pipeline" / "handoff.json").is_file()

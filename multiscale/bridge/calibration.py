@@ -159,13 +159,17 @@ def _restitution(material: Material, undamped: ContactModel, eta: float, velocit
     return 0.0 if res.stuck else res.restitution
 
 
-def law_restitution(material: Material, law: ContactModel, velocity: float, wall: bool = False) -> tuple[float, str]:
+def law_restitution(material: Material, law: ContactModel, velocity: float, wall: bool = False,
+                    past_radius: bool = False) -> tuple[float, str]:
     """Normal restitution and outcome of one real LAMMPS head-on impact with ``law``: two spheres at relative speed
     ``velocity`` (d/sqrt(d/g)), or one sphere onto the flat wall (``wall``). Time step t_c /
     :data:`STEPS_PER_CONTACT`, :data:`RUN_CONTACT_TIMES` t_c. Returns (e, ``"stick"`` or ``"bounce"``); e is 0 for a
-    stick. Speeds past :func:`check_impact_speeds`, and arguments of other types, are refused before the run."""
+    stick. Speeds past :func:`check_impact_speeds`, and arguments of other types, are refused before the run, unless
+    ``past_radius`` (the bridge's own check of a calibrated speed, which :func:`calibrate` ran there and whose row
+    states its Hertz overlap: the e is then the calibration's, not a prediction)."""
     check_material_and_law(material, law)
-    check_impact_speeds(material, [velocity], wall)
+    if not past_radius:
+        check_impact_speeds(material, [velocity], wall)
     contact = material.wall_contact() if wall else material.pair_contact()
     t_c = hertz_contact_time(contact, velocity)
     res = impact(material, law, velocity, t_c / STEPS_PER_CONTACT, RUN_CONTACT_TIMES * t_c, wall=wall)

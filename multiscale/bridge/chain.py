@@ -159,7 +159,7 @@ def restitution_check(fit: DissipationFit, material: Material, table: DampingTab
     law = ContactModel.from_material(material, normal, damping=table, friction=friction)
     for v, e, sem in zip(fit.speeds, fit.means, fit.stderrs, strict=True):
         v_dem = speed_factor * v
-        e_dem, _ = law_restitution(material, law, v_dem)
+        e_dem, _ = law_restitution(material, law, v_dem, past_radius=True)  # calibrated there; overlap stated
         contact = material.pair_contact()
         rows.append({"velocity_atomistic": v, "velocity_dem": v_dem, "e_atomistic": e,
                      "e_atomistic_sem": None if sem != sem else sem, "e_dem": e_dem,

@@ -109,7 +109,7 @@ def _lammps_errors(doc: dict) -> list[str]:
         if _differs(row.get("velocity_dem"), v_dem):
             errors.append(f"restitution_check[{i}].velocity_dem = {row.get('velocity_dem')!r} is not scale.speed x "
                           f"velocity_atomistic = {v_dem!r}")
-        e_dem, _ = law_restitution(material, law, v_dem)
+        e_dem, _ = law_restitution(material, law, v_dem, past_radius=True)  # as restitution_check ran it
         if _differs(row.get("e_dem"), e_dem, 0.0, LAMMPS_ATOL):
             errors.append(f"restitution_check[{i}].e_dem = {row.get('e_dem')!r}; a LAMMPS impact with the hand-off's "
                           f"law at {v_dem:.6g} d/tau gives {e_dem!r}")
