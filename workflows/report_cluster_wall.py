@@ -14,7 +14,10 @@ all runs on disk only analyses):
   aggregates each unless ``--between-clusters``), for the alpha(v) laws (power law in v, linear in ln v);
 - ``finite_size/N256``, ``N1024``: the same at v = 1 with 256 and 1,024 spheres (20 clusters), against 4,096;
 - ``sensitivity.json``: what the report leaves open (kf, rolling/twisting resistance, aggregation algorithm), one
-  change at a time on 1,024 spheres at v = 1 (``SENSITIVITY_CLUSTERS`` aggregates, the same seeds per setting).
+  change at a time on 1,024 spheres at v = 1 (``SENSITIVITY_CLUSTERS`` aggregates, the same seeds per setting);
+- ``bridged/`` (only when named, with ``--params HANDOFF``): what the atoms predict, the campaign's aggregates
+  (seeds 1 .. ``--bridged-clusters``) and wall with the hand-off's contact law in place of the report regime;
+  ``bridged.md`` / ``bridged.json`` set it beside the ``campaign/`` runs of the same seeds (issue 26).
 
 Then ``report.md``, ``alpha_v.png`` (alpha at every speed, both weighted laws) and ``figure8.png`` (ejected-size
 fractions, mean +- std over the clusters that ejected any, as the report's Figure 8: (a) all sizes, (b) close-up
@@ -72,10 +75,10 @@ def load_study_scene(path: Path = SCENE) -> dict:
                 prefactor=m["prefactor"], method=m["method"], contact_fraction=i["contact_fraction"])
 
 
-def _campaign(scene: dict, n: int, clusters: int, velocities: list, out: Path, workers: int):
+def _campaign(scene: dict, n: int, clusters: int, velocities: list, out: Path, workers: int, params=None):
     # the committed runs were made by earlier code: analysed as they are (new runs use the code of today)
-    return run_campaign(n, clusters, velocities, out, workers=workers, wall_adhesion=False, progress=False,
-                        reuse_other_code=True,
+    return run_campaign(n, clusters, velocities, out, params=params, workers=workers, wall_adhesion=False,
+                        progress=False, reuse_other_code=True,
                         fractal_dimension=scene["fractal_dimension"], prefactor=scene["prefactor"],
                         method=scene["method"], contact_fraction=scene["contact_fraction"])
 
@@ -143,6 +146,9 @@ def _with_pool(runs: list) -> dict:
     st["_unsettled"] = sum(not r["settled"] for r in runs)  # stopped at max_time: counted as they stood then
     return st
 
+
+#: The parts ``--parts`` may name.
+PARTS = ("finite", "sensitivity", "between", "campaign", "bridged")
 
 HEADER = ["| case | runs | P(stick) | P(bounce) | P(break-up) | shattering (mean +- std) | ejected | "
           "alpha [95 % CI] (Clauset) | KS of ejected sizes vs first row |", "|---|---|---|---|---|---|---|---|---|"]
@@ -223,6 +229,59 @@ def alpha_of_v(by_v: dict, n: int, path: Path, between: set) -> list[str]:
     return lines
 
 
+def _run_files(folder: Path) -> list[dict]:
+    """The finished run summaries of a campaign folder (``runs/s*_v*.json``, failures left out), nothing run."""
+    return [json.loads(p.read_text()) for p in sorted((folder / "runs").glob("s*_v*.json"))
+            if not p.name.endswith(".error.json")]
+
+
+def _windows(st: dict) -> str:
+    """alpha_report [95 % CI, runs resampled] of each window of ``speed_statistics``, in words."""
+    out = []
+    for w in st.get("report_estimator") or []:
+        lo, hi = w["sizes"]
+        out.append(f"{lo}-{hi}: " + ("-" if w["value"] is None else
+                                     f"{w['value']:.2f} [{w['ci'][0]:.2f}, {w['ci'][1]:.2f}]"))
+    return "; ".join(out) or "-"
+
+
+def bridged_report(out: Path, scene: dict, runs: list, regime: list, handoff: str) -> str:
+    """``bridged.md`` and ``bridged.json``: the bridged contact's runs per speed beside the report regime's
+    ``regime`` runs of the same seeds (KS of ejected sizes against them) and of all seeds on disk."""
+    seeds = {r["seed"] for r in runs}
+    lines = ["# What the atoms predict: the report's study with the bridged contact (issue 26)", "",
+             f"`python workflows/report_cluster_wall.py --parts bridged --params HANDOFF` on "
+             f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; hand-off `{handoff}`. The campaign's aggregates "
+             f"(4,096 spheres, Df {scene['fractal_dimension']}, kf {scene['prefactor']}, {scene['method']}; bond "
+             "overlap of each law) and wall (no adhesion), step t_c/"
+             f"{1 / scene['contact_fraction']:.0f}; only the sphere contact law changes. DEM reduced units. "
+             "Intervals resample runs (clusters).", "", *HEADER, ]
+    table = {}
+    for v in sorted({r["velocity"] for r in runs}):
+        mine = [r for r in runs if r["velocity"] == v]
+        if not mine:
+            continue
+        same = [r for r in regime if r["velocity"] == v and r["seed"] in seeds]
+        every = [r for r in regime if r["velocity"] == v]
+        st, ref = _with_pool(mine), _with_pool(same) if same else None
+        if ref is not None:
+            lines.append(_stats_row(f"v = {v:g}, report regime, the same seeds", ref))
+        lines.append(_stats_row(f"v = {v:g}, bridged contact", st, ref))
+        table[v] = {"bridged": st, "regime_same_seeds": ref, "regime_all": _with_pool(every) if every else None}
+    lines += ["", "alpha_report (the report's Figure 8 estimator, sizes lo-hi) per speed:", ""]
+    for v, rows in table.items():
+        for label, st in rows.items():
+            if st is not None:
+                lines.append(f"- v = {v:g}, {label.replace('_', ' ')} ({st['runs']} runs): {_windows(st)}")
+    text = "\n".join(lines) + "\n"
+    (out / "bridged.md").write_text(text)
+    doc = {str(v): {k: ({x: y for x, y in st.items() if not x.startswith("_")} if st else None)
+                    for k, st in rows.items()} for v, rows in table.items()}
+    (out / "bridged.json").write_text(json.dumps({"units": "dem_reduced", "handoff": handoff, "speeds": doc},
+                                                 indent=1) + "\n")
+    return text
+
+
 def report(out: Path, scene: dict, camp, finite: dict, sens: dict, wall: float, between: list) -> str:
     """``report.md``: the campaign per speed, alpha(v) with the speeds ``between`` (run summaries) the report's,
     alpha(1) against 2.5, finite sizes, sensitivity."""
@@ -286,7 +345,23 @@ def main() -> None:
                     help="which parts to run (the report is written with the campaign)")
     ap.add_argument("--between-clusters", type=int, default=None,
                     help="aggregates per speed between the report's (default: the scene's between_clusters)")
+    ap.add_argument("--params", default=None, help="hand-off of the bridged contact (the part 'bridged' only)")
+    ap.add_argument("--bridged-clusters", type=int, default=10, help="aggregates per speed of the part 'bridged'")
+    ap.add_argument("--bridged-velocities", default=None,
+                    help="comma-separated speeds (d/sqrt(d/g)) of the part 'bridged' (default: the scene's)")
     args = ap.parse_args()
+    unknown = set(args.parts.split(",")) - set(PARTS)
+    if unknown:
+        ap.error(f"--parts: unknown {', '.join(sorted(unknown))}; choose from {', '.join(PARTS)}")
+    if "bridged" in args.parts.split(",") and not args.params:
+        ap.error("--parts bridged needs --params HANDOFF (the hand-off of the bridged contact)")
+    if args.bridged_clusters < 1:
+        ap.error(f"--bridged-clusters must be >= 1, got {args.bridged_clusters}")
+    try:
+        bridged_speeds = None if args.bridged_velocities is None else \
+            [float(v) for v in args.bridged_velocities.split(",")]
+    except ValueError:
+        ap.error(f"--bridged-velocities: comma-separated numbers, got {args.bridged_velocities!r}")
     t0, out, scene, parts = time.perf_counter(), Path(args.out), load_study_scene(), args.parts.split(",")
     out.mkdir(parents=True, exist_ok=True)
     finite = {}
@@ -303,6 +378,12 @@ def main() -> None:
         camp = _campaign(scene, scene["n"], args.clusters, scene["velocities"], out / "campaign", args.workers)
         finite[scene["n"]] = camp.runs
         print(report(out, scene, camp, finite, sens, time.perf_counter() - t0, between))
+    if "bridged" in parts:
+        speeds = scene["velocities"] if bridged_speeds is None else bridged_speeds  # run_campaign checks the range
+        runs = _campaign(scene, scene["n"], args.bridged_clusters, speeds, out / "bridged", args.workers,
+                         params=args.params).runs
+        handoff = json.loads(Path(args.params).read_text()).get("id", "?")
+        print(bridged_report(out, scene, runs, _run_files(out / "campaign"), handoff))
 
 
 if __name__ == "__main__":
