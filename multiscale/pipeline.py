@@ -11,7 +11,7 @@ import sys
 import time
 from pathlib import Path
 
-from .atomistic.cost import ATOM_STEPS_PER_SECOND, estimate_collision
+from .atomistic.cost import atom_steps_per_second, estimate_collision
 from .atomistic.elastic import elastic_constants
 from .atomistic.moments import measure_moments
 from .atomistic.potential import DEFAULT_CUTOFF_CROSS
@@ -19,6 +19,7 @@ from .atomistic.protocol import DEFAULT_TEMPERATURE
 from .atomistic.sweep import run_sweep
 from .bridge.chain import fit_dissipation
 from .io import read_json, write_atomic, write_json
+from .machine import machine_speed
 from .study import Study
 from .mesoscale.campaign import check_feasible, run_campaign
 from .mesoscale.material import REPORT_REGIME
@@ -28,7 +29,7 @@ from .provenance import Store
 from .scene import MEASURED, Scene, load_scene
 
 #: Measured cost rates (this 2-core x86_64 VM, one core each, docs/benchmarks.md and docs/pipeline.md): LJ
-#: atom-steps per core-second in multiscale.atomistic.cost.ATOM_STEPS_PER_SECOND (imported here);
+#: atom-steps per core-second from multiscale.atomistic.cost.atom_steps_per_second (by radius);
 #: core-seconds of the bridge per swept speed (~15 two-sphere LAMMPS calibration runs each, plus the check; 10 s
 #: measured for the default scene's 9 speeds);
 BRIDGE_SECONDS = 1.1
@@ -86,12 +87,12 @@ def plan_pipeline(scene: Scene, workers: int | None = None) -> dict:
     check_scene(scene, workers)
     a, m = scene.atomistic, scene.mesoscale
     runs = [estimate_collision(a.radius, v, thermostat_steps=0) for v in a.velocities]  # the NVE stage of each
-    atoms = runs[0]["n_atoms"]
-    thermal_s = a.seeds * atoms * a.thermostat_steps / ATOM_STEPS_PER_SECOND
+    atoms, speed = runs[0]["n_atoms"], machine_speed()  # every measured rate scaled by this machine's speed now
+    thermal_s = a.seeds * atoms * a.thermostat_steps / atom_steps_per_second(a.radius)
     collide_s = a.seeds * sum(r["estimated_seconds"] for r in runs)
     n_collisions = a.seeds * len(a.velocities)
     n_impacts = m.clusters * len(m.velocities)
-    per_impact = MESO_REFERENCE_SECONDS * (m.spheres / MESO_REFERENCE_SPHERES) ** MESO_EXPONENT
+    per_impact = MESO_REFERENCE_SECONDS * (m.spheres / MESO_REFERENCE_SPHERES) ** MESO_EXPONENT / speed
     w_atom = workers or default_workers(n_collisions)
     w_meso = workers or default_workers(n_impacts)
     stages = [
@@ -101,8 +102,8 @@ def plan_pipeline(scene: Scene, workers: int | None = None) -> dict:
              wall_seconds=(thermal_s + collide_s) / min(w_atom, max(n_collisions, 1))),
         dict(stage="bridge (fit, calibration, hand-off)", runs=1, atoms=2,
              detail=f"target {scene.bridge.target}; scale measured, damping table at {len(a.velocities)} speeds",
-             core_seconds=BRIDGE_SECONDS * len(a.velocities),
-             wall_seconds=BRIDGE_SECONDS * len(a.velocities)),
+             core_seconds=BRIDGE_SECONDS * len(a.velocities) / speed,
+             wall_seconds=BRIDGE_SECONDS * len(a.velocities) / speed),
         dict(stage="impact campaign", runs=n_impacts, atoms=m.spheres,
              detail=f"{m.clusters} aggregates of {m.spheres} ({m.method}, Df {m.fractal_dimension:g}, kf "
                     f"{m.prefactor:g}) x {len(m.velocities)} speeds", core_seconds=n_impacts * per_impact,
@@ -111,10 +112,11 @@ def plan_pipeline(scene: Scene, workers: int | None = None) -> dict:
     stages += _measured_stages(scene, atoms, workers)
     total = {k: sum(s[k] for s in stages) for k in ("runs", "core_seconds", "wall_seconds")}
     coverage = campaign_coverage(a.velocities, m.velocities, runs[0]["n_per_particle"], a.radius)
-    rule = (f"atomistic: {ATOM_STEPS_PER_SECOND:.3g} atom-steps per core-second, NVE ~ approach + bounce window; "
+    rule = (f"atomistic: {atom_steps_per_second(a.radius):.3g} atom-steps per core-second at R = {a.radius:g}, NVE ~ "
+            "approach + bounce window; "
             f"bridge: {BRIDGE_SECONDS:g} s per swept speed; impacts: {MESO_REFERENCE_SECONDS:g} s x "
             f"(N/{MESO_REFERENCE_SPHERES})^{MESO_EXPONENT:g} per run (two measured points); wall time assumes the runs "
-            "spread evenly")
+            f"spread evenly; every rate x this machine's speed now {speed:.2f} (a LAMMPS probe)")
     return dict(scene=scene.source, workers=workers, stages=stages, total=total, rule=rule, coverage=coverage)
 
 
@@ -124,7 +126,7 @@ def _measured_stages(scene: Scene, atoms: int, workers: int | None) -> list[dict
     stages = []
     if p.friction == MEASURED:
         one = estimate_collision(a.radius, b.friction_speed, thermostat_steps=0)["estimated_seconds"]
-        thermal = a.seeds * atoms * a.thermostat_steps / ATOM_STEPS_PER_SECOND
+        thermal = a.seeds * atoms * a.thermostat_steps / atom_steps_per_second(a.radius)
         n = a.seeds * len(b.friction_angles)
         core = len(b.friction_angles) * thermal + n * one
         stages.append(dict(stage="friction (oblique sweeps)", runs=n, atoms=atoms,
@@ -133,7 +135,7 @@ def _measured_stages(scene: Scene, atoms: int, workers: int | None) -> list[dict
                            wall_seconds=core / min(workers or default_workers(n), n)))
     modes = p.measured_modes()
     if modes:
-        core = a.seeds * atoms * MOMENT_STEPS_PER_SEED / ATOM_STEPS_PER_SECOND
+        core = a.seeds * atoms * MOMENT_STEPS_PER_SEED / atom_steps_per_second(a.radius)
         stages.append(dict(stage="rolling/twisting moments", runs=a.seeds, atoms=atoms,
                            detail=f"{' and '.join(modes)} of the adhesive pair in contact x {a.seeds} seeds",
                            core_seconds=core, wall_seconds=core))
@@ -421,6 +423,6 @@ def _report(out: Path, scene: Scene, sweep, doc, camp, summary: dict, plots: boo
     write_atomic(out / "report.md", "\n".join(lines) + "\n")
 
 
-__all__ = ["check_scene", "check_out", "SCENE_FILE", "ATOM_STEPS_PER_SECOND", "BRIDGE_SECONDS",
+__all__ = ["check_scene", "check_out", "SCENE_FILE", "BRIDGE_SECONDS",
            "MESO_REFERENCE_SPHERES", "MESO_REFERENCE_SECONDS", "MESO_EXPONENT", "plan_pipeline", "format_plan",
            "run_pipeline"]

@@ -1,4 +1,5 @@
 """Shared fixtures: small real LAMMPS runs and chains, made once per session (read them, copy before changing)."""
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -6,6 +7,10 @@ import pytest
 
 from multiscale.atomistic import colliding_pair, thermalize
 from multiscale.cli import main
+
+#: Cost estimates in tests at the reference day's rates, in this process and the ones it starts (the probe that
+#: measures this machine's speed is tested in tests/test_machine.py).
+os.environ.setdefault("MULTISCALE_MACHINE_SPEED", "1")
 
 #: The small chain's sweep: R = 3 sigma, 6 speeds x 2 seeds, 300 NVT steps (sigma, sigma/tau, steps).
 R3_SWEEP = ["sweep", "--radius", "3", "--velocities", "0.1,0.4,0.8,1.2,1.8,2.5", "--seeds", "2",

@@ -7,6 +7,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from multiscale.atomistic.cost import RATE_RADII, RATE_VALUES
 from multiscale.atomistic.structure import NeckProbe
 from multiscale.atomistic.sweep import yield_onsets
 from multiscale.cli import main
@@ -90,9 +91,10 @@ def test_dry_run_sizes_a_report_scale_collision_without_running_it(tmp_path, mon
     assert est["n_atoms"] == len(colliding_pair(29.4)) and est["n_atoms"] > 200_000
     assert main(["collide", "--radius", "6.5", "--velocity", "1", "--dry-run", "--json"]) == 0
     small = json.loads(capsys.readouterr().out)
-    ratio = est["estimated_seconds"] / small["estimated_seconds"]  # atoms x steps, both in the ratio
-    assert ratio == pytest.approx(est["n_atoms"] * (10000 + est["nve_steps"])
-                                  / (small["n_atoms"] * (10000 + small["nve_steps"])))
+    ratio = est["estimated_seconds"] / small["estimated_seconds"]  # atoms x steps / the rate, both in the ratio
+    rates = np.interp([29.4, 6.5], RATE_RADII, RATE_VALUES)  # larger particles: fewer surface atoms, slower per atom
+    assert ratio == pytest.approx(est["n_atoms"] * (10000 + est["nve_steps"]) / rates[0]
+                                  / (small["n_atoms"] * (10000 + small["nve_steps"]) / rates[1]))
     assert not list(tmp_path.iterdir())  # nothing made
     assert main(["collide", "--radius", "100", "--velocity", "1", "--dry-run"]) == 2  # refused as any run is
 
