@@ -53,6 +53,9 @@ def test_restitution_refuses_speeds_where_the_spheres_pass_through(r3_chain, cap
     assert main(["restitution", "--params", handoff, "--velocities", f"{0.9 * top:.6g}", "--json"]) == 0
     row = json.loads(capsys.readouterr().out)[0]
     assert 0.0 <= row["restitution"] <= 1.0 and row["hertz_overlap"] <= 1.0
+    assert main(["restitution", "--params", handoff, "--units", "atomistic", "--velocities", "200"]) == 2
+    err = capsys.readouterr().err  # named in the unit it came in, refused by the physical limit, not the 1e4 cap
+    assert "--velocities='200.0 sigma/tau = " in err and "pass through" in err
     material, _ = contact_from(None)
     with pytest.raises(ParameterError, match="pass through"):  # the API: the same check
         check_impact_speeds(material, [1e4])

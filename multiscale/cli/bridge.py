@@ -123,12 +123,15 @@ def do_restitution(args) -> list[dict]:
             except ParameterError as err:  # named by the option the speed came in
                 raise ParameterError(option, v if args.units == "dem" else f"{v} sigma/tau = {dem[v]:.6g} d/tau",
                                      err.allowed) from None
-        check_reals(f"{option} in DEM units", [dem[v]], 0.0, MAX_IMPACT_SPEED, lo_open=True)
         try:
             check_impact_speeds(material, [dem[v]], args.wall)
         except ParameterError as err:
             raise ParameterError(option, v if args.units == "dem" else f"{v} sigma/tau = {dem[v]:.6g} d/tau",
                                  err.allowed) from None
+        if not 0.0 < dem[v] <= MAX_IMPACT_SPEED:  # only in sigma/tau (a DEM speed was checked above)
+            raise ParameterError(option, f"{v} sigma/tau = {dem[v]:.6g} d/tau",
+                                 f"a speed in (0, {MAX_IMPACT_SPEED * v / dem[v]:.6g}] sigma/tau (the hand-off's "
+                                 f"scale maps it into the DEM's (0, {MAX_IMPACT_SPEED:g}] d/tau)")
     if args.pairs is not None:
         results = law_restitutions(material, law, [dem[v] for v in velocities], wall=args.wall)
     else:
