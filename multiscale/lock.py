@@ -151,4 +151,20 @@ class FolderLock:
         self.release()
 
 
-__all__ = ["LOCK_NAME", "FolderLock", "alive", "process_start"]
+def check_creatable(flag: str, folder: str | os.PathLike) -> None:
+    """Refuse, reading only, a ``folder`` that :class:`FolderLock` could not create or write in: a file there or
+    above it, or a nearest existing folder without write permission (for a ``--check`` that runs nothing)."""
+    path = Path(folder)
+    parent = path
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        why = "a file is there" if parent == path else f"{parent} is a file"
+    elif not os.access(parent, os.W_OK | os.X_OK):
+        why = f"{parent} is not writable"
+    else:
+        return
+    raise ParameterError(flag, str(folder), f"a folder this process can create and write in ({why})")
+
+
+__all__ = ["LOCK_NAME", "FolderLock", "alive", "process_start", "check_creatable"]

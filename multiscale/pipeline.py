@@ -19,6 +19,7 @@ from .atomistic.protocol import DEFAULT_TEMPERATURE
 from .atomistic.sweep import run_sweep
 from .bridge.chain import fit_dissipation
 from .io import read_json, write_atomic, write_json
+from .lock import check_creatable
 from .machine import machine_speed
 from .study import Study
 from .mesoscale.campaign import check_feasible, run_campaign
@@ -232,7 +233,9 @@ def _pm(uncertainty) -> str:
 
 def check_out(scene: Scene, out: str | Path) -> None:
     """Refuse an output folder made with another scene (its ``scene.json``), naming the keys that differ; a new
-    folder or one of the same scene (a rerun resumes it) passes. Read only: ``pipeline --check`` asks it too."""
+    folder or one of the same scene (a rerun resumes it) passes; a file or an unwritable place does not. Read
+    only: ``pipeline --check`` asks it too."""
+    check_creatable("--out", out)
     path = Path(out) / SCENE_FILE
     if path.is_file():
         old, new = read_json(path).get("settings", {}), scene.settings()

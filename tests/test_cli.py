@@ -104,3 +104,11 @@ def _exit_code(argv) -> int:
         return main(argv)
     except SystemExit as stop:
         return stop.code
+
+
+def test_version_is_printed_and_exits_zero(capsys):
+    """``multiscale --version``, as a newcomer types it first: the package version, exit 0 (argparse's action)."""
+    from multiscale import __version__
+    with pytest.raises(SystemExit) as stop:
+        main(["--version"])
+    assert stop.value.code == 0 and f"multiscale {__version__}" in capsys.readouterr().out

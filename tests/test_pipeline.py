@@ -228,3 +228,16 @@ def test_scenes_are_typed_and_frozen():
     with pytest.raises(dataclasses.FrozenInstanceError):
         scene.atomistic.radius = 3.0
     assert load_scene(DEFAULT_SCENE).atomistic == scene.atomistic
+
+
+def test_pipeline_check_refuses_an_out_the_run_would_refuse(tmp_path, capsys):
+    """A file where the folder would be, or above it: the run refuses it at its start, so the check does too."""
+    from multiscale.cli import main
+    (tmp_path / "afile").write_text("x")
+    for out in (tmp_path / "afile", tmp_path / "afile" / "sub"):
+        assert main(["pipeline", "--check", "--out", str(out)]) == 2
+        assert "--out" in capsys.readouterr().err
+        assert main(["pipeline", "--out", str(out)]) == 2  # the run, refused at once
+        assert "--out" in capsys.readouterr().err
+    assert main(["pipeline", "--check", "--out", str(tmp_path / "new" / "deeper")]) == 0
+    assert not (tmp_path / "new").exists()  # read only

@@ -13,6 +13,7 @@ import importlib
 import re
 import sys
 
+from .. import __version__
 from ..errors import MultiscaleError, ParameterError
 from ..io import to_json
 from ..progress import progress_lines
@@ -61,6 +62,7 @@ def build_parser(verbs=None) -> argparse.ArgumentParser:
     """The ``multiscale`` argument parser: a sub-command per verb, the options of ``verbs`` (default: all; a verb
     left out has its help line only, and its group module is not imported)."""
     p = argparse.ArgumentParser(prog="multiscale", description=__doc__.split("\n\n")[0])
+    p.add_argument("--version", action="version", version=f"multiscale {__version__} ('multiscale info': engines)")
     sub = p.add_subparsers(dest="verb", required=True)
     for name, (_, help_text) in VERBS.items():
         sp = sub.add_parser(name, help=help_text, description=help_text, formatter_class=_DefaultsHelp)
