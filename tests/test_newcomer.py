@@ -410,6 +410,7 @@ def test_a_fit_folder_moves_with_its_store(r3_chain, tmp_path, capsys, monkeypat
     the file relative to the store): the folder holding both, copied elsewhere, verifies from the copy."""
     doc = json.loads(r3_chain.handoff.read_text())
     assert doc["store"] == "sweep/store"
+    assert doc["notes"]["fit"]["plot"] == "handoff.fit.png" and (r3_chain.root / "handoff.fit.png").is_file()
     shutil.copytree(r3_chain.root, tmp_path / "copy")
     moved = tmp_path / "copy" / "handoff.json"
     assert Path(load_handoff(moved)["store"]) == (tmp_path / "copy" / "sweep" / "store").resolve()
@@ -426,6 +427,16 @@ def test_a_fit_folder_moves_with_its_store(r3_chain, tmp_path, capsys, monkeypat
     with pytest.raises(HandoffError, match="load_handoff\\(path\\)"):
         from_handoff(doc)
     assert from_handoff(moved)[0] == from_handoff(load_handoff(moved))[0]
+
+
+def test_a_campaign_folder_names_nothing_outside_itself(tmp_path):
+    """Its run files (``spec.file``), records, statistics and report name what they hold inside the folder, so a
+    copied or moved campaign says nothing about where it was made (the run files named it absolutely)."""
+    out = tmp_path / "camp"
+    run_campaign(20, 1, [1.0], out, workers=1, progress=False)
+    texts = {p: p.read_text() for p in out.rglob("*") if p.is_file() and p.suffix in (".json", ".md")}
+    assert len(texts) >= 4 and not [p for p, t in texts.items() if str(tmp_path) in t]
+    assert json.loads((out / "runs" / "s1_v1.json").read_text())["spec"]["file"] == "runs/s1_v1.json"
 
 
 def test_a_bundled_handoff_travels_with_its_lineage(r3_chain, tmp_path, capsys):

@@ -310,7 +310,7 @@ def _notes(chosen, fit_rec, cal_rec, scale_rec, target, plot_path, timestep, mat
     return {"fit": {"form": chosen.form, "target": TARGETS[target],
                     "parameters": dict(zip(chosen.names, chosen.values, strict=True)),
                     "speed_range_sigma_tau": list(chosen.speed_range), "record": fit_rec["id"],
-                    "plot": None if plot_path is None else str(plot_path)},
+                    "plot": None if plot_path is None else plot_path.name},  # beside the hand-off: relocatable
             "calibration": {"record": cal_rec["id"], "scale_record": scale_rec["id"], "law": contact_law(normal),
                             "residuals": cal["residuals"], "speeds": cal["speeds"],
                             "lammps_runs": cal_rec["outputs"]["lammps_runs"]},

@@ -92,7 +92,8 @@ def _simulate(run: ImpactRun) -> dict:
                      overlap=bond_overlap(material, law))
     trajectory = Path(run.file).with_suffix(".lammpstrj") if run.trajectory else None
     res = throw(atoms, material, law, run.velocity, run.settings(), trajectory=trajectory)
-    summary = res.to_dict() | {"seed": run.seed, "spec": run.identity() | {"file": run.file}}
+    # the run file named inside its campaign folder (relative: the folder can be moved or copied)
+    summary = res.to_dict() | {"seed": run.seed, "spec": run.identity() | {"file": f"runs/{Path(run.file).name}"}}
     inputs = run.identity() | {"aggregate_atoms_sha256": atoms_hash(atoms), "contact_law": law.words(),
                                "units": "dem_reduced"}
     return {"summary": summary, "inputs": inputs}

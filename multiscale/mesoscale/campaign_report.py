@@ -64,7 +64,8 @@ def write_report(result, plots: bool = True) -> dict:
         plot_size_distribution(result.stats, files["size_distribution"])
         if plot_alpha(result.stats, out / "alpha.png") is not None:
             files["alpha"] = str(out / "alpha.png")
-    rec = f"campaign record `{result.record['id']}` in `{out / 'store'}`" if result.record else "no campaign record"
+    rec = f"campaign record `{result.record['id']}` in this folder's `store/`" if result.record else \
+        "no campaign record"
     lines = ["# Campaign report", "", f"{len(result.runs)} runs ({result.ran} run now, {result.reused} reused), "
              f"{len(result.failed)} failed, {result.retried} retried; {rec} (each run's record id is in its "
              "runs/*.json).", "", *_table(result)]
