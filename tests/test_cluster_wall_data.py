@@ -137,3 +137,50 @@ def test_the_campaigns_in_progress_are_resumable_as_they_stand(name):
     for v in {r["velocity"] for r in runs}:
         seeds = sorted(r["seed"] for r in runs if r["velocity"] == v)
         assert seeds == list(range(1, len(seeds) + 1)), v
+
+
+def _workflow():
+    """workflows/report_cluster_wall.py as a module (it is a script, not part of the package)."""
+    import importlib.util
+    path = Path(__file__).resolve().parents[1] / "workflows" / "report_cluster_wall.py"
+    spec = importlib.util.spec_from_file_location("report_cluster_wall", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_bridged_pilot_is_what_the_workflow_makes_from_its_runs(tmp_path):
+    """data/cluster_wall/bridged_pilot (issue 26, what the atoms predict): its campaign verifies from its records,
+    it was made with the bundled hand-off, and bridged.json's bridged and same-seed regime rows are what the
+    workflow's bridged_report computes from the run files (the regime's all-seed row grows with campaign_100)."""
+    pilot = DATA / "bridged_pilot"
+    result = verify_campaign(pilot / "bridged")
+    assert result["ok"], result["errors"][:5]
+    doc, handoff = json.loads((pilot / "bridged.json").read_text()), json.loads((pilot / "handoff" / "handoff.json")
+                                                                                 .read_text())
+    assert doc["handoff"] == handoff["id"] and doc["units"] == "dem_reduced"
+    wf = _workflow()
+    runs, regime = _runs(pilot / "bridged"), _runs(DATA / "campaign_100")
+    wf.bridged_report(tmp_path, wf.load_study_scene(), runs, regime, handoff["id"])
+    fresh = json.loads((tmp_path / "bridged.json").read_text())
+    assert set(fresh["speeds"]) == set(doc["speeds"]) == {"1.0", "100.0"}
+    for v, rows in doc["speeds"].items():
+        for key in ("bridged", "regime_same_seeds"):
+            a, b = rows[key], fresh["speeds"][v][key]
+            assert a["runs"] == b["runs"] >= 3 and a["outcome_probability"] == b["outcome_probability"]
+            assert a["fraction_mean"] == pytest.approx(b["fraction_mean"], rel=1e-12)
+            assert [w["value"] for w in a["report_estimator"]] == pytest.approx(
+                [w["value"] for w in b["report_estimator"]], rel=1e-12)
+    assert "| v = 100, bridged contact |" in (tmp_path / "bridged.md").read_text()
+
+
+@pytest.mark.parametrize("argv,words", [(["--parts", "bridged"], "--params"), (["--parts", "nope"], "unknown nope"),
+                                        (["--parts", "bridged", "--params", "h.json", "--bridged-clusters", "0"],
+                                         "--bridged-clusters")])
+def test_the_workflow_refuses_bad_parts_before_anything_runs(tmp_path, argv, words):
+    import subprocess
+    import sys
+    path = Path(__file__).resolve().parents[1] / "workflows" / "report_cluster_wall.py"
+    res = subprocess.run([sys.executable, str(path), *argv, "--out", str(tmp_path / "o")], capture_output=True,
+                         text=True, timeout=120)
+    assert res.returncode == 2 and words in res.stderr and not (tmp_path / "o").exists()
