@@ -15,13 +15,13 @@ Speeds in DEM reduced units (d/sqrt(d/g)); alpha and b dimensionless.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 from pathlib import Path
 
 import numpy as np
 
 from multiscale.io import write_atomic, write_json
+from multiscale.mesoscale.campaign_verify import run_files
 from multiscale.mesoscale.ensemble import ALPHA_BOOTSTRAP_SEED, fit_alpha
 from multiscale.statistics import fit_power_law_clauset, report_estimator
 from multiscale.statistics.figure8 import mean_fractions, slope_alpha
@@ -31,16 +31,11 @@ WINDOWS = ((1, 3), (1, 5), (1, 10), (2, 10))
 REPORT_ALPHA, REPORT_B = 2.5, 0.3
 
 
-def _runs(folder: Path) -> list[dict]:
-    return [json.loads(p.read_text()) for p in sorted((folder / "runs").glob("s*_v*.json"))
-            if not p.name.endswith(".error.json")]
-
-
 def _speeds(data: Path) -> dict[float, list[list[int]]]:
     """Speed -> each run's ejected sizes, from the committed campaign folders."""
     out: dict[float, list] = {}
     for name in ("campaign", "between"):
-        for r in _runs(data / name):
+        for r in run_files(data / name):
             out.setdefault(r["velocity"], []).append(r["ejected_sizes"])
     return dict(sorted(out.items()))
 

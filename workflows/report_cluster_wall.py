@@ -38,6 +38,7 @@ from scipy.stats import ks_2samp
 
 from multiscale.mesoscale.aggregate import generate
 from multiscale.mesoscale.campaign import run_campaign
+from multiscale.mesoscale.campaign_verify import run_files
 from multiscale.laws import ContactModel, Rolling, Twisting
 from multiscale.mesoscale.contact_law import REPORT_DAMPING, REPORT_FRICTION, bond_overlap
 from multiscale.mesoscale.ensemble import ALPHA_BOOTSTRAP_SEED, fit_alpha, speed_statistics
@@ -229,12 +230,6 @@ def alpha_of_v(by_v: dict, n: int, path: Path, between: set) -> list[str]:
     return lines
 
 
-def _run_files(folder: Path) -> list[dict]:
-    """The finished run summaries of a campaign folder (``runs/s*_v*.json``, failures left out), nothing run."""
-    return [json.loads(p.read_text()) for p in sorted((folder / "runs").glob("s*_v*.json"))
-            if not p.name.endswith(".error.json")]
-
-
 def _windows(st: dict) -> str:
     """alpha_report [95 % CI, runs resampled] of each window of ``speed_statistics``, in words."""
     out = []
@@ -383,7 +378,7 @@ def main() -> None:
         runs = _campaign(scene, scene["n"], args.bridged_clusters, speeds, out / "bridged", args.workers,
                          params=args.params).runs
         handoff = json.loads(Path(args.params).read_text()).get("id", "?")
-        print(bridged_report(out, scene, runs, _run_files(out / "campaign"), handoff))
+        print(bridged_report(out, scene, runs, run_files(out / "campaign"), handoff))
 
 
 if __name__ == "__main__":

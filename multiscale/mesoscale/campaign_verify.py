@@ -40,6 +40,13 @@ def _differences(saved, fresh, path: str, out: list) -> None:
         out.append(f"{path}: {saved!r} in statistics.json, {fresh!r} from the records")
 
 
+def run_files(folder: str | Path) -> list[dict]:
+    """The finished run summaries of a campaign folder (``runs/s*_v*.json`` by name, failures left out; DEM reduced
+    units, as written), read only: no record is checked (:func:`verify_campaign` does that)."""
+    return [read_json(f) for f in sorted((Path(folder) / "runs").glob("s*_v*.json"))
+            if not f.name.endswith(".error.json")]
+
+
 def _run_records(folder: Path, store: Store, errors: list) -> list[dict]:
     """The impact record of every run file that holds the same outputs (errors named for a missing, damaged or
     differing one)."""
@@ -142,4 +149,4 @@ def verify_campaign(folder: str | Path, rerun: int = 0) -> dict:
                          + (f"; {min(rerun, len(records))} impact(s) re-run" if rerun else "")}
 
 
-__all__ = ["RTOL", "RERUN_KEYS", "rerun_errors", "verify_campaign"]
+__all__ = ["RTOL", "RERUN_KEYS", "rerun_errors", "run_files", "verify_campaign"]
